@@ -1,0 +1,43 @@
+# The two commands of the README: `make run` (the main job) and `make test` (the whole suite).
+# Both create or reuse .venv, install the pinned requirements and the five packages into it,
+# and reinstall nothing when the requirement files and package manifests have not changed.
+
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+VPY := $(VENV)/bin/python
+# The stamp is keyed on the content of everything that decides what gets installed.
+INSTALL_INPUTS := requirements.txt $(wildcard src/*/setup.py src/*/setup.cfg src/*/package.xml)
+STAMP := $(VENV)/.installed-$(shell cat $(INSTALL_INPUTS) | sha256sum | cut -c1-16)
+PACKAGES := hexapod_msgs_py hexapod_terrain hexapod_planner hexapod_learner hexapod_sim
+
+# Keep every run on this machine unless the user has chosen otherwise.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+
+.PHONY: run test venv clean help
+.DEFAULT_GOAL := help
+
+help:
+	@echo "make run   - set up .venv and run the main job (the walk over the default terrain)"
+	@echo "make test  - set up .venv and run the whole test suite (colcon build included)"
+
+venv: $(STAMP)
+
+$(STAMP):
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "Python 3.11 is required (the ROS 2 Jazzy and pybullet wheels are cp311); set PYTHON=/path/to/python3.11")'
+	@test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	@touch $(VENV)/COLCON_IGNORE
+	$(VPY) -m pip install --quiet --upgrade "pip>=24" "setuptools<80" wheel
+	$(VPY) -m pip install --quiet -r requirements.txt
+	$(VPY) -m pip install --quiet --no-deps --no-build-isolation $(addprefix -e src/,$(PACKAGES))
+	@rm -f $(VENV)/.installed-*
+	@touch $@
+	@echo "installed into $(VENV) (stamp $(notdir $@))"
+
+run: $(STAMP)
+	$(VPY) -m hexapod_sim.main_job $(ARGS)
+
+test: $(STAMP)
+	$(VPY) -m pytest $(PYTEST_ARGS)
+
+clean:
+	rm -rf build install log .pytest_cache

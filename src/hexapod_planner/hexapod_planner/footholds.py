@@ -1,0 +1,123 @@
+"""Footholds: which places on the terrain may carry a foot, and each leg's track of them.
+
+A point is a foothold only if every cell under the foot, grown by the safety margin, is
+SAFE (so a foot never lands on or beside a mine, a hole, an obstacle or unknown ground)
+and the elevation under the foot is flat enough.  Each leg walks along a track parallel to
+the walking direction; :class:`LegTrack` samples the foothold test along it once, so that
+the walking model only does integer look-ups.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexapod_terrain.grid import CellClass, Pose2D, Terrain
+from hexapod_terrain.masks import dilate, window_max, window_min
+
+from .geometry import Geometry
+
+
+class FootholdMap:
+    """Per-cell foothold test for one terrain and geometry."""
+
+    def __init__(self, terrain: Terrain, geometry: Geometry) -> None:
+        """Precompute the grown forbidden mask and the roughness under a foot."""
+        self.terrain = terrain
+        self.geometry = geometry
+        #: Cells of foot pad around the centre cell (a pad of radius r covers ceil(r / res - 0.5)).
+        self.pad_cells = max(0, math.ceil(geometry.foot_radius / terrain.resolution - 0.5))
+        self.clearance_cells = self.pad_cells + int(geometry.safety_margin_cells)
+        forbidden = terrain.classes != CellClass.SAFE
+        self.blocked = dilate(forbidden, self.clearance_cells)
+        spread = (window_max(terrain.elevation, self.pad_cells)
+                  - window_min(terrain.elevation, self.pad_cells))
+        self.rough = spread > geometry.max_foot_roughness + 1e-9
+        #: True where a foot centred in the cell is allowed.
+        self.ok = ~(self.blocked | self.rough)
+        # Cells near the grid border would need cells outside the grid: unknown, never safe.
+        c = self.clearance_cells
+        if c:
+            self.ok[:c, :] = self.ok[-c:, :] = False
+            self.ok[:, :c] = self.ok[:, -c:] = False
+
+    def is_foothold(self, x: float, y: float) -> bool:
+        """Return whether a foot centred at map point ``(x, y)`` is allowed."""
+        cell = self.terrain.cell_of(x, y)
+        return cell is not None and bool(self.ok[cell])
+
+    def why_not(self, x: float, y: float) -> str:
+        """Return why ``(x, y)`` is not a foothold, or '' when it is one."""
+        cell = self.terrain.cell_of(x, y)
+        if cell is None:
+            return f'({x:.3f}, {y:.3f}) is outside the terrain'
+        if self.ok[cell]:
+            return ''
+        if self.terrain.classes[cell] != CellClass.SAFE:
+            name = CellClass(int(self.terrain.classes[cell])).name.lower()
+            return f'({x:.3f}, {y:.3f}) lies on a forbidden cell ({name}) at {cell}'
+        if self.blocked[cell]:
+            return (f'({x:.3f}, {y:.3f}) lies within the safety margin '
+                    f'({self.clearance_cells} cells) of a forbidden cell')
+        return f'({x:.3f}, {y:.3f}) is too rough for the foot'
+
+    def points_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`is_foothold` over arrays of map points."""
+        gc, gr = self.terrain.world_to_grid(x, y)
+        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
+        inside = (row >= 0) & (row < self.terrain.rows) & (col >= 0) & (col < self.terrain.cols)
+        result = np.zeros(np.shape(x), dtype=bool)
+        result[inside] = self.ok[row[inside], col[inside]]
+        return result
+
+
+@dataclass
+class LegTrack:
+    """Footholds of one leg sampled along its track.
+
+    Index ``k`` is the distance ``(k - origin_index) * step`` along the walking direction
+    from the start pose.  Lists, not arrays: the model reads single items in its hot loop.
+    """
+
+    valid: list[bool]
+    #: Lateral offset from the nominal track of the chosen foothold at each sample.
+    lateral: list[float]
+    elevation: list[float]
+    #: Largest valid index <= k, or -1.
+    prev_valid: list[int]
+
+
+def build_tracks(footholds: FootholdMap, start: Pose2D, step: float, origin_index: int,
+                 count: int) -> list[LegTrack]:
+    """Sample each leg's track: for each distance, the foothold nearest its nominal line."""
+    geometry = footholds.geometry
+    terrain = footholds.terrain
+    s = (np.arange(count) - origin_index) * step
+    cos, sin = math.cos(start.yaw), math.sin(start.yaw)
+    # Lateral candidates nearest the nominal track first: 0, +d, -d, +2d, -2d, ...
+    reach_cells = int(math.floor(geometry.lateral_reach / step + 1e-9))
+    offsets = [0.0]
+    for k in range(1, reach_cells + 1):
+        offsets += [k * step, -k * step]
+    tracks = []
+    for leg in range(6):
+        nominal = geometry.side(leg) * geometry.foot_y
+        valid = np.zeros(count, dtype=bool)
+        lateral = np.zeros(count)
+        for offset in offsets:
+            u = nominal + offset
+            x = start.x + cos * s - sin * u
+            y = start.y + sin * s + cos * u
+            ok = footholds.points_ok(x, y) & ~valid
+            lateral[ok] = offset
+            valid |= ok
+        u = nominal + lateral
+        elevation = np.array([terrain.elevation_at(float(start.x + cos * si - sin * ui),
+                                                   float(start.y + sin * si + cos * ui))
+                              if v else 0.0 for si, ui, v in zip(s, u, valid)])
+        prev = np.where(valid, np.arange(count), -1)
+        prev = np.maximum.accumulate(prev)
+        tracks.append(LegTrack(valid.tolist(), lateral.tolist(), elevation.tolist(), prev.tolist()))
+    return tracks

@@ -1,0 +1,345 @@
+"""The walking model: stance state, the (p, r) leg state, and the step transition.
+
+Positions along the walking direction are integer sample indices (one sample = one terrain
+cell by default), so states are exact, hashable and cheap to compare, and transitions can be
+cached.  A :class:`WalkState` holds the body's index and each foot's index along its track.
+
+The source's quantities, per leg ``i`` in the order R1, L1, R2, L2, R3, L3:
+
+* ``r_i`` in [0, 1]: where the foot sits in its leg workspace (0 = front limit, 1 = back).
+* ``p_i``: the largest forward step, at most the workspace length dkSmax, that the leg can
+  make onto a foothold (0 when none).
+* an action ``t``: the set of legs that lift and swing; reward ``c = l ** n`` where ``l``
+  is the forward body distance gained by the step.
+
+A step: the stance legs stay put while the body shifts forward by ``l``; the swing legs
+lift and land on the forward-most foothold their workspace reaches after the shift.  ``l``
+is the largest shift that keeps every stance foot in its workspace, the stability margin at
+or above the minimum during the whole shift, and a foothold for every swing leg.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterable
+
+from hexapod_msgs_py.legs import NUM_LEGS, swing_legs
+from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
+
+from .actions import stable_actions
+from .footholds import FootholdMap, build_tracks
+from .geometry import Geometry
+from .stability import edge_constraints, convex_hull
+
+
+class InadmissibleAction(ValueError):
+    """An action that is not statically stable (or not in the stable set) in this stance."""
+
+
+@dataclass(frozen=True)
+class WalkState:
+    """A stance: body index and foot indices along the tracks (see module docstring)."""
+
+    body: int
+    feet: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Transition:
+    """The model's prediction of one step."""
+
+    action: int
+    state: WalkState
+    next_state: WalkState
+    #: Forward body distance ``l`` gained, metres.
+    advance: float
+    #: Reward ``c = l ** n``.
+    reward: float
+    #: Smallest stability margin during the body shift, metres.
+    margin: float
+    #: Total forward foot motion of the swing legs, metres (tie-breaker of the heuristic).
+    foot_progress: float
+
+    @property
+    def moved(self) -> bool:
+        """Whether the step changed the stance at all."""
+        return self.next_state != self.state
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    """How ``p`` and ``r`` are cut into table levels (the 12-D key of the T-map and Q-table)."""
+
+    p_levels: int = 4
+    r_levels: int = 5
+
+    def __post_init__(self) -> None:
+        """Reject level counts that cannot index anything."""
+        for name in ('p_levels', 'r_levels'):
+            value = getattr(self, name)
+            if not isinstance(value, int) or not 1 <= value <= 32:
+                raise ValueError(f'{name}: expected an integer in 1..32, got {value!r}')
+
+    @property
+    def nvec(self) -> tuple[int, ...]:
+        """Number of levels of each of the 12 dimensions (p of six legs, then r of six legs)."""
+        return (self.p_levels,) * NUM_LEGS + (self.r_levels,) * NUM_LEGS
+
+    def levels(self, p: Iterable[float], r: Iterable[float], dks_max: float) -> tuple[int, ...]:
+        """Return the 12 level indices of a leg state (p normalised by dkSmax)."""
+        pl, rl = self.p_levels, self.r_levels
+        pk = tuple(min(int(value / dks_max * pl + 1e-9), pl - 1) for value in p)
+        rk = tuple(min(int(value * rl + 1e-9), rl - 1) for value in r)
+        return pk + rk
+
+    def key(self, levels: Iterable[int]) -> int:
+        """Pack 12 level indices into one integer (mixed radix, p first)."""
+        key = 0
+        for level, base in zip(levels, self.nvec):
+            key = key * base + level
+        return key
+
+    def unpack(self, key: int) -> tuple[int, ...]:
+        """Invert :meth:`key`."""
+        digits = []
+        for base in reversed(self.nvec):
+            key, digit = divmod(key, base)
+            digits.append(digit)
+        return tuple(reversed(digits))
+
+
+class WalkingModel:
+    """The walking model of one terrain, geometry and start pose."""
+
+    def __init__(self, terrain: Terrain, geometry: Geometry | None = None, *,
+                 reward_exponent: float = 1.0, discretisation: Discretisation | None = None,
+                 start: Pose2D | None = None, goal_x: float | None = None,
+                 cache_size: int = 500_000) -> None:
+        """Sample every leg's footholds along its track from the start pose."""
+        self.terrain = terrain
+        self.geometry = geometry or Geometry()
+        if not (isinstance(reward_exponent, (int, float)) and reward_exponent > 0):
+            raise ValueError(f'reward_exponent: expected a number > 0, got {reward_exponent!r}')
+        self.reward_exponent = float(reward_exponent)
+        self.discretisation = discretisation or Discretisation()
+        self.start = start or terrain.start_pose()
+        self.goal_x = float(goal_x if goal_x is not None else terrain.goal_line_x())
+        self.step_size = terrain.resolution
+        self.footholds = FootholdMap(terrain, self.geometry)
+        g, ds = self.geometry, self.step_size
+        self.actions: tuple[int, ...] = stable_actions(self.geometry)
+        self._swing = {a: swing_legs(a) for a in self.actions}
+        self._stance = {a: tuple(leg for leg in range(NUM_LEGS) if leg not in self._swing[a])
+                        for a in self.actions}
+        self.workspace_cells = [(round(back / ds), round(front / ds))
+                                for back, front in (g.workspace(leg) for leg in range(NUM_LEGS))]
+        self.dks_cells = max(1, round(g.workspace_length / ds))
+        # Tracks start far enough behind the start pose for the rear feet and run past the
+        # far end of the grid, whatever the heading.
+        behind = max(-back for back, _ in self.workspace_cells) + self.dks_cells + 2
+        self.origin_index = behind
+        self.track_length = behind + self._cells_ahead() + self.dks_cells + 2
+        self.tracks = build_tracks(self.footholds, self.start, ds, self.origin_index, self.track_length)
+        self._valid = [t.valid for t in self.tracks]
+        self._prev = [t.prev_valid for t in self.tracks]
+        self._elev = [t.elevation for t in self.tracks]
+        self._lateral = [t.lateral for t in self.tracks]
+        self._cos, self._sin = math.cos(self.start.yaw), math.sin(self.start.yaw)
+        self._cache: dict[tuple[WalkState, int], Transition] = {}
+        self._cache_size = cache_size
+        self.cache_hits = 0
+        self.cache_misses = 0
+
+    # -- layout ---------------------------------------------------------------------------------
+    def _cells_ahead(self) -> int:
+        """Return how many samples ahead of the start the farthest grid corner lies."""
+        t = self.terrain
+        width, height = t.size_m
+        best = 0.0
+        for gx, gy in ((0, 0), (width, 0), (0, height), (width, height)):
+            cos, sin = math.cos(t.origin.yaw), math.sin(t.origin.yaw)
+            x = t.origin.x + cos * gx - sin * gy
+            y = t.origin.y + sin * gx + cos * gy
+            best = max(best, (x - self.start.x) * math.cos(self.start.yaw)
+                       + (y - self.start.y) * math.sin(self.start.yaw))
+        return int(math.ceil(best / self.step_size))
+
+    def distance(self, index: int) -> float:
+        """Return the distance along the walking direction of a sample index, metres."""
+        return (index - self.origin_index) * self.step_size
+
+    def foot_point(self, leg: int, index: int) -> tuple[float, float, float]:
+        """Return the map point (x, y, z) of leg ``leg``'s foot at track sample ``index``."""
+        s = self.distance(index)
+        u = self.geometry.side(leg) * self.geometry.foot_y + self._lateral[leg][index]
+        x = self.start.x + self._cos * s - self._sin * u
+        y = self.start.y + self._sin * s + self._cos * u
+        return x, y, self._elev[leg][index]
+
+    def feet_points(self, state: WalkState) -> tuple[tuple[float, float, float], ...]:
+        """Return every foot of a stance as map points, leg order."""
+        return tuple(self.foot_point(leg, k) for leg, k in enumerate(state.feet))
+
+    def body_pose(self, state: WalkState) -> Pose2D:
+        """Return the body's pose in the map frame."""
+        s = self.distance(state.body)
+        return Pose2D(self.start.x + self._cos * s, self.start.y + self._sin * s, self.start.yaw)
+
+    def body_distance(self, state: WalkState) -> float:
+        """Return how far the body has walked from the start pose, metres."""
+        return self.distance(state.body)
+
+    def _local(self, leg: int, index: int, body: int) -> tuple[float, float]:
+        """Return a foot in track coordinates relative to the body: (along, lateral)."""
+        return ((index - body) * self.step_size,
+                self.geometry.side(leg) * self.geometry.foot_y + self._lateral[leg][index])
+
+    # -- states ---------------------------------------------------------------------------------
+    def initial_state(self) -> WalkState:
+        """Return the start stance: each foot on the foothold nearest its workspace centre."""
+        body = self.origin_index
+        feet = []
+        for leg, (back, front) in enumerate(self.workspace_cells):
+            centre = (back + front) / 2
+            candidates = [body + k for k in range(back, front + 1) if self._valid[leg][body + k]]
+            if not candidates:
+                raise TerrainError(f'terrain {self.terrain.name!r}: no foothold for the feet of leg '
+                                   f'{leg} at the start pose {self.start}')
+            feet.append(min(candidates, key=lambda k: (abs(k - body - centre), -k)))
+        state = WalkState(body, tuple(feet))
+        if self.margin(state) < self.geometry.stability_margin:
+            raise TerrainError(f'terrain {self.terrain.name!r}: the start stance is not statically stable')
+        return state
+
+    def margin(self, state: WalkState, legs: Iterable[int] | None = None) -> float:
+        """Return the stability margin of the body over the given (default: all) feet."""
+        legs = range(NUM_LEGS) if legs is None else legs
+        hull = convex_hull([self._local(leg, state.feet[leg], state.body) for leg in legs])
+        if len(hull) < 3:
+            return -math.inf
+        return min(-c for _, _, c in edge_constraints(hull))
+
+    def leg_state(self, state: WalkState) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Return ``(p, r)``: largest next step (m) and workspace position of each leg."""
+        p, r = [], []
+        for leg in range(NUM_LEGS):
+            back, front = self.workspace_cells[leg]
+            foot = state.feet[leg]
+            r.append(min(1.0, max(0.0, (state.body + front - foot) / (front - back))))
+            target = self._landing(leg, foot, foot + 1, foot + self.dks_cells)
+            p.append(0.0 if target < 0 else (target - foot) * self.step_size)
+        return tuple(p), tuple(r)
+
+    def levels(self, state: WalkState) -> tuple[int, ...]:
+        """Return the 12 discrete levels of a stance (the observation of the gym environment)."""
+        p, r = self.leg_state(state)
+        return self.discretisation.levels(p, r, self.geometry.workspace_length)
+
+    def key(self, state: WalkState) -> int:
+        """Return the table key of a stance (T-map and Q-table)."""
+        return self.discretisation.key(self.levels(state))
+
+    def is_goal(self, state: WalkState) -> bool:
+        """Return whether the body has reached the goal line."""
+        pose = self.body_pose(state)
+        if abs(self._cos) < 1e-9:
+            return False
+        return (pose.x - self.goal_x) * math.copysign(1.0, self._cos) >= -1e-9
+
+    # -- the transition -------------------------------------------------------------------------
+    def _landing(self, leg: int, foot: int, low: int, high: int) -> int:
+        """Return the forward-most foothold in ``[low, high]`` within step height of ``foot``, or -1."""
+        prev = self._prev[leg]
+        elev = self._elev[leg]
+        limit = self.geometry.max_step_height + 1e-9
+        here = elev[foot]
+        k = prev[min(high, self.track_length - 1)] if high >= 0 else -1
+        while k >= low and k >= 0:
+            if abs(elev[k] - here) <= limit:
+                return k
+            k = prev[k - 1] if k > 0 else -1
+        return -1
+
+    def admissible(self, state: WalkState, action: int) -> bool:
+        """Return whether ``action`` keeps this stance statically stable (before any shift)."""
+        if action not in self._stance:
+            return False
+        return self.margin(state, self._stance[action]) >= self.geometry.stability_margin - 1e-12
+
+    def admissible_actions(self, state: WalkState) -> tuple[int, ...]:
+        """Return the stable-set actions that are admissible in this stance."""
+        return tuple(a for a in self.actions if self.admissible(state, a))
+
+    def step(self, state: WalkState, action: int) -> Transition:
+        """Predict the step ``action`` makes from ``state``; InadmissibleAction if it is unstable."""
+        cached = self._cache.get((state, action))
+        if cached is not None:
+            self.cache_hits += 1
+            return cached
+        self.cache_misses += 1
+        result = self._compute_step(state, action)
+        if len(self._cache) >= self._cache_size:
+            self._cache.clear()
+        self._cache[(state, action)] = result
+        return result
+
+    def _compute_step(self, state: WalkState, action: int) -> Transition:
+        if action not in self._stance:
+            raise InadmissibleAction(f'action {action} is not in the stable action set')
+        g, ds = self.geometry, self.step_size
+        body, feet = state.body, state.feet
+        stance = self._stance[action]
+        swing = self._swing[action]
+        # Stance feet stay in their workspace: the body may advance until one reaches its back limit.
+        stroke = min(feet[j] - (body + self.workspace_cells[j][0]) for j in stance)
+        # Stability: the margin along the shift is linear per edge; find where it hits the minimum.
+        hull = convex_hull([self._local(j, feet[j], body) for j in stance])
+        if len(hull) < 3:
+            raise InadmissibleAction(f'action {action}: the stance feet do not span a polygon')
+        edges = edge_constraints(hull)
+        start_margin = min(-c for _, _, c in edges)
+        if start_margin < g.stability_margin - 1e-12:
+            raise InadmissibleAction(f'action {action}: stability margin {start_margin:.4f} m below '
+                                     f'the minimum {g.stability_margin:.4f} m')
+        stable_shift = math.inf
+        for nx, _, c in edges:
+            if nx < -1e-12:
+                stable_shift = min(stable_shift, (-c - g.stability_margin) / -nx)
+        limit = stroke
+        if stable_shift < math.inf:
+            limit = min(limit, int(math.floor(stable_shift / ds + 1e-9)))
+        limit = max(limit, 0)
+        # The largest shift at which every swing leg still finds a foothold in its workspace.
+        for shift in range(limit, -1, -1):
+            landings = []
+            for leg in swing:
+                back, front = self.workspace_cells[leg]
+                low = max(feet[leg], body + shift + back)
+                k = self._landing(leg, feet[leg], low, body + shift + front)
+                if k < 0:
+                    break
+                landings.append(k)
+            else:
+                break
+        else:  # pragma: no cover - shift 0 always lands (each foot can be put back where it is)
+            raise AssertionError('no landing even without a body shift')
+        new_feet = list(feet)
+        for leg, k in zip(swing, landings):
+            new_feet[leg] = k
+        advance = shift * ds
+        margin = min(min(-c for _, _, c in edges),
+                     min(nx * advance - c for nx, _, c in edges))
+        progress = sum(k - feet[leg] for leg, k in zip(swing, landings)) * ds
+        return Transition(action=action, state=state,
+                          next_state=WalkState(body + shift, tuple(new_feet)),
+                          advance=advance, reward=advance ** self.reward_exponent,
+                          margin=margin, foot_progress=progress)
+
+    def evaluate_all(self, state: WalkState) -> list[Transition]:
+        """Return the transition of every admissible action from ``state``, in action order."""
+        return [self.step(state, a) for a in self.actions if self.admissible(state, a)]
+
+    def is_deadlock(self, state: WalkState) -> bool:
+        """Return whether no admissible action changes the stance (the walk cannot go on)."""
+        return not any(t.moved for t in self.evaluate_all(state))
