@@ -27,8 +27,9 @@ class FootholdMap:
         """Precompute the grown forbidden mask and the roughness under a foot."""
         self.terrain = terrain
         self.geometry = geometry
-        #: Cells of foot pad around the centre cell (a pad of radius r covers ceil(r / res - 0.5)).
-        self.pad_cells = max(0, math.ceil(geometry.foot_radius / terrain.resolution - 0.5))
+        # Wherever the foot centre lies in its cell, a square of ceil(r / res) cells around that
+        # cell covers the whole pad; the safety margin grows it further.
+        self.pad_cells = max(0, math.ceil(geometry.foot_radius / terrain.resolution - 1e-9))
         self.clearance_cells = self.pad_cells + int(geometry.safety_margin_cells)
         forbidden = terrain.classes != CellClass.SAFE
         self.blocked = dilate(forbidden, self.clearance_cells)

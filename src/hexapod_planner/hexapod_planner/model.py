@@ -196,6 +196,37 @@ class WalkingModel:
                 self.geometry.side(leg) * self.geometry.foot_y + self._lateral[leg][index])
 
     # -- states ---------------------------------------------------------------------------------
+    def index_of(self, x: float, y: float) -> int:
+        """Return the track sample index nearest a map point's distance along the walking direction."""
+        s = (x - self.start.x) * self._cos + (y - self.start.y) * self._sin
+        return int(round(s / self.step_size)) + self.origin_index
+
+    def state_from_feet(self, body_xy: tuple[float, float],
+                        feet: Iterable[tuple[float, ...]]) -> WalkState:
+        """Snap a measured body position and six feet (map frame) to the nearest model stance.
+
+        Raises ValueError when a foot is not within one sample of a foothold of its track,
+        so that a stance the model cannot represent is never silently acted on.
+        """
+        feet = [tuple(point) for point in feet]
+        if len(feet) != NUM_LEGS:
+            raise ValueError(f'feet: expected {NUM_LEGS} points, got {len(feet)}')
+        body = self.index_of(body_xy[0], body_xy[1])
+        indices = []
+        for leg, point in enumerate(feet):
+            k = self.index_of(point[0], point[1])
+            if not 0 <= k < self.track_length:
+                raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) is off the terrain')
+            if not self._valid[leg][k]:
+                near = [j for j in (k - 1, k + 1) if 0 <= j < self.track_length and self._valid[leg][j]]
+                if not near:
+                    raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) is not on a foothold '
+                                     f'of its track ({self.footholds.why_not(point[0], point[1])})')
+                k = min(near, key=lambda j: abs(self.foot_point(leg, j)[0] - point[0])
+                        + abs(self.foot_point(leg, j)[1] - point[1]))
+            indices.append(k)
+        return WalkState(body, tuple(indices))
+
     def initial_state(self) -> WalkState:
         """Return the start stance: each foot on the foothold nearest its workspace centre."""
         body = self.origin_index

@@ -198,8 +198,8 @@ class Terrain:
             mark_disc(self, mine.x, mine.y, mine.radius, CellClass.MINE)
 
 
-def mark_disc(terrain: Terrain, x: float, y: float, radius: float, cls: CellClass) -> None:
-    """Set the class of every cell whose centre lies within ``radius`` of ``(x, y)``."""
+def disc_mask(terrain: Terrain, x: float, y: float, radius: float) -> np.ndarray:
+    """Return a mask of the cells whose centre lies within ``radius`` of ``(x, y)``."""
     rows, cols = np.mgrid[0:terrain.rows, 0:terrain.cols]
     gc, gr = terrain.world_to_grid(x, y)
     dist = np.hypot(cols + 0.5 - gc, rows + 0.5 - gr) * terrain.resolution
@@ -208,4 +208,9 @@ def mark_disc(terrain: Terrain, x: float, y: float, radius: float, cls: CellClas
     cell = terrain.cell_of(x, y)
     if cell is not None:
         inside[cell] = True
-    terrain.classes[inside] = cls
+    return inside
+
+
+def mark_disc(terrain: Terrain, x: float, y: float, radius: float, cls: CellClass) -> None:
+    """Set the class of every cell whose centre lies within ``radius`` of ``(x, y)``."""
+    terrain.classes[disc_mask(terrain, x, y, radius)] = cls
