@@ -1,0 +1,563 @@
+"""Step-execution backends behind one interface: kinematic (the model) and PyBullet (physics).
+
+A backend holds one robot on one terrain.  ``reset(state)`` puts it in a model stance;
+``execute(decision)`` runs the safety interlock and then one gait decision, and returns a
+:class:`~hexapod_sim.outcome.SimOutcome` with what was measured.  Both backends fill every
+field of the outcome, so the caller (the sim node, the benchmark, the learner's checks)
+never needs to know which one runs:
+
+* :class:`KinematicBackend` applies the decision exactly as the walking model assumes: the
+  stance feet stay, the swing feet land on their targets, the body shifts by the predicted
+  advance.  No physics, thousands of steps per second.
+* :class:`PyBulletBackend` builds the URDF on the terrain's heightfield and drives the legs
+  by IK along the swing trajectory while the stance legs carry the body forward, with
+  position-controlled joints, lets the robot settle, and measures feet, body, contacts and
+  margin from the physics.
+
+``make_backend('kinematic' | 'pybullet', model, **options)`` picks one by name.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+import time
+from typing import Callable
+
+import numpy as np
+
+from hexapod_msgs_py.domain import GaitDecision, Point3
+from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
+from hexapod_planner.model import WalkingModel, WalkState
+from hexapod_planner.stability import stability_margin
+from hexapod_terrain.grid import CellClass, Pose2D
+
+from .interlock import InterlockVerdict, SafetyInterlock
+from .kinematics import JOINT_NAMES, LegKinematics, LegLimits, map_to_body, yaw_matrix
+from .outcome import Cell, SimOutcome
+from .robot import DriveConfig, SimRobot
+from .trajectory import StepPlan
+from .world import SimWorld, WorldConfig
+
+#: Names accepted by :func:`make_backend`.
+BACKENDS: tuple[str, ...] = ('kinematic', 'pybullet')
+
+
+class Backend(abc.ABC):
+    """The interface of a step-execution backend (see the module docstring)."""
+
+    #: Name of the backend, as given to :func:`make_backend`.
+    name: str = ''
+    #: The 18 joint names of :attr:`joint_positions`, in order.
+    joint_names: tuple[str, ...] = JOINT_NAMES
+
+    def __init__(self, model: WalkingModel, *, interlock: SafetyInterlock | None = None,
+                 limits: LegLimits | None = None, detect_deadlock: bool = True) -> None:
+        """Bind the walking model; the interlock defaults to one built on the model."""
+        self.model = model
+        self.geometry = model.geometry
+        self.kinematics = LegKinematics(model.geometry, limits=limits)
+        self.interlock = interlock or SafetyInterlock(model, kinematics=self.kinematics)
+        self.detect_deadlock = detect_deadlock
+        yaw = model.start.yaw
+        self.direction = np.array([math.cos(yaw), math.sin(yaw)])
+        #: Stances executed since the last reset (the stance index of the step loop).
+        self.stance_index = 0
+
+    # -- the interface ------------------------------------------------------------------------
+    @abc.abstractmethod
+    def reset(self, state: WalkState | None = None) -> None:
+        """Put the robot in a model stance (default: the model's initial stance)."""
+
+    @abc.abstractmethod
+    def execute(self, decision: GaitDecision) -> SimOutcome:
+        """Check and execute one decision and return what was measured."""
+
+    @property
+    @abc.abstractmethod
+    def feet(self) -> tuple[Point3, ...]:
+        """Current foot ground-contact points, map frame, leg order."""
+
+    @property
+    @abc.abstractmethod
+    def body_position(self) -> Point3:
+        """Current body centre, map frame."""
+
+    @property
+    @abc.abstractmethod
+    def body_rpy(self) -> Point3:
+        """Current body roll, pitch and yaw, radians."""
+
+    @property
+    @abc.abstractmethod
+    def joint_positions(self) -> tuple[float, ...]:
+        """Current joint angles in :attr:`joint_names` order, radians."""
+
+    def close(self) -> None:
+        """Release what the backend holds (idempotent)."""
+
+    # -- shared -------------------------------------------------------------------------------
+    @property
+    def body_pose(self) -> Pose2D:
+        """Current body pose in the map frame (x, y, yaw)."""
+        x, y, _ = self.body_position
+        return Pose2D(x, y, self.body_rpy[2])
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated seconds since the backend was made."""
+        return 0.0
+
+    def check(self, decision: GaitDecision) -> InterlockVerdict:
+        """Run the safety interlock on a decision from the current stance, moving nothing."""
+        x, y, _ = self.body_position
+        return self.interlock.check(decision, feet=np.array(self.feet), body_xy=np.array([x, y]),
+                                    yaw=self.body_rpy[2])
+
+    def model_state(self) -> WalkState | None:
+        """Return the current stance snapped to the model, or None if it cannot represent it.
+
+        A measured body a little behind or ahead of its planned place can snap to a body
+        sample that leaves a foot just outside its workspace, which the model cannot step
+        from; the body sample is then moved by one toward the feet when that fits them all.
+        """
+        x, y, _ = self.body_position
+        try:
+            state = self.model.state_from_feet((x, y), self.feet)
+        except ValueError:
+            return None
+        for body in (state.body, state.body - 1, state.body + 1):
+            if all(body + back <= foot <= body + front for foot, (back, front)
+                   in zip(state.feet, self.model.workspace_cells)):
+                return WalkState(body, state.feet)
+        return None
+
+    def _goal_and_deadlock(self) -> tuple[bool, bool, dict[str, str]]:
+        """Return (reached_goal, deadlock, extras) of the current stance."""
+        x, y, _ = self.body_position
+        goal = self.model.is_goal(WalkState(self.model.index_of(x, y), ()))
+        if not self.detect_deadlock:
+            return goal, False, {}
+        state = self.model_state()
+        if state is None:
+            return goal, False, {'model_state': 'the measured stance snaps to no model stance'}
+        return goal, self.model.is_deadlock(state), {}
+
+    def _refused(self, decision: GaitDecision, verdict: InterlockVerdict) -> SimOutcome:
+        """Return the outcome of a refused decision: nothing moved."""
+        feet = self.feet
+        position = self.body_position
+        goal, deadlock, extras = self._goal_and_deadlock()
+        return SimOutcome(
+            step=decision.step, stamp_ns=decision.stamp_ns, executed=False,
+            reason=f'interlock: {verdict.reason}', body_advance=0.0,
+            predicted_advance=float(decision.body_advance), margin=self._static_margin(),
+            predicted_margin=float(decision.margin), feet=feet, body_position=position,
+            body_rpy=self.body_rpy, body_displacement=(0.0, 0.0, 0.0),
+            touched_cells=tuple(() for _ in range(NUM_LEGS)), reached_goal=goal,
+            deadlock=deadlock, refused_by=verdict.check, sim_time=0.0, wall_time=0.0,
+            backend=self.name, extras=extras)
+
+    def _static_margin(self) -> float:
+        """Return the stability margin of the body centre over all six feet."""
+        x, y, _ = self.body_position
+        return stability_margin([foot[:2] for foot in self.feet], (x, y))
+
+    def _cells_report(self, points: np.ndarray) -> tuple[list[Cell | None], list[str], bool]:
+        """Return each point's cell, events for points on non-SAFE cells, and mine contact."""
+        terrain = self.model.terrain
+        cells, events, mine = [], [], False
+        for leg, (x, y, _) in enumerate(points):
+            cell = terrain.cell_of(float(x), float(y))
+            cells.append(cell)
+            cls = terrain.class_at(float(x), float(y))
+            if cls != CellClass.SAFE:
+                events.append(f'{LEG_NAMES[leg]} foot on a {cls.name.lower()} cell {cell}')
+                mine |= cls == CellClass.MINE
+        return cells, events, mine
+
+    def __enter__(self) -> 'Backend':
+        """Return the backend itself."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the backend."""
+        self.close()
+
+
+class KinematicBackend(Backend):
+    """No physics: the decision happens exactly as the walking model predicts."""
+
+    name = 'kinematic'
+
+    def __init__(self, model: WalkingModel, *, interlock: SafetyInterlock | None = None,
+                 limits: LegLimits | None = None, detect_deadlock: bool = True) -> None:
+        """Start in the model's initial stance."""
+        super().__init__(model, interlock=interlock, limits=limits, detect_deadlock=detect_deadlock)
+        self._feet = np.zeros((NUM_LEGS, 3))
+        self._body = np.zeros(3)
+        self._yaw = model.start.yaw
+        self.reset()
+
+    def reset(self, state: WalkState | None = None) -> None:
+        """Put the feet and the body where the model stance says."""
+        state = state or self.model.initial_state()
+        self._feet = np.array(self.model.feet_points(state), dtype=float)
+        pose = self.model.body_pose(state)
+        self._body = np.array([pose.x, pose.y, self._feet[:, 2].mean() + self.geometry.standing_height])
+        self._yaw = pose.yaw
+        self.stance_index = 0
+
+    @property
+    def feet(self) -> tuple[Point3, ...]:
+        """Current foot ground-contact points, map frame, leg order."""
+        return tuple(tuple(float(v) for v in foot) for foot in self._feet)
+
+    @property
+    def body_position(self) -> Point3:
+        """Current body centre, map frame."""
+        return tuple(float(v) for v in self._body)
+
+    @property
+    def body_rpy(self) -> Point3:
+        """The body stays level: (0, 0, yaw)."""
+        return (0.0, 0.0, float(self._yaw))
+
+    @property
+    def joint_positions(self) -> tuple[float, ...]:
+        """Joint angles that put the feet where they are (IK, clamped to the limits)."""
+        local = map_to_body(self._feet + [0.0, 0.0, self.geometry.foot_radius],
+                            position=self._body, rotation=yaw_matrix(self._yaw))
+        angles, _ = self.kinematics.solve(local)
+        return tuple(float(a) for a in angles.ravel())
+
+    def execute(self, decision: GaitDecision) -> SimOutcome:
+        """Apply the decision exactly, after the interlock."""
+        started = time.perf_counter()
+        verdict = self.interlock.check(decision, feet=self._feet, body_xy=self._body[:2],
+                                       yaw=self._yaw)
+        if not verdict.ok:
+            return self._refused(decision, verdict)
+        lift = np.array(decision.lift, dtype=bool)
+        start_feet = self._feet.copy()
+        start_body = self._body.copy()
+        self._feet = np.where(lift[:, None], np.array(decision.targets, dtype=float), self._feet)
+        advance = float(decision.body_advance)
+        self._body = np.array([*(start_body[:2] + self.direction * advance),
+                               self._feet[:, 2].mean() + self.geometry.standing_height])
+        self.stance_index += 1
+        before, events_before, mine_before = self._cells_report(start_feet)
+        after, events_after, mine_after = self._cells_report(self._feet)
+        touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
+                        for b, a in zip(before, after))
+        events = tuple(dict.fromkeys(events_before + events_after))
+        goal, deadlock, extras = self._goal_and_deadlock()
+        return SimOutcome(
+            step=decision.step, stamp_ns=decision.stamp_ns, executed=True, reason='',
+            body_advance=float((self._body[:2] - start_body[:2]) @ self.direction),
+            predicted_advance=advance, margin=verdict.margin,
+            predicted_margin=float(decision.margin), feet=self.feet,
+            body_position=self.body_position, body_rpy=self.body_rpy,
+            body_displacement=tuple(float(v) for v in self._body - start_body),
+            touched_cells=touched, forbidden_contact=bool(events),
+            mine_contact=mine_before or mine_after, contact_events=events,
+            foot_errors=(0.0,) * NUM_LEGS, reached_goal=goal, deadlock=deadlock,
+            sim_time=0.0, wall_time=time.perf_counter() - started, backend=self.name,
+            extras=extras)
+
+
+class PyBulletBackend(Backend):
+    """Physics: the URDF on the terrain heightfield, legs driven by IK, outcome measured."""
+
+    name = 'pybullet'
+
+    def __init__(self, model: WalkingModel, *, gui: bool = False, step_duration: float = 1.0,
+                 lift_height: float | None = None, settle_duration: float = 0.25,
+                 lift_fraction: float = 0.2, control_every: int = 2, sense_every: int = 4,
+                 world_config: WorldConfig | None = None, drive: DriveConfig | None = None,
+                 limits: LegLimits | None = None, interlock: SafetyInterlock | None = None,
+                 detect_deadlock: bool = True, texture: bool = True,
+                 on_frame: Callable[['PyBulletBackend'], None] | None = None,
+                 frame_interval: float = 0.1) -> None:
+        """Build the world and the robot, and put it in the model's initial stance.
+
+        ``step_duration`` and ``settle_duration`` are simulated seconds; ``lift_height``
+        defaults to the geometry's; the IK runs every ``control_every`` physics steps and
+        contacts are sampled every ``sense_every``.  ``on_frame`` (e.g. a
+        :class:`hexapod_sim.camera.FrameRecorder`) is called every ``frame_interval``
+        simulated seconds during a step, to record a run.
+        """
+        super().__init__(model, interlock=interlock, limits=limits, detect_deadlock=detect_deadlock)
+        if step_duration <= 0 or settle_duration < 0:
+            raise ValueError('step_duration must be > 0 and settle_duration >= 0 seconds')
+        if control_every < 1 or sense_every < 1:
+            raise ValueError('control_every and sense_every: expected integers >= 1')
+        self.step_duration = float(step_duration)
+        self.settle_duration = float(settle_duration)
+        self.lift_height = float(self.geometry.lift_height if lift_height is None else lift_height)
+        if self.lift_height < 0:
+            raise ValueError(f'lift_height: must be >= 0, got {self.lift_height!r}')
+        self.lift_fraction = float(lift_fraction)
+        self.control_every = int(control_every)
+        self.sense_every = int(sense_every)
+        self.on_frame = on_frame
+        self.frame_interval = float(frame_interval)
+        self.world = SimWorld(model.terrain, gui=gui, config=world_config, texture=texture)
+        try:
+            self.robot = SimRobot(self.world, self.geometry, limits=limits, drive=drive)
+        except Exception:
+            self.world.close()
+            raise
+        self._pad = np.array([0.0, 0.0, self.geometry.foot_radius])
+        self._last_frame = -math.inf
+        self.reset()
+
+    # -- state --------------------------------------------------------------------------------
+    def reset(self, state: WalkState | None = None) -> None:
+        """Place the robot at a model stance with its feet on the footholds, and settle."""
+        state = state or self.model.initial_state()
+        feet = np.array(self.model.feet_points(state), dtype=float)
+        pose = self.model.body_pose(state)
+        body = np.array([pose.x, pose.y, feet[:, 2].mean() + self.geometry.standing_height])
+        angles, ok = self._ik(feet, body, pose.yaw)
+        if not ok.all():
+            legs = ', '.join(LEG_NAMES[leg] for leg in np.flatnonzero(~ok))
+            raise ValueError(f'reset: the stance is out of reach of legs {legs}')
+        self.robot.reset(position=body, yaw=pose.yaw, angles=angles)
+        self._hold = angles
+        self._run(round(self.settle_duration / self.world.time_step), None)
+        self.stance_index = 0
+
+    @property
+    def feet(self) -> tuple[Point3, ...]:
+        """Foot ground-contact points: the contact point when touching, else below the centre."""
+        return tuple(tuple(float(v) for v in foot) for foot in self._measure_feet())
+
+    @property
+    def body_position(self) -> Point3:
+        """Measured body centre, map frame."""
+        position, _ = self.robot.base_pose()
+        return tuple(float(v) for v in position)
+
+    @property
+    def body_rpy(self) -> Point3:
+        """Measured body roll, pitch and yaw, radians."""
+        return self.robot.base_rpy()
+
+    @property
+    def joint_positions(self) -> tuple[float, ...]:
+        """Measured joint angles, :attr:`joint_names` order, radians."""
+        return tuple(float(a) for a in self.robot.joint_angles().ravel())
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated seconds since the world was built."""
+        return self.world.sim_time
+
+    @property
+    def client(self):
+        """The PyBullet client of the world (for cameras and debugging)."""
+        return self.world.client
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        self.world.close()
+
+    # -- execution ----------------------------------------------------------------------------
+    def execute(self, decision: GaitDecision) -> SimOutcome:
+        """Check the decision; run the step by IK on position-controlled joints; measure."""
+        started_wall = time.perf_counter()
+        started_sim = self.world.sim_time
+        feet0 = self._measure_feet()
+        position0, _ = self.robot.base_pose()
+        yaw0 = self.robot.base_rpy()[2]
+        verdict = self.interlock.check(decision, feet=feet0, body_xy=position0[:2], yaw=yaw0)
+        if not verdict.ok:
+            return self._refused(decision, verdict)
+        lift = np.array(decision.lift, dtype=bool)
+        targets = np.array(decision.targets, dtype=float)
+        feet_end = np.where(lift[:, None], targets, feet0)
+        h = self.geometry.standing_height
+        advance = float(decision.body_advance)
+        # The body ends where the model puts it: on the walking line, at the heading, at the
+        # body sample nearest the measured start plus the advance.  The stance legs so correct
+        # the lateral, yaw and sub-sample drift of earlier steps instead of letting it pile up.
+        start = np.array([self.model.start.x, self.model.start.y])
+        ds = self.model.step_size
+        along = round(float((position0[:2] - start) @ self.direction) / ds) * ds + advance
+        body_start = np.array([position0[0], position0[1], feet0[:, 2].mean() + h])
+        body_end = np.array([*(start + self.direction * along), feet_end[:, 2].mean() + h])
+        plan = StepPlan(body_start=body_start, body_end=body_end, yaw_start=yaw0,
+                        yaw_end=self.model.start.yaw, feet_start=feet0, feet_end=feet_end,
+                        swing=lift, lift_height=self.lift_height, lift_fraction=self.lift_fraction)
+        sensing = _Sensing(self)
+        steps = max(1, round(self.step_duration / self.world.time_step))
+        self._run(steps, sensing, plan=plan)
+        self._run(round(self.settle_duration / self.world.time_step), sensing)
+        self.stance_index += 1
+
+        feet1 = self._measure_feet()
+        position1, _ = self.robot.base_pose()
+        displacement = position1 - position0
+        failures = sensing.failures + self._joint_limit_hits()
+        goal, deadlock, extras = self._goal_and_deadlock()
+        extras['final_margin'] = f'{self._contact_margin(sensing.last_support):.6f}'
+        return SimOutcome(
+            step=decision.step, stamp_ns=decision.stamp_ns, executed=True, reason='',
+            body_advance=float(displacement[:2] @ self.direction), predicted_advance=advance,
+            margin=sensing.min_margin, predicted_margin=float(decision.margin),
+            feet=tuple(tuple(float(v) for v in foot) for foot in feet1),
+            body_position=tuple(float(v) for v in position1), body_rpy=self.body_rpy,
+            body_displacement=tuple(float(v) for v in displacement),
+            touched_cells=tuple(tuple(cells) for cells in sensing.touched),
+            forbidden_contact=sensing.forbidden, mine_contact=sensing.mine,
+            body_contact=sensing.body_contact, contact_events=tuple(sensing.events),
+            ik_failures=tuple(failures),
+            foot_errors=tuple(float(e) for e in np.hypot(*(feet1 - feet_end)[:, :2].T)),
+            reached_goal=goal, deadlock=deadlock, sim_time=self.world.sim_time - started_sim,
+            wall_time=time.perf_counter() - started_wall, backend=self.name, extras=extras)
+
+    def _run(self, steps: int, sensing: '_Sensing | None', *,
+             plan: StepPlan | None = None) -> None:
+        """Step the physics ``steps`` times, following ``plan`` or holding the last command."""
+        world, robot = self.world, self.robot
+        tick = self.control_every * world.time_step
+        for k in range(steps):
+            if plan is not None and k % self.control_every == 0:
+                phase = min(1.0, (k + self.control_every) / steps)
+                local = self._leg_targets(plan, phase)
+                angles, ok = self.kinematics.solve(local)
+                if not ok.all() and sensing is not None:
+                    sensing.ik_failed(local, phase)
+                robot.command(angles, (angles - self._hold) / tick)
+                self._hold = angles
+            elif k == 0:
+                robot.command(self._hold)
+            world.step()
+            if sensing is not None and k % self.sense_every == 0:
+                sensing.sample()
+            if self.on_frame is not None and world.sim_time - self._last_frame >= self.frame_interval:
+                self._last_frame = world.sim_time
+                self.on_frame(self)
+        if sensing is not None:
+            sensing.sample()
+
+    def _leg_targets(self, plan: StepPlan, phase: float) -> np.ndarray:
+        """Return the foot centres (6, 3) in the body frame that the legs should reach now.
+
+        Stance legs: the planned (fixed) feet seen from the planned body pose, so that they
+        push the body along its plan.  Swing legs: the planned foot point seen from the
+        measured body pose, so that the foot lands on its foothold even when the body is a
+        little off its plan.
+        """
+        feet = plan.feet_at(phase) + self._pad
+        stance = map_to_body(feet, position=plan.body_at(phase),
+                             rotation=yaw_matrix(plan.yaw_at(phase)))
+        if not plan.swing.any():
+            return stance
+        position, rotation = self.robot.base_pose()
+        swing = map_to_body(feet, position=position, rotation=rotation)
+        return np.where(plan.swing[:, None], swing, stance)
+
+    def _ik(self, feet: np.ndarray, body: np.ndarray, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+        """Return joint angles (6, 3) and an ok mask that put ground points under a level body."""
+        local = map_to_body(feet + self._pad, position=body, rotation=yaw_matrix(yaw))
+        return self.kinematics.solve(local)
+
+    def _measure_feet(self) -> np.ndarray:
+        """Return the feet's ground points (6, 3): the mean ground contact, else centre - radius."""
+        centres = self.robot.foot_centres()
+        feet = centres - self._pad
+        touching: dict[int, list] = {}
+        for contact in self.robot.contacts():
+            leg = self.robot.foot_leg(contact.link)
+            if leg is not None and contact.other == self.world.ground:
+                touching.setdefault(leg, []).append(contact.position)
+        for leg, points in touching.items():
+            feet[leg] = np.mean(points, axis=0)
+        return feet
+
+    def _contact_margin(self, support: dict[int, np.ndarray]) -> float:
+        """Return the margin of the robot's centre of mass over the feet in ground contact."""
+        if len(support) < 3:
+            return -math.inf
+        com = self.robot.centre_of_mass()
+        return stability_margin([tuple(p[:2]) for p in support.values()], (com[0], com[1]))
+
+    def _joint_limit_hits(self) -> list[str]:
+        """Return the joints measured beyond their limits (by more than 0.01 rad)."""
+        angles = self.robot.joint_angles().ravel()
+        return [f'{name}: at {math.degrees(a):.1f} deg, beyond its limits'
+                for name, a, low, high in zip(JOINT_NAMES, angles, self.robot.lower, self.robot.upper)
+                if a < low - 0.01 or a > high + 0.01]
+
+
+class _Sensing:
+    """Accumulates the contact measurements of one step of the PyBullet backend."""
+
+    def __init__(self, backend: PyBulletBackend) -> None:
+        self.backend = backend
+        self.touched: list[dict[Cell, None]] = [{} for _ in range(NUM_LEGS)]
+        self.events: list[str] = []
+        self.failures: list[str] = []
+        self.forbidden = False
+        self.mine = False
+        self.body_contact = False
+        self.min_margin = math.inf
+        self.last_support: dict[int, np.ndarray] = {}
+        self._failed_legs: set[int] = set()
+
+    def _event(self, text: str) -> None:
+        if text not in self.events:
+            self.events.append(text)
+
+    def sample(self) -> None:
+        """Read the contacts now: cells touched, forbidden and mine contacts, margin."""
+        backend = self.backend
+        robot, world, terrain = backend.robot, backend.world, backend.model.terrain
+        support: dict[int, list] = {}
+        for contact in robot.contacts():
+            leg = robot.foot_leg(contact.link)
+            label = robot.link_label(contact.link)
+            if world.is_mine(contact.other):
+                self.mine = self.forbidden = True
+                mine = world.mine_bodies[contact.other]
+                self._event(f'{label} touched the mine at ({mine.x:.3f}, {mine.y:.3f})')
+                continue
+            if contact.other != world.ground:
+                continue
+            x, y, _ = contact.position
+            cell = terrain.cell_of(x, y)
+            cls = terrain.class_at(x, y)
+            if cls != CellClass.SAFE:
+                self.forbidden = True
+                self.mine |= cls == CellClass.MINE
+                self._event(f'{label} touched a {cls.name.lower()} cell {cell}')
+            if leg is None:
+                self.body_contact = True
+                self._event(f'{label} touched the ground at ({x:.3f}, {y:.3f})')
+                continue
+            if cell is not None:
+                self.touched[leg][cell] = None
+            support.setdefault(leg, []).append(contact.position)
+        self.last_support = {leg: np.mean(points, axis=0) for leg, points in support.items()}
+        self.min_margin = min(self.min_margin, backend._contact_margin(self.last_support))
+
+    def ik_failed(self, local: np.ndarray, phase: float) -> None:
+        """Record, once per leg, why the IK could not reach body-frame foot centres (6, 3)."""
+        for solution in self.backend.kinematics.inverse(local):
+            if not solution.ok and solution.leg not in self._failed_legs:
+                self._failed_legs.add(solution.leg)
+                self.failures.append(f'{solution.reason} (at phase {phase:.2f})')
+
+
+def make_backend(name: str, model: WalkingModel, **options) -> Backend:
+    """Return a backend by name ('kinematic' or 'pybullet') with its keyword options."""
+    if name == 'kinematic':
+        options.pop('gui', None)
+        for key in ('step_duration', 'lift_height', 'settle_duration'):
+            options.pop(key, None)
+        return KinematicBackend(model, **options)
+    if name == 'pybullet':
+        return PyBulletBackend(model, **options)
+    raise ValueError(f'unknown backend {name!r}; expected one of {", ".join(BACKENDS)}')
