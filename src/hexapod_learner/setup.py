@@ -21,7 +21,9 @@ setup(
     zip_safe=True,
     maintainer='Hexapod demining maintainers',
     maintainer_email='hexapod-maintainers@example.org',
-    description='Gait decisions for the hexapod: exact heuristic, T-map production system, Q-learning, composed controller, oracle, training and evaluation tools, and the learner node.',
+    description=('Gait decisions for the hexapod: exact heuristic, T-map production system, '
+                 'Q-learning, composed controller, oracle, training and evaluation tools, '
+                 'and the learner node.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

@@ -1,0 +1,146 @@
+"""The composed controller (the source's Fig. 5): T-map on basic ground, Q-learning on complex.
+
+Before each decision the terrain complexity of the region ahead of the body
+(:func:`hexapod_terrain.complexity.terrain_complexity`, 0 = flat and free, 1 = no foothold)
+is compared with ``complexity_threshold``: below it the T-map decides (a stored action on a
+hit, the exact heuristic on a miss), at or above it the Q-learner does (Alg. 3 by default,
+or Alg. 2).  Every decision records the method that made it: ``'tmap'`` for a T-map hit,
+``'heuristic'`` for a miss, ``'qlearning'`` for the learner; ``info['complexity']`` holds the
+measured value.  Only the learner that decided learns from the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Callable
+import weakref
+
+from hexapod_planner.model import Transition, WalkingModel, WalkState
+
+from .policy import Decision
+from .qlearning import QLearningPolicy
+from .stochastic import StochasticQPolicy
+from .tmap import TMapPolicy
+
+ComplexityFn = Callable[[WalkingModel, WalkState], float]
+
+
+@dataclass
+class ComposedConfig:
+    """Parameters of the composed controller."""
+
+    #: Complexity ahead of the body at or above which the Q-learner decides, in [0, 1].
+    complexity_threshold: float = 0.05
+    #: The learner of complex terrain: 'stochastic' (Alg. 3) or 'qlearning' (Alg. 2).
+    complex_method: str = 'stochastic'
+    #: Length of the region ahead of the body the complexity is measured over, metres.
+    ahead: float = 0.8
+    #: Half-width of that region, metres.
+    half_width: float = 0.45
+
+    def __post_init__(self) -> None:
+        """Reject a threshold or learner that cannot be used."""
+        if not 0.0 <= self.complexity_threshold <= 1.0:
+            raise ValueError('complexity_threshold: expected a number in [0, 1], got '
+                             f'{self.complexity_threshold!r}')
+        if self.complex_method not in ('stochastic', 'qlearning'):
+            raise ValueError("complex_method: expected 'stochastic' or 'qlearning', got "
+                             f'{self.complex_method!r}')
+
+
+class TerrainComplexity:
+    """The complexity ahead of a stance's body pose, computed once per model and body index."""
+
+    def __init__(self, *, ahead: float = 0.8, half_width: float = 0.45) -> None:
+        """Set the measured region."""
+        self.ahead = ahead
+        self.half_width = half_width
+        self._memo: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+    def __call__(self, model: WalkingModel, state: WalkState) -> float:
+        """Return the complexity ahead of ``state``'s body, 0 to 1."""
+        memo = self._memo.get(model)
+        if memo is None:
+            memo = self._memo[model] = {}
+        value = memo.get(state.body)
+        if value is None:
+            from hexapod_terrain.complexity import terrain_complexity
+
+            g = model.geometry
+            value = memo[state.body] = terrain_complexity(
+                model.terrain, model.body_pose(state), ahead=self.ahead,
+                half_width=self.half_width, margin_cells=int(g.safety_margin_cells),
+                foot_radius=g.foot_radius, max_foot_roughness=g.max_foot_roughness)
+        return value
+
+
+class ComposedPolicy:
+    """Heuristic with T-map below the complexity threshold, Q-learning at or above it."""
+
+    name = 'composed'
+
+    def __init__(self, config: ComposedConfig | None = None, *,
+                 tmap: TMapPolicy | None = None,
+                 learner: QLearningPolicy | StochasticQPolicy | None = None,
+                 complexity: ComplexityFn | None = None) -> None:
+        """Compose a T-map and a learner; ``complexity`` overrides the terrain measure."""
+        self.config = config or ComposedConfig()
+        self.tmap = tmap or TMapPolicy()
+        if learner is None:
+            learner = (StochasticQPolicy() if self.config.complex_method == 'stochastic'
+                       else QLearningPolicy())
+        self.learner = learner
+        self.complexity = complexity or TerrainComplexity(ahead=self.config.ahead,
+                                                          half_width=self.config.half_width)
+        self.methods: dict[str, int] = {}
+        self._last_by_learner = False
+
+    @property
+    def learning(self) -> bool:
+        """Whether the T-map stores misses and the learner explores and updates."""
+        return self.learner.learning
+
+    @learning.setter
+    def learning(self, value: bool) -> None:
+        self.tmap.learning = value
+        self.learner.learning = value
+
+    def configure(self, **changes: Any) -> None:
+        """Change the threshold at run time; other keys go to the learner."""
+        if 'complexity_threshold' in changes:
+            self.config = replace(self.config,
+                                  complexity_threshold=changes.pop('complexity_threshold'))
+        if changes:
+            self.learner.configure(**changes)
+
+    def decide(self, model: WalkingModel, state: WalkState) -> Decision:
+        """Measure the complexity ahead and let the T-map or the learner decide."""
+        value = self.complexity(model, state)
+        use_learner = value >= self.config.complexity_threshold
+        decision = (self.learner if use_learner else self.tmap).decide(model, state)
+        self._last_by_learner = use_learner
+        self.methods[decision.method] = self.methods.get(decision.method, 0) + 1
+        return Decision(decision.action, decision.method, decision.transition,
+                        dict(decision.info, complexity=value))
+
+    def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
+        """Let the learner learn from a step it decided."""
+        if self._last_by_learner:
+            self.learner.learn(model, transition, next_state)
+
+    def reset(self) -> None:
+        """Reset the parts' per-walk state and the method counts."""
+        self.tmap.reset()
+        self.learner.reset()
+        self.methods = {}
+        self._last_by_learner = False
+
+    @property
+    def tables(self) -> dict[str, Any]:
+        """The tables to save, by name ('tmap' and 'q')."""
+        return {**self.tmap.tables, **self.learner.tables}
+
+    def set_tables(self, tables: dict) -> None:
+        """Replace the tables with loaded ones (missing names keep the current table)."""
+        self.tmap.set_tables(tables)
+        self.learner.set_tables(tables)

@@ -1,0 +1,119 @@
+"""Build any decision method by name: :func:`make_policy`.
+
+Names (and aliases): ``heuristic``; ``tmap``; ``q`` or ``qlearning`` (Alg. 2); ``q3`` or
+``stochastic`` (Alg. 3); ``composed``; ``tripod``; ``random``; ``oracle``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any, Mapping
+
+from .baselines import RandomPolicy, TripodPolicy
+from .composed import ComposedPolicy
+from .config import LearnerConfig
+from .heuristic import HeuristicPolicy
+from .oracle import OraclePolicy
+from .policy import Policy
+from .qlearning import QLearningPolicy
+from .stochastic import StochasticQPolicy
+from .tables import TableFile
+from .tmap import TMapPolicy
+
+#: Canonical policy names.
+POLICY_NAMES = ('heuristic', 'tmap', 'qlearning', 'stochastic', 'composed', 'tripod', 'random',
+                'oracle')
+#: Accepted aliases of the canonical names.
+ALIASES = {'q': 'qlearning', 'q2': 'qlearning', 'alg2': 'qlearning', 'q3': 'stochastic',
+           'alg3': 'stochastic', 'alg1': 'tmap', 't-map': 'tmap'}
+#: Policies that hold tables (and so can be trained, saved and loaded).
+LEARNERS = ('tmap', 'qlearning', 'stochastic', 'composed')
+
+
+def canonical_name(name: str) -> str:
+    """Return the canonical policy name of a name or alias; ValueError if unknown."""
+    key = str(name).strip().lower()
+    key = ALIASES.get(key, key)
+    if key not in POLICY_NAMES:
+        raise ValueError(f'unknown policy {name!r}; known: {", ".join(POLICY_NAMES)} '
+                         f'(aliases: {", ".join(sorted(ALIASES))})')
+    return key
+
+
+def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = None, *,
+                seed: int | None = None, tables: TableFile | None = None,
+                learning: bool | None = None) -> Policy:
+    """Build the policy ``name`` from a configuration (defaults when None).
+
+    ``seed`` overrides the seeds of the random parts; ``tables`` (a loaded table file) fills
+    the tables of a learner; ``learning`` overrides the learners' learning switch.
+    """
+    key = canonical_name(name)
+    if config is None:
+        config = LearnerConfig()
+    elif not isinstance(config, LearnerConfig):
+        config = LearnerConfig.from_mapping(config)
+    q_config = config.qlearning
+    s_config = config.stochastic
+    r_config = config.random
+    if seed is not None:
+        q_config = replace(q_config, seed=seed)
+        s_config = replace(s_config, seed=seed)
+        r_config = replace(r_config, seed=seed)
+    if learning is not None:
+        q_config = replace(q_config, learning=learning)
+        s_config = replace(s_config, learning=learning)
+    t_config = replace(config.tmap, learning=config.tmap.learning if learning is None
+                       else learning)
+    policy: Any
+    if key == 'heuristic':
+        policy = HeuristicPolicy(config.heuristic)
+    elif key == 'tmap':
+        policy = TMapPolicy(t_config)
+    elif key == 'qlearning':
+        policy = QLearningPolicy(q_config)
+    elif key == 'stochastic':
+        policy = StochasticQPolicy(s_config)
+    elif key == 'composed':
+        learner = (StochasticQPolicy(s_config) if config.composed.complex_method == 'stochastic'
+                   else QLearningPolicy(q_config))
+        policy = ComposedPolicy(config.composed, tmap=TMapPolicy(t_config), learner=learner)
+    elif key == 'tripod':
+        policy = TripodPolicy(config.tripod)
+    elif key == 'random':
+        policy = RandomPolicy(r_config)
+    else:
+        policy = OraclePolicy(config.oracle)
+    if tables is not None and hasattr(policy, 'set_tables'):
+        policy.set_tables(tables.tables)
+        schedule = tables.meta.get('schedule')
+        if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
+            policy.set_schedule_state(schedule)
+    return policy
+
+
+def save_policy_tables(path: Any, policy: Policy, model: Any, *,
+                       meta: Mapping[str, Any] | None = None) -> Any:
+    """Save a learner's tables atomically, with the model's discretisation and action set."""
+    from .tables import save_tables
+
+    if not hasattr(policy, 'tables'):
+        raise ValueError(f'{policy.name}: this policy has no tables to save')
+    info = {'policy': policy.name, **dict(meta or {})}
+    if hasattr(policy, 'schedule_state'):
+        info['schedule'] = policy.schedule_state()
+    return save_tables(path, policy.tables, discretisation=model.discretisation,
+                       actions=model.actions, meta=info)
+
+
+def load_policy_tables(path: Any, policy: Policy, model: Any) -> TableFile:
+    """Load a table file into a learner; the learner is unchanged if the file is refused."""
+    from .tables import load_tables
+
+    loaded = load_tables(path, discretisation=model.discretisation, actions=model.actions)
+    if hasattr(policy, 'set_tables'):
+        policy.set_tables(loaded.tables)
+    schedule = loaded.meta.get('schedule')
+    if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
+        policy.set_schedule_state(schedule)
+    return loaded

@@ -1,0 +1,154 @@
+"""The interface every gait decision method shares, and a memo of what they ask the model.
+
+A policy looks at a stance of the walking model and answers with a :class:`Decision`: the
+action (a leg-lift bit mask of :mod:`hexapod_msgs_py.legs`), the method that made it (one of
+:data:`hexapod_msgs_py.domain.METHODS`) and the model's :class:`Transition` for it.  Learning
+policies also :meth:`Policy.learn` from the step that was actually made.
+
+Every policy chooses only among the *moves* of a stance: the admissible actions (statically
+stable, see :meth:`WalkingModel.admissible`) whose step changes the stance.  An admissible
+action that leaves the stance as it is would be a no-op the walk could repeat for ever, so it
+is never chosen while a move exists; a stance without moves is a deadlock, and the decision
+then carries no transition and ``info['reason'] == 'deadlock'``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Protocol, runtime_checkable
+import weakref
+
+from hexapod_planner.model import Transition, WalkingModel, WalkState
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One gait decision: what to lift, who decided, and the model's prediction of the step."""
+
+    #: Action index (bit ``i`` set when leg ``i`` lifts); None when no step can be made.
+    action: int | None
+    #: The method that made the decision, one of :data:`hexapod_msgs_py.domain.METHODS`.
+    method: str
+    #: The model's prediction of the step, or None when no step can be made (see ``info``).
+    transition: Transition | None
+    #: Extra facts: ``reason`` when there is no transition, ``hit`` for the T-map, ...
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """The small interface of every decision method."""
+
+    #: Name under which :func:`hexapod_learner.factory.make_policy` builds the policy.
+    name: str
+
+    def decide(self, model: WalkingModel, state: WalkState) -> Decision:
+        """Return the decision for ``state`` (learners may also update tables while searching)."""
+
+    def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
+        """Learn from the step ``transition`` predicted and the stance ``next_state`` reached."""
+
+    def reset(self) -> None:
+        """Forget the per-walk state (phase, plan, exploration of this walk); keep the tables."""
+
+
+def deadlock_decision(method: str, **info: Any) -> Decision:
+    """Return the decision of a stance without moves."""
+    return Decision(None, method, None, {'reason': 'deadlock', **info})
+
+
+def heuristic_rank(transition: Transition) -> tuple[float, float, int]:
+    """Return the exact heuristic's order: reward, then foot progress, then lower action index."""
+    return transition.reward, transition.foot_progress, -transition.action
+
+
+def best_by_heuristic(moves: tuple[Transition, ...]) -> Transition:
+    """Return the move with the largest immediate reward (ties: see :func:`heuristic_rank`)."""
+    return max(moves, key=heuristic_rank)
+
+
+def actual_reward(model: WalkingModel, state: WalkState, next_state: WalkState) -> float:
+    """Return ``c = l ** n`` for the body advance ``l`` actually made between two stances."""
+    advance = max(0.0, model.distance(next_state.body) - model.distance(state.body))
+    return advance ** model.reward_exponent
+
+
+class ModelCache:
+    """Memo of the table key, the admissible transitions and the moves of each stance.
+
+    The walking model caches single steps; this adds what the policies ask per stance, so that
+    a T-map hit or a Q-table look-up on a known stance costs a few dictionary look-ups.
+    Bounded: when ``max_states`` stances are held, the memo starts again empty.
+    """
+
+    def __init__(self, model: WalkingModel, *, max_states: int = 200_000) -> None:
+        """Bind the memo to one model."""
+        self.model = model
+        self.max_states = max_states
+        self._keys: dict[WalkState, int] = {}
+        self._transitions: dict[WalkState, dict[int, Transition]] = {}
+        self._moves: dict[WalkState, tuple[Transition, ...]] = {}
+
+    def clear(self) -> None:
+        """Forget every stance."""
+        self._keys.clear()
+        self._transitions.clear()
+        self._moves.clear()
+
+    def key(self, state: WalkState) -> int:
+        """Return the 12-D table key of a stance (see :meth:`WalkingModel.key`)."""
+        key = self._keys.get(state)
+        if key is None:
+            if len(self._keys) >= self.max_states:
+                self._keys.clear()
+            key = self._keys[state] = self.model.key(state)
+        return key
+
+    def transitions(self, state: WalkState) -> dict[int, Transition]:
+        """Return action -> transition for every admissible action of a stance."""
+        found = self._transitions.get(state)
+        if found is None:
+            if len(self._transitions) >= self.max_states:
+                self._transitions.clear()
+                self._moves.clear()
+            found = {t.action: t for t in self.model.evaluate_all(state)}
+            self._transitions[state] = found
+        return found
+
+    def moves(self, state: WalkState) -> tuple[Transition, ...]:
+        """Return the admissible transitions that change the stance, in action order."""
+        found = self._moves.get(state)
+        if found is None:
+            found = tuple(t for t in self.transitions(state).values() if t.moved)
+            self._moves[state] = found
+        return found
+
+    def move(self, state: WalkState, action: int) -> Transition | None:
+        """Return the transition of ``action`` if it is admissible and moves, else None.
+
+        Checks only this one action when the stance has not been fully evaluated yet, which
+        keeps a T-map hit on a new stance cheap.
+        """
+        known = self._transitions.get(state)
+        if known is not None:
+            found = known.get(action)
+        elif action in self.model.actions and self.model.admissible(state, action):
+            found = self.model.step(state, action)
+        else:
+            found = None
+        return found if found is not None and found.moved else None
+
+    def is_terminal(self, state: WalkState) -> bool:
+        """Return whether a walk ends in this stance: goal line reached or deadlock."""
+        return self.model.is_goal(state) or not self.moves(state)
+
+
+_CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def cache_for(model: WalkingModel) -> ModelCache:
+    """Return the memo shared by every policy for ``model`` (made on first use)."""
+    cache = _CACHES.get(model)
+    if cache is None:
+        cache = _CACHES[model] = ModelCache(model)
+    return cache

@@ -1,0 +1,236 @@
+"""Online tabular Q-learning with Boltzmann exploration (the source's Alg. 2).
+
+With ``(p, r)`` the 12-D state key of a stance, ``t`` an action, ``c = l ** n`` the reward
+(body advance ``l``) and ``(p', r')`` the key of the stance reached, each executed step
+updates::
+
+    Q(p, r, t) += a * (c + g * max_t' Q(p', r', t') - Q(p, r, t))
+    a = a0 * n0 / (n0 + n(p, r, t))
+
+where ``n(p, r, t)`` counts the earlier updates of the entry (so the first update uses
+``a0``), ``g`` is the discount ``gamma`` and the max runs over the moves (admissible actions
+that change the stance, see :mod:`hexapod_learner.policy`) of the stance reached.  At the
+goal line or in a deadlock nothing follows, so the target is ``c`` alone.  The end of a
+K-step pass is a time limit, not an end of the task: it is bootstrapped like any other step.
+
+Actions are drawn with probability proportional to ``exp(Q(p, r, t) / L)`` over the moves of
+the stance; the temperature ``L`` decays with every decision ``k`` made while learning,
+``L_k = max(Lmin, L0 * b ** k)``.  With learning off, or ``L`` at 0, the choice is greedy;
+ties of ``Q`` (e.g. on a key never seen) are broken by the exact heuristic's order, so an
+untrained table walks like the heuristic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import math
+import random
+from typing import Any, Sequence
+
+from hexapod_planner.model import Transition, WalkingModel, WalkState
+
+from .policy import actual_reward, cache_for, deadlock_decision, Decision, heuristic_rank
+from .tables import QTable
+
+
+@dataclass
+class QLearningConfig:
+    """Parameters of Alg. 2 (names of the source in brackets)."""
+
+    #: Initial learning rate [a0], in (0, 1].
+    alpha0: float = 0.5
+    #: Learning-rate decay constant [n0]: ``a = a0 * n0 / (n0 + n)`` after ``n`` updates.
+    n0: float = 20.0
+    #: Discount factor [g] of the next stance's value, in [0, 1].
+    gamma: float = 0.9
+    #: Initial Boltzmann temperature [L0], in reward units (metres of advance for n = 1).
+    temperature0: float = 0.05
+    #: Lowest temperature [Lmin] the schedule decays to.
+    temperature_min: float = 0.0005
+    #: Temperature decay factor per decision [b], in (0, 1]: ``L_k = max(Lmin, L0 * b ** k)``.
+    temperature_decay: float = 0.9995
+    #: Value of an entry never updated (0 = neutral: every reward is >= 0).
+    q_init: float = 0.0
+    #: Update the table and explore; off: greedy decisions, table read-only.
+    learning: bool = True
+    #: Seed of the exploration's random generator (None: from the operating system).
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        """Reject values outside the ranges of the update rule."""
+        check_q_config(self)
+
+
+def check_q_config(config: Any) -> None:
+    """Validate the Q-learning fields shared by Alg. 2 and Alg. 3."""
+    if not 0.0 < config.alpha0 <= 1.0:
+        raise ValueError(f'alpha0: expected a number in (0, 1], got {config.alpha0!r}')
+    if not config.n0 > 0:
+        raise ValueError(f'n0: expected a number > 0, got {config.n0!r}')
+    if not 0.0 <= config.gamma <= 1.0:
+        raise ValueError(f'gamma: expected a number in [0, 1], got {config.gamma!r}')
+    for name in ('temperature0', 'temperature_min'):
+        value = getattr(config, name, 0.0)
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f'{name}: expected a number >= 0, got {value!r}')
+    decay = getattr(config, 'temperature_decay', 1.0)
+    if not 0.0 < decay <= 1.0:
+        raise ValueError(f'temperature_decay: expected a number in (0, 1], got {decay!r}')
+
+
+def learning_rate(alpha0: float, n0: float, updates: int) -> float:
+    """Return ``a = a0 * n0 / (n0 + n)`` for an entry updated ``n`` times before."""
+    return alpha0 * n0 / (n0 + updates)
+
+
+def temperature(decisions: int, *, temperature0: float, temperature_min: float,
+                temperature_decay: float) -> float:
+    """Return ``L_k = max(Lmin, L0 * b ** k)`` after ``k`` exploring decisions."""
+    return max(temperature_min, temperature0 * temperature_decay ** decisions)
+
+
+def q_target(reward: float, next_best: float, *, gamma: float, terminal: bool) -> float:
+    """Return the target ``c + g * max Q(p', r', t')`` (``c`` alone at a terminal stance)."""
+    return reward if terminal else reward + gamma * next_best
+
+
+def boltzmann_probabilities(values: Sequence[float], temperature_value: float) -> list[float]:
+    """Return ``exp(Q / L)`` normalised; a zero temperature puts all mass on the maxima."""
+    top = max(values)
+    if temperature_value <= 0:
+        best = [1.0 if v == top else 0.0 for v in values]
+        return [b / sum(best) for b in best]
+    weights = [math.exp((v - top) / temperature_value) for v in values]
+    total = sum(weights)
+    return [w / total for w in weights]
+
+
+def greedy_move(table: QTable, key: int, moves: Sequence[Transition]) -> Transition:
+    """Return the move of largest ``Q`` (ties by the exact heuristic's order)."""
+    row = table.values.get(key)
+    if row is None:
+        return max(moves, key=heuristic_rank)
+    q_init = table.q_init
+    return max(moves, key=lambda t: (row.get(t.action, q_init),) + heuristic_rank(t))
+
+
+class QUpdater:
+    """The update rule on a table: the part Alg. 2 and Alg. 3 share."""
+
+    def __init__(self, table: QTable, config: Any) -> None:
+        """Bind the rule to a table and a config with alpha0, n0 and gamma."""
+        self.table = table
+        self.config = config
+        self.updates = 0
+
+    def next_value(self, model: WalkingModel, next_state: WalkState) -> tuple[float, bool]:
+        """Return ``max_t' Q(p', r', t')`` over the moves of a stance, and if it is terminal."""
+        cache = cache_for(model)
+        if model.is_goal(next_state):
+            return 0.0, True
+        moves = cache.moves(next_state)
+        if not moves:
+            return 0.0, True
+        return self.table.best_value(cache.key(next_state), [t.action for t in moves]), False
+
+    def update(self, model: WalkingModel, state: WalkState, action: int, reward: float,
+               next_state: WalkState) -> float:
+        """Apply one Q-learning update for a step; return the new ``Q(p, r, t)``."""
+        cache = cache_for(model)
+        key = cache.key(state)
+        next_best, terminal = self.next_value(model, next_state)
+        config = self.config
+        target = q_target(reward, next_best, gamma=config.gamma, terminal=terminal)
+        alpha = learning_rate(config.alpha0, config.n0, self.table.count(key, action))
+        self.updates += 1
+        return self.table.update(key, action, target, alpha)
+
+
+class QLearningPolicy:
+    """Alg. 2: Boltzmann exploration, one update per executed step."""
+
+    name = 'qlearning'
+
+    def __init__(self, config: QLearningConfig | None = None, *,
+                 table: QTable | None = None) -> None:
+        """Build the policy over a (possibly pre-filled) table."""
+        self.config = config or QLearningConfig()
+        self.table = table if table is not None else QTable(q_init=self.config.q_init)
+        self.updater = QUpdater(self.table, self.config)
+        self.rng = random.Random(self.config.seed)
+        #: Exploring decisions made so far: the clock of the temperature schedule.
+        self.decisions = 0
+
+    @property
+    def learning(self) -> bool:
+        """Whether the policy explores and updates."""
+        return self.config.learning
+
+    @learning.setter
+    def learning(self, value: bool) -> None:
+        self.config.learning = bool(value)
+
+    def configure(self, **changes: Any) -> None:
+        """Change parameters at run time (validated; the table is kept)."""
+        self.config = replace(self.config, **changes)
+        self.updater.config = self.config
+        if 'seed' in changes:
+            self.rng.seed(self.config.seed)
+
+    @property
+    def temperature(self) -> float:
+        """The current Boltzmann temperature ``L``."""
+        c = self.config
+        return temperature(self.decisions, temperature0=c.temperature0,
+                           temperature_min=c.temperature_min,
+                           temperature_decay=c.temperature_decay)
+
+    def decide(self, model: WalkingModel, state: WalkState) -> Decision:
+        """Draw a move by Boltzmann exploration (greedy when not learning)."""
+        cache = cache_for(model)
+        moves = cache.moves(state)
+        if not moves:
+            return deadlock_decision('qlearning')
+        key = cache.key(state)
+        chosen = greedy_move(self.table, key, moves)
+        explored = False
+        if self.config.learning:
+            level = self.temperature
+            self.decisions += 1
+            if level > 0 and len(moves) > 1:
+                values = [self.table.value(key, t.action) for t in moves]
+                pick = self.rng.choices(moves, boltzmann_probabilities(values, level))[0]
+                explored = pick is not chosen
+                chosen = pick
+        return Decision(chosen.action, 'qlearning', chosen,
+                        {'key': key, 'explored': explored,
+                         'q': self.table.value(key, chosen.action)})
+
+    def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
+        """Update ``Q`` for the executed step (reward from the advance actually made)."""
+        if not self.config.learning:
+            return
+        reward = actual_reward(model, transition.state, next_state)
+        self.updater.update(model, transition.state, transition.action, reward, next_state)
+
+    def reset(self) -> None:
+        """Keep everything: the schedule runs on over walks, the table is kept."""
+
+    @property
+    def tables(self) -> dict[str, QTable]:
+        """The tables to save, by name."""
+        return {'q': self.table}
+
+    def set_tables(self, tables: dict) -> None:
+        """Replace the tables with loaded ones (missing names keep the current table)."""
+        if 'q' in tables:
+            self.table = tables['q']
+            self.updater.table = self.table
+
+    def schedule_state(self) -> dict[str, int]:
+        """Return the exploration clock, saved with the table so training can resume."""
+        return {'decisions': self.decisions}
+
+    def set_schedule_state(self, values: dict) -> None:
+        """Restore the exploration clock saved by :meth:`schedule_state`."""
+        self.decisions = int(values.get('decisions', self.decisions))

@@ -1,0 +1,151 @@
+"""Q-learning with the stochastic multi-exploration strategy (the source's Alg. 3).
+
+At each stance the learner first runs ``explorations`` one-step explorations on the terrain
+model: each picks, epsilon-greedily, one of the moves not yet explored at this stance (with
+probability ``e`` uniformly at random, else the one of largest ``Q``), predicts its step on
+the model and applies the Q-learning update of :mod:`hexapod_learner.qlearning` to it.  With
+``explorations`` at least the number of moves, every move is explored once.  Then the
+greedy move (largest ``Q`` after the updates, ties by the exact heuristic's order) is
+executed.  The exploration rate follows ``e = e0 * n0 / (n0 + n(p, r))``, with ``n(p, r)``
+the number of updates made so far at the stance's key.
+
+Because the explorations already updated ``Q`` for the step that is executed, :meth:`learn`
+updates again only when the stance actually reached differs from the model's prediction
+(on a real robot, a slip or a refused step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import random
+from typing import Any
+
+from hexapod_planner.model import Transition, WalkingModel, WalkState
+
+from .policy import actual_reward, cache_for, deadlock_decision, Decision
+from .qlearning import check_q_config, greedy_move, QUpdater
+from .tables import QTable
+
+
+@dataclass
+class StochasticConfig:
+    """Parameters of Alg. 3 (names of the source in brackets)."""
+
+    #: Initial learning rate [a0], in (0, 1].
+    alpha0: float = 0.5
+    #: Learning-rate decay constant [n0]: ``a = a0 * n0 / (n0 + n)`` after ``n`` updates.
+    n0: float = 20.0
+    #: Discount factor [g] of the next stance's value, in [0, 1].
+    gamma: float = 0.9
+    #: One-step model explorations per stance (updates of ``Q``); >= the number of moves
+    #: (at most 17 for the default geometry) explores every move once.
+    explorations: int = 17
+    #: Initial exploration rate [e0] of the epsilon-greedy choice, in [0, 1].
+    epsilon0: float = 0.5
+    #: Decay constant of the exploration rate: ``e = e0 * n0 / (n0 + n(p, r))``.
+    epsilon_n0: float = 20.0
+    #: Value of an entry never updated (0 = neutral: every reward is >= 0).
+    q_init: float = 0.0
+    #: Explore and update; off: greedy decisions, table read-only.
+    learning: bool = True
+    #: Seed of the exploration's random generator (None: from the operating system).
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        """Reject values outside the ranges of the update rule and schedules."""
+        check_q_config(self)
+        if not (isinstance(self.explorations, int) and self.explorations >= 0):
+            raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
+        if not 0.0 <= self.epsilon0 <= 1.0:
+            raise ValueError(f'epsilon0: expected a number in [0, 1], got {self.epsilon0!r}')
+        if not self.epsilon_n0 > 0:
+            raise ValueError(f'epsilon_n0: expected a number > 0, got {self.epsilon_n0!r}')
+
+
+def exploration_rate(epsilon0: float, epsilon_n0: float, visits: int) -> float:
+    """Return ``e = e0 * n0 / (n0 + n)`` after ``n`` updates at a state key."""
+    return epsilon0 * epsilon_n0 / (epsilon_n0 + visits)
+
+
+class StochasticQPolicy:
+    """Alg. 3: epsilon-greedy model explorations with updates, then the greedy move."""
+
+    name = 'stochastic'
+
+    def __init__(self, config: StochasticConfig | None = None, *,
+                 table: QTable | None = None) -> None:
+        """Build the policy over a (possibly pre-filled) table."""
+        self.config = config or StochasticConfig()
+        self.table = table if table is not None else QTable(q_init=self.config.q_init)
+        self.updater = QUpdater(self.table, self.config)
+        self.rng = random.Random(self.config.seed)
+        self.explorations_made = 0
+
+    @property
+    def learning(self) -> bool:
+        """Whether the policy explores and updates."""
+        return self.config.learning
+
+    @learning.setter
+    def learning(self, value: bool) -> None:
+        self.config.learning = bool(value)
+
+    def configure(self, **changes: Any) -> None:
+        """Change parameters at run time (validated; the table is kept)."""
+        self.config = replace(self.config, **changes)
+        self.updater.config = self.config
+        if 'seed' in changes:
+            self.rng.seed(self.config.seed)
+
+    def explore(self, model: WalkingModel, state: WalkState,
+                moves: tuple[Transition, ...]) -> int:
+        """Run the explorations of one stance on the model; return how many were made."""
+        config = self.config
+        key = cache_for(model).key(state)
+        left = list(moves)
+        made = 0
+        while left and made < config.explorations:
+            rate = exploration_rate(config.epsilon0, config.epsilon_n0, self.table.visits(key))
+            if len(left) > 1 and self.rng.random() < rate:
+                pick = left[self.rng.randrange(len(left))]
+            else:
+                pick = greedy_move(self.table, key, left)
+            left.remove(pick)
+            self.updater.update(model, state, pick.action, pick.reward, pick.next_state)
+            made += 1
+        self.explorations_made += made
+        return made
+
+    def decide(self, model: WalkingModel, state: WalkState) -> Decision:
+        """Explore on the model (when learning), then return the greedy move."""
+        cache = cache_for(model)
+        moves = cache.moves(state)
+        if not moves:
+            return deadlock_decision('qlearning')
+        made = self.explore(model, state, moves) if self.config.learning else 0
+        key = cache.key(state)
+        chosen = greedy_move(self.table, key, moves)
+        return Decision(chosen.action, 'qlearning', chosen,
+                        {'key': key, 'explorations': made,
+                         'q': self.table.value(key, chosen.action)})
+
+    def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
+        """Update ``Q`` again only when the step reached another stance than predicted."""
+        if not self.config.learning or next_state == transition.next_state:
+            return
+        reward = actual_reward(model, transition.state, next_state)
+        self.updater.update(model, transition.state, transition.action, reward, next_state)
+
+    def reset(self) -> None:
+        """Keep everything: the schedules depend on the table's counts only."""
+
+    @property
+    def tables(self) -> dict[str, QTable]:
+        """The tables to save, by name."""
+        return {'q': self.table}
+
+    def set_tables(self, tables: dict) -> None:
+        """Replace the tables with loaded ones (missing names keep the current table)."""
+        if 'q' in tables:
+            self.table = tables['q']
+            self.updater.table = self.table

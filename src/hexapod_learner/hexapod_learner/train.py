@@ -1,0 +1,296 @@
+"""``hexapod_train``: train Alg. 2, Alg. 3 or the T-map over passes of the K-step cycle.
+
+A *pass* is one K-step cycle (K = 11, the source's step cycle) from the start pose, with
+learning on.  After each pass the learnt policy walks the same cycle again greedily, with
+learning off (``greedy_distance``), which is what the learning curve and the targets read;
+the oracle's best K-step distance from the same stance is the line it is scored against.
+With ``--family N`` the passes cycle over N seeded terrains of the spec.
+
+Writes the table (versioned, atomic: see :mod:`hexapod_learner.tables`), a CSV with one row
+per pass and a PNG learning curve in the style of the source's Figs. 9 to 11.
+
+Example::
+
+    hexapod_train --method q3 --passes 300 --terrain mixed --out train_out
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from dataclasses import asdict, dataclass
+import math
+from pathlib import Path
+import sys
+import time
+from typing import Callable, Sequence
+
+from hexapod_planner.model import WalkingModel
+
+from .config import LearnerConfig, load_learner_config
+from .episode import run_episode
+from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
+from .oracle import best_distance
+from .policy import Policy
+from .progress import ProgressBar
+
+TRAINABLE = ('qlearning', 'stochastic', 'tmap')
+
+
+@dataclass
+class PassResult:
+    """One training pass."""
+
+    #: Pass number, from 1.
+    index: int
+    terrain: str
+    #: Body distance of the learning pass (with exploration), metres.
+    distance: float
+    #: Body distance of the greedy walk after the pass (learning off), metres; NaN if skipped.
+    greedy_distance: float
+    #: Oracle's best distance in the same number of steps from the same stance, metres.
+    oracle_distance: float
+    #: ``greedy_distance / oracle_distance`` (``distance / oracle`` if greedy was skipped).
+    ratio: float
+    steps: int
+    #: Table entries after the pass.
+    entries: int
+    #: Model transitions the learner used in the pass: one per Q update (Alg. 3 explores
+    #: several per step) or one per step for the T-map.
+    transitions: int
+    #: Wall time of the pass (learning pass only), seconds.
+    seconds: float
+
+
+def learner_transitions(policy: Policy) -> int:
+    """Return the model transitions a learner has learnt from so far (its Q updates)."""
+    parts = [policy, getattr(policy, 'learner', None)]
+    return sum(part.updater.updates for part in parts if hasattr(part, 'updater'))
+
+
+def table_entries(policy: Policy) -> int:
+    """Return the number of entries of a learner's tables."""
+    return sum(len(t) for t in getattr(policy, 'tables', {}).values())
+
+
+def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes: int,
+          horizon: int = 11, greedy: bool = True, oracle: bool = True,
+          on_pass: Callable[[PassResult], None] | None = None) -> list[PassResult]:
+    """Run ``passes`` learning passes over the models in turn; return one result per pass."""
+    oracles: dict[int, float] = {}
+    results = []
+    for index in range(passes):
+        name, model = models[index % len(models)]
+        if oracle and id(model) not in oracles:
+            oracles[id(model)] = best_distance(model, model.initial_state(),
+                                               horizon=horizon).distance
+        before = learner_transitions(policy)
+        begin = time.perf_counter()
+        episode = run_episode(model, policy, max_steps=horizon, learn=True, record=False,
+                              check_footholds=False, horizon=horizon)
+        seconds = time.perf_counter() - begin
+        transitions = learner_transitions(policy) - before or episode.summary.steps
+        greedy_distance = math.nan
+        if greedy:
+            learning = policy.learning
+            policy.learning = False
+            try:
+                greedy_distance = run_episode(model, policy, max_steps=horizon, record=False,
+                                              check_footholds=False,
+                                              horizon=horizon).summary.distance
+            finally:
+                policy.learning = learning
+        best = oracles.get(id(model), math.nan)
+        score = greedy_distance if greedy else episode.summary.distance
+        result = PassResult(index + 1, name, episode.summary.distance, greedy_distance, best,
+                            score / best if best and best > 0 else math.nan,
+                            episode.summary.steps, table_entries(policy), transitions, seconds)
+        results.append(result)
+        if on_pass is not None:
+            on_pass(result)
+    return results
+
+
+def first_pass_reaching(results: Sequence[PassResult], fraction: float) -> int | None:
+    """Return the first pass whose ratio to the oracle is at least ``fraction``."""
+    for result in results:
+        if result.ratio >= fraction - 1e-9:
+            return result.index
+    return None
+
+
+def write_csv(path: Path, results: Sequence[PassResult]) -> None:
+    """Write one row per pass."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open('w', newline='') as stream:
+        names = list(PassResult.__dataclass_fields__)
+        writer = csv.DictWriter(stream, fieldnames=names)
+        writer.writeheader()
+        for result in results:
+            writer.writerow(asdict(result))
+
+
+def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str,
+                        horizon: int = 11) -> None:
+    """Draw distance in the K-step cycle against passes, the oracle as a line (PNG)."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    passes = [r.index for r in results]
+    oracles = {r.oracle_distance for r in results if math.isfinite(r.oracle_distance)}
+    single = len(oracles) == 1
+    fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
+    if single:
+        ax.plot(passes, [r.distance for r in results], color='0.7', lw=0.8,
+                label='learning pass (exploring)')
+        if any(math.isfinite(r.greedy_distance) for r in results):
+            ax.plot(passes, [r.greedy_distance for r in results], color='tab:blue', lw=1.6,
+                    label='greedy walk after the pass')
+        best = oracles.pop()
+        ax.axhline(best, color='tab:red', ls='--', lw=1.2, label=f'oracle ({best:.2f} m)')
+        ax.axhline(0.95 * best, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
+        ax.set_ylabel(f'distance in the {horizon}-step cycle (m)')
+    else:
+        ax.plot(passes, [r.distance / r.oracle_distance if r.oracle_distance else math.nan
+                         for r in results], color='0.7', lw=0.8, label='learning pass')
+        ax.plot(passes, [r.ratio for r in results], color='tab:blue', lw=1.6,
+                label='greedy walk after the pass')
+        ax.axhline(1.0, color='tab:red', ls='--', lw=1.2, label='oracle')
+        ax.axhline(0.95, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
+        ax.set_ylabel(f'{horizon}-step distance / oracle')
+    ax.set_xlabel('passes')
+    ax.set_title(title)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(loc='lower right', fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, object]:
+    """Parse ``--set section.name=value`` items (values as YAML scalars)."""
+    import yaml
+
+    values: dict[str, object] = {}
+    for item in items:
+        key, equals, text = item.partition('=')
+        if not equals or not key.strip():
+            raise ValueError(f'--set: expected section.name=value, got {item!r}')
+        values[key.strip()] = yaml.safe_load(text)
+    return values
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command-line parser."""
+    from hexapod_terrain.generators import add_terrain_arguments
+
+    parser = argparse.ArgumentParser(
+        prog='hexapod_train', description=__doc__.split('\n\n')[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument('--method', default='q3',
+                        help='q3/stochastic (Alg. 3), q/qlearning (Alg. 2) or tmap (Alg. 1)')
+    parser.add_argument('--passes', type=int, default=300, help='learning passes')
+    parser.add_argument('--horizon', type=int, default=11, help='steps per pass (K)')
+    parser.add_argument('--family', type=int, default=1, metavar='N',
+                        help='train over N terrains of the spec, seeds --seed .. --seed+N-1')
+    parser.add_argument('--config', default=None, metavar='YAML',
+                        help='learner parameter file (ROS 2 param file form)')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help='override a parameter, e.g. qlearning.alpha0=0.3 (repeatable)')
+    parser.add_argument('--learner-seed', type=int, default=0,
+                        help='seed of the exploration (-1: from the operating system)')
+    parser.add_argument('--out', default='train_out', help='folder of the outputs')
+    parser.add_argument('--table', default=None, help='table file (default OUT/METHOD.table)')
+    parser.add_argument('--csv', default=None, help='CSV file (default OUT/METHOD_passes.csv)')
+    parser.add_argument('--plot', default=None, help='PNG file (default OUT/METHOD_curve.png)')
+    parser.add_argument('--resume', action='store_true', help='start from the table file')
+    parser.add_argument('--no-greedy', action='store_true',
+                        help='skip the greedy walk after each pass')
+    parser.add_argument('--no-oracle', action='store_true', help='skip the oracle search')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    add_terrain_arguments(parser, default='mixed')
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the tool."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from hexapod_terrain.generators import load_terrain_arg
+
+    try:
+        method = canonical_name(args.method)
+    except ValueError as error:
+        parser.error(str(error))
+    if method not in TRAINABLE:
+        parser.error(f'--method: {args.method!r} cannot be trained; use q3, q or tmap')
+    if args.passes < 1 or args.horizon < 1 or args.family < 1:
+        parser.error('--passes, --horizon and --family must be >= 1')
+    try:
+        config = load_learner_config(args.config) if args.config else LearnerConfig()
+        config = config.updated(parse_overrides(args.set))
+    except ValueError as error:
+        parser.error(str(error))
+    models = []
+    for offset in range(args.family):
+        seed = None if args.seed is None and args.family == 1 else (args.seed or 0) + offset
+        try:
+            terrain = load_terrain_arg(args.terrain, start=args.start, goal_x=args.goal_x,
+                                       seed=seed)
+            model = WalkingModel(terrain)
+            model.initial_state()
+        except ValueError as error:
+            parser.error(f'--terrain {args.terrain!r}: {error}')
+        label = terrain.name if args.family == 1 else f'{terrain.name}#seed={seed}'
+        models.append((label, model))
+    out = Path(args.out)
+    table_path = Path(args.table) if args.table else out / f'{method}.table'
+    csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
+    plot_path = Path(args.plot) if args.plot else out / f'{method}_curve.png'
+    seed = None if args.learner_seed < 0 else args.learner_seed
+    policy = make_policy(method, config, seed=seed, learning=True)
+    if args.resume and table_path.exists():
+        try:
+            load_policy_tables(table_path, policy, models[0][1])
+        except ValueError as error:
+            print(f'hexapod_train: {error}', file=sys.stderr)
+            return 2
+    bar = ProgressBar(args.passes, label=f'{method} ', enabled=not args.quiet)
+
+    def show(result: PassResult) -> None:
+        bar.update(result.index, f'd={result.distance:.2f} greedy={result.greedy_distance:.2f}'
+                   f' oracle={result.oracle_distance:.2f} entries={result.entries}')
+
+    begin = time.perf_counter()
+    results = train(policy, models, passes=args.passes, horizon=args.horizon,
+                    greedy=not args.no_greedy, oracle=not args.no_oracle, on_pass=show)
+    bar.close()
+    elapsed = time.perf_counter() - begin
+    save_policy_tables(table_path, policy, models[0][1], meta={
+        'method': method, 'passes': args.passes, 'terrain': args.terrain,
+        'family': args.family, 'seed': args.seed, 'horizon': args.horizon,
+        'config': config.to_parameters()})
+    write_csv(csv_path, results)
+    title = f'{method} on {models[0][0]}' + (f' (+{args.family - 1} more)'
+                                             if args.family > 1 else '')
+    plot_learning_curve(plot_path, results, title=title, horizon=args.horizon)
+    transitions = sum(r.transitions for r in results)
+    train_seconds = sum(r.seconds for r in results)
+    reach95 = first_pass_reaching(results, 0.95)
+    last = results[-1]
+    print(f'{method}: {args.passes} passes in {elapsed:.1f} s; '
+          f'{transitions / max(train_seconds, 1e-9):,.0f} model transitions/s while learning; '
+          f'table entries {last.entries}')
+    print(f'last pass: distance {last.distance:.3f} m, greedy {last.greedy_distance:.3f} m, '
+          f'oracle {last.oracle_distance:.3f} m, ratio {last.ratio:.3f}; '
+          f'first pass at >= 95% of the oracle: {reach95 if reach95 else "none"}')
+    print(f'wrote {table_path}, {csv_path}, {plot_path}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
