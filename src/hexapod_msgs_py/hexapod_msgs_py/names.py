@@ -1,0 +1,159 @@
+"""Every topic name, service name and frame id of the workspace, in one place.
+
+Topics (the ``qos`` column names the function of :mod:`hexapod_msgs_py.qos`):
+
+=========================== =================================== ======= =========
+topic                       type                                qos     frame
+=========================== =================================== ======= =========
+/terrain/footprint_map      nav_msgs/msg/OccupancyGrid          latched map
+/terrain/elevation          sensor_msgs/msg/Image (32FC1)       latched map
+/terrain/markers            visualization_msgs/msg/MarkerArray  latched map
+/hexapod/footholds          geometry_msgs/msg/PoseArray         step    map
+/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray step    base_link
+/hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray step    base_link
+/hexapod/gait_decision      diagnostic_msgs/msg/DiagnosticArray step    map
+/hexapod/step_outcome       diagnostic_msgs/msg/DiagnosticArray step    map
+/hexapod/odom               nav_msgs/msg/Odometry               sensor  odom
+/hexapod/joint_states       sensor_msgs/msg/JointState          sensor  (none)
+/robot_description          std_msgs/msg/String                 latched (none)
+=========================== =================================== ======= =========
+
+The footprint map holds 0 for a safe cell, 100 for a forbidden one (a mine and its
+safety disc) and -1 for unknown.  The elevation image is aligned cell for cell with the
+grid, row 0 being grid row 0 (the lowest ``y``), the same order as ``OccupancyGrid.data``.
+The footholds are six poses in leg order whose ``header.stamp`` is the stance stamp.
+
+Services:
+
+========================= =====================
+service                   type
+========================= =====================
+/terrain/get_map          nav_msgs/srv/GetMap
+/terrain/load_map         nav_msgs/srv/LoadMap
+/hexapod/decide_now       std_srvs/srv/Trigger
+/hexapod/save_tables      std_srvs/srv/Trigger
+/hexapod/reset_episode    std_srvs/srv/Trigger
+/hexapod/set_learning     std_srvs/srv/SetBool
+========================= =====================
+
+Frames: ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin), ``base_link``
+(the body), and one foot frame per leg, ``r1_foot`` .. ``l3_foot``:
+
+>>> foot_frame('L2')
+'l2_foot'
+>>> topic_spec(LEG_STATE_TOPIC).type_name
+'diagnostic_msgs/msg/DiagnosticArray'
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hexapod_msgs_py.legs import leg_index, LEG_NAMES
+
+# Topics.
+FOOTPRINT_MAP_TOPIC: str = '/terrain/footprint_map'
+ELEVATION_TOPIC: str = '/terrain/elevation'
+MARKERS_TOPIC: str = '/terrain/markers'
+FOOTHOLDS_TOPIC: str = '/hexapod/footholds'
+LEG_STATE_TOPIC: str = '/hexapod/leg_state'
+ADMISSIBLE_ACTIONS_TOPIC: str = '/hexapod/admissible_actions'
+GAIT_DECISION_TOPIC: str = '/hexapod/gait_decision'
+STEP_OUTCOME_TOPIC: str = '/hexapod/step_outcome'
+ODOM_TOPIC: str = '/hexapod/odom'
+JOINT_STATES_TOPIC: str = '/hexapod/joint_states'
+ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
+
+# Services.
+GET_MAP_SERVICE: str = '/terrain/get_map'
+LOAD_MAP_SERVICE: str = '/terrain/load_map'
+DECIDE_NOW_SERVICE: str = '/hexapod/decide_now'
+SAVE_TABLES_SERVICE: str = '/hexapod/save_tables'
+RESET_EPISODE_SERVICE: str = '/hexapod/reset_episode'
+SET_LEARNING_SERVICE: str = '/hexapod/set_learning'
+
+# Frames.
+MAP_FRAME: str = 'map'
+ODOM_FRAME: str = 'odom'
+BASE_FRAME: str = 'base_link'
+
+#: ``hardware_id`` of every DiagnosticStatus the workspace publishes.
+HARDWARE_ID: str = 'hexapod'
+
+
+def foot_frame(leg: str) -> str:
+    """Return the frame id of the foot of leg ``leg`` (``'R1'`` -> ``'r1_foot'``)."""
+    leg_index(leg)
+    return f'{leg.lower()}_foot'
+
+
+#: Foot frame ids in leg order.
+FOOT_FRAMES: tuple[str, ...] = tuple(foot_frame(leg) for leg in LEG_NAMES)
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One row of the wire table of topics."""
+
+    name: str
+    #: Interface name as ``ros2 topic list -t`` prints it, ``pkg/msg/Type``.
+    type_name: str
+    #: ``'latched'``, ``'step'`` or ``'sensor'``: the QoS function of :mod:`hexapod_msgs_py.qos`.
+    qos: str
+    #: Frame of ``header.frame_id`` (empty for a message without a header).
+    frame_id: str
+    #: One line on what the topic carries.
+    description: str
+
+
+@dataclass(frozen=True)
+class ServiceSpec:
+    """One row of the wire table of services."""
+
+    name: str
+    #: Interface name, ``pkg/srv/Type``.
+    type_name: str
+    description: str
+
+
+TOPICS: tuple[TopicSpec, ...] = (
+    TopicSpec(FOOTPRINT_MAP_TOPIC, 'nav_msgs/msg/OccupancyGrid', 'latched', MAP_FRAME,
+              'where a foot may stand: 0 safe, 100 forbidden, -1 unknown'),
+    TopicSpec(ELEVATION_TOPIC, 'sensor_msgs/msg/Image', 'latched', MAP_FRAME,
+              'terrain height per grid cell, 32FC1, rows in OccupancyGrid order'),
+    TopicSpec(MARKERS_TOPIC, 'visualization_msgs/msg/MarkerArray', 'latched', MAP_FRAME,
+              'mines as red cylinders for RViz'),
+    TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'step', MAP_FRAME,
+              'six current foot positions in leg order, stamped with the stance'),
+    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', BASE_FRAME,
+              'the 12-D state: p and r per leg'),
+    TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step',
+              BASE_FRAME, 'the safe actions of the stance with their predicted advance'),
+    TopicSpec(GAIT_DECISION_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', MAP_FRAME,
+              'which legs lift, their targets, and which method decided'),
+    TopicSpec(STEP_OUTCOME_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', MAP_FRAME,
+              'what the undercarriage did with the decision'),
+    TopicSpec(ODOM_TOPIC, 'nav_msgs/msg/Odometry', 'sensor', ODOM_FRAME,
+              'body pose odom -> base_link and forward speed'),
+    TopicSpec(JOINT_STATES_TOPIC, 'sensor_msgs/msg/JointState', 'sensor', '',
+              'joint angles of the 18 leg joints'),
+    TopicSpec(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', 'latched', '',
+              'URDF of the walker'),
+)
+
+SERVICES: tuple[ServiceSpec, ...] = (
+    ServiceSpec(GET_MAP_SERVICE, 'nav_msgs/srv/GetMap', 'the current footprint map'),
+    ServiceSpec(LOAD_MAP_SERVICE, 'nav_msgs/srv/LoadMap', 'load a terrain file by URL or path'),
+    ServiceSpec(DECIDE_NOW_SERVICE, 'std_srvs/srv/Trigger', 'decide for the current stance now'),
+    ServiceSpec(SAVE_TABLES_SERVICE, 'std_srvs/srv/Trigger', 'write the learned tables to disk'),
+    ServiceSpec(RESET_EPISODE_SERVICE, 'std_srvs/srv/Trigger', 'start a new episode'),
+    ServiceSpec(SET_LEARNING_SERVICE, 'std_srvs/srv/SetBool', 'switch learning on or off'),
+)
+
+
+def topic_spec(name: str) -> TopicSpec:
+    """Return the wire-table row of topic ``name``; ValueError for a topic not in the table."""
+    for spec in TOPICS:
+        if spec.name == name:
+            return spec
+    raise ValueError(f'topic: {name!r} is not one of the workspace topics')

@@ -1,0 +1,88 @@
+"""The wire table: names, frames, QoS profiles and the installed config file agree."""
+
+from pathlib import Path
+
+import pytest
+
+from hexapod_msgs_py import names, qos
+from hexapod_msgs_py.legs import LEG_NAMES
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'hexapod_msgs_py.yaml'
+
+
+def _constants(suffix: str) -> dict[str, str]:
+    return {key: value for key, value in vars(names).items() if key.endswith(suffix)}
+
+
+def test_every_topic_constant_is_in_the_table_once() -> None:
+    table = [spec.name for spec in names.TOPICS]
+    assert len(table) == len(set(table))
+    assert set(_constants('_TOPIC').values()) == set(table)
+    assert all(name.startswith('/') for name in table)
+
+
+def test_every_service_constant_is_in_the_table_once() -> None:
+    table = [spec.name for spec in names.SERVICES]
+    assert len(table) == len(set(table))
+    assert set(_constants('_SERVICE').values()) == set(table)
+
+
+def test_types_and_frames_of_the_brief() -> None:
+    spec = names.topic_spec
+    assert spec(names.FOOTPRINT_MAP_TOPIC).type_name == 'nav_msgs/msg/OccupancyGrid'
+    assert spec(names.ELEVATION_TOPIC).type_name == 'sensor_msgs/msg/Image'
+    assert spec(names.FOOTHOLDS_TOPIC).frame_id == names.MAP_FRAME
+    assert spec(names.ODOM_TOPIC).frame_id == names.ODOM_FRAME
+    assert spec(names.LEG_STATE_TOPIC).frame_id == names.BASE_FRAME
+    assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
+            and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
+                               names.JOINT_STATES_TOPIC)} == {
+        'diagnostic_msgs/msg/DiagnosticArray'}
+    assert {s.qos for s in names.TOPICS} == {'latched', 'step', 'sensor'}
+
+
+def test_foot_frames_follow_leg_order() -> None:
+    assert names.FOOT_FRAMES == tuple(f'{leg.lower()}_foot' for leg in LEG_NAMES)
+    assert names.foot_frame('R3') == 'r3_foot'
+    with pytest.raises(ValueError, match='R7'):
+        names.foot_frame('R7')
+
+
+def test_unknown_topic_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match='/no/such'):
+        names.topic_spec('/no/such')
+
+
+def test_interface_types_exist() -> None:
+    import importlib
+    for spec in (*names.TOPICS, *names.SERVICES):
+        package, kind, type_name = spec.type_name.split('/')
+        assert hasattr(importlib.import_module(f'{package}.{kind}'), type_name), spec
+
+
+def test_config_file_lists_the_same_wire_table() -> None:
+    yaml = pytest.importorskip('yaml')
+    config = yaml.safe_load(CONFIG.read_text())
+    assert config['topics'] == {
+        spec.name: {'type': spec.type_name, 'qos': spec.qos, 'frame': spec.frame_id}
+        for spec in names.TOPICS}
+    assert config['services'] == {spec.name: spec.type_name for spec in names.SERVICES}
+    assert config['frames']['feet'] == list(names.FOOT_FRAMES)
+    assert config['frames']['map'] == names.MAP_FRAME
+    assert config['frames']['odom'] == names.ODOM_FRAME
+    assert config['frames']['base'] == names.BASE_FRAME
+
+
+def test_qos_profiles() -> None:
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
+    latched = qos.latched_qos()
+    assert (latched.reliability, latched.durability, latched.history, latched.depth) == (
+        ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, HistoryPolicy.KEEP_LAST, 1)
+    for profile in (qos.step_qos(), qos.sensor_qos()):
+        assert (profile.reliability, profile.durability, profile.depth) == (
+            ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 10)
+    assert qos.qos_for_topic(names.FOOTPRINT_MAP_TOPIC) == latched
+    assert qos.qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC) == latched
+    assert qos.qos_for_topic(names.MARKERS_TOPIC) == latched
+    assert qos.qos_for_topic(names.GAIT_DECISION_TOPIC) == qos.step_qos()
+    assert qos.qos_for_topic(names.ODOM_TOPIC) == qos.sensor_qos()
