@@ -117,20 +117,30 @@ class Backend(abc.ABC):
     def model_state(self) -> WalkState | None:
         """Return the current stance snapped to the model, or None if it cannot represent it.
 
-        A measured body a little behind or ahead of its planned place can snap to a body
-        sample that leaves a foot just outside its workspace, which the model cannot step
-        from; the body sample is then moved by one toward the feet when that fits them all.
+        :meth:`WalkingModel.state_from_feet` rounds each foot to its nearest track sample.
+        A foot that slipped by about half a sample, or a body a little off its place, can so
+        land one sample outside its leg workspace, from where the model cannot step; the
+        body sample and such feet are then moved by one sample, onto footholds, when that
+        puts every foot in its workspace.
         """
         x, y, _ = self.body_position
         try:
             state = self.model.state_from_feet((x, y), self.feet)
         except ValueError:
             return None
+        best: tuple[int, WalkState] | None = None
         for body in (state.body, state.body - 1, state.body + 1):
-            if all(body + back <= foot <= body + front for foot, (back, front)
-                   in zip(state.feet, self.model.workspace_cells)):
-                return WalkState(body, state.feet)
-        return None
+            feet, moves = [], abs(body - state.body)
+            for leg, (foot, (back, front)) in enumerate(zip(state.feet, self.model.workspace_cells)):
+                k = min(max(foot, body + back), body + front)
+                if abs(k - foot) > 1 or not self.model.tracks[leg].valid[k]:
+                    break
+                feet.append(k)
+                moves += abs(k - foot)
+            else:
+                if best is None or moves < best[0]:
+                    best = (moves, WalkState(body, tuple(feet)))
+        return None if best is None else best[1]
 
     def _goal_and_deadlock(self) -> tuple[bool, bool, dict[str, str]]:
         """Return (reached_goal, deadlock, extras) of the current stance."""
@@ -330,7 +340,7 @@ class PyBulletBackend(Backend):
 
     @property
     def feet(self) -> tuple[Point3, ...]:
-        """Foot ground-contact points: the contact point when touching, else below the centre."""
+        """Measured feet: the pad centres from the link states, lowered by the foot radius."""
         return tuple(tuple(float(v) for v in foot) for foot in self._measure_feet())
 
     @property
@@ -465,17 +475,12 @@ class PyBulletBackend(Backend):
         return self.kinematics.solve(local)
 
     def _measure_feet(self) -> np.ndarray:
-        """Return the feet's ground points (6, 3): the mean ground contact, else centre - radius."""
-        centres = self.robot.foot_centres()
-        feet = centres - self._pad
-        touching: dict[int, list] = {}
-        for contact in self.robot.contacts():
-            leg = self.robot.foot_leg(contact.link)
-            if leg is not None and contact.other == self.world.ground:
-                touching.setdefault(leg, []).append(contact.position)
-        for leg, points in touching.items():
-            feet[leg] = np.mean(points, axis=0)
-        return feet
+        """Return the feet (6, 3) as the model means them: under the pad centre, one radius down.
+
+        The contact point itself is not used: on a slope it lies off to the side of the pad
+        centre by up to ``foot_radius * sin(slope)``, while a foothold names the pad centre.
+        """
+        return self.robot.foot_centres() - self._pad
 
     def _contact_margin(self, support: dict[int, np.ndarray]) -> float:
         """Return the margin of the robot's centre of mass over the feet in ground contact."""

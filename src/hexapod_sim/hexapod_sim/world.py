@@ -10,10 +10,12 @@ cell centre and is placed at the grid's centre, raised by the middle of the heig
 the ground height at every cell centre is then exactly the cell's elevation (as seen by
 :meth:`SimWorld.ground_height`).  The terrain's origin yaw turns the heightfield.
 
-Cell classes become physics: HOLE cells are lowered by ``hole_depth`` and OBSTACLE cells
-raised by ``obstacle_height`` in the heightfield; every mine is a red cylinder body (and a
-MINE cell that no listed mine covers gets a red block), collidable, so that a foot or the
-body touching it shows up as a contact.  A texture paints the classes on the ground.
+The terrain generators already sink holes and raise rubble in the elevation, so by default
+the heightfield is the elevation as it is; for hand-made terrains whose HOLE or OBSTACLE
+cells keep the ground's height, ``hole_depth`` and ``obstacle_height`` lower or raise them.
+Every mine is a red cylinder body half sunk into the ground (and a MINE cell that no listed
+mine covers gets a red block), collidable, so that a foot or the body touching it shows up
+as a contact.  A texture paints the cell classes on the ground.
 """
 
 from __future__ import annotations
@@ -49,10 +51,11 @@ class WorldConfig:
     gravity: float = 9.81
     #: Coulomb friction coefficient of the ground (the feet use the same).
     ground_friction: float = 1.0
-    #: Depth by which HOLE cells are lowered below their elevation, metres.
-    hole_depth: float = 0.10
+    #: Depth by which HOLE cells are lowered below their elevation, metres (0: the
+    #: elevation already has the hole, as generated terrains do).
+    hole_depth: float = 0.0
     #: Height by which OBSTACLE cells are raised above their elevation, metres.
-    obstacle_height: float = 0.10
+    obstacle_height: float = 0.0
     #: Height of a mine body; half of it stands above the ground, metres.
     mine_height: float = 0.03
     #: Constraint solver iterations per time step.
