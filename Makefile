@@ -34,7 +34,7 @@ $(STAMP):
 	@echo "installed into $(VENV) (stamp $(notdir $@))"
 
 run: $(STAMP)
-	$(VPY) -m hexapod_sim.main_job $(ARGS)
+	$(VENV)/bin/hexapod_launch $(ARGS)
 
 test: $(STAMP)
 	$(VPY) -m pytest $(PYTEST_ARGS)

@@ -28,6 +28,10 @@ class LegState:
     stamp_ns: int
     p: tuple[float, ...]
     r: tuple[float, ...]
+    #: The stance the state describes: six feet in the ``map`` frame (leg order), or empty.
+    feet: tuple[Point3, ...] = ()
+    #: The body pose ``(x, y, yaw)`` in the ``map`` frame, or None.
+    body: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)

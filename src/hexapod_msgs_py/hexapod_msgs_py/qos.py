@@ -5,8 +5,10 @@ rclpy is imported inside each function, so this module imports where rclpy does 
 * :func:`latched_qos` -- maps, markers, ``/robot_description``: reliable, transient local,
   keep last 1, so that a node started late still receives the one current value.
 * :func:`step_qos` -- the step loop (leg state, admissible actions, decisions, outcomes,
-  footholds): reliable and volatile; a stale stance is worth nothing to a late joiner, and
-  every message carries ``step`` so consumers drop what does not match the current stance.
+  footholds): reliable, transient local, keep last 10.  Transient local so that a node that
+  is restarted mid-walk (the learner, say) receives the current stance and resumes; every
+  message carries the stance's stamp and ``step``, so consumers drop what does not answer
+  the current stance.
 * :func:`sensor_qos` -- ``/hexapod/odom`` and ``/hexapod/joint_states``: reliable, volatile,
   keep last 10 (reliable keeps ``ros2 topic echo`` and rosbag defaults compatible).
 
@@ -34,11 +36,11 @@ def latched_qos() -> QoSProfile:
 
 
 def step_qos() -> QoSProfile:
-    """Return reliable, volatile, keep-last-10: the messages of the step loop."""
+    """Return reliable, transient-local, keep-last-10: the messages of the step loop."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST, depth=10,
-        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def sensor_qos() -> QoSProfile:

@@ -11,7 +11,7 @@ from std_msgs.msg import String
 from hexapod_msgs_py import echo
 from hexapod_msgs_py.conversions import leg_state_to_msg, occupancy_grid_to_msg
 from hexapod_msgs_py.domain import LegState
-from hexapod_msgs_py.qos import latched_qos, step_qos
+from hexapod_msgs_py.qos import latched_qos, sensor_qos, step_qos
 
 yaml = pytest.importorskip('yaml')
 
@@ -79,7 +79,9 @@ def test_qos_matches_every_publisher() -> None:
     latched, notes = echo.choose_qos([latched_qos()])
     assert latched.durability == DurabilityPolicy.TRANSIENT_LOCAL
     assert latched.reliability == ReliabilityPolicy.RELIABLE and not notes
-    volatile, _ = echo.choose_qos([step_qos()])
+    step, _ = echo.choose_qos([step_qos()])
+    assert step.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    volatile, _ = echo.choose_qos([sensor_qos()])
     assert volatile.durability == DurabilityPolicy.VOLATILE
     best_effort = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
     mixed, notes = echo.choose_qos([latched_qos(), best_effort])

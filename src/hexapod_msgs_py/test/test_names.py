@@ -78,9 +78,11 @@ def test_qos_profiles() -> None:
     latched = qos.latched_qos()
     assert (latched.reliability, latched.durability, latched.history, latched.depth) == (
         ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, HistoryPolicy.KEEP_LAST, 1)
-    for profile in (qos.step_qos(), qos.sensor_qos()):
-        assert (profile.reliability, profile.durability, profile.depth) == (
-            ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 10)
+    step, sensor = qos.step_qos(), qos.sensor_qos()
+    assert (step.reliability, step.durability, step.depth) == (
+        ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 10)
+    assert (sensor.reliability, sensor.durability, sensor.depth) == (
+        ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 10)
     assert qos.qos_for_topic(names.FOOTPRINT_MAP_TOPIC) == latched
     assert qos.qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC) == latched
     assert qos.qos_for_topic(names.MARKERS_TOPIC) == latched

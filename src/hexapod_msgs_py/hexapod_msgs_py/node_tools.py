@@ -1,0 +1,158 @@
+"""Small helpers every node of the workspace uses: typed parameters and the Jazzy ``main``.
+
+Parameters are declared once, in the node's ``__init__``, from a table of
+:class:`Param` (name, typed default, description, optional range and validator); values are
+validated in an ``add_on_set_parameters_callback`` so a bad ``ros2 param set`` is refused
+with a reason and the node keeps its old value.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+
+def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str, str]:
+    """Return ``env`` (default: os.environ) with localhost-only discovery unless already chosen."""
+    target = os.environ if env is None else env
+    target.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    return target
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter of a node."""
+
+    name: str
+    default: Any
+    description: str
+    #: Inclusive numeric range, or None.
+    minimum: float | None = None
+    maximum: float | None = None
+    #: Allowed values for a string parameter, or None.
+    choices: tuple[str, ...] | None = None
+    read_only: bool = False
+
+    def check(self, value: Any) -> str:
+        """Return '' if ``value`` is acceptable, else the reason it is not."""
+        if isinstance(self.default, bool) != isinstance(value, bool):
+            return f'{self.name}: expected {type(self.default).__name__}, got {value!r}'
+        if isinstance(self.default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, type(self.default)):
+            return f'{self.name}: expected {type(self.default).__name__}, got {value!r}'
+        if isinstance(value, float) and value != value:
+            return f'{self.name}: NaN is not allowed'
+        if self.minimum is not None and value < self.minimum:
+            return f'{self.name}: {value!r} is below the minimum {self.minimum}'
+        if self.maximum is not None and value > self.maximum:
+            return f'{self.name}: {value!r} is above the maximum {self.maximum}'
+        if self.choices is not None and value not in self.choices:
+            return f'{self.name}: {value!r} is not one of {", ".join(self.choices)}'
+        return ''
+
+
+def declare_params(node: Any, params: Sequence[Param],
+                   on_change: Callable[[dict[str, Any]], str] | None = None) -> None:
+    """Declare ``params`` on ``node`` with descriptors and validate every later change.
+
+    ``on_change`` receives the accepted new values by name and may return a reason to refuse
+    them (for checks across parameters); it is where a node applies run-time changes.
+    """
+    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                    SetParametersResult)
+
+    by_name = {p.name: p for p in params}
+    for p in params:
+        descriptor = ParameterDescriptor(description=p.description, read_only=p.read_only)
+        if p.choices:
+            descriptor.additional_constraints = 'one of: ' + ', '.join(p.choices)
+        if isinstance(p.default, float) and (p.minimum is not None or p.maximum is not None):
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=float(p.minimum if p.minimum is not None else -1e300),
+                to_value=float(p.maximum if p.maximum is not None else 1e300))]
+        elif isinstance(p.default, int) and not isinstance(p.default, bool) and (
+                p.minimum is not None or p.maximum is not None):
+            descriptor.integer_range = [IntegerRange(
+                from_value=int(p.minimum if p.minimum is not None else -2**62),
+                to_value=int(p.maximum if p.maximum is not None else 2**62), step=0)]
+        node.declare_parameter(p.name, p.default, descriptor)
+        reason = p.check(node.get_parameter(p.name).value)
+        if reason:
+            raise ValueError(f'parameter {reason}')
+
+    def validate(changes: list) -> SetParametersResult:
+        accepted = {}
+        for change in changes:
+            spec = by_name.get(change.name)
+            if spec is None:
+                continue
+            reason = spec.check(change.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            accepted[change.name] = float(change.value) if isinstance(spec.default, float) \
+                else change.value
+        if on_change is not None and accepted:
+            reason = on_change(accepted)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(validate)
+
+
+def param_values(node: Any, params: Sequence[Param]) -> dict[str, Any]:
+    """Return the current values of ``params`` by name."""
+    return {p.name: node.get_parameter(p.name).value for p in params}
+
+
+def node_help(name: str, description: str, params: Sequence[Param]) -> str:
+    """Return the ``--help`` text of a node: what it does and its parameters."""
+    lines = [f'usage: {name} [--ros-args --params-file FILE -p NAME:=VALUE ...]', '',
+             description.strip(), '', 'parameters:']
+    for p in params:
+        bounds = ''
+        if p.minimum is not None or p.maximum is not None:
+            bounds = f' [{p.minimum if p.minimum is not None else ""}..' \
+                     f'{p.maximum if p.maximum is not None else ""}]'
+        if p.choices:
+            bounds = f' ({"|".join(p.choices)})'
+        lines.append(f'  {p.name} ({type(p.default).__name__}, default {p.default!r}){bounds}: '
+                     f'{p.description}')
+    return '\n'.join(lines)
+
+
+def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
+             name: str = '', description: str = '', params: Sequence[Param] = ()) -> int:
+    """Run a node the Jazzy way: init, spin until Ctrl-C or shutdown, destroy, try_shutdown.
+
+    ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
+    and returns without starting ROS.
+    """
+    import sys
+
+    argv = list(sys.argv[1:] if args is None else args)
+    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
+    if '-h' in own or '--help' in own:
+        print(node_help(name or 'node', description, params))
+        return 0
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    default_discovery_environment()
+    rclpy.init(args=None if args is None else ['node', *argv])
+    node = None
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if callable(close):
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

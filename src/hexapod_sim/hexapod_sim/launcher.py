@@ -1,0 +1,328 @@
+"""``hexapod_launch``: start the whole graph, walk, report, and shut everything down cleanly.
+
+The plain-Python launcher for machines without ``ros2 launch`` (the pip-installed ROS): it
+starts the terrain, planner, learner and sim nodes as separate processes with one parameter
+file, prefixes their output, waits for the graph to come up, follows the walk (steps,
+distance, method, margin), and at the goal, at a deadlock, after ``--max-steps`` or on
+Ctrl-C stops every node.  It then writes the report folder: the step log (JSON lines), a
+summary, a top-down picture of the walk, the learning curve and an animated GIF.
+
+Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
+refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
+130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from hexapod_msgs_py.node_tools import default_discovery_environment
+
+from .processes import NodeProcess, stop_all
+from .walk_log import WalkLog
+
+NODES = (
+    ('terrain', 'hexapod_terrain.terrain_node'),
+    ('planner', 'hexapod_planner.planner_node'),
+    ('learner', 'hexapod_learner.learner_node'),
+    ('sim', 'hexapod_sim.sim_node'),
+)
+
+EXIT_GOAL, EXIT_NOT_REACHED, EXIT_USAGE, EXIT_NODE_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def default_params_file() -> Path:
+    """Return the graph's parameter file: installed share/ (colcon) or the source tree (pip)."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        installed = Path(get_package_share_directory('hexapod_sim')) / 'config' / 'hexapod.yaml'
+        if installed.exists():
+            return installed
+    except (ImportError, LookupError, ValueError):
+        pass
+    return Path(__file__).resolve().parents[1] / 'config' / 'hexapod.yaml'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command line of the launcher."""
+    parser = argparse.ArgumentParser(
+        prog='hexapod_launch', description=__doc__.split('\n\n')[1].replace('\n', ' '),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument('--terrain', default='',
+                        help="map_server YAML file or generator spec; '' = the embedded mixed course")
+    parser.add_argument('--seed', type=int, default=7, help='seed of a generated terrain')
+    parser.add_argument('--start', default='', help="start pose override 'X,Y,YAW'")
+    parser.add_argument('--goal-x', type=float, default=None, help='goal line override (m)')
+    parser.add_argument('--backend', choices=('pybullet', 'kinematic'), default='pybullet')
+    parser.add_argument('--method', choices=('composed', 'heuristic', 'tmap', 'q', 'q3'),
+                        default='composed', help='gait decision method of the learner')
+    parser.add_argument('--max-steps', type=int, default=200, help='step budget of the walk')
+    parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI window')
+    parser.add_argument('--report', default='report', help='report folder ("" for none)')
+    parser.add_argument('--params', default=None, help='parameter file of the four nodes')
+    parser.add_argument('--pretrain-passes', type=int, default=150,
+                        help='Q-learning passes on the terrain model before the walk (0: none)')
+    parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
+    parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
+    parser.add_argument('--startup-timeout', type=float, default=60.0,
+                        help='how long the graph may take to come up (s)')
+    return parser
+
+
+class WalkMonitor:
+    """The launcher's own node: follows the step loop and feeds the step log."""
+
+    def __init__(self, log: WalkLog, printer: Any, context: Any) -> None:
+        """Subscribe to leg state, decisions and outcomes, in the launcher's own context."""
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.node import Node
+
+        from hexapod_msgs_py import names
+        from hexapod_msgs_py.qos import qos_for_topic
+
+        self.node = Node('hexapod_launch_monitor', context=context)
+        self.log = log
+        self.printer = printer
+        self.lock = threading.Lock()
+        self.last_event = time.monotonic()
+        self.ended = threading.Event()
+        self.started = threading.Event()
+        for topic, callback in ((names.LEG_STATE_TOPIC, self._on_state),
+                                (names.GAIT_DECISION_TOPIC, self._on_decision),
+                                (names.STEP_OUTCOME_TOPIC, self._on_outcome)):
+            self.node.create_subscription(DiagnosticArray, topic, callback, qos_for_topic(topic))
+
+    def _convert(self, fn: Any, msg: Any) -> Any:
+        try:
+            return fn(msg)
+        except ValueError as error:
+            self.node.get_logger().warning(f'monitor dropped a message: {error}')
+            return None
+
+    def _on_state(self, msg: Any) -> None:
+        from hexapod_msgs_py.conversions import leg_state_from_msg
+        state = self._convert(leg_state_from_msg, msg)
+        if state is not None:
+            with self.lock:
+                self.log.add_state(state)
+            self.started.set()
+
+    def _on_decision(self, msg: Any) -> None:
+        from hexapod_msgs_py.conversions import gait_decision_from_msg
+        decision = self._convert(gait_decision_from_msg, msg)
+        if decision is not None:
+            with self.lock:
+                self.log.add_decision(decision)
+
+    def _on_outcome(self, msg: Any) -> None:
+        from hexapod_msgs_py.conversions import step_outcome_from_msg
+        outcome = self._convert(step_outcome_from_msg, msg)
+        if outcome is None:
+            return
+        with self.lock:
+            record = self.log.add_outcome(outcome)
+            summary = self.log.summary
+            self.last_event = time.monotonic()
+        if record is not None:
+            d, o = record['decision'], record['outcome']
+            status = 'ok' if o['executed'] else f'REFUSED ({o["reason"]})'
+            self.printer(f'step {record["step"]:4d}  distance {summary.distance:6.2f} m  '
+                         f'{d["action"]:<10s} by {d["method"]:<9s}  advance {o["body_advance"]:5.3f} m  '
+                         f'margin {o["margin"]:6.3f} m  {status}')
+        if outcome.reached_goal or outcome.deadlock:
+            self.ended.set()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the graph for one walk; return the exit code."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    env = default_discovery_environment(dict(os.environ))
+    report = Path(args.report) if args.report else None
+    if report is not None:
+        report.mkdir(parents=True, exist_ok=True)
+    params_file = Path(args.params) if args.params else default_params_file()
+    if not params_file.exists():
+        print(f'hexapod_launch: parameter file {params_file} does not exist', file=sys.stderr)
+        return EXIT_USAGE
+    from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
+    from hexapod_terrain.grid import Pose2D
+    try:
+        start = Pose2D.parse(args.start) if args.start else None
+        terrain = load_terrain_arg(args.terrain or str(default_terrain_path()), start=start,
+                                   goal_x=args.goal_x, seed=args.seed)
+    except (ValueError, OSError) as error:
+        print(f'hexapod_launch: {error}', file=sys.stderr)
+        return EXIT_USAGE
+
+    overrides: dict[str, list[str]] = {
+        'terrain': [f'terrain:={args.terrain}', f'seed:={args.seed}', f'start:={args.start}']
+                   + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else []),
+        'planner': [],
+        'learner': [f'method:={args.method}'],
+        'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
+                f'gui:={"true" if args.gui else "false"}'],
+    }
+    table = None
+    if report is not None and args.pretrain_passes > 0 and args.method in ('composed', 'q', 'q3'):
+        table = pretrain(terrain, args, report)
+        if table is not None:
+            overrides['learner'].append(f'table_path:={table}')
+    if report is not None and args.backend == 'pybullet' and not args.no_gif:
+        frames = report / 'frames'
+        frames.mkdir(exist_ok=True)
+        overrides['sim'].append(f'frames_dir:={frames}')
+    if report is not None:
+        overrides['learner'].append(f'save_path:={report / "tables"}')
+
+    printer = _printer()
+    processes = [NodeProcess(name, module, ros_args=['--params-file', str(params_file),
+                                                      *sum((['-p', o] for o in overrides[name]), [])],
+                             env=env, output=printer)
+                 for name, module in NODES]
+    log_stream = open(report / 'steps.jsonl', 'w') if report is not None else None
+    log = WalkLog(log_stream)
+    context = rclpy.context.Context()
+    os.environ.update({k: v for k, v in env.items() if k.startswith('ROS_')})
+    rclpy.init(context=context)
+    code = EXIT_NOT_REACHED
+    started_at = time.monotonic()
+    monitor = None
+    try:
+        monitor = WalkMonitor(log, printer, context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(monitor.node)
+        spinner = threading.Thread(target=_spin, args=(executor, context), daemon=True)
+        spinner.start()
+        for proc in processes:
+            proc.start()
+        printer(f'hexapod_launch: terrain {terrain.name!r}, backend {args.backend}, '
+                f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
+                f'max {args.max_steps} steps; parameters {params_file}')
+        code = _follow(monitor, processes, args, started_at, printer)
+    except KeyboardInterrupt:
+        printer('hexapod_launch: interrupted, stopping the nodes')
+        code = EXIT_INTERRUPTED
+    finally:
+        exits = stop_all(processes)
+        if monitor is not None:
+            monitor.node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        if log_stream is not None:
+            log_stream.close()
+    summary = log.summary.as_dict()
+    summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
+                    'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
+                    'wall_time_s': round(time.monotonic() - started_at, 2)})
+    if report is not None:
+        write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
+    print_summary(summary, report, printer)
+    return code
+
+
+def _spin(executor: Any, context: Any) -> None:
+    while context.ok():
+        try:
+            executor.spin_once(timeout_sec=0.1)
+        except Exception:  # noqa: BLE001 - the context went down under us: stop spinning
+            if not context.ok():
+                break
+            raise
+
+
+def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argparse.Namespace,
+            started_at: float, printer: Any) -> int:
+    """Wait for the walk to end; return the exit code."""
+    while True:
+        time.sleep(0.1)
+        dead = [p for p in processes if not p.running]
+        if dead:
+            printer(f'hexapod_launch: node {dead[0].name} exited with code {dead[0].returncode}')
+            return EXIT_NODE_FAILED
+        now = time.monotonic()
+        if not monitor.started.is_set() and now - started_at > args.startup_timeout:
+            printer(f'hexapod_launch: the graph did not come up within {args.startup_timeout:.0f} s')
+            return EXIT_NODE_FAILED
+        with monitor.lock:
+            summary = monitor.log.summary
+            steps, refused = summary.steps, summary.refused
+        if summary.reached_goal:
+            printer('hexapod_launch: goal reached')
+            return EXIT_GOAL
+        if summary.deadlock or monitor.ended.is_set():
+            printer('hexapod_launch: deadlock, no admissible step moves the robot')
+            return EXIT_NOT_REACHED
+        if steps >= args.max_steps:
+            printer(f'hexapod_launch: step budget of {args.max_steps} steps used up')
+            return EXIT_NOT_REACHED
+        if refused >= 20:
+            printer('hexapod_launch: 20 decisions refused by the interlock, stopping')
+            return EXIT_NOT_REACHED
+        if now - started_at > args.timeout:
+            printer(f'hexapod_launch: wall-clock limit of {args.timeout:.0f} s reached')
+            return EXIT_NOT_REACHED
+
+
+def pretrain(terrain: Any, args: argparse.Namespace, report: Path) -> Path | None:
+    """Train Q on the terrain model before the walk; write the curve; return the table path."""
+    from hexapod_learner.train import pretrain_for_walk
+    return pretrain_for_walk(terrain, passes=args.pretrain_passes, out_dir=report,
+                             seed=args.seed)
+
+
+def write_report(report: Path, terrain: Any, log: WalkLog, summary: dict, *, gif: bool,
+                 printer: Any) -> None:
+    """Write the summary, the top-down walk picture and the GIF into the report folder."""
+    from .pictures import frames_to_gif, render_walk
+    (report / 'summary.json').write_text(json.dumps(summary, indent=2, default=str) + '\n')
+    try:
+        render_walk(terrain, log.records, report / 'walk.png')
+    except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
+        printer(f'hexapod_launch: could not draw the walk: {error}')
+    frames = report / 'frames'
+    if gif and frames.is_dir() and any(frames.glob('*.png')):
+        frames_to_gif(sorted(frames.glob('*.png')), report / 'walk.gif')
+
+
+def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
+    """Print the short summary of the walk."""
+    outcome = ('reached the goal' if summary['reached_goal'] else
+               'deadlocked' if summary['deadlock'] else 'did not reach the goal')
+    margin = summary['min_margin']
+    printer(f'summary: {outcome} in {summary["steps"]} steps, {summary["distance"]:.2f} m walked, '
+            f'{summary["forbidden_footholds"]} forbidden footholds, {summary["refused"]} refused '
+            f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
+            f'methods {summary["methods"]}')
+    if report is not None:
+        printer(f'report: {report}/ (steps.jsonl, summary.json, walk.png, learning_curve.png, '
+                f'walk.gif)')
+
+
+def _printer() -> Any:
+    lock = threading.Lock()
+
+    def emit(line: str) -> None:
+        with lock:
+            print(line, flush=True)
+    return emit
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``hexapod_launch``."""
+    args = build_parser().parse_args(argv)
+    if args.max_steps <= 0:
+        print('hexapod_launch: --max-steps must be positive', file=sys.stderr)
+        return EXIT_USAGE
+    return run(args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

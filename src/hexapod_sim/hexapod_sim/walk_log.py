@@ -1,0 +1,114 @@
+"""The walk's step log: one JSON line per step, joined from the step loop's messages.
+
+Pure Python over the domain values of :mod:`hexapod_msgs_py.domain`; the launcher's monitor
+feeds it what it receives and it writes a record once the outcome of a step is in.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
+from hexapod_msgs_py.legs import LEG_NAMES, action_names, action_to_index
+
+
+@dataclass
+class WalkSummary:
+    """What the walk achieved so far."""
+
+    steps: int = 0
+    refused: int = 0
+    distance: float = 0.0
+    start_x: float | None = None
+    body_x: float | None = None
+    reached_goal: bool = False
+    deadlock: bool = False
+    forbidden_footholds: int = 0
+    min_margin: float = math.inf
+    methods: dict[str, int] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the summary as JSON-ready values."""
+        out = dict(self.__dict__)
+        out['min_margin'] = None if math.isinf(self.min_margin) else self.min_margin
+        return out
+
+
+class WalkLog:
+    """Joins leg states, decisions and outcomes by step index into JSON-line records."""
+
+    def __init__(self, stream: IO[str] | None = None) -> None:
+        """Write records to ``stream`` (or only keep them in memory)."""
+        self.stream = stream
+        self.states: dict[int, LegState] = {}
+        self.decisions: dict[int, GaitDecision] = {}
+        self.records: list[dict[str, Any]] = []
+        self.summary = WalkSummary()
+
+    def add_state(self, state: LegState) -> None:
+        """Remember the leg state of a stance."""
+        self.states[state.step] = state
+        if state.body is not None:
+            if self.summary.start_x is None:
+                self.summary.start_x = state.body[0]
+            self.summary.body_x = state.body[0]
+
+    def add_decision(self, decision: GaitDecision) -> None:
+        """Remember the decision that answers a stance."""
+        self.decisions[decision.step] = decision
+
+    def add_outcome(self, outcome: StepOutcome) -> dict[str, Any] | None:
+        """Record the step ``outcome`` answers; return the record (None for a reset outcome)."""
+        decision = self.decisions.get(outcome.step)
+        if outcome.reason.startswith('reset'):
+            return None
+        s = self.summary
+        s.reached_goal = s.reached_goal or outcome.reached_goal
+        s.deadlock = s.deadlock or outcome.deadlock
+        if decision is None:
+            return None
+        state = self.states.get(outcome.step)
+        if outcome.executed:
+            s.steps += 1
+            s.distance += outcome.body_advance
+            s.min_margin = min(s.min_margin, outcome.margin)
+            s.forbidden_footholds += int(outcome.forbidden_contact)
+            s.methods[decision.method] = s.methods.get(decision.method, 0) + 1
+        else:
+            s.refused += 1
+        index = action_to_index(decision.lift)
+        record = {
+            'step': outcome.step,
+            'stamp_ns': outcome.stamp_ns,
+            'state': None if state is None else {
+                'p': dict(zip(LEG_NAMES, state.p)), 'r': dict(zip(LEG_NAMES, state.r)),
+                'body': state.body, 'feet': dict(zip(LEG_NAMES, state.feet))},
+            'decision': {
+                'action': action_names(index), 'action_index': index,
+                'lift': dict(zip(LEG_NAMES, decision.lift)), 'method': decision.method,
+                'target_footholds': dict(zip(LEG_NAMES, decision.targets)),
+                'predicted_advance': decision.body_advance, 'predicted_margin': decision.margin},
+            'outcome': {
+                'executed': outcome.executed, 'reason': outcome.reason,
+                'body_advance': outcome.body_advance, 'margin': outcome.margin,
+                'actual_footholds': dict(zip(LEG_NAMES, outcome.feet)),
+                'forbidden_contact': outcome.forbidden_contact,
+                'reached_goal': outcome.reached_goal, 'deadlock': outcome.deadlock},
+            'reward': float(outcome.extras.get('reward', outcome.body_advance)),
+            'margin': outcome.margin,
+        }
+        self.records.append(record)
+        if self.stream is not None:
+            self.stream.write(json.dumps(record) + '\n')
+            self.stream.flush()
+        return record
+
+
+def read_log(path: str | Path) -> list[dict[str, Any]]:
+    """Read a step log written by :class:`WalkLog`."""
+    with open(path) as stream:
+        return [json.loads(line) for line in stream if line.strip()]

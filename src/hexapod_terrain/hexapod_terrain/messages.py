@@ -1,0 +1,127 @@
+"""A terrain as the three standard messages of the terrain topics, and back (no node).
+
+The terrain node publishes, all with the same stamp (the time the terrain was loaded):
+
+* ``nav_msgs/OccupancyGrid`` on ``/terrain/footprint_map``: 0 safe, 100 forbidden, -1 unknown;
+* ``sensor_msgs/Image`` (32FC1) on ``/terrain/elevation``, aligned with the grid;
+* ``visualization_msgs/MarkerArray`` on ``/terrain/markers``: the mines (namespace ``mines``),
+  the start pose (an ARROW in namespace ``start``) and the goal line (a LINE_STRIP in
+  namespace ``goal``), so that RViz shows them and every node learns them from the wire.
+
+:class:`TerrainAssembler` lets a node rebuild the :class:`Terrain` once all three messages of
+one stamp have arrived, whatever order the latched topics deliver them in.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .grid import CellClass, Mine, Pose2D, Terrain
+
+START_NAMESPACE = 'start'
+GOAL_NAMESPACE = 'goal'
+
+
+def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int) -> tuple[Any, Any, Any]:
+    """Return ``(OccupancyGrid, Image, MarkerArray)`` of a terrain, all stamped ``stamp_ns``."""
+    from geometry_msgs.msg import Point, Pose, Vector3
+    from std_msgs.msg import ColorRGBA
+    from visualization_msgs.msg import Marker
+
+    from hexapod_msgs_py.conversions import (elevation_to_msg, header_to_msg, mines_to_msg,
+                                             occupancy_grid_to_msg, yaw_to_quaternion)
+    origin = (terrain.origin.x, terrain.origin.y, terrain.origin.yaw)
+    grid = occupancy_grid_to_msg(terrain.occupancy(), resolution=terrain.resolution,
+                                 origin=origin, stamp_ns=stamp_ns)
+    elevation = elevation_to_msg(terrain.elevation, stamp_ns=stamp_ns)
+    markers = mines_to_msg([(m.x, m.y, m.radius) for m in terrain.mines], stamp_ns=stamp_ns)
+    header = header_to_msg(stamp_ns, 'map')
+    start = terrain.start_pose()
+    markers.markers.append(Marker(
+        header=header, ns=START_NAMESPACE, id=0, type=Marker.ARROW, action=Marker.ADD,
+        pose=Pose(position=Point(x=start.x, y=start.y, z=0.02), orientation=yaw_to_quaternion(start.yaw)),
+        scale=Vector3(x=0.3, y=0.04, z=0.04), color=ColorRGBA(r=0.1, g=0.4, b=1.0, a=1.0)))
+    goal_x = terrain.goal_line_x()
+    _, height = terrain.size_m
+    markers.markers.append(Marker(
+        header=header, ns=GOAL_NAMESPACE, id=0, type=Marker.LINE_STRIP, action=Marker.ADD,
+        pose=Pose(orientation=yaw_to_quaternion(0.0)),
+        points=[Point(x=goal_x, y=terrain.origin.y, z=0.01),
+                Point(x=goal_x, y=terrain.origin.y + height, z=0.01)],
+        scale=Vector3(x=0.02), color=ColorRGBA(r=0.0, g=0.8, b=0.0, a=1.0)))
+    return grid, elevation, markers
+
+
+def terrain_from_msgs(grid_msg: Any, elevation_msg: Any, markers_msg: Any, *,
+                      name: str = 'from-topics') -> Terrain:
+    """Rebuild a terrain from its three messages; ValueError when they do not fit together.
+
+    Forbidden cells come back as OBSTACLE, except cells inside a mine marker (MINE).
+    """
+    from hexapod_msgs_py.conversions import (elevation_from_msg, mines_from_msg,
+                                             occupancy_grid_from_msg, quaternion_to_yaw)
+    grid = occupancy_grid_from_msg(grid_msg)
+    elevation = elevation_from_msg(elevation_msg)
+    if elevation.shape != grid.cells.shape:
+        raise ValueError(f'elevation: shape {elevation.shape} does not match the footprint map '
+                         f'{grid.cells.shape}')
+    classes = np.full(grid.cells.shape, CellClass.OBSTACLE, dtype=np.uint8)
+    classes[grid.cells == 0] = CellClass.SAFE
+    classes[grid.cells < 0] = CellClass.UNKNOWN
+    start, goal_x = None, None
+    for marker in markers_msg.markers:
+        if marker.ns == START_NAMESPACE and marker.action == marker.ADD:
+            p = marker.pose.position
+            start = Pose2D(float(p.x), float(p.y), quaternion_to_yaw(marker.pose.orientation))
+        elif marker.ns == GOAL_NAMESPACE and marker.action == marker.ADD and marker.points:
+            goal_x = float(marker.points[0].x)
+    for value, field in ((start and start.x, 'start.x'), (goal_x, 'goal x')):
+        if value is not None and not math.isfinite(value):
+            raise ValueError(f'markers: {field} is not finite ({value!r})')
+    mines = tuple(Mine(x, y, r) for x, y, r in mines_from_msg(markers_msg))
+    terrain = Terrain(grid.resolution, Pose2D(*grid.origin), classes, elevation, mines=mines,
+                      start=start, goal_x=goal_x, name=name)
+    forbidden = classes != CellClass.SAFE
+    terrain.mark_mines()
+    # A mine marker never makes a cell safe, and never hides unknown ground.
+    terrain.classes[~forbidden] = CellClass.SAFE
+    terrain.classes[grid.cells < 0] = CellClass.UNKNOWN
+    return terrain
+
+
+class TerrainAssembler:
+    """Keeps the latest terrain messages and yields a Terrain when one stamp's three are in."""
+
+    def __init__(self) -> None:
+        """Start with nothing received."""
+        self._latest: dict[str, Any] = {}
+        self.stamp_ns: int | None = None
+        self.terrain: Terrain | None = None
+
+    def add(self, kind: str, msg: Any) -> Terrain | None:
+        """Store a message of ``kind`` ('grid', 'elevation', 'markers'); return a new Terrain or None.
+
+        Raises ValueError (and keeps the previous terrain) when the messages are malformed.
+        """
+        from hexapod_msgs_py.conversions import stamp_from_msg
+
+        if kind not in ('grid', 'elevation', 'markers'):
+            raise ValueError(f'kind: expected grid, elevation or markers, got {kind!r}')
+        self._latest[kind] = msg
+        if len(self._latest) < 3:
+            return None
+        stamps = {stamp_from_msg(self._latest['grid'].header.stamp),
+                  stamp_from_msg(self._latest['elevation'].header.stamp)}
+        marker_stamps = {stamp_from_msg(m.header.stamp) for m in self._latest['markers'].markers}
+        if len(stamps) != 1 or not marker_stamps <= stamps:
+            return None
+        stamp = stamps.pop()
+        if stamp == self.stamp_ns:
+            return None
+        terrain = terrain_from_msgs(self._latest['grid'], self._latest['elevation'],
+                                    self._latest['markers'])
+        self.stamp_ns, self.terrain = stamp, terrain
+        return terrain

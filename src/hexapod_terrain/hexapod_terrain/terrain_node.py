@@ -1,0 +1,122 @@
+"""The terrain node: publishes the footprint map, elevation and markers; serves GetMap/LoadMap.
+
+A thin adapter: the terrain comes from :mod:`hexapod_terrain.generators` (a map_server YAML
+file or a generator spec), its messages from :mod:`hexapod_terrain.messages`.
+
+Topics (transient-local, so a late subscriber still gets them): ``/terrain/footprint_map``,
+``/terrain/elevation``, ``/terrain/markers``.  Services: ``/terrain/get_map``
+(``nav_msgs/srv/GetMap``) and ``/terrain/load_map`` (``nav_msgs/srv/LoadMap``: ``map_url`` is a
+YAML path or a generator spec; a bad one is refused, the old terrain stays, and the reason is
+logged and returned in the response map's ``header.frame_id``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from nav_msgs.msg import OccupancyGrid
+from nav_msgs.srv import GetMap, LoadMap
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+from visualization_msgs.msg import MarkerArray
+
+from hexapod_msgs_py import names
+from hexapod_msgs_py.node_tools import Param, declare_params, run_node
+from hexapod_msgs_py.qos import latched_qos
+
+from .generators import default_terrain_path, load_terrain_arg
+from .grid import Pose2D, Terrain
+from .messages import terrain_to_msgs
+
+PARAMS = (
+    Param('terrain', '', 'map_server YAML file or generator spec (e.g. minefield:seed=3); '
+          "'' is the embedded default course"),
+    Param('seed', 7, 'seed of a generated terrain', minimum=0),
+    Param('start', '', "start pose override 'X,Y,YAW' in the map frame; '' keeps the terrain's"),
+    Param('goal_x', float('inf'), 'goal line override x (m); inf keeps the terrain\'s'),
+)
+
+
+def load_from_values(values: dict[str, Any]) -> Terrain:
+    """Build the terrain the parameters describe (ValueError/OSError with the reason)."""
+    start = Pose2D.parse(values['start']) if values['start'] else None
+    goal = values['goal_x'] if values['goal_x'] != float('inf') else None
+    spec = values['terrain'] or str(default_terrain_path())
+    return load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed'])
+
+
+class TerrainNode(Node):
+    """Publishes one terrain at a time and swaps it on LoadMap."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare parameters, load and publish the terrain, offer the map services."""
+        super().__init__('terrain_node', **kwargs)
+        declare_params(self, PARAMS, self._on_params)
+        qos = latched_qos()
+        self.grid_pub = self.create_publisher(OccupancyGrid, names.FOOTPRINT_MAP_TOPIC, qos)
+        self.elevation_pub = self.create_publisher(Image, names.ELEVATION_TOPIC, qos)
+        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS_TOPIC, qos)
+        self.create_service(GetMap, names.GET_MAP_SERVICE, self._get_map)
+        self.create_service(LoadMap, names.LOAD_MAP_SERVICE, self._load_map)
+        self.terrain: Terrain | None = None
+        self.messages: tuple[Any, Any, Any] | None = None
+        values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
+        self.publish(load_from_values(values))
+
+    def publish(self, terrain: Terrain) -> None:
+        """Make ``terrain`` current and publish its three messages with one new stamp."""
+        stamp = self.get_clock().now().nanoseconds
+        self.messages = terrain_to_msgs(terrain, stamp_ns=stamp)
+        self.terrain = terrain
+        grid, elevation, markers = self.messages
+        self.grid_pub.publish(grid)
+        self.elevation_pub.publish(elevation)
+        self.markers_pub.publish(markers)
+        self.get_logger().info(
+            f'terrain {terrain.name!r}: {terrain.cols}x{terrain.rows} cells at {terrain.resolution} m, '
+            f'{len(terrain.mines)} mines, start {terrain.start_pose()}, goal x={terrain.goal_line_x():.2f}')
+
+    def _on_params(self, changes: dict[str, Any]) -> str:
+        values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
+        values.update(changes)
+        try:
+            terrain = load_from_values(values)
+        except (ValueError, OSError) as error:
+            return str(error)
+        self.publish(terrain)
+        return ''
+
+    def _get_map(self, request: Any, response: Any) -> Any:
+        response.map = self.messages[0]
+        return response
+
+    def _load_map(self, request: Any, response: Any) -> Any:
+        values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
+        values['terrain'] = request.map_url
+        try:
+            terrain = load_from_values(values)
+        except FileNotFoundError as error:
+            return self._refuse(response, response.RESULT_MAP_DOES_NOT_EXIST, str(error))
+        except (ValueError, OSError) as error:
+            return self._refuse(response, response.RESULT_INVALID_MAP_DATA, str(error))
+        self.publish(terrain)
+        response.map = self.messages[0]
+        response.result = response.RESULT_SUCCESS
+        return response
+
+    def _refuse(self, response: Any, code: int, reason: str) -> Any:
+        self.get_logger().error(f'LoadMap refused, the current terrain stays: {reason}')
+        response.result = code
+        response.map.header.frame_id = f'error: {reason}'[:1000]
+        return response
+
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Run the terrain node (``ros2 run hexapod_terrain terrain_node``)."""
+    return run_node(TerrainNode, args, name='terrain_node', description=__doc__,
+                    params=PARAMS)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
