@@ -1,0 +1,650 @@
+"""Seeded terrain generators, the ``NAME:key=value,...`` spec parser, and ``--terrain`` for tools.
+
+Every generator is a pure function of its keyword arguments: the same ``seed`` gives the same
+terrain (numpy ``Generator``).  Each returns a terrain of ``length`` (x) by ``width`` (y)
+metres with its origin at (0, 0), the start pose 0.45 m inside the left edge at mid-width
+facing +x, and the goal line 0.45 m inside the right edge.  The robot's whole footprint
+around the start pose, plus :data:`START_CLEARANCE`, is SAFE and flat; no feature touches
+the band of :data:`GOAL_BAND` either side of the goal line.
+
+With ``passable`` set (the default), a feature that would leave a stretch longer than
+:data:`~hexapod_terrain.footholds.MAX_FOOTHOLD_SPACING` without a foothold on one of the
+two foot tracks of a straight walk is drawn again elsewhere, so that the walking model can
+cross the terrain; the metadata records how many were moved.
+
+Specs, as given to ``--terrain`` or ``hexapod_terrain_gen``: ``'minefield'``,
+``'minefield:seed=3,density=2.0,radius=0.04'``, ``'mixed'``, ``'flat:length=3'``.  A seed in
+the spec wins over the ``seed`` keyword of :func:`generate` (it is the more specific one).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+import functools
+import inspect
+import math
+import os
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .files import default_terrain_path, load_terrain
+from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
+from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
+from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
+from .noise import smooth_field
+
+DEFAULT_SEED = 7
+DEFAULT_RESOLUTION = 0.02
+DEFAULT_LENGTH = 5.0
+DEFAULT_WIDTH = 1.2
+#: Distance of the start pose and of the goal line from the left and right edges.
+EDGE_INSET = 0.45
+#: Extra SAFE, flat ground around the robot's footprint at the start, metres.
+START_CLEARANCE = 0.10
+#: Half-width of the band around the goal line that no feature touches, metres.
+GOAL_BAND = 0.10
+#: Distance over which roughness fades in next to flat ground, metres.
+ROUGH_RAMP = 0.30
+#: How many draws a feature gets before the generator gives up on it.
+ATTEMPTS_PER_FEATURE = 40
+
+Generator = Callable[..., Terrain]
+#: Generator functions by spec name.
+GENERATORS: dict[str, Generator] = {}
+
+
+def _register(name: str) -> Callable[[Generator], Generator]:
+    """Register a generator under its spec name; its terrain is named by its non-default spec."""
+    def decorate(function: Generator) -> Generator:
+        signature = inspect.signature(function)
+
+        @functools.wraps(function)
+        def generator(**kwargs: Any) -> Terrain:
+            bound = signature.bind(**kwargs)
+            bound.apply_defaults()
+            terrain = function(**bound.arguments)
+            changed = [f'{key}={value}' for key, value in bound.arguments.items()
+                       if key == 'seed' or value != signature.parameters[key].default]
+            terrain.name = f'{name}:{",".join(changed)}'
+            terrain.metadata = {'generator': name, 'params': dict(bound.arguments),
+                                **terrain.metadata}
+            return terrain
+
+        GENERATORS[name] = generator
+        return generator
+    return decorate
+
+
+# -- shared pieces ------------------------------------------------------------------------------
+def _positive(**values: float) -> None:
+    """Raise ValueError naming the first value that is not a finite number > 0."""
+    for key, value in values.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f'{key}: expected a number > 0, got {value!r}')
+
+
+def _non_negative(**values: float) -> None:
+    """Raise ValueError naming the first value that is not a finite number >= 0."""
+    for key, value in values.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ValueError(f'{key}: expected a number >= 0, got {value!r}')
+
+
+@dataclass
+class _Canvas:
+    """A terrain being generated, with its random generator and cell-centre coordinates."""
+
+    terrain: Terrain
+    rng: np.random.Generator
+    x: np.ndarray
+    y: np.ndarray
+    #: Elevation of the bare ground, before holes and rubble.
+    ground: np.ndarray | None = None
+
+    @property
+    def start(self) -> Pose2D:
+        """Return the start pose."""
+        assert self.terrain.start is not None
+        return self.terrain.start
+
+    def start_area(self, grow: float = 0.0) -> tuple[float, float, float, float]:
+        """Return the SAFE start rectangle ``(x_min, x_max, y_min, y_max)``, grown by ``grow``."""
+        half_x = FOOTPRINT_HALF_EXTENT[0] + START_CLEARANCE + grow
+        half_y = FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE + grow
+        return (self.start.x - half_x, self.start.x + half_x,
+                self.start.y - half_y, self.start.y + half_y)
+
+    def start_mask(self) -> np.ndarray:
+        """Return every cell that overlaps the start rectangle."""
+        x0, x1, y0, y1 = self.start_area(grow=self.terrain.resolution / 2 - 1e-9)
+        return (self.x > x0) & (self.x < x1) & (self.y > y0) & (self.y < y1)
+
+    def distance_from_start_area(self) -> np.ndarray:
+        """Return each cell centre's distance from the start rectangle (0 inside)."""
+        x0, x1, y0, y1 = self.start_area(grow=self.terrain.resolution / 2)
+        dx = np.maximum(np.maximum(x0 - self.x, self.x - x1), 0.0)
+        dy = np.maximum(np.maximum(y0 - self.y, self.y - y1), 0.0)
+        return np.hypot(dx, dy)
+
+    def clear_of_start_and_goal(self, x: float, y: float, radius: float) -> bool:
+        """Return whether a feature of ``radius`` at ``(x, y)`` keeps off the start and goal."""
+        x0, x1, y0, y1 = self.start_area(grow=radius + self.terrain.resolution)
+        if x0 <= x <= x1 and y0 <= y <= y1:
+            return False
+        goal = self.terrain.goal_line_x()
+        return abs(x - goal) > GOAL_BAND + radius + self.terrain.resolution
+
+
+def _canvas(*, length: float, width: float, resolution: float, seed: int) -> _Canvas:
+    """Return an all-SAFE, flat terrain with start and goal, and the seeded generator."""
+    _positive(length=length, width=width, resolution=resolution)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f'seed: expected an integer >= 0, got {seed!r}')
+    need_width = 2 * (FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE)
+    if width < need_width:
+        raise ValueError(f'width: the robot and its start clearance need {need_width:.2f} m, '
+                         f'got {width!r}')
+    need_length = 2 * EDGE_INSET + 0.1
+    if length < need_length:
+        raise ValueError(f'length: the start and goal insets need {need_length:.2f} m, '
+                         f'got {length!r}')
+    cols, rows = int(round(length / resolution)), int(round(width / resolution))
+    # The start sits on a cell centre: the feet's tracks then run along cell centres, never
+    # on a boundary where rounding picks one cell or the other.
+    start = Pose2D((math.floor(EDGE_INSET / resolution) + 0.5) * resolution,
+                   (rows // 2 + 0.5) * resolution, 0.0)
+    terrain = Terrain(resolution=resolution, origin=Pose2D(0.0, 0.0, 0.0),
+                      classes=np.zeros((rows, cols), dtype=np.uint8),
+                      elevation=np.zeros((rows, cols), dtype=np.float32),
+                      start=start, goal_x=cols * resolution - EDGE_INSET)
+    row, col = np.mgrid[0:rows, 0:cols]
+    return _Canvas(terrain, np.random.default_rng(seed),
+                   (col + 0.5) * resolution, (row + 0.5) * resolution)
+
+
+def _smoothstep(t: np.ndarray) -> np.ndarray:
+    """Return the smooth 0..1 ramp ``3t^2 - 2t^3`` of ``t`` clipped to [0, 1]."""
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def _add_roughness(canvas: _Canvas, *, amplitude: float, correlation: float,
+                   weight: np.ndarray | None = None) -> None:
+    """Add smooth random elevation of peak ``amplitude``, faded in away from the start area."""
+    _non_negative(amplitude=amplitude)
+    _positive(correlation=correlation)
+    if amplitude == 0:
+        return
+    terrain = canvas.terrain
+    field = smooth_field(canvas.rng, terrain.classes.shape,
+                         correlation_cells=correlation / terrain.resolution)
+    fade = _smoothstep(canvas.distance_from_start_area() / ROUGH_RAMP)
+    if weight is not None:
+        fade = fade * weight
+    terrain.elevation += (amplitude * field * fade).astype(np.float32)
+    canvas.ground = terrain.elevation.copy()
+
+
+def _finish(canvas: _Canvas, **metadata: Any) -> Terrain:
+    """Check the start area and return the terrain with its metadata."""
+    terrain = canvas.terrain
+    inside = canvas.start_mask()
+    # Features keep off the start area by construction; this guards that promise.
+    if np.any(terrain.classes[inside] != CellClass.SAFE) or np.any(terrain.elevation[inside]):
+        raise AssertionError(f'{terrain.name}: a feature reached the start area')
+    terrain.metadata.update(metadata)
+    return terrain
+
+
+class _Placer:
+    """Adds features one by one, undoing any that would make a foot track impassable."""
+
+    def __init__(self, canvas: _Canvas, *, passable: bool) -> None:
+        """Remember the canvas and whether to keep the tracks passable."""
+        self.canvas = canvas
+        self.passable = passable
+        self.placed = 0
+        self.moved = 0
+        self.dropped = 0
+
+    def gap_ok(self) -> bool:
+        """Return whether both foot tracks still have footholds close enough together."""
+        terrain = self.canvas.terrain
+        reports = track_reports(terrain, mask=foothold_mask(terrain))
+        return all(report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9 for report in reports)
+
+    def place(self, draw: Callable[[], tuple[float, float, float] | None],
+              apply: Callable[[float, float, float], Any]) -> bool:
+        """Draw ``(x, y, size)`` until a feature fits, then apply it; False if none fits."""
+        terrain = self.canvas.terrain
+        for attempt in range(ATTEMPTS_PER_FEATURE):
+            candidate = draw()
+            if candidate is None:
+                continue
+            x, y, size = candidate
+            if not self.canvas.clear_of_start_and_goal(x, y, size):
+                continue
+            if not self.passable:
+                apply(x, y, size)
+                self.placed += 1
+                return True
+            saved = terrain.classes.copy(), terrain.elevation.copy(), terrain.mines
+            apply(x, y, size)
+            if self.gap_ok():
+                self.placed += 1
+                self.moved += attempt > 0
+                return True
+            terrain.classes, terrain.elevation, terrain.mines = saved
+        self.dropped += 1
+        return False
+
+    def summary(self) -> dict[str, int]:
+        """Return the placement counts for the metadata."""
+        return {'placed': self.placed, 'redrawn': self.moved, 'dropped': self.dropped}
+
+
+def _uniform_draw(canvas: _Canvas, x_range: tuple[float, float], size: Callable[[], float],
+                  accept: Callable[[float], float] | None = None,
+                  ) -> Callable[[], tuple[float, float, float] | None]:
+    """Return a draw of features uniform over ``x_range`` and the width (thinned by ``accept``)."""
+    rng, width = canvas.rng, canvas.terrain.size_m[1]
+
+    def draw() -> tuple[float, float, float] | None:
+        radius = size()
+        x = rng.uniform(x_range[0] + radius, x_range[1] - radius)
+        y = rng.uniform(radius, width - radius)
+        if accept is not None and rng.uniform() >= accept(x):
+            return None
+        return x, y, radius
+    return draw
+
+
+def _add_mine(canvas: _Canvas) -> Callable[[float, float, float], None]:
+    """Return an ``apply`` that records a mine and marks its cells MINE."""
+    terrain = canvas.terrain
+
+    def apply(x: float, y: float, radius: float) -> None:
+        # A tenth of a millimetre is far below the map's resolution and keeps files readable.
+        x, y = round(float(x), 4), round(float(y), 4)
+        terrain.mines = terrain.mines + (Mine(x, y, float(radius)),)
+        terrain.classes[disc_mask(terrain, x, y, radius)] = CellClass.MINE
+    return apply
+
+
+def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
+                 x_range: tuple[float, float], accept: Callable[[float], float] | None = None,
+                 ) -> None:
+    """Place ``count`` mines of ``radius`` over ``x_range`` (density thinned by ``accept``)."""
+    base = _uniform_draw(canvas, x_range, lambda: radius, accept)
+    spacing = canvas.terrain.resolution
+    terrain = canvas.terrain
+
+    def draw() -> tuple[float, float, float] | None:
+        candidate = base()
+        if candidate is None:
+            return None
+        x, y, r = candidate
+        if any(math.hypot(m.x - x, m.y - y) < m.radius + r + spacing for m in terrain.mines):
+            return None
+        return candidate
+
+    for _ in range(count):
+        placer.place(draw, _add_mine(canvas))
+
+
+def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
+                            x_range: tuple[float, float], radius_min: float, radius_max: float,
+                            depth: float, rubble: float, height: float) -> None:
+    """Place ``count`` features: discs of HOLE sunk by ``depth``, or raised OBSTACLE blocks."""
+    rng, terrain = canvas.rng, canvas.terrain
+    ground = terrain.elevation.copy() if canvas.ground is None else canvas.ground
+    draw = _uniform_draw(canvas, x_range, lambda: float(rng.uniform(radius_min, radius_max)))
+
+    def hole(x: float, y: float, radius: float) -> None:
+        inside = disc_mask(terrain, x, y, radius)
+        terrain.classes[inside] = CellClass.HOLE
+        # Against the bare ground, so that overlapping holes do not dig each other deeper.
+        floor = ground[inside] - np.float32(depth * rng.uniform(0.7, 1.0))
+        terrain.elevation[inside] = np.minimum(terrain.elevation[inside], floor)
+
+    def block(x: float, y: float, radius: float) -> None:
+        # A rotated rectangle whose half-diagonal is the drawn radius.
+        angle, aspect = rng.uniform(0, math.pi), rng.uniform(0.4, 1.0)
+        half_x, half_y = radius / math.hypot(1, aspect), radius * aspect / math.hypot(1, aspect)
+        dx, dy = canvas.x - x, canvas.y - y
+        along = np.cos(angle) * dx + np.sin(angle) * dy
+        across = -np.sin(angle) * dx + np.cos(angle) * dy
+        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        # Like a mine's disc, a block always covers the cell of its centre.
+        inside |= disc_mask(terrain, x, y, 0.0)
+        terrain.classes[inside] = CellClass.OBSTACLE
+        top = ground[inside] + np.float32(height * rng.uniform(0.5, 1.0))
+        terrain.elevation[inside] = np.maximum(terrain.elevation[inside], top)
+
+    for _ in range(count):
+        placer.place(draw, block if rng.uniform() < rubble else hole)
+
+
+def _feature_range(canvas: _Canvas, x_min: float, x_max: float) -> tuple[float, float]:
+    """Clip a feature stretch to the grid and to beyond the start area."""
+    start_end = canvas.start_area()[1]
+    return max(x_min, start_end), min(x_max, canvas.terrain.size_m[0])
+
+
+# -- the generators -----------------------------------------------------------------------------
+@_register('flat')
+def flat(*, length: float = DEFAULT_LENGTH, width: float = DEFAULT_WIDTH,
+         resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return flat, all-SAFE ground: the easiest terrain (the seed changes nothing)."""
+    return _finish(_canvas(length=length, width=width, resolution=resolution, seed=seed))
+
+
+@_register('rough')
+def rough(*, amplitude: float = 0.03, correlation: float = 0.15,
+          length: float = DEFAULT_LENGTH, width: float = DEFAULT_WIDTH,
+          resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return all-SAFE ground with smooth random elevation (peak and correlation length, m)."""
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    _add_roughness(canvas, amplitude=amplitude, correlation=correlation)
+    return _finish(canvas)
+
+
+@_register('minefield')
+def minefield(*, density: float = 1.5, radius: float = 0.04, amplitude: float = 0.0,
+              correlation: float = 0.15, passable: bool = True,
+              length: float = DEFAULT_LENGTH, width: float = DEFAULT_WIDTH,
+              resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return mines of ``radius`` (m) at ``density`` per m^2, on optionally rough ground."""
+    _non_negative(density=density)
+    _positive(radius=radius)
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    _add_roughness(canvas, amplitude=amplitude, correlation=correlation)
+    x_range = _feature_range(canvas, 0.0, length)
+    count = int(round(density * (x_range[1] - x_range[0]) * width))
+    placer = _Placer(canvas, passable=passable)
+    _place_mines(canvas, placer, count=count, radius=radius, x_range=x_range)
+    return _finish(canvas, mines=placer.summary())
+
+
+@_register('holes')
+def holes(*, density: float = 2.0, radius_min: float = 0.04, radius_max: float = 0.10,
+          depth: float = 0.10, rubble: float = 0.4, height: float = 0.05,
+          amplitude: float = 0.0, correlation: float = 0.15, passable: bool = True,
+          length: float = DEFAULT_LENGTH, width: float = DEFAULT_WIDTH,
+          resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return sunk HOLE discs and a ``rubble`` fraction of raised OBSTACLE blocks."""
+    _non_negative(density=density, depth=depth, height=height)
+    _positive(radius_min=radius_min, radius_max=radius_max)
+    if radius_max < radius_min:
+        raise ValueError(f'radius_max ({radius_max}) must be >= radius_min ({radius_min})')
+    if not 0.0 <= rubble <= 1.0:
+        raise ValueError(f'rubble: expected a fraction in [0, 1], got {rubble!r}')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    _add_roughness(canvas, amplitude=amplitude, correlation=correlation)
+    x_range = _feature_range(canvas, 0.0, length)
+    count = int(round(density * (x_range[1] - x_range[0]) * width))
+    placer = _Placer(canvas, passable=passable)
+    _place_holes_and_rubble(canvas, placer, count=count, x_range=x_range, radius_min=radius_min,
+                            radius_max=radius_max, depth=depth, rubble=rubble, height=height)
+    return _finish(canvas, features=placer.summary())
+
+
+def _stone_cells(canvas: _Canvas, x: float, y: float, cells: int) -> tuple[slice, slice]:
+    """Return the row and column slices of a square stone of ``cells`` centred near ``(x, y)``."""
+    res = canvas.terrain.resolution
+    col = int(round(x / res - cells / 2))
+    row = int(round(y / res - cells / 2))
+    return slice(max(row, 0), max(row + cells, 0)), slice(max(col, 0), max(col + cells, 0))
+
+
+@_register('stones')
+def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: float = 0.02,
+                    depth: float = 0.15, passable: bool = True, length: float = 3.0,
+                    width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
+                    seed: int = DEFAULT_SEED) -> Terrain:
+    """Return a HOLE ``depth`` deep everywhere but on a jittered lattice of square SAFE stones.
+
+    The lattice rows are spaced so that both foot tracks run along a row; with ``passable``,
+    stones are added on a track wherever the lattice leaves footholds too far apart.  A stone
+    needs ``2 * (pad + margin) + 1`` cells (0.10 m at 0.02 m) to carry a foot at all.
+    """
+    _positive(stone_size=stone_size, depth=depth)
+    _non_negative(gap=gap, jitter=jitter)
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    terrain, rng = canvas.terrain, canvas.rng
+    cells = max(1, int(round(stone_size / resolution)))
+    need = 2 * (pad_cells(resolution) + SAFETY_MARGIN_CELLS) + 1
+    if passable and cells < need:
+        raise ValueError(f'stone_size: a foot needs stones of at least {need} cells '
+                         f'({need * resolution:.2f} m) at resolution {resolution}; got '
+                         f'{stone_size} (pass passable=false for an impassable field)')
+    start_mask = canvas.start_mask()
+    terrain.classes[~start_mask] = CellClass.HOLE
+    terrain.elevation[~start_mask] = -depth
+    pitch = cells * resolution + gap
+    track_spacing = 2 * FOOT_Y
+    pitch_y = track_spacing / max(1, round(track_spacing / pitch))
+    first_x = canvas.start_area()[1] + gap + cells * resolution / 2
+    xs = np.arange(first_x, length, pitch)
+    # Rows at the left track +- whole pitches, which puts the right track on a row as well.
+    top_row = canvas.start.y + FOOT_Y
+    steps = np.arange(math.ceil(-top_row / pitch_y), math.floor((width - top_row) / pitch_y) + 1)
+    ys = top_row + steps * pitch_y
+    stones = 0
+    for y in ys:
+        for x in xs:
+            dx, dy = rng.uniform(-jitter, jitter, size=2)
+            rows, cols = _stone_cells(canvas, x + dx, y + dy, cells)
+            terrain.classes[rows, cols] = CellClass.SAFE
+            terrain.elevation[rows, cols] = 0.0
+            stones += 1
+    added = 0
+    for _ in range(int(length / resolution) * 2 if passable else 0):
+        worst = max(track_reports(terrain, mask=foothold_mask(terrain)),
+                    key=lambda report: report.longest_gap)
+        if worst.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9:
+            break
+        # A new stone just within a step of the last foothold before the gap.
+        x = canvas.start.x + worst.gap_start + MAX_FOOTHOLD_SPACING / 2
+        rows, cols = _stone_cells(canvas, x, canvas.start.y + worst.offset, cells)
+        terrain.classes[rows, cols] = CellClass.SAFE
+        terrain.elevation[rows, cols] = 0.0
+        added += 1
+    terrain.classes[start_mask] = CellClass.SAFE
+    terrain.elevation[start_mask] = 0.0
+    return _finish(canvas, stones={'lattice': stones, 'added_on_tracks': added})
+
+
+#: Where the mixed course's stretches end, as fractions of its length (6 m: 2.0, 2.8, 4.4 m).
+MIXED_SECTION_ENDS = (1 / 3, 7 / 15, 11 / 15)
+
+
+@_register('mixed')
+def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
+                 mine_density_min: float = 2.0, mine_density_max: float = 8.0,
+                 mine_radius: float = 0.04, feature_density: float = 6.0,
+                 radius_min: float = 0.04, radius_max: float = 0.08, depth: float = 0.10,
+                 rubble: float = 0.5, height: float = 0.05, passable: bool = True,
+                 length: float = 6.0, width: float = DEFAULT_WIDTH,
+                 resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return the default course, basic to complex: flat, rough, denser and denser mines, rubble.
+
+    Stretches (6 m course): flat 0-2.0 m (start at 0.45 m); rough ground from 2.0 m on
+    (``amplitude`` faded in over 0.3 m); mines 2.8-4.4 m with density rising linearly from
+    ``mine_density_min`` to ``mine_density_max`` per m^2; holes and rubble from 4.4 m to the
+    goal band (``feature_density`` per m^2); the goal line 0.45 m before the end.
+    """
+    _non_negative(mine_density_min=mine_density_min, mine_density_max=mine_density_max,
+                  feature_density=feature_density, depth=depth, height=height)
+    _positive(mine_radius=mine_radius, radius_min=radius_min, radius_max=radius_max)
+    if radius_max < radius_min:
+        raise ValueError(f'radius_max ({radius_max}) must be >= radius_min ({radius_min})')
+    if not 0.0 <= rubble <= 1.0:
+        raise ValueError(f'rubble: expected a fraction in [0, 1], got {rubble!r}')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    terrain = canvas.terrain
+    flat_end, rough_end, mines_end = (round(f * length / resolution) * resolution
+                                      for f in MIXED_SECTION_ENDS)
+    goal = terrain.goal_line_x()
+    flat_end = max(flat_end, canvas.start_area()[1])
+    _add_roughness(canvas, amplitude=amplitude, correlation=correlation,
+                   weight=_smoothstep((canvas.x - flat_end) / ROUGH_RAMP))
+    placer = _Placer(canvas, passable=passable)
+    mines_range = _feature_range(canvas, rough_end, mines_end)
+    low, high = mine_density_min, mine_density_max
+    mean_density = (low + high) / 2
+    count = int(round(mean_density * (mines_range[1] - mines_range[0]) * width))
+    span = max(mines_range[1] - mines_range[0], 1e-9)
+    peak = max(low, high, 1e-9)
+
+    def rising(x: float) -> float:
+        return (low + (high - low) * (x - mines_range[0]) / span) / peak
+
+    _place_mines(canvas, placer, count=count, radius=mine_radius, x_range=mines_range,
+                 accept=rising)
+    mines = placer.summary()
+    placer = _Placer(canvas, passable=passable)
+    rubble_range = _feature_range(canvas, mines_end, goal - GOAL_BAND)
+    count = int(round(feature_density * max(rubble_range[1] - rubble_range[0], 0.0) * width))
+    _place_holes_and_rubble(canvas, placer, count=count, x_range=rubble_range,
+                            radius_min=radius_min, radius_max=radius_max, depth=depth,
+                            rubble=rubble, height=height)
+    sections = [('flat', 0.0, flat_end), ('rough', flat_end, rough_end),
+                ('minefield', rough_end, mines_end), ('rubble_and_holes', mines_end, goal),
+                ('finish', goal, terrain.size_m[0])]
+    return _finish(canvas, mines=mines, features=placer.summary(),
+                   sections=[{'name': name, 'x': [round(a, 6), round(b, 6)]}
+                             for name, a, b in sections])
+
+
+# -- specs --------------------------------------------------------------------------------------
+def generator_parameters(name: str) -> dict[str, Any]:
+    """Return the parameters of a generator and their defaults."""
+    return {key: p.default for key, p in inspect.signature(GENERATORS[name]).parameters.items()}
+
+
+def describe_generators() -> list[tuple[str, str, dict[str, Any]]]:
+    """Return ``(name, summary, parameters)`` of every generator, for ``--list``."""
+    return [(name, (inspect.getdoc(function) or '').splitlines()[0],
+             generator_parameters(name)) for name, function in GENERATORS.items()]
+
+
+def _convert(text: str, default: Any, where: str) -> Any:
+    """Convert a spec value to the type of the parameter's default."""
+    if isinstance(default, bool):
+        lowered = text.lower()
+        if lowered in ('1', 'true', 'yes', 'on'):
+            return True
+        if lowered in ('0', 'false', 'no', 'off'):
+            return False
+        raise ValueError(f'{where}: expected true or false, got {text!r}')
+    if isinstance(default, int):
+        try:
+            return int(text)
+        except ValueError:
+            raise ValueError(f'{where}: expected an integer, got {text!r}') from None
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f'{where}: expected a number, got {text!r}') from None
+    if not math.isfinite(value):
+        raise ValueError(f'{where}: expected a finite number, got {text!r}')
+    return value
+
+
+def parse_spec(spec: str) -> tuple[str, dict[str, Any]]:
+    """Split ``'NAME:key=value,...'`` into the generator name and typed keyword arguments."""
+    name, _, rest = str(spec).strip().partition(':')
+    name = name.strip().lower()
+    if name not in GENERATORS:
+        raise ValueError(f'unknown terrain generator {name!r} in {spec!r}; known: '
+                         f'{", ".join(GENERATORS)} (or give a terrain .yaml file)')
+    defaults = generator_parameters(name)
+    params: dict[str, Any] = {}
+    for item in filter(None, (part.strip() for part in rest.split(','))):
+        key, equals, value = item.partition('=')
+        key = key.strip()
+        if not equals or not key or not value.strip():
+            raise ValueError(f'{spec!r}: expected key=value, got {item!r}')
+        if key not in defaults:
+            raise ValueError(f'{name}: unknown parameter {key!r}; accepted: '
+                             f'{", ".join(defaults)}')
+        if key in params:
+            raise ValueError(f'{name}: parameter {key!r} given twice in {spec!r}')
+        params[key] = _convert(value.strip(), defaults[key], f'{name}: {key}')
+    return name, params
+
+
+def generate(spec: str, *, seed: int | None = None) -> Terrain:
+    """Generate the terrain a spec names; ``seed`` applies unless the spec has its own."""
+    name, params = parse_spec(spec)
+    if seed is not None:
+        params.setdefault('seed', seed)
+    try:
+        return GENERATORS[name](**params)
+    except ValueError as error:
+        raise ValueError(f'{name}: {error}') from None
+
+
+# -- the --terrain argument of every tool -------------------------------------------------------
+def _is_file_argument(text: str) -> bool:
+    """Return whether ``--terrain`` names a file rather than a generator spec."""
+    return text.lower().endswith(('.yaml', '.yml')) or Path(text).expanduser().is_file()
+
+
+def load_terrain_arg(file_or_spec: str | os.PathLike, *, start: Pose2D | None = None,
+                     goal_x: float | None = None, seed: int | None = None) -> Terrain:
+    """Load a terrain file or generate a spec, then apply ``--start`` / ``--goal-x``.
+
+    An empty string is the shipped default course; ``seed`` only affects specs.
+    """
+    text = os.fspath(file_or_spec).strip()
+    if not text:
+        terrain = load_terrain(default_terrain_path())
+    elif _is_file_argument(text):
+        terrain = load_terrain(Path(text).expanduser())
+    else:
+        terrain = generate(text, seed=seed)
+    return terrain.with_overrides(start=start, goal_x=goal_x)
+
+
+def pose_argument(text: str) -> Pose2D:
+    """Parse ``X,Y[,YAW]`` for argparse (an ArgumentTypeError carries the reason)."""
+    try:
+        return Pose2D.parse(text)
+    except ValueError as error:
+        # argparse names the option itself.
+        raise argparse.ArgumentTypeError(str(error).removeprefix('--start: ')) from None
+
+
+def add_terrain_arguments(parser: argparse.ArgumentParser, *,
+                          default: str = '') -> argparse.ArgumentParser:
+    """Add ``--terrain``, ``--seed``, ``--start`` and ``--goal-x`` to a tool's parser."""
+    group = parser.add_argument_group('terrain')
+    group.add_argument('--terrain', metavar='FILE_OR_SPEC', default=default,
+                       help='map_server YAML file or generator spec such as '
+                            "'minefield:density=2' (generators: "
+                            f"{', '.join(GENERATORS)}); default: the shipped mixed course")
+    group.add_argument('--seed', type=int, default=None,
+                       help='seed of a generated terrain (a seed in the spec wins)')
+    group.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
+                       help="start pose in the map frame, overriding the terrain's")
+    group.add_argument('--goal-x', type=float, default=None, metavar='X',
+                       help="goal line x in the map frame, overriding the terrain's")
+    return parser
+
+
+def terrain_from_args(args: argparse.Namespace, *,
+                      parser: argparse.ArgumentParser | None = None) -> Terrain:
+    """Return the terrain of parsed ``add_terrain_arguments`` options (errors via ``parser``)."""
+    try:
+        return load_terrain_arg(args.terrain or '', start=args.start, goal_x=args.goal_x,
+                                seed=args.seed)
+    except ValueError as error:  # TerrainError is a ValueError
+        if parser is None:
+            raise
+        parser.error(str(error))
+        raise  # parser.error exits; this keeps type checkers content

@@ -1,0 +1,1 @@
+"""Command-line tools of hexapod_terrain (console scripts; no ROS needed)."""

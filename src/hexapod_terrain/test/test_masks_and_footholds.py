@@ -1,0 +1,78 @@
+"""Mask morphology and the foothold rule shared with the walking model."""
+
+from __future__ import annotations
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from hexapod_terrain.footholds import foothold_mask, pad_cells, track_reports
+from hexapod_terrain.generators import generate
+from hexapod_terrain.grid import CellClass, Pose2D, Terrain
+from hexapod_terrain.masks import dilate
+
+
+def _brute_dilate(mask: np.ndarray, cells: int) -> np.ndarray:
+    rows, cols = mask.shape
+    out = np.zeros_like(mask)
+    for r, c in zip(*np.nonzero(mask)):
+        out[max(r - cells, 0):r + cells + 1, max(c - cells, 0):c + cells + 1] = True
+    return out
+
+
+@settings(max_examples=80, deadline=None)
+@given(shape=st.tuples(st.integers(1, 9), st.integers(1, 9)), cells=st.integers(0, 4),
+       data=st.data())
+def test_dilate_matches_a_square_structuring_element(shape, cells, data):
+    bits = data.draw(st.lists(st.booleans(), min_size=shape[0] * shape[1],
+                              max_size=shape[0] * shape[1]))
+    mask = np.array(bits, dtype=bool).reshape(shape)
+    np.testing.assert_array_equal(dilate(mask, cells), _brute_dilate(mask, cells))
+
+
+def _flat(rows: int = 20, cols: int = 30) -> Terrain:
+    return Terrain(resolution=0.02, origin=Pose2D(0, 0, 0),
+                   classes=np.zeros((rows, cols), dtype=np.uint8),
+                   elevation=np.zeros((rows, cols)))
+
+
+def test_foothold_rule_keeps_pad_and_margin_clear_of_forbidden_cells():
+    terrain = _flat()
+    terrain.classes[10, 15] = CellClass.MINE
+    ok = foothold_mask(terrain)
+    clearance = pad_cells(0.02) + 1
+    assert clearance == 2
+    assert not ok[8:13, 13:18].any()
+    assert ok[10, 12] and ok[7, 15]
+    assert not ok[:2].any() and not ok[:, -2:].any()  # the border is unknown ground
+    assert foothold_mask(terrain, border=False)[0, 0]
+
+
+def test_foothold_rule_rejects_rough_ground():
+    terrain = _flat()
+    terrain.elevation[10, 15] = 0.05
+    ok = foothold_mask(terrain)
+    assert not ok[9:12, 14:17].any() and ok[10, 12]
+
+
+def test_track_reports_find_a_blocked_track():
+    terrain = generate('flat:length=3')
+    assert max(r.longest_gap for r in track_reports(terrain)) <= 0.12 + 1e-9
+    start = terrain.start_pose()
+    row = terrain.cell_of(start.x, start.y - 0.30)[0]
+    col = terrain.cell_of(1.5, start.y)[1]
+    terrain.classes[row - 5:row + 6, col:col + 10] = CellClass.HOLE
+    right, left = track_reports(terrain)
+    assert right.offset == -0.30 and right.longest_gap > 0.2
+    assert 1.5 - start.x - 0.1 < right.gap_start < 1.5 - start.x
+    assert left.longest_gap <= 0.12 + 1e-9
+
+
+@pytest.mark.parametrize('spec', ['minefield:seed=2', 'holes:seed=5', 'stones:seed=1', 'mixed'])
+def test_foothold_rule_matches_the_walking_model(spec):
+    # The rule is restated here because the planner depends on this package; keep them equal.
+    footholds = pytest.importorskip('hexapod_planner.footholds')
+    geometry = pytest.importorskip('hexapod_planner.geometry')
+    terrain = generate(spec)
+    model = footholds.FootholdMap(terrain, geometry.Geometry())
+    np.testing.assert_array_equal(foothold_mask(terrain), model.ok)
