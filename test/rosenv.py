@@ -160,3 +160,28 @@ def ros_probe(ros_domain: int) -> Iterator[RosProbe]:
     """Give the test a node named ``probe`` on a private Context in its private domain."""
     with private_node('probe', domain_id=ros_domain) as probe:
         yield probe
+
+
+@contextlib.contextmanager
+def node_process(module: str, *ros_args: str, domain_id: int) -> Iterator[Any]:
+    """Run ``python -m module --ros-args ...`` in ``domain_id``; yield it; stop it cleanly.
+
+    The yielded :class:`hexapod_sim.processes.NodeProcess` collects its output lines in
+    ``.lines`` for the test to inspect.
+    """
+    from hexapod_sim.processes import NodeProcess
+
+    lines: list[str] = []
+    proc = NodeProcess(module.rsplit('.', 1)[-1], module, ros_args=list(ros_args),
+                       env=ros_environment(domain_id), output=lines.append)
+    proc.lines = lines
+    proc.start()
+    try:
+        yield proc
+    finally:
+        proc.stop()
+
+
+def wait_for(predicate: Callable[[], bool], probe: RosProbe, timeout: float = 20.0) -> bool:
+    """Spin ``probe`` until ``predicate()`` holds; return whether it did."""
+    return probe.spin_until(predicate, timeout)

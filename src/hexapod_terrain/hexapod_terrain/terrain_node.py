@@ -12,6 +12,7 @@ logged and returned in the response map's ``header.frame_id``).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Sequence
 
 from nav_msgs.msg import OccupancyGrid
@@ -93,6 +94,9 @@ class TerrainNode(Node):
     def _load_map(self, request: Any, response: Any) -> Any:
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
         values['terrain'] = request.map_url
+        if request.map_url.endswith(('.yaml', '.yml')) and not Path(request.map_url).exists():
+            return self._refuse(response, response.RESULT_MAP_DOES_NOT_EXIST,
+                                f'{request.map_url}: no such map file')
         try:
             terrain = load_from_values(values)
         except FileNotFoundError as error:
