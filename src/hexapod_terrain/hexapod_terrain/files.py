@@ -377,7 +377,11 @@ def terrain_files(yaml_path: str | os.PathLike) -> list[Path]:
 
 
 def save_terrain(terrain: Terrain, yaml_path: str | os.PathLike) -> Path:
-    """Write a terrain as map_server YAML + map, elevation and class PNGs; return the YAML path."""
+    """Write a terrain as map_server YAML + map, elevation and class PNGs; return the YAML path.
+
+    The images go beside the YAML as ``<stem>_map.png``, ``<stem>_elevation.png`` and
+    ``<stem>_classes.png``; each file is written to a temporary name and renamed into place.
+    """
     yaml_path = Path(yaml_path)
     yaml_path.parent.mkdir(parents=True, exist_ok=True)
     names = {key: path.name for key, path in _image_names(yaml_path).items()}
