@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexapod_terrain.grid import CellClass, Pose2D, Terrain
+from hexapod_terrain.grid import CELL_EPS, CellClass, Pose2D, Terrain
 from hexapod_terrain.masks import dilate, window_max, window_min
 
 from .geometry import Geometry
@@ -67,7 +67,7 @@ class FootholdMap:
     def points_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Vectorised :meth:`is_foothold` over arrays of map points."""
         gc, gr = self.terrain.world_to_grid(x, y)
-        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
+        col, row = np.floor(gc + CELL_EPS).astype(int), np.floor(gr + CELL_EPS).astype(int)
         inside = (row >= 0) & (row < self.terrain.rows) & (col >= 0) & (col < self.terrain.cols)
         result = np.zeros(np.shape(x), dtype=bool)
         result[inside] = self.ok[row[inside], col[inside]]

@@ -18,6 +18,8 @@ import numpy as np
 #: Distance of the default start pose and goal line from the grid's left and right edges:
 #: the default robot's feet reach 0.42 m ahead of and behind its centre.
 START_INSET = 0.5
+#: Tolerance of cell look-ups: track sampling adds multiples of the resolution in floating point.
+CELL_EPS = 1e-6
 
 
 class CellClass(IntEnum):
@@ -143,7 +145,8 @@ class Terrain:
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """Return ``(row, col)`` of the cell containing a map point, or None outside the grid."""
         gc, gr = self.world_to_grid(x, y)
-        col, row = int(math.floor(float(gc))), int(math.floor(float(gr)))
+        # A point on a cell boundary (up to float noise) belongs to the cell above it, always.
+        col, row = int(math.floor(float(gc) + CELL_EPS)), int(math.floor(float(gr) + CELL_EPS))
         if 0 <= row < self.rows and 0 <= col < self.cols:
             return row, col
         return None
