@@ -49,7 +49,12 @@ class ComposedConfig:
 
 
 class TerrainComplexity:
-    """The complexity ahead of a stance's body pose, computed once per model and body index."""
+    """The complexity ahead of a stance's body pose, computed once per model and body index.
+
+    For a model walking along +x (start yaw 0) the whole profile from the start to the goal
+    line is computed at once (:func:`~hexapod_terrain.complexity.complexity_profile`, one
+    sample per body index); otherwise each body pose is measured on its own.
+    """
 
     def __init__(self, *, ahead: float = 0.8, half_width: float = 0.45) -> None:
         """Set the measured region."""
@@ -57,20 +62,33 @@ class TerrainComplexity:
         self.half_width = half_width
         self._memo: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
+    def _region(self, model: WalkingModel) -> dict[str, Any]:
+        g = model.geometry
+        return {'ahead': self.ahead, 'half_width': self.half_width,
+                'margin_cells': int(g.safety_margin_cells), 'foot_radius': g.foot_radius,
+                'max_foot_roughness': g.max_foot_roughness}
+
+    def _profile(self, model: WalkingModel) -> dict[int, float]:
+        """Return complexity by body index along a +x walk (empty for another heading)."""
+        if abs(model.start.yaw) > 1e-12:
+            return {}
+        from hexapod_terrain.complexity import complexity_profile
+
+        _, values = complexity_profile(model.terrain, step=model.step_size, start=model.start,
+                                       goal_x=model.goal_x, **self._region(model))
+        return {model.origin_index + k: float(v) for k, v in enumerate(values)}
+
     def __call__(self, model: WalkingModel, state: WalkState) -> float:
         """Return the complexity ahead of ``state``'s body, 0 to 1."""
         memo = self._memo.get(model)
         if memo is None:
-            memo = self._memo[model] = {}
+            memo = self._memo[model] = self._profile(model)
         value = memo.get(state.body)
         if value is None:
             from hexapod_terrain.complexity import terrain_complexity
 
-            g = model.geometry
             value = memo[state.body] = terrain_complexity(
-                model.terrain, model.body_pose(state), ahead=self.ahead,
-                half_width=self.half_width, margin_cells=int(g.safety_margin_cells),
-                foot_radius=g.foot_radius, max_foot_roughness=g.max_foot_roughness)
+                model.terrain, model.body_pose(state), **self._region(model))
         return value
 
 

@@ -164,10 +164,11 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
     total_time = 0.0
     clock = time.perf_counter
     for index in range(max_steps):
-        if model.is_goal(state):
+        info = cache.info(state)
+        if info.goal:
             summary.end_reason = 'goal'
             break
-        if not cache.moves(state):
+        if not info.moves:
             summary.deadlocked = True
             summary.end_reason = 'deadlock'
             break

@@ -73,6 +73,27 @@ def actual_reward(model: WalkingModel, state: WalkState, next_state: WalkState) 
     return advance ** model.reward_exponent
 
 
+class StanceInfo:
+    """What the policies ask about one stance, computed once."""
+
+    __slots__ = ('key', 'goal', 'transitions', 'moves', 'ranked', 'actions')
+
+    def __init__(self, model: WalkingModel, state: WalkState, key: int) -> None:
+        """Evaluate every admissible action of the stance."""
+        #: The 12-D table key.
+        self.key = key
+        #: Whether the body is on the goal line.
+        self.goal = model.is_goal(state)
+        #: Action -> transition of every admissible action.
+        self.transitions = {t.action: t for t in model.evaluate_all(state)}
+        #: The admissible transitions that change the stance, in action order.
+        self.moves = tuple(t for t in self.transitions.values() if t.moved)
+        #: The moves best first by the exact heuristic's order (see :func:`heuristic_rank`).
+        self.ranked = tuple(sorted(self.moves, key=heuristic_rank, reverse=True))
+        #: The actions of ``ranked``.
+        self.actions = tuple(t.action for t in self.ranked)
+
+
 class ModelCache:
     """Memo of the table key, the admissible transitions and the moves of each stance.
 
@@ -86,14 +107,12 @@ class ModelCache:
         self.model = model
         self.max_states = max_states
         self._keys: dict[WalkState, int] = {}
-        self._transitions: dict[WalkState, dict[int, Transition]] = {}
-        self._moves: dict[WalkState, tuple[Transition, ...]] = {}
+        self._infos: dict[WalkState, StanceInfo] = {}
 
     def clear(self) -> None:
         """Forget every stance."""
         self._keys.clear()
-        self._transitions.clear()
-        self._moves.clear()
+        self._infos.clear()
 
     def key(self, state: WalkState) -> int:
         """Return the 12-D table key of a stance (see :meth:`WalkingModel.key`)."""
@@ -104,24 +123,30 @@ class ModelCache:
             key = self._keys[state] = self.model.key(state)
         return key
 
+    def info(self, state: WalkState) -> StanceInfo:
+        """Return everything known about a stance (evaluating it on first use)."""
+        found = self._infos.get(state)
+        if found is None:
+            if len(self._infos) >= self.max_states:
+                self._infos.clear()
+            found = self._infos[state] = StanceInfo(self.model, state, self.key(state))
+        return found
+
     def transitions(self, state: WalkState) -> dict[int, Transition]:
         """Return action -> transition for every admissible action of a stance."""
-        found = self._transitions.get(state)
-        if found is None:
-            if len(self._transitions) >= self.max_states:
-                self._transitions.clear()
-                self._moves.clear()
-            found = {t.action: t for t in self.model.evaluate_all(state)}
-            self._transitions[state] = found
-        return found
+        return self.info(state).transitions
 
     def moves(self, state: WalkState) -> tuple[Transition, ...]:
         """Return the admissible transitions that change the stance, in action order."""
-        found = self._moves.get(state)
-        if found is None:
-            found = tuple(t for t in self.transitions(state).values() if t.moved)
-            self._moves[state] = found
-        return found
+        return self.info(state).moves
+
+    def ranked(self, state: WalkState) -> tuple[Transition, ...]:
+        """Return the moves best first by the exact heuristic's order."""
+        return self.info(state).ranked
+
+    def is_goal(self, state: WalkState) -> bool:
+        """Return whether the body of a stance is on the goal line."""
+        return self.info(state).goal
 
     def move(self, state: WalkState, action: int) -> Transition | None:
         """Return the transition of ``action`` if it is admissible and moves, else None.
@@ -129,9 +154,9 @@ class ModelCache:
         Checks only this one action when the stance has not been fully evaluated yet, which
         keeps a T-map hit on a new stance cheap.
         """
-        known = self._transitions.get(state)
+        known = self._infos.get(state)
         if known is not None:
-            found = known.get(action)
+            found = known.transitions.get(action)
         elif action in self.model.actions and self.model.admissible(state, action):
             found = self.model.step(state, action)
         else:
@@ -140,7 +165,8 @@ class ModelCache:
 
     def is_terminal(self, state: WalkState) -> bool:
         """Return whether a walk ends in this stance: goal line reached or deadlock."""
-        return self.model.is_goal(state) or not self.moves(state)
+        info = self.info(state)
+        return info.goal or not info.moves
 
 
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()

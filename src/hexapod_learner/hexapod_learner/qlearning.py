@@ -29,7 +29,7 @@ from typing import Any, Sequence
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 
-from .policy import actual_reward, cache_for, deadlock_decision, Decision, heuristic_rank
+from .policy import actual_reward, cache_for, deadlock_decision, Decision
 from .tables import QTable
 
 
@@ -105,13 +105,16 @@ def boltzmann_probabilities(values: Sequence[float], temperature_value: float) -
     return [w / total for w in weights]
 
 
-def greedy_move(table: QTable, key: int, moves: Sequence[Transition]) -> Transition:
-    """Return the move of largest ``Q`` (ties by the exact heuristic's order)."""
+def greedy_move(table: QTable, key: int, ranked: Sequence[Transition]) -> Transition:
+    """Return the move of largest ``Q``; ``ranked`` is best first by the exact heuristic.
+
+    ``max`` returns the first of equal values, so ties of ``Q`` go to the heuristic's order.
+    """
     row = table.values.get(key)
     if row is None:
-        return max(moves, key=heuristic_rank)
+        return ranked[0]
     q_init = table.q_init
-    return max(moves, key=lambda t: (row.get(t.action, q_init),) + heuristic_rank(t))
+    return max(ranked, key=lambda t: row.get(t.action, q_init))
 
 
 class QUpdater:
@@ -125,13 +128,10 @@ class QUpdater:
 
     def next_value(self, model: WalkingModel, next_state: WalkState) -> tuple[float, bool]:
         """Return ``max_t' Q(p', r', t')`` over the moves of a stance, and if it is terminal."""
-        cache = cache_for(model)
-        if model.is_goal(next_state):
+        info = cache_for(model).info(next_state)
+        if info.goal or not info.actions:
             return 0.0, True
-        moves = cache.moves(next_state)
-        if not moves:
-            return 0.0, True
-        return self.table.best_value(cache.key(next_state), [t.action for t in moves]), False
+        return self.table.best_value(info.key, info.actions), False
 
     def update(self, model: WalkingModel, state: WalkState, action: int, reward: float,
                next_state: WalkState) -> float:
@@ -187,21 +187,21 @@ class QLearningPolicy:
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Draw a move by Boltzmann exploration (greedy when not learning)."""
-        cache = cache_for(model)
-        moves = cache.moves(state)
-        if not moves:
+        info = cache_for(model).info(state)
+        ranked = info.ranked
+        if not ranked:
             return deadlock_decision('qlearning')
-        key = cache.key(state)
-        chosen = greedy_move(self.table, key, moves)
+        key = info.key
         explored = False
+        level = self.temperature if self.config.learning else 0.0
         if self.config.learning:
-            level = self.temperature
             self.decisions += 1
-            if level > 0 and len(moves) > 1:
-                values = [self.table.value(key, t.action) for t in moves]
-                pick = self.rng.choices(moves, boltzmann_probabilities(values, level))[0]
-                explored = pick is not chosen
-                chosen = pick
+        if level > 0 and len(ranked) > 1:
+            values = [self.table.value(key, a) for a in info.actions]
+            chosen = self.rng.choices(ranked, boltzmann_probabilities(values, level))[0]
+            explored = self.table.value(key, chosen.action) < max(values)
+        else:
+            chosen = greedy_move(self.table, key, ranked)
         return Decision(chosen.action, 'qlearning', chosen,
                         {'key': key, 'explored': explored,
                          'q': self.table.value(key, chosen.action)})

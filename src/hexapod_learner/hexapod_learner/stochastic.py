@@ -4,7 +4,8 @@ At each stance the learner first runs ``explorations`` one-step explorations on 
 model: each picks, epsilon-greedily, one of the moves not yet explored at this stance (with
 probability ``e`` uniformly at random, else the one of largest ``Q``), predicts its step on
 the model and applies the Q-learning update of :mod:`hexapod_learner.qlearning` to it.  With
-``explorations`` at least the number of moves, every move is explored once.  Then the
+``explorations`` at least the number of moves, every move is explored once (best first by
+the exact heuristic's order; epsilon then plays no part).  Then the
 greedy move (largest ``Q`` after the updates, ties by the exact heuristic's order) is
 executed.  The exploration rate follows ``e = e0 * n0 / (n0 + n(p, r))``, with ``n(p, r)``
 the number of updates made so far at the stance's key.
@@ -97,37 +98,43 @@ class StochasticQPolicy:
         if 'seed' in changes:
             self.rng.seed(self.config.seed)
 
-    def explore(self, model: WalkingModel, state: WalkState,
-                moves: tuple[Transition, ...]) -> int:
+    def explore(self, model: WalkingModel, state: WalkState) -> int:
         """Run the explorations of one stance on the model; return how many were made."""
         config = self.config
-        key = cache_for(model).key(state)
-        left = list(moves)
-        made = 0
-        while left and made < config.explorations:
-            rate = exploration_rate(config.epsilon0, config.epsilon_n0, self.table.visits(key))
-            if len(left) > 1 and self.rng.random() < rate:
-                pick = left[self.rng.randrange(len(left))]
-            else:
-                pick = greedy_move(self.table, key, left)
-            left.remove(pick)
-            self.updater.update(model, state, pick.action, pick.reward, pick.next_state)
-            made += 1
+        info = cache_for(model).info(state)
+        key = info.key
+        update = self.updater.update
+        if config.explorations >= len(info.ranked):
+            # Every move is explored once: the epsilon-greedy order would change nothing.
+            for move in info.ranked:
+                update(model, state, move.action, move.reward, move.next_state)
+            made = len(info.ranked)
+        else:
+            left = list(info.ranked)
+            made = 0
+            while left and made < config.explorations:
+                rate = exploration_rate(config.epsilon0, config.epsilon_n0,
+                                        self.table.visits(key))
+                if len(left) > 1 and self.rng.random() < rate:
+                    pick = left.pop(self.rng.randrange(len(left)))
+                else:
+                    best = greedy_move(self.table, key, left)
+                    pick = left.pop(next(i for i, t in enumerate(left) if t is best))
+                update(model, state, pick.action, pick.reward, pick.next_state)
+                made += 1
         self.explorations_made += made
         return made
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Explore on the model (when learning), then return the greedy move."""
-        cache = cache_for(model)
-        moves = cache.moves(state)
-        if not moves:
+        info = cache_for(model).info(state)
+        if not info.ranked:
             return deadlock_decision('qlearning')
-        made = self.explore(model, state, moves) if self.config.learning else 0
-        key = cache.key(state)
-        chosen = greedy_move(self.table, key, moves)
+        made = self.explore(model, state) if self.config.learning else 0
+        chosen = greedy_move(self.table, info.key, info.ranked)
         return Decision(chosen.action, 'qlearning', chosen,
-                        {'key': key, 'explorations': made,
-                         'q': self.table.value(key, chosen.action)})
+                        {'key': info.key, 'explorations': made,
+                         'q': self.table.value(info.key, chosen.action)})
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Update ``Q`` again only when the step reached another stance than predicted."""

@@ -11,6 +11,7 @@ makes an unsafe step.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Collection
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 
@@ -60,6 +61,21 @@ class TMapPolicy:
     def lookup(self, key: int) -> int | None:
         """Return the stored action of a state key, None if the key is unknown."""
         return self.table.best(key)
+
+    def lookup_admissible(self, key: int, admissible: Collection[int]) -> int | None:
+        """Return the stored action of a key if it is in ``admissible``, else None.
+
+        The hit path of a node that receives the leg state ``(p, r)`` and the admissible
+        action set as messages: no model needed; count a miss and fall back on None.
+        """
+        action = self.table.best(key)
+        if action is not None and action in admissible:
+            self.hits += 1
+            return action
+        self.misses += 1
+        if action is not None:
+            self.refused += 1
+        return None
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Return the stored action on a hit, else the heuristic's (stored when learning)."""

@@ -1,0 +1,258 @@
+"""``hexapod_bench``: decision latency and training throughput, each beside a baseline.
+
+Single process, single core.  Each figure is the median over several repeats of a timed
+loop; next to it the same amount of plain work in the same process (a dictionary look-up,
+the model's own ``evaluate_all``, raw ``model.step`` calls) shows what the policy adds.
+*Warm* means the stance was seen before (the model and the learner's memo hold it), *cold*
+a stance the model meets for the first time (a freshly built model of the same terrain).
+Prints figures; asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import statistics
+import sys
+import time
+from typing import Any, Callable, Sequence
+
+from hexapod_planner.model import WalkingModel, WalkState
+
+from .episode import run_episode
+from .heuristic import HeuristicPolicy
+from .policy import cache_for
+from .qlearning import greedy_move, QLearningConfig, QLearningPolicy
+from .stochastic import StochasticConfig, StochasticQPolicy
+from .tables import bytes_per_entry
+from .tmap import TMapPolicy
+
+
+def timed(function: Callable[[], Any], *, repeats: int = 5) -> float:
+    """Return the median wall time of ``function()`` over ``repeats`` runs, seconds."""
+    times = []
+    for _ in range(repeats):
+        gc.collect()
+        begin = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - begin)
+    return statistics.median(times)
+
+
+def sample_states(model: WalkingModel, *, limit: int) -> list[WalkState]:
+    """Return up to ``limit`` distinct stances reachable from the start, breadth first."""
+    seen: list[WalkState] = []
+    frontier = [model.initial_state()]
+    known = set(frontier)
+    cache = cache_for(model)
+    while frontier and len(seen) < limit:
+        state = frontier.pop(0)
+        seen.append(state)
+        for transition in cache.moves(state):
+            if transition.next_state not in known:
+                known.add(transition.next_state)
+                frontier.append(transition.next_state)
+    return seen
+
+
+def bench(terrain_spec: str, *, seed: int | None, states: int, repeats: int,
+          passes: int) -> dict[str, float]:
+    """Run every measurement; return the figures by name (seconds or per-second rates)."""
+    from hexapod_terrain.generators import load_terrain_arg
+
+    terrain = load_terrain_arg(terrain_spec, seed=seed)
+
+    def fresh_model() -> WalkingModel:
+        return WalkingModel(terrain)
+
+    model = fresh_model()
+    stances = sample_states(model, limit=states)
+    n = len(stances)
+    cache = cache_for(model)
+    keys = [cache.key(s) for s in stances]
+    figures: dict[str, float] = {'stances': n}
+
+    # -- T-map hit -----------------------------------------------------------------------------
+    tmap = TMapPolicy()
+    for state in stances:
+        tmap.decide(model, state)
+    table = tmap.table
+    plain = {key: table.best(key) for key in keys}
+    figures['tmap_hit_from_key_s'] = timed(lambda: [table.best(k) for k in keys],
+                                           repeats=repeats) / n
+    figures['baseline_dict_get_s'] = timed(lambda: [plain.get(k) for k in keys],
+                                           repeats=repeats) / n
+    # The node's path: leg state (p, r) as received -> levels -> key -> stored action,
+    # checked against the admissible action set received with it.
+    discretisation, dks = model.discretisation, model.geometry.workspace_length
+    messages = [(model.leg_state(s), frozenset(a for a in cache.transitions(s)))
+                for s in stances]
+
+    def from_leg_state() -> None:
+        for (p, r), admissible in messages:
+            tmap.lookup_admissible(discretisation.key(discretisation.levels(p, r, dks)),
+                                   admissible)
+
+    figures['tmap_hit_from_leg_state_s'] = timed(from_leg_state, repeats=repeats) / n
+    tmap.reset()
+    figures['tmap_hit_decide_warm_s'] = timed(
+        lambda: [tmap.decide(model, s) for s in stances], repeats=repeats) / n
+    figures['tmap_hit_rate_warm'] = tmap.hit_rate
+
+    samples, rates = [], []
+    for _ in range(repeats):
+        other = fresh_model()
+        cold = TMapPolicy(table=table)
+        begin = time.perf_counter()
+        for state in stances:
+            cold.decide(other, state)
+        samples.append(time.perf_counter() - begin)
+        rates.append(cold.hit_rate)
+    figures['tmap_hit_decide_cold_s'] = statistics.median(samples) / n
+    figures['tmap_hit_rate_cold'] = rates[-1]
+    figures['tmap_bytes_per_entry'] = bytes_per_entry(table)
+    figures['tmap_entries'] = len(table)
+
+    # -- heuristic full evaluation ------------------------------------------------------------
+    def cold_run(work: Callable[[WalkingModel, WalkState], Any]) -> float:
+        values = []
+        for _ in range(repeats):
+            other = fresh_model()
+            begin = time.perf_counter()
+            for state in stances:
+                work(other, state)
+            values.append(time.perf_counter() - begin)
+        return statistics.median(values) / n
+
+    heuristic = HeuristicPolicy()
+    figures['heuristic_decide_cold_s'] = cold_run(heuristic.decide)
+    figures['baseline_evaluate_all_cold_s'] = cold_run(lambda m, s: m.evaluate_all(s))
+    figures['heuristic_decide_warm_s'] = timed(
+        lambda: [heuristic.decide(model, s) for s in stances], repeats=repeats) / n
+    figures['baseline_evaluate_all_warm_s'] = timed(
+        lambda: [model.evaluate_all(s) for s in stances], repeats=repeats) / n
+
+    # -- Q lookup and update ------------------------------------------------------------------
+    learner = QLearningPolicy(QLearningConfig(seed=0))
+    for state in stances:
+        for transition in cache.moves(state):
+            learner.updater.update(model, state, transition.action, transition.reward,
+                                   transition.next_state)
+    qtable = learner.table
+    moves = [cache.moves(s) for s in stances]
+    pairs = list(zip(keys, moves))
+    figures['q_greedy_lookup_s'] = timed(
+        lambda: [greedy_move(qtable, k, m) for k, m in pairs], repeats=repeats) / n
+    shadow = {k: {t.action: 0.0 for t in m} for k, m in pairs}
+    figures['baseline_dict_max_s'] = timed(
+        lambda: [max(shadow[k].values()) for k in keys], repeats=repeats) / n
+    steps = [(s, m[0]) for s, m in zip(stances, moves) if m]
+    updater = learner.updater
+    figures['q_update_s'] = timed(
+        lambda: [updater.update(model, s, t.action, t.reward, t.next_state) for s, t in steps],
+        repeats=repeats) / max(len(steps), 1)
+
+    def plain_update() -> None:
+        for key, (_, t) in zip(keys, steps):
+            row = shadow[key]
+            row[t.action] = row.get(t.action, 0.0) + 0.1 * (t.reward - row.get(t.action, 0.0))
+
+    figures['baseline_dict_update_s'] = timed(plain_update, repeats=repeats) / max(len(steps), 1)
+    figures['q_bytes_per_entry'] = bytes_per_entry(qtable)
+    figures['q_entries'] = len(qtable)
+
+    # -- training throughput -----------------------------------------------------------------
+    for name, make in (('alg2', lambda: QLearningPolicy(QLearningConfig(seed=0))),
+                       ('alg3', lambda: StochasticQPolicy(StochasticConfig(seed=0)))):
+        for phase in ('cold', 'warm'):
+            train_model = fresh_model()
+            policy = make()
+            count = passes if phase == 'cold' else 1
+            if phase == 'warm':
+                for _ in range(passes):
+                    run_episode(train_model, policy, max_steps=11, learn=True, record=False,
+                                check_footholds=False)
+            before = policy.updater.updates
+            begin = time.perf_counter()
+            for _ in range(count if phase == 'cold' else passes):
+                run_episode(train_model, policy, max_steps=11, learn=True, record=False,
+                            check_footholds=False)
+            elapsed = time.perf_counter() - begin
+            figures[f'{name}_train_{phase}_transitions_per_s'] = (
+                (policy.updater.updates - before) / elapsed)
+    # Baseline: raw model.step on fresh and on cached (state, action) pairs.
+    raw = fresh_model()
+    pairs_raw = [(s, t.action) for s, m in zip(stances, moves) for t in m]
+    begin = time.perf_counter()
+    for state, action in pairs_raw:
+        raw.step(state, action)
+    figures['baseline_model_step_cold_per_s'] = len(pairs_raw) / (time.perf_counter() - begin)
+    figures['baseline_model_step_warm_per_s'] = len(pairs_raw) / timed(
+        lambda: [raw.step(s, a) for s, a in pairs_raw], repeats=repeats)
+    return figures
+
+
+def report(figures: dict[str, float]) -> str:
+    """Return the figures as readable lines."""
+    us = 1e6
+
+    def line(label: str, value: float, base_label: str, base: float) -> str:
+        return f'  {label:<34} {value * us:9.2f} us    ({base_label}: {base * us:.2f} us)'
+
+    f = figures
+    lines = [f'stances sampled: {int(f["stances"])}', 'decision latency (per decision):',
+             line('T-map hit, from the state key', f['tmap_hit_from_key_s'], 'dict.get',
+                  f['baseline_dict_get_s']),
+             line('T-map hit, from a (p, r) message', f['tmap_hit_from_leg_state_s'],
+                  'dict.get', f['baseline_dict_get_s']),
+             line('T-map hit, decide() warm stance', f['tmap_hit_decide_warm_s'], 'dict.get',
+                  f['baseline_dict_get_s']),
+             line('T-map hit, decide() new stance', f['tmap_hit_decide_cold_s'],
+                  'heuristic on a new stance', f['heuristic_decide_cold_s']),
+             f'    (hit rate warm {f["tmap_hit_rate_warm"]:.2f}, '
+             f'new stances {f["tmap_hit_rate_cold"]:.2f})',
+             line('heuristic full evaluation, new', f['heuristic_decide_cold_s'],
+                  'model.evaluate_all', f['baseline_evaluate_all_cold_s']),
+             line('heuristic full evaluation, warm', f['heuristic_decide_warm_s'],
+                  'model.evaluate_all', f['baseline_evaluate_all_warm_s']),
+             line('Q greedy look-up over the moves', f['q_greedy_lookup_s'], 'dict max',
+                  f['baseline_dict_max_s']),
+             line('Q update (incl. next-state max)', f['q_update_s'], 'dict update',
+                  f['baseline_dict_update_s']),
+             'table memory:',
+             f'  T-map: {int(f["tmap_entries"])} entries, '
+             f'{f["tmap_bytes_per_entry"]:.0f} bytes/entry',
+             f'  Q:     {int(f["q_entries"])} entries, {f["q_bytes_per_entry"]:.0f} bytes/entry',
+             'training throughput (model transitions learnt from per second):']
+    for name in ('alg2', 'alg3'):
+        lines.append(f'  {name}: new model {f[f"{name}_train_cold_transitions_per_s"]:,.0f}/s, '
+                     f'repeated passes {f[f"{name}_train_warm_transitions_per_s"]:,.0f}/s')
+    lines.append(f'  baseline model.step: new {f["baseline_model_step_cold_per_s"]:,.0f}/s, '
+                 f'cached {f["baseline_model_step_warm_per_s"]:,.0f}/s')
+    return '\n'.join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the tool."""
+    parser = argparse.ArgumentParser(prog='hexapod_bench', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--terrain', default='mixed', help='terrain file or generator spec')
+    parser.add_argument('--seed', type=int, default=None, help='seed of a generated terrain')
+    parser.add_argument('--states', type=int, default=2000, help='stances to sample')
+    parser.add_argument('--repeats', type=int, default=5, help='repeats of each timing')
+    parser.add_argument('--passes', type=int, default=50, help='training passes timed')
+    parser.add_argument('--json', action='store_true', help='print the figures as JSON')
+    args = parser.parse_args(argv)
+    if args.states < 1 or args.repeats < 1 or args.passes < 1:
+        parser.error('--states, --repeats and --passes must be >= 1')
+    try:
+        figures = bench(args.terrain, seed=args.seed, states=args.states,
+                        repeats=args.repeats, passes=args.passes)
+    except ValueError as error:
+        parser.error(str(error))
+    print(json.dumps(figures, indent=1) if args.json else report(figures))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

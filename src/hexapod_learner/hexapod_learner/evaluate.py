@@ -1,0 +1,311 @@
+"""``hexapod_evaluate``: run policies over terrains and compare them with the oracle.
+
+Each policy walks each terrain from its start stance to the goal line (or a deadlock, a
+failure of the policy, or ``--max-steps``), with a fresh policy per terrain (tables from
+``--table`` loaded anew each time, so results do not depend on the order).  Reported per
+policy and terrain: the distance in the first K steps and the oracle's best K-step distance
+from the same stance (their ratio), the whole walk's distance and distance left to the goal,
+steps, goal reached, deadlock, why the walk ended, forbidden footholds (must be 0), the
+smallest stability margin and the decision time per step.  With ``--cycles`` the walk is also
+cut into K-step cycles and each is scored against the oracle from the cycle's first stance.
+
+Example::
+
+    hexapod_evaluate --policies heuristic,tmap,q,composed,tripod,random,oracle \\
+        --terrain mixed --terrain minefield --seeds 100-109 --json results.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+import sys
+from typing import Any, Sequence, TextIO
+
+from hexapod_planner.model import WalkingModel, WalkState
+
+from .config import LearnerConfig, load_learner_config
+from .episode import Episode, run_episode
+from .factory import canonical_name, LEARNERS, make_policy
+from .oracle import best_distance
+from .tables import load_tables, TableFile
+from .train import parse_overrides
+
+DEFAULT_POLICIES = 'heuristic,tmap,q,composed,tripod,random,oracle'
+
+
+class OracleCache:
+    """Oracle distances by (model, stance), shared by every policy of a terrain."""
+
+    def __init__(self, horizon: int) -> None:
+        """Set the horizon K."""
+        self.horizon = horizon
+        self._memo: dict[tuple[int, WalkState], tuple[float, bool]] = {}
+
+    def __call__(self, model: WalkingModel, state: WalkState) -> tuple[float, bool]:
+        """Return the oracle's best K-step distance from ``state`` and whether it is exact."""
+        key = (id(model), state)
+        if key not in self._memo:
+            result = best_distance(model, state, horizon=self.horizon)
+            self._memo[key] = (result.distance, result.exact)
+        return self._memo[key]
+
+
+def cycle_ratios(model: WalkingModel, episode: Episode, oracle: OracleCache) -> list[float]:
+    """Return, per K-step cycle of the walk, its distance over the oracle's from its start."""
+    states = episode.states
+    k = oracle.horizon
+    ratios = []
+    for begin in range(0, max(len(states) - 1, 0), k):
+        end = min(begin + k, len(states) - 1)
+        best, _ = oracle(model, states[begin])
+        if best > 1e-9:
+            walked = model.distance(states[end].body) - model.distance(states[begin].body)
+            ratios.append(walked / best)
+    return ratios
+
+
+def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
+                    config: LearnerConfig, tables: Sequence[TableFile], oracle: OracleCache,
+                    max_steps: int, learn: bool, seed: int | None, cycles: bool,
+                    log: TextIO | None = None) -> dict[str, Any]:
+    """Walk one policy on one terrain and return its result row."""
+    key = canonical_name(name)
+    policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
+    for table in tables:
+        if hasattr(policy, 'set_tables'):
+            policy.set_tables({n: t for n, t in _copied(table).items()})
+
+    def write(record: Any) -> None:
+        if log is not None:
+            log.write(json.dumps({'policy': name, 'terrain': terrain_name, **record.to_json()})
+                      + '\n')
+
+    episode = run_episode(model, policy, max_steps=max_steps, learn=learn,
+                          horizon=oracle.horizon, on_step=write, terrain_name=terrain_name)
+    summary = episode.summary
+    best, exact = oracle(model, episode.states[0])
+    row: dict[str, Any] = {'policy': name, **summary.to_json()}
+    row['oracle_distance'] = best
+    row['oracle_exact'] = exact
+    row['ratio_to_oracle'] = summary.distance_in_horizon / best if best > 1e-9 else None
+    if hasattr(policy, 'tmap'):
+        row['tmap_hit_rate'] = policy.tmap.hit_rate
+    elif hasattr(policy, 'hit_rate'):
+        row['tmap_hit_rate'] = policy.hit_rate
+    if cycles:
+        ratios = cycle_ratios(model, episode, oracle)
+        row['cycle_ratios'] = ratios
+        row['cycle_ratio_mean'] = sum(ratios) / len(ratios) if ratios else None
+        row['cycle_ratio_min'] = min(ratios) if ratios else None
+    return row
+
+
+def _copied(table_file: TableFile) -> dict[str, Any]:
+    """Return fresh copies of a loaded file's tables (each policy learns on its own copy)."""
+    from .tables import decode_tables, encode_tables
+
+    data = encode_tables(table_file.tables, discretisation=table_file.discretisation,
+                         actions=table_file.actions)
+    return decode_tables(data).tables
+
+
+def parse_seeds(text: str | None) -> list[int | None]:
+    """Parse ``--seeds`` such as ``'3'``, ``'100-109'`` or ``'1,4,7'``."""
+    if not text:
+        return [None]
+    seeds: list[int | None] = []
+    for part in text.split(','):
+        low, dash, high = part.strip().partition('-')
+        try:
+            if dash:
+                seeds.extend(range(int(low), int(high) + 1))
+            else:
+                seeds.append(int(low))
+        except ValueError:
+            raise ValueError(f'--seeds: expected N, A-B or a comma list, got {text!r}') from None
+    return seeds
+
+
+def format_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Return the results as an aligned text table."""
+    header = ('policy', 'terrain', 'd@K m', 'oracle', 'ratio', 'dist m', 'to goal', 'steps',
+              'goal', 'end', 'forbid', 'margin mm', 'us/step')
+    lines = [header]
+    for r in rows:
+        margin = r['min_margin']
+        ratio = r['ratio_to_oracle']
+        lines.append((
+            r['policy'], r['terrain'][:28], f'{r["distance_in_horizon"]:.2f}',
+            f'{r["oracle_distance"]:.2f}', '-' if ratio is None else f'{ratio:.3f}',
+            f'{r["distance"]:.2f}', f'{r["distance_to_goal"]:.2f}', str(r['steps']),
+            'yes' if r['reached_goal'] else 'no', r['end_reason'][:24], str(r['forbidden_footholds']),
+            '-' if margin is None else f'{margin * 1000:.1f}',
+            f'{r["decision_time_mean"] * 1e6:.0f}'))
+    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
+    return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip()
+                     for line in lines)
+
+
+def aggregate(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Return per-policy aggregates over every terrain."""
+    by_policy: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        by_policy.setdefault(row['policy'], []).append(row)
+    result = []
+    for name, items in by_policy.items():
+        ratios = [r['ratio_to_oracle'] for r in items if r['ratio_to_oracle'] is not None]
+        entry = {'policy': name, 'terrains': len(items),
+                 'ratio_mean': sum(ratios) / len(ratios) if ratios else None,
+                 'ratio_min': min(ratios) if ratios else None,
+                 'reached_goal': sum(r['reached_goal'] for r in items),
+                 'deadlocks': sum(r['deadlocked'] for r in items),
+                 'forbidden_footholds': sum(r['forbidden_footholds'] for r in items),
+                 'steps_mean': sum(r['steps'] for r in items) / len(items)}
+        cycle = [r['cycle_ratio_min'] for r in items if r.get('cycle_ratio_min') is not None]
+        if cycle:
+            means = [r['cycle_ratio_mean'] for r in items if r.get('cycle_ratio_mean') is not None]
+            entry['cycle_ratio_mean'] = sum(means) / len(means)
+            entry['cycle_ratio_min'] = min(cycle)
+        result.append(entry)
+    return result
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command-line parser."""
+    from hexapod_terrain.generators import pose_argument
+
+    parser = argparse.ArgumentParser(
+        prog='hexapod_evaluate', description=__doc__.split('\n\n')[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--policies', default=DEFAULT_POLICIES,
+                        help=f'comma-separated policy names (default {DEFAULT_POLICIES})')
+    parser.add_argument('--terrain', action='append', default=None, metavar='FILE_OR_SPEC',
+                        help='map_server YAML file or generator spec (repeatable; default '
+                             'mixed and minefield)')
+    parser.add_argument('--seed', type=int, default=None, help='seed of generated terrains')
+    parser.add_argument('--seeds', default=None, metavar='A-B',
+                        help='evaluate each spec over several seeds, e.g. 100-109')
+    parser.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
+                        help="start pose in the map frame, overriding the terrain's")
+    parser.add_argument('--goal-x', type=float, default=None, metavar='X',
+                        help="goal line x in the map frame, overriding the terrain's")
+    parser.add_argument('--horizon', type=int, default=11, help='K of the distance in K steps')
+    parser.add_argument('--max-steps', type=int, default=300, help='step budget of a walk')
+    parser.add_argument('--table', action='append', default=[], metavar='FILE',
+                        help='table file loaded into the learners (repeatable)')
+    parser.add_argument('--config', default=None, metavar='YAML', help='learner parameters')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help='override a parameter (repeatable)')
+    parser.add_argument('--no-learn', action='store_true',
+                        help='freeze the learners (default: they learn online while walking)')
+    parser.add_argument('--learner-seed', type=int, default=0, help='seed of random parts')
+    parser.add_argument('--cycles', action='store_true',
+                        help='also score every K-step cycle of the walk against the oracle')
+    parser.add_argument('--json', default=None, metavar='FILE',
+                        help="write machine-readable results ('-' for stdout)")
+    parser.add_argument('--log', default=None, metavar='FILE',
+                        help='write every step as a JSON line')
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the tool."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from hexapod_terrain.generators import load_terrain_arg
+
+    try:
+        names = [n.strip() for n in args.policies.split(',') if n.strip()]
+        for name in names:
+            canonical_name(name)
+        seeds = parse_seeds(args.seeds)
+        config = load_learner_config(args.config) if args.config else LearnerConfig()
+        config = config.updated(parse_overrides(args.set))
+    except ValueError as error:
+        parser.error(str(error))
+    if not names:
+        parser.error('--policies: give at least one policy')
+    specs = args.terrain or ['mixed', 'minefield']
+    terrains = []
+    for spec in specs:
+        for seed in seeds:
+            seed = args.seed if seed is None else seed
+            try:
+                terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x,
+                                           seed=seed)
+                model = WalkingModel(terrain)
+                model.initial_state()
+            except ValueError as error:
+                parser.error(f'--terrain {spec!r}: {error}')
+            label = spec if seed is None else f'{spec}#seed={seed}'
+            terrains.append((label, model))
+    tables = []
+    for path in args.table:
+        try:
+            tables.append(load_tables(path, discretisation=terrains[0][1].discretisation,
+                                      actions=terrains[0][1].actions))
+        except ValueError as error:
+            print(f'hexapod_evaluate: {error}', file=sys.stderr)
+            return 2
+    log = open(args.log, 'w') if args.log else None
+    rows = []
+    try:
+        for label, model in terrains:
+            oracle = OracleCache(args.horizon)
+            for name in names:
+                rows.append(evaluate_policy(
+                    name, model, label, config=config, tables=tables, oracle=oracle,
+                    max_steps=args.max_steps, learn=not args.no_learn,
+                    seed=None if args.learner_seed < 0 else args.learner_seed,
+                    cycles=args.cycles, log=log))
+                print(f'  {label}: {name} done', file=sys.stderr)
+    finally:
+        if log is not None:
+            log.close()
+    print(format_table(rows))
+    summary = aggregate(rows)
+    if len(terrains) > 1:
+        print()
+        for entry in summary:
+            mean = _number(entry['ratio_mean'])
+            low = _number(entry['ratio_min'])
+            text = (f'{entry["policy"]}: ratio to oracle mean {mean}, min {low}; goal '
+                    f'{entry["reached_goal"]}/{entry["terrains"]}, deadlocks '
+                    f'{entry["deadlocks"]}, forbidden footholds {entry["forbidden_footholds"]}')
+            if 'cycle_ratio_min' in entry:
+                text += (f'; cycles: mean {entry["cycle_ratio_mean"]:.3f}, '
+                         f'min {entry["cycle_ratio_min"]:.3f}')
+            print(text)
+    if args.json:
+        document = {'horizon': args.horizon, 'max_steps': args.max_steps,
+                    'learn': not args.no_learn, 'tables': args.table, 'results': rows,
+                    'summary': summary}
+        text = json.dumps(_clean(document), indent=1)
+        if args.json == '-':
+            print(text)
+        else:
+            Path(args.json).write_text(text + '\n')
+    return 0
+
+
+def _number(value: float | None) -> str:
+    """Format a ratio, or '-' when there is none."""
+    return '-' if value is None else f'{value:.3f}'
+
+
+def _clean(value: Any) -> Any:
+    """Return a JSON-friendly copy: NaN and infinities as None, tuples as lists."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+if __name__ == '__main__':
+    sys.exit(main())
