@@ -11,8 +11,9 @@ cut into K-step cycles and each is scored against the oracle from the cycle's fi
 
 Example::
 
-    hexapod_evaluate --policies heuristic,tmap,q,composed,tripod,random,oracle \\
+    hexapod_evaluate --policies heuristic,tmap,q,composed,tripod,random,oracle
         --terrain mixed --terrain minefield --seeds 100-109 --json results.json
+(one command line)
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
     policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
     for table in tables:
         if hasattr(policy, 'set_tables'):
-            policy.set_tables({n: t for n, t in _copied(table).items()})
+            policy.set_tables(_copied(table))
 
     def write(record: Any) -> None:
         if log is not None:
@@ -141,7 +142,8 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
             r['policy'], r['terrain'][:28], f'{r["distance_in_horizon"]:.2f}',
             f'{r["oracle_distance"]:.2f}', '-' if ratio is None else f'{ratio:.3f}',
             f'{r["distance"]:.2f}', f'{r["distance_to_goal"]:.2f}', str(r['steps']),
-            'yes' if r['reached_goal'] else 'no', r['end_reason'][:24], str(r['forbidden_footholds']),
+            'yes' if r['reached_goal'] else 'no', r['end_reason'][:24],
+            str(r['forbidden_footholds']),
             '-' if margin is None else f'{margin * 1000:.1f}',
             f'{r["decision_time_mean"] * 1e6:.0f}'))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
