@@ -381,22 +381,18 @@ class PyBulletBackend(Backend):
         feet0 = self._measure_feet()
         position0, _ = self.robot.base_pose()
         yaw0 = self.robot.base_rpy()[2]
-        verdict = self.interlock.check(decision, feet=feet0, body_xy=position0[:2], yaw=yaw0)
-        if not verdict.ok:
-            return self._refused(decision, verdict)
         lift = np.array(decision.lift, dtype=bool)
         targets = np.array(decision.targets, dtype=float)
+        advance = float(decision.body_advance)
+        body_end_xy = self._body_goal(position0, advance)
+        verdict = self.interlock.check(decision, feet=feet0, body_xy=position0[:2], yaw=yaw0,
+                                       body_end_xy=body_end_xy)
+        if not verdict.ok:
+            return self._refused(decision, verdict)
         feet_end = np.where(lift[:, None], targets, feet0)
         h = self.geometry.standing_height
-        advance = float(decision.body_advance)
-        # The body ends where the model puts it: on the walking line, at the heading, at the
-        # body sample nearest the measured start plus the advance.  The stance legs so correct
-        # the lateral, yaw and sub-sample drift of earlier steps instead of letting it pile up.
-        start = np.array([self.model.start.x, self.model.start.y])
-        ds = self.model.step_size
-        along = round(float((position0[:2] - start) @ self.direction) / ds) * ds + advance
         body_start = np.array([position0[0], position0[1], feet0[:, 2].mean() + h])
-        body_end = np.array([*(start + self.direction * along), feet_end[:, 2].mean() + h])
+        body_end = np.array([*body_end_xy, feet_end[:, 2].mean() + h])
         plan = StepPlan(body_start=body_start, body_end=body_end, yaw_start=yaw0,
                         yaw_end=self.model.start.yaw, feet_start=feet0, feet_end=feet_end,
                         swing=lift, lift_height=self.lift_height, lift_fraction=self.lift_fraction)
@@ -452,6 +448,18 @@ class PyBulletBackend(Backend):
         if sensing is not None:
             sensing.sample()
 
+    def _body_goal(self, position: np.ndarray, advance: float) -> np.ndarray:
+        """Return where the body should end a step of ``advance`` from ``position`` (map xy).
+
+        Where the model puts it: on the walking line, at the body sample nearest the measured
+        start plus the advance; so the stance legs correct the lateral and sub-sample drift
+        of earlier steps (and the yaw, see the plan) instead of letting it pile up.
+        """
+        start = np.array([self.model.start.x, self.model.start.y])
+        ds = self.model.step_size
+        along = round(float((position[:2] - start) @ self.direction) / ds) * ds + advance
+        return start + self.direction * along
+
     def _leg_targets(self, plan: StepPlan, phase: float) -> np.ndarray:
         """Return the foot centres (6, 3) in the body frame that the legs should reach now.
 
@@ -500,6 +508,9 @@ class PyBulletBackend(Backend):
 class _Sensing:
     """Accumulates the contact measurements of one step of the PyBullet backend."""
 
+    #: Samples a foot stays counted as support after its last contact.
+    DEBOUNCE = 3
+
     def __init__(self, backend: PyBulletBackend) -> None:
         self.backend = backend
         self.touched: list[dict[Cell, None]] = [{} for _ in range(NUM_LEGS)]
@@ -510,6 +521,7 @@ class _Sensing:
         self.body_contact = False
         self.min_margin = math.inf
         self.last_support: dict[int, np.ndarray] = {}
+        self._recent: list[dict[int, np.ndarray]] = []
         self._failed_legs: set[int] = set()
 
     def _event(self, text: str) -> None:
@@ -546,7 +558,14 @@ class _Sensing:
                 self.touched[leg][cell] = None
             support.setdefault(leg, []).append(contact.position)
         self.last_support = {leg: np.mean(points, axis=0) for leg, points in support.items()}
-        self.min_margin = min(self.min_margin, backend._contact_margin(self.last_support))
+        # A foot counts as support for a few samples after its last contact: a pad resting on
+        # the ground flickers in and out of the 2 mm contact band without carrying less.
+        self._recent.append(self.last_support)
+        del self._recent[:-self.DEBOUNCE]
+        held: dict[int, np.ndarray] = {}
+        for sample in self._recent:
+            held.update(sample)
+        self.min_margin = min(self.min_margin, backend._contact_margin(held))
 
     def ik_failed(self, local: np.ndarray, phase: float) -> None:
         """Record, once per leg, why the IK could not reach body-frame foot centres (6, 3)."""

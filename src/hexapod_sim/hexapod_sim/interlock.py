@@ -66,8 +66,12 @@ class SafetyInterlock:
         self.direction = np.array([math.cos(yaw), math.sin(yaw)])
 
     def check(self, decision: GaitDecision, *, feet: np.ndarray, body_xy: np.ndarray,
-              yaw: float) -> InterlockVerdict:
-        """Return whether ``decision`` may run from feet (6, 3) and body ``body_xy``/``yaw``."""
+              yaw: float, body_end_xy: np.ndarray | None = None) -> InterlockVerdict:
+        """Return whether ``decision`` may run from feet (6, 3) and body ``body_xy``/``yaw``.
+
+        The body is taken to move straight to ``body_end_xy`` (default: ``body_xy`` plus
+        the decision's advance along the walking direction).
+        """
         feet = np.asarray(feet, dtype=float).reshape(NUM_LEGS, 3)
         body_xy = np.asarray(body_xy, dtype=float)[:2]
         problem = self._malformed(decision)
@@ -101,31 +105,37 @@ class SafetyInterlock:
                                                f'{moved:.3f} m from its foot (a stance foot cannot '
                                                'move; stale decision?)', 'stance')
         advance = float(decision.body_advance)
+        end = (body_xy + self.direction * advance if body_end_xy is None
+               else np.asarray(body_end_xy, dtype=float)[:2])
+        shift = end - body_xy
+        distance = float(np.hypot(*shift))
+        direction = tuple(shift / distance) if distance > 0 else tuple(self.direction)
         margin = margin_along_shift([tuple(feet[leg, :2]) for leg in stance], tuple(body_xy),
-                                    tuple(self.direction), advance)
+                                    direction, distance)
         if margin < g.stability_margin - SLACK:
             names = '+'.join(LEG_NAMES[leg] for leg in stance)
             return InterlockVerdict(False, f'static stability: margin {margin:.4f} m over the stance '
                                            f'legs {names} falls below {g.stability_margin:.4f} m '
-                                           f'during the {advance:.3f} m body shift',
+                                           f'during the {distance:.3f} m body shift',
                                     'stability', margin)
         reach = self.reach_problem(feet=feet, targets=targets, lift=lift, body_xy=body_xy,
-                                   yaw=yaw, advance=advance)
+                                   body_end_xy=end, yaw=yaw)
         if reach:
             return InterlockVerdict(False, reach, 'reach', margin)
         return InterlockVerdict(True, '', '', margin)
 
     def reach_problem(self, *, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray,
-                      body_xy: np.ndarray, yaw: float, advance: float) -> str:
+                      body_xy: np.ndarray, body_end_xy: np.ndarray, yaw: float) -> str:
         """Return why some foot is out of reach before or after the shift, or ''."""
         g = self.geometry
         end_feet = np.where(lift[:, None], targets, feet)
         rotation = yaw_matrix(yaw)
         lift_pad = np.array([0.0, 0.0, g.foot_radius])
-        for when, ground, shift in (('before', feet, 0.0), ('after', end_feet, advance)):
-            centre = np.array([*(body_xy + self.direction * shift),
-                               float(ground[:, 2].mean()) + g.standing_height])
+        for when, ground, xy in (('before', feet, body_xy), ('after', end_feet, body_end_xy)):
+            centre = np.array([*xy, float(ground[:, 2].mean()) + g.standing_height])
             local = (ground + lift_pad - centre) @ rotation
+            if self.kinematics.solve(local)[1].all():
+                continue
             for solution in self.kinematics.inverse(local):
                 if not solution.ok:
                     return f'reach {when} the shift: {solution.reason}'

@@ -24,8 +24,10 @@ from .world import SimWorld
 class DriveConfig:
     """Position-control gains of the joint motors and the contact properties of the feet."""
 
-    #: PyBullet position gain (the fraction of the position error corrected per step).
-    position_gain: float = 0.4
+    #: PyBullet position gain (the fraction of the position error corrected per step).  Stiffer
+    #: legs make the three stance feet fight each other over millimetre inconsistencies (a
+    #: pad rolls as its tibia turns) until they slip; 0.1 keeps slip at about 2 mm a step.
+    position_gain: float = 0.1
     #: PyBullet velocity gain.
     velocity_gain: float = 1.0
     #: Friction coefficient of the foot pads.

@@ -46,8 +46,8 @@ class WalkLog:
 
     decisions: list[GaitDecision] = field(default_factory=list)
     outcomes: list[SimOutcome] = field(default_factory=list)
-    #: The start stance's feet followed by every executed swing target (map frame).
-    footholds: list[Point3] = field(default_factory=list)
+    #: The start stance's feet followed by every executed swing target: ``(x, y, leg)``.
+    footholds: list[tuple[float, float, int]] = field(default_factory=list)
     #: Body positions after reset and after every executed step.
     trail: list[Point3] = field(default_factory=list)
     #: Why the run stopped: 'steps', 'goal', 'deadlock', 'refused' or 'unrepresentable'.
@@ -60,7 +60,8 @@ def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
     model = backend.model
     if reset:
         backend.reset()
-    log = WalkLog(footholds=list(backend.feet), trail=[backend.body_position])
+    log = WalkLog(footholds=[(x, y, leg) for leg, (x, y, _) in enumerate(backend.feet)],
+                  trail=[backend.body_position])
     for index in range(steps):
         state = backend.model_state()
         if state is None:
@@ -82,7 +83,8 @@ def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
                 log.stopped = 'refused'
                 return log
             continue
-        log.footholds.extend(decision.targets[leg] for leg, up in enumerate(decision.lift) if up)
+        log.footholds.extend((x, y, leg) for leg, ((x, y, _), up)
+                             in enumerate(zip(decision.targets, decision.lift)) if up)
         log.trail.append(outcome.body_position)
     log.stopped = 'steps'
     return log
