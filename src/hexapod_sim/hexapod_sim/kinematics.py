@@ -62,8 +62,9 @@ class LegLimits:
 
     #: Coxa yaw: +-60 degrees covers the workspace and the lateral reach with room to spare.
     coxa: JointLimit = field(default_factory=lambda: JointLimit(-math.pi / 3, math.pi / 3, 10.0, 8.0))
-    #: Femur pitch: horizontal +-80 degrees.
-    femur: JointLimit = field(default_factory=lambda: JointLimit(-1.4, 1.4, 25.0, 8.0))
+    #: Femur pitch: 70 degrees down to 115 degrees up (a swing foot lifted by the step
+    #: height plus the lift height, close in to the body, needs up to about 110 degrees).
+    femur: JointLimit = field(default_factory=lambda: JointLimit(-1.2, 2.0, 25.0, 8.0))
     #: Tibia pitch relative to the femur: straight (0) to folded by 155 degrees.
     tibia: JointLimit = field(default_factory=lambda: JointLimit(-2.7, 0.0, 25.0, 8.0))
 

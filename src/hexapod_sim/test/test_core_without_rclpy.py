@@ -1,0 +1,39 @@
+"""Every sim core module imports, and the tools run, with rclpy unavailable."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
+                'outcome', 'backends', 'walk', 'camera', 'record', 'bench')
+
+
+def test_core_modules_import_without_rclpy():
+    code = ('import sys\n'
+            'sys.modules["rclpy"] = None\n'  # any import of rclpy now raises ImportError
+            'import importlib\n'
+            f'for name in {CORE_MODULES!r}:\n'
+            '    importlib.import_module("hexapod_sim." + name)\n'
+            'assert "rclpy" not in [m for m in sys.modules if sys.modules[m] is not None]\n'
+            'print("ok")\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().endswith('ok')
+
+
+def test_bench_prints_figures_on_a_tiny_budget():
+    code = ('import sys\n'
+            'sys.modules["rclpy"] = None\n'
+            'from hexapod_sim.bench import main\n'
+            'sys.exit(main(["--terrains", "flat:length=2", "--physics-steps", "2",'
+            ' "--kinematic-steps", "50"]))\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    # PyBullet's C side prints its build time and 'argv[0]=' on standard output.
+    lines = [line for line in done.stdout.splitlines()
+             if line.strip() and not line.startswith(('argv[0]', 'pybullet build time'))]
+    assert 'sim/wall' in lines[1] and lines[2].startswith('flat')
+    assert lines[2].split()[1] == '2'

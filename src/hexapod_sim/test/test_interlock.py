@@ -1,0 +1,121 @@
+"""The safety interlock: forbidden footholds, instability and bad decisions are refused."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim_terrains import flat_terrain, mined_terrain
+
+from hexapod_msgs_py.domain import GaitDecision
+from hexapod_planner.actions import TRIPOD_A
+from hexapod_planner.model import WalkingModel
+from hexapod_sim.backends import KinematicBackend, PyBulletBackend
+from hexapod_sim.interlock import SafetyInterlock
+from hexapod_sim.walk import decision_from_transition
+
+
+def tripod_decision(model: WalkingModel) -> GaitDecision:
+    state = model.initial_state()
+    return decision_from_transition(model, model.step(state, TRIPOD_A), step=0)
+
+
+def mine_under_r1_landing() -> tuple[WalkingModel, GaitDecision]:
+    """A model with a mine exactly where a flat-ground tripod step would put R1."""
+    flat = WalkingModel(flat_terrain())
+    decision = tripod_decision(flat)
+    x, y, _ = decision.targets[0]
+    model = WalkingModel(mined_terrain([(x, y, 0.03)]))
+    return model, decision
+
+
+def check(model, decision):
+    backend = KinematicBackend(model)
+    return backend.check(decision)
+
+
+def test_an_admissible_model_decision_passes():
+    model = WalkingModel(flat_terrain())
+    verdict = check(model, tripod_decision(model))
+    assert verdict.ok and verdict.reason == ''
+    assert verdict.margin >= model.geometry.stability_margin
+
+
+def test_a_target_on_a_mine_is_refused_with_the_reason():
+    model, decision = mine_under_r1_landing()
+    verdict = check(model, decision)
+    assert not verdict.ok and verdict.check == 'foothold'
+    assert verdict.reason.startswith('R1 target') and 'mine' in verdict.reason
+
+
+def test_a_target_in_the_safety_margin_is_refused():
+    flat = WalkingModel(flat_terrain())
+    decision = tripod_decision(flat)
+    x, y, _ = decision.targets[0]
+    model = WalkingModel(mined_terrain([(x + 0.05, y, 0.01)]))
+    verdict = check(model, decision)
+    assert not verdict.ok and 'safety margin' in verdict.reason
+
+
+def test_losing_static_stability_is_refused():
+    model = WalkingModel(flat_terrain())
+    decision = tripod_decision(model)
+    too_far = replace(decision, body_advance=0.2)
+    verdict = check(model, too_far)
+    # The tripod's support triangle cannot carry the body a whole workspace from the start.
+    assert not verdict.ok and verdict.check == 'stability'
+    assert 'static stability' in verdict.reason
+
+
+@pytest.mark.parametrize('change, check_name', [
+    ({'lift': (True,) * 4 + (False,) * 2}, 'support'),
+    ({'lift': (True,) * 5}, 'malformed'),
+    ({'body_advance': -0.1}, 'malformed'),
+    ({'body_advance': float('nan')}, 'malformed'),
+])
+def test_malformed_or_unsupported_decisions_are_refused(change, check_name):
+    model = WalkingModel(flat_terrain())
+    verdict = check(model, replace(tripod_decision(model), **change))
+    assert not verdict.ok and verdict.check == check_name
+
+
+def test_a_stance_foot_cannot_move():
+    model = WalkingModel(flat_terrain())
+    decision = tripod_decision(model)
+    targets = list(decision.targets)
+    x, y, z = targets[1]  # L1 stands in TRIPOD_A
+    targets[1] = (x + 0.1, y, z)
+    verdict = check(model, replace(decision, targets=tuple(targets)))
+    assert not verdict.ok and verdict.check == 'stance'
+
+
+def test_an_unreachable_target_is_refused():
+    model = WalkingModel(flat_terrain())
+    decision = tripod_decision(model)
+    interlock = SafetyInterlock(model, stance_tolerance=1.0)
+    targets = list(decision.targets)
+    x, y, z = targets[0]
+    targets[0] = (x + 0.3, y, z)  # a foothold, but far beyond R1's reach
+    backend = KinematicBackend(model, interlock=interlock)
+    verdict = backend.check(replace(decision, targets=tuple(targets)))
+    assert not verdict.ok and verdict.check == 'reach'
+
+
+def test_refused_decision_moves_nothing_in_either_backend():
+    model, decision = mine_under_r1_landing()
+    with PyBulletBackend(model) as physics:
+        kinematic = KinematicBackend(model)
+        for backend in (kinematic, physics):
+            feet, body = backend.feet, backend.body_position
+            joints, sim_time = backend.joint_positions, backend.sim_time
+            outcome = backend.execute(decision)
+            assert not outcome.executed
+            assert outcome.reason.startswith('interlock: R1 target')
+            assert outcome.refused_by == 'foothold'
+            assert outcome.body_advance == 0.0 and outcome.predicted_advance == decision.body_advance
+            assert backend.feet == feet and backend.body_position == body
+            assert backend.joint_positions == joints and backend.sim_time == sim_time
+            assert not outcome.forbidden_contact and not outcome.mine_contact
+            assert backend.stance_index == 0
