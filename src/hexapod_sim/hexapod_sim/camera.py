@@ -35,8 +35,8 @@ class CameraConfig:
     fov: float = 45.0
     #: Distance of the eye from the body centre.
     distance: float = 1.5
-    #: Camera yaw relative to the walking direction (0 = from behind, 90 = from the left... of
-    #: PyBullet's convention: 0 looks along +y) and pitch (negative = from above).
+    #: Camera yaw relative to looking along the walking direction from behind (positive
+    #: swings the eye round to the robot's right), and pitch (negative = from above).
     yaw: float = 30.0
     pitch: float = -28.0
     near: float = 0.02

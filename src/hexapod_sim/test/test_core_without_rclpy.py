@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
-                'outcome', 'backends', 'walk', 'camera', 'record', 'bench')
+                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config')
 
 
 def test_core_modules_import_without_rclpy():
