@@ -27,6 +27,7 @@ learner_node:
       n0: 20.0
       gamma: 0.9
       explorations: 17       # model explorations per stance (17 = every move of the default geometry)
+      depth: 11              # steps of each exploration on the model (1 = one-step explorations)
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
       q_init: 0.0

@@ -1,14 +1,21 @@
 """Q-learning with the stochastic multi-exploration strategy (the source's Alg. 3).
 
-At each stance the learner first runs ``explorations`` one-step explorations on the terrain
-model: each picks, epsilon-greedily, one of the moves not yet explored at this stance (with
-probability ``e`` uniformly at random, else the one of largest ``Q``), predicts its step on
-the model and applies the Q-learning update of :mod:`hexapod_learner.qlearning` to it.  With
-``explorations`` at least the number of moves, every move is explored once (best first by
-the exact heuristic's order; epsilon then plays no part).  Then the
-greedy move (largest ``Q`` after the updates, ties by the exact heuristic's order) is
-executed.  The exploration rate follows ``e = e0 * n0 / (n0 + n(p, r))``, with ``n(p, r)``
-the number of updates made so far at the stance's key.
+At each stance the learner first runs ``explorations`` explorations on the terrain model.
+Each starts with one of the moves not yet explored at this stance, picked epsilon-greedily
+(with probability ``e`` uniformly at random, else the one of largest ``Q``); with
+``explorations`` at least the number of moves every move is explored once (epsilon then
+plays no part in the first step).  From the stance that move reaches, an exploration goes on
+for ``depth - 1`` more epsilon-greedy steps on the model (default: to the end of a K = 11
+step cycle), and then applies the Q-learning update of :mod:`hexapod_learner.qlearning` to
+each of its steps, from the last back to the first, so that what the end of the exploration
+found reaches the first step at once.  Then the greedy move (largest ``Q`` after the
+updates, ties by the exact heuristic's order) is executed.  The exploration rate follows
+``e = e0 * n0 / (n0 + n(p, r))``, with ``n(p, r)`` the number of updates made so far at the
+key of the stance where the choice is made.
+
+Exploring several steps deep matters: with one-step explorations and greedy execution, the
+stances off the executed walk are never valued, so the learner keeps to the heuristic's
+walk; the deeper explorations value them.
 
 Because the explorations already updated ``Q`` for the step that is executed, :meth:`learn`
 updates again only when the stance actually reached differs from the model's prediction
@@ -41,6 +48,9 @@ class StochasticConfig:
     #: One-step model explorations per stance (updates of ``Q``); >= the number of moves
     #: (at most 17 for the default geometry) explores every move once.
     explorations: int = 17
+    #: Steps of each exploration: its first move, then ``depth - 1`` epsilon-greedy moves on
+    #: the model, updated from the last back to the first (1 = one-step explorations).
+    depth: int = 11
     #: Initial exploration rate [e0] of the epsilon-greedy choice, in [0, 1].
     epsilon0: float = 0.5
     #: Decay constant of the exploration rate: ``e = e0 * n0 / (n0 + n(p, r))``.
@@ -57,6 +67,8 @@ class StochasticConfig:
         check_q_config(self)
         if not (isinstance(self.explorations, int) and self.explorations >= 0):
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
+        if not (isinstance(self.depth, int) and self.depth >= 1):
+            raise ValueError(f'depth: expected an integer >= 1, got {self.depth!r}')
         if not 0.0 <= self.epsilon0 <= 1.0:
             raise ValueError(f'epsilon0: expected a number in [0, 1], got {self.epsilon0!r}')
         if not self.epsilon_n0 > 0:
@@ -98,30 +110,48 @@ class StochasticQPolicy:
         if 'seed' in changes:
             self.rng.seed(self.config.seed)
 
+    def _epsilon_greedy(self, key: int, moves: list[Transition]) -> int:
+        """Return the index in ``moves`` of an epsilon-greedy choice at a state key."""
+        config = self.config
+        rate = exploration_rate(config.epsilon0, config.epsilon_n0, self.table.visits(key))
+        if len(moves) > 1 and self.rng.random() < rate:
+            return self.rng.randrange(len(moves))
+        best = greedy_move(self.table, key, moves)
+        return next(i for i, t in enumerate(moves) if t is best)
+
+    def _rollout(self, model: WalkingModel, first: Transition) -> int:
+        """Explore ``first`` then ``depth - 1`` epsilon-greedy steps; update last to first."""
+        cache = cache_for(model)
+        path = [first]
+        while len(path) < self.config.depth:
+            info = cache.info(path[-1].next_state)
+            if info.goal or not info.ranked:
+                break
+            moves = list(info.ranked)
+            path.append(moves[self._epsilon_greedy(info.key, moves)])
+        # Backwards, so that what the end of the rollout found reaches its first step at once.
+        for move in reversed(path):
+            self.updater.update(model, move.state, move.action, move.reward, move.next_state)
+        return len(path)
+
     def explore(self, model: WalkingModel, state: WalkState) -> int:
-        """Run the explorations of one stance on the model; return how many were made."""
+        """Run the explorations of one stance on the model; return the updates made."""
         config = self.config
         info = cache_for(model).info(state)
-        key = info.key
-        update = self.updater.update
         if config.explorations >= len(info.ranked):
             # Every move is explored once: the epsilon-greedy order would change nothing.
-            for move in info.ranked:
-                update(model, state, move.action, move.reward, move.next_state)
-            made = len(info.ranked)
+            firsts = list(info.ranked)
         else:
             left = list(info.ranked)
-            made = 0
-            while left and made < config.explorations:
-                rate = exploration_rate(config.epsilon0, config.epsilon_n0,
-                                        self.table.visits(key))
-                if len(left) > 1 and self.rng.random() < rate:
-                    pick = left.pop(self.rng.randrange(len(left)))
-                else:
-                    best = greedy_move(self.table, key, left)
-                    pick = left.pop(next(i for i, t in enumerate(left) if t is best))
-                update(model, state, pick.action, pick.reward, pick.next_state)
-                made += 1
+            firsts = [left.pop(self._epsilon_greedy(info.key, left))
+                      for _ in range(config.explorations)]
+        if config.depth == 1:
+            update = self.updater.update
+            for move in firsts:
+                update(model, state, move.action, move.reward, move.next_state)
+            made = len(firsts)
+        else:
+            made = sum(self._rollout(model, move) for move in firsts)
         self.explorations_made += made
         return made
 

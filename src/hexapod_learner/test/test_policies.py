@@ -1,0 +1,164 @@
+"""Composed controller, baselines, the factory and the episode runner."""
+
+import json
+
+from learner_terrains import flat, model_of, random_minefield, walled, with_mines
+import pytest
+
+from hexapod_learner.baselines import RandomConfig, RandomPolicy, TripodConfig, TripodPolicy
+from hexapod_learner.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
+from hexapod_learner.episode import run_episode
+from hexapod_learner.factory import canonical_name, make_policy, POLICY_NAMES
+from hexapod_learner.heuristic import HeuristicPolicy
+from hexapod_learner.policy import Decision, Policy
+from hexapod_msgs_py.domain import METHODS
+from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
+
+
+def test_factory_builds_every_name_and_alias():
+    for name in POLICY_NAMES + ('q', 'q3'):
+        policy = make_policy(name, seed=0)
+        assert isinstance(policy, Policy)
+    assert canonical_name('Q') == 'qlearning' and canonical_name('q3') == 'stochastic'
+    with pytest.raises(ValueError, match='unknown policy'):
+        make_policy('sarsa')
+    policy = make_policy('q', {'qlearning.alpha0': 0.3, 'qlearning': {'gamma': 0.5}})
+    assert policy.config.alpha0 == 0.3 and policy.config.gamma == 0.5
+
+
+def test_composed_records_the_method_of_each_decision():
+    model = model_of(flat())
+    basic = ComposedPolicy(complexity=lambda m, s: 0.0)
+    first = run_episode(model, basic, max_steps=5, learn=True)
+    # Flat ground repeats its keys: later stances of the first walk may hit already.
+    assert first.records[0].method == 'heuristic'
+    assert {r.method for r in first.records} <= {'heuristic', 'tmap'}
+    second = run_episode(model, basic, max_steps=5, learn=True)
+    assert {r.method for r in second.records} == {'tmap'}
+    complex_ = ComposedPolicy(complexity=lambda m, s: 1.0)
+    walked = run_episode(model, complex_, max_steps=5, learn=True)
+    assert {r.method for r in walked.records} == {'qlearning'}
+    assert all(r.info['complexity'] == 1.0 for r in walked.records)
+    # A threshold in the middle of a course splits it (complexity grows along x here).
+    split = ComposedPolicy(ComposedConfig(complexity_threshold=0.5),
+                           complexity=lambda m, s: m.body_distance(s) / 1.0)
+    walked = run_episode(model, split, max_steps=10, learn=True)
+    methods = [r.method for r in walked.records]
+    assert methods[0] == 'heuristic' and methods[-1] == 'qlearning'
+    assert set(methods) <= set(METHODS)
+
+
+def test_composed_uses_the_terrain_complexity_measure():
+    model = model_of(random_minefield(1, 120, keep_clear=1.6))
+    measure = TerrainComplexity()
+    start = model.initial_state()
+    assert measure(model, start) < 0.05  # the first metre is clear
+    policy = ComposedPolicy(ComposedConfig(complexity_threshold=0.05))
+    walked = run_episode(model, policy, max_steps=40, learn=True)
+    methods = {r.method for r in walked.records}
+    assert 'heuristic' in methods and 'qlearning' in methods
+    assert walked.summary.forbidden_footholds == 0
+
+
+def test_composed_runtime_configuration():
+    policy = ComposedPolicy()
+    policy.configure(complexity_threshold=0.3, alpha0=0.2)
+    assert policy.config.complexity_threshold == 0.3
+    assert policy.learner.config.alpha0 == 0.2
+    with pytest.raises(ValueError, match='alpha0'):
+        policy.configure(alpha0=3.0)
+
+
+def test_tripod_fails_on_a_mine_where_the_free_gait_goes_on():
+    # The first tripod (R1, L2, R3) puts R1 at the front of its workspace after a 0.1 m
+    # shift: x = 0.5 + 0.1 + 0.4, y = 0.6 - 0.3.  A mine there stops the cyclic gait.
+    terrain = with_mines([(1.0, 0.3, 0.03)])
+    model = model_of(terrain)
+    s0 = model.initial_state()
+    tripod = TripodPolicy()
+    decision = tripod.decide(model, s0)
+    assert decision.transition is None
+    assert decision.info['reason'].startswith('forbidden foothold: R1')
+    walk = run_episode(model, TripodPolicy(), max_steps=20)
+    assert walk.summary.steps == 0 and walk.summary.end_reason.startswith('forbidden foothold')
+    free = run_episode(model, HeuristicPolicy(), max_steps=20)
+    assert free.summary.distance > 2.0 and free.summary.forbidden_footholds == 0
+
+
+def test_tripod_alternates_on_flat_ground():
+    model = model_of(flat())
+    walk = run_episode(model, TripodPolicy(), max_steps=6)
+    assert [r.action for r in walk.records] == [TRIPOD_A, TRIPOD_B] * 3
+    adaptive = run_episode(model, TripodPolicy(TripodConfig(fixed_footholds=False)),
+                           max_steps=6)
+    assert [r.action for r in adaptive.records] == [TRIPOD_A, TRIPOD_B] * 3
+    assert walk.summary.distance == pytest.approx(1.1)
+
+
+def test_tripod_deadlocks_before_a_wall():
+    walk = run_episode(model_of(walled()), TripodPolicy(TripodConfig(fixed_footholds=False)),
+                       max_steps=50)
+    assert not walk.summary.reached_goal
+    assert walk.summary.end_reason in ('deadlock', 'unstable: the tripod is not admissible '
+                                       'in this stance') or walk.summary.end_reason.startswith(
+                                           'forbidden')
+
+
+def test_random_policy_is_seeded_and_admissible():
+    model = model_of(random_minefield(2, 60))
+    a = run_episode(model, RandomPolicy(RandomConfig(seed=4)), max_steps=15)
+    b = run_episode(model, RandomPolicy(RandomConfig(seed=4)), max_steps=15)
+    assert [r.action for r in a.records] == [r.action for r in b.records]
+    for state, record in zip(a.states, a.records):
+        assert model.admissible(state, record.action)
+
+
+def test_episode_records_and_summary():
+    model = model_of(flat(cols=250))
+    lines = []
+    walk = run_episode(model, HeuristicPolicy(), max_steps=12, horizon=11,
+                       on_step=lambda r: lines.append(json.dumps(r.to_json())))
+    summary = walk.summary
+    assert summary.steps == 12 and summary.end_reason == 'max_steps'
+    assert summary.distance_in_horizon == pytest.approx(2.1)
+    assert summary.distance == pytest.approx(2.3)
+    assert summary.forbidden_footholds == 0
+    assert summary.min_margin >= model.geometry.stability_margin - 1e-9
+    assert summary.methods == {'heuristic': 12}
+    first = walk.records[0]
+    assert len(first.levels) == 12 and len(first.targets) == 6 and len(first.feet) == 6
+    assert first.action_name.count('+') >= 0 and first.body_after[0] > first.body_before[0]
+    assert first.targets == model.feet_points(walk.states[1])
+    assert len(lines) == 12 and json.loads(lines[0])['method'] == 'heuristic'
+    json.dumps(summary.to_json())
+
+
+def test_episode_stops_at_goal_and_in_deadlock():
+    goal = run_episode(model_of(flat(goal_x=1.2)), HeuristicPolicy(), max_steps=100)
+    assert goal.summary.reached_goal and goal.summary.end_reason == 'goal'
+    assert goal.summary.distance_to_goal == 0.0
+    stuck = run_episode(model_of(walled()), HeuristicPolicy(), max_steps=500)
+    assert stuck.summary.deadlocked and stuck.summary.steps < 100
+
+
+class StandStill:
+    """A broken policy that answers with a step that changes nothing."""
+
+    name = 'standstill'
+
+    def decide(self, model, state):
+        move = model.step(state, model.actions[0])
+        still = type(move)(action=move.action, state=state, next_state=state, advance=0.0,
+                           reward=0.0, margin=move.margin, foot_progress=0.0)
+        return Decision(move.action, 'heuristic', still)
+
+    def learn(self, model, transition, next_state):
+        pass
+
+    def reset(self):
+        pass
+
+
+def test_episode_never_loops_on_a_step_that_changes_nothing():
+    walk = run_episode(model_of(flat()), StandStill(), max_steps=1000)
+    assert walk.summary.end_reason == 'no_progress' and walk.summary.steps == 0
