@@ -131,7 +131,8 @@ class Backend(abc.ABC):
         best: tuple[int, WalkState] | None = None
         for body in (state.body, state.body - 1, state.body + 1):
             feet, moves = [], abs(body - state.body)
-            for leg, (foot, (back, front)) in enumerate(zip(state.feet, self.model.workspace_cells)):
+            cells = self.model.workspace_cells
+            for leg, (foot, (back, front)) in enumerate(zip(state.feet, cells)):
                 k = min(max(foot, body + back), body + front)
                 if abs(k - foot) > 1 or not self.model.tracks[leg].valid[k]:
                     break
@@ -203,7 +204,8 @@ class KinematicBackend(Backend):
     def __init__(self, model: WalkingModel, *, interlock: SafetyInterlock | None = None,
                  limits: LegLimits | None = None, detect_deadlock: bool = True) -> None:
         """Start in the model's initial stance."""
-        super().__init__(model, interlock=interlock, limits=limits, detect_deadlock=detect_deadlock)
+        super().__init__(model, interlock=interlock, limits=limits,
+                         detect_deadlock=detect_deadlock)
         self._feet = np.zeros((NUM_LEGS, 3))
         self._body = np.zeros(3)
         self._yaw = model.start.yaw
@@ -214,7 +216,8 @@ class KinematicBackend(Backend):
         state = state or self.model.initial_state()
         self._feet = np.array(self.model.feet_points(state), dtype=float)
         pose = self.model.body_pose(state)
-        self._body = np.array([pose.x, pose.y, self._feet[:, 2].mean() + self.geometry.standing_height])
+        height = self._feet[:, 2].mean() + self.geometry.standing_height
+        self._body = np.array([pose.x, pose.y, height])
         self._yaw = pose.yaw
         self.stance_index = 0
 
@@ -297,7 +300,8 @@ class PyBulletBackend(Backend):
         :class:`hexapod_sim.camera.FrameRecorder`) is called every ``frame_interval``
         simulated seconds during a step, to record a run.
         """
-        super().__init__(model, interlock=interlock, limits=limits, detect_deadlock=detect_deadlock)
+        super().__init__(model, interlock=interlock, limits=limits,
+                         detect_deadlock=detect_deadlock)
         if step_duration <= 0 or settle_duration < 0:
             raise ValueError('step_duration must be > 0 and settle_duration >= 0 seconds')
         if control_every < 1 or sense_every < 1:
@@ -442,7 +446,8 @@ class PyBulletBackend(Backend):
             world.step()
             if sensing is not None and k % self.sense_every == 0:
                 sensing.sample()
-            if self.on_frame is not None and world.sim_time - self._last_frame >= self.frame_interval:
+            due = world.sim_time - self._last_frame >= self.frame_interval
+            if self.on_frame is not None and due:
                 self._last_frame = world.sim_time
                 self.on_frame(self)
         if sensing is not None:
@@ -501,7 +506,8 @@ class PyBulletBackend(Backend):
         """Return the joints measured beyond their limits (by more than 0.01 rad)."""
         angles = self.robot.joint_angles().ravel()
         return [f'{name}: at {math.degrees(a):.1f} deg, beyond its limits'
-                for name, a, low, high in zip(JOINT_NAMES, angles, self.robot.lower, self.robot.upper)
+                for name, a, low, high
+                in zip(JOINT_NAMES, angles, self.robot.lower, self.robot.upper)
                 if a < low - 0.01 or a > high + 0.01]
 
 

@@ -16,10 +16,10 @@ Figures only: nothing is asserted, and the exit status is 0 unless the arguments
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import math
 import sys
 import time
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -62,7 +62,8 @@ class KinematicFigures:
     loop_per_second: float
 
 
-def bench_physics(model: WalkingModel, *, steps: int, step_duration: float = 1.0) -> PhysicsFigures:
+def bench_physics(model: WalkingModel, *, steps: int,
+                  step_duration: float = 1.0) -> PhysicsFigures:
     """Walk up to ``steps`` PyBullet steps greedily and time ``execute``."""
     with PyBulletBackend(model, step_duration=step_duration) as backend:
         log = run_walk(backend, steps=steps, reset=False)

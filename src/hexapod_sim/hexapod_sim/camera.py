@@ -11,11 +11,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import importlib.util
 import math
-import sys
-from dataclasses import dataclass
 from pathlib import Path
+import sys
 from typing import Sequence
 
 import numpy as np

@@ -45,7 +45,8 @@ class SimConfig:
     def __post_init__(self) -> None:
         """Reject an unknown backend and non-physical durations."""
         if self.backend not in BACKENDS:
-            raise ValueError(f'backend: expected one of {", ".join(BACKENDS)}, got {self.backend!r}')
+            raise ValueError(f'backend: expected one of {", ".join(BACKENDS)}, '
+                             f'got {self.backend!r}')
         if self.step_duration <= 0 or self.settle_duration < 0:
             raise ValueError('step_duration must be > 0 and settle_duration >= 0')
 

@@ -20,8 +20,8 @@ Both backends run it; a refused decision leaves the robot exactly as it was.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -101,9 +101,9 @@ class SafetyInterlock:
         for leg in stance:
             moved = float(np.hypot(*(targets[leg, :2] - feet[leg, :2])))
             if moved > self.stance_tolerance:
-                return InterlockVerdict(False, f'{LEG_NAMES[leg]} is a stance leg but its target is '
-                                               f'{moved:.3f} m from its foot (a stance foot cannot '
-                                               'move; stale decision?)', 'stance')
+                return InterlockVerdict(
+                    False, f'{LEG_NAMES[leg]} is a stance leg but its target is {moved:.3f} m '
+                           'from its foot (a stance foot cannot move; stale decision?)', 'stance')
         advance = float(decision.body_advance)
         end = (body_xy + self.direction * advance if body_end_xy is None
                else np.asarray(body_end_xy, dtype=float)[:2])
@@ -114,10 +114,10 @@ class SafetyInterlock:
                                     direction, distance)
         if margin < g.stability_margin - SLACK:
             names = '+'.join(LEG_NAMES[leg] for leg in stance)
-            return InterlockVerdict(False, f'static stability: margin {margin:.4f} m over the stance '
-                                           f'legs {names} falls below {g.stability_margin:.4f} m '
-                                           f'during the {distance:.3f} m body shift',
-                                    'stability', margin)
+            return InterlockVerdict(
+                False, f'static stability: margin {margin:.4f} m over the stance legs {names} '
+                       f'falls below {g.stability_margin:.4f} m during the {distance:.3f} m '
+                       'body shift', 'stability', margin)
         reach = self.reach_problem(feet=feet, targets=targets, lift=lift, body_xy=body_xy,
                                    body_end_xy=end, yaw=yaw)
         if reach:

@@ -22,8 +22,8 @@ contact point lies ``foot_radius`` below it.  The same conventions build the URD
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
@@ -61,7 +61,8 @@ class LegLimits:
     """Limits of the three joints of every leg (the same for all six legs)."""
 
     #: Coxa yaw: +-60 degrees covers the workspace and the lateral reach with room to spare.
-    coxa: JointLimit = field(default_factory=lambda: JointLimit(-math.pi / 3, math.pi / 3, 10.0, 8.0))
+    coxa: JointLimit = field(
+        default_factory=lambda: JointLimit(-math.pi / 3, math.pi / 3, 10.0, 8.0))
     #: Femur pitch: 70 degrees down to 115 degrees up (a swing foot lifted by the step
     #: height plus the lift height, close in to the body, needs up to about 110 degrees).
     femur: JointLimit = field(default_factory=lambda: JointLimit(-1.2, 2.0, 25.0, 8.0))
@@ -71,7 +72,8 @@ class LegLimits:
     def of(self, kind: str) -> JointLimit:
         """Return the limit of a joint kind ('coxa', 'femur' or 'tibia')."""
         if kind not in JOINT_KINDS:
-            raise ValueError(f'unknown joint kind {kind!r}; expected one of {", ".join(JOINT_KINDS)}')
+            raise ValueError(f'unknown joint kind {kind!r}; '
+                             f'expected one of {", ".join(JOINT_KINDS)}')
         return getattr(self, kind)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
@@ -120,7 +122,8 @@ class LegKinematics:
                          self.mounts[:, 1] + radial * np.sin(yaw),
                          self.mounts[:, 2] + height], axis=1)
 
-    def forward_leg(self, leg: int, angles: tuple[float, float, float]) -> tuple[float, float, float]:
+    def forward_leg(self, leg: int,
+                    angles: tuple[float, float, float]) -> tuple[float, float, float]:
         """Return one leg's foot centre, body frame."""
         full = np.zeros((NUM_LEGS, 3))
         full[leg] = angles
@@ -157,7 +160,8 @@ class LegKinematics:
         # Law of cosines for the knee; the arccos branch with tibia <= 0 keeps the knee up.
         cos_knee = np.clip((distance ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2), -1.0, 1.0)
         tibia = -np.arccos(cos_knee)
-        femur = np.arctan2(height, radial) - np.arctan2(l2 * np.sin(tibia), l1 + l2 * np.cos(tibia))
+        femur = (np.arctan2(height, radial)
+                 - np.arctan2(l2 * np.sin(tibia), l1 + l2 * np.cos(tibia)))
         return np.stack([coxa, femur, tibia], axis=1), reach_ok
 
     def inverse(self, feet: np.ndarray) -> list[LegSolution]:
@@ -213,4 +217,5 @@ def map_to_body(points: np.ndarray, *, position: np.ndarray, rotation: np.ndarra
 
 def body_to_map(points: np.ndarray, *, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """Return body-frame points (n, 3) in the map frame."""
-    return np.asarray(points, dtype=float) @ np.asarray(rotation).T + np.asarray(position, dtype=float)
+    rotated = np.asarray(points, dtype=float) @ np.asarray(rotation).T
+    return rotated + np.asarray(position, dtype=float)

@@ -7,9 +7,9 @@ fields that contract has no slot for into its ``extras`` (string values, as on t
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import json
 import math
-from dataclasses import dataclass, field
 
 from hexapod_msgs_py.domain import Point3, StepOutcome
 

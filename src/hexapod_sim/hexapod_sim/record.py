@@ -8,15 +8,15 @@ and ``topdown.png`` with every foothold of the walk.
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+import sys
 from typing import Sequence
 
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
-from hexapod_terrain.grid import Pose2D, Terrain
+from hexapod_terrain.grid import Terrain
 
 from .backends import PyBulletBackend
 from .camera import CameraConfig, FrameRecorder, save_png, write_gif, write_mp4, write_topdown
@@ -66,13 +66,15 @@ def record_walk(model: WalkingModel, out: str | Path, *, steps: int = 6, fps: fl
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     parser = argparse.ArgumentParser(prog='python -m hexapod_sim.record', description=__doc__)
-    parser.add_argument('--terrain', default='minefield', help='generator spec (default minefield)')
+    parser.add_argument('--terrain', default='minefield',
+                        help='generator spec (default minefield)')
     parser.add_argument('--seed', type=int, default=None)
     parser.add_argument('--geometry', default='', help='geometry YAML (default: built-in)')
     parser.add_argument('--steps', type=int, default=6)
     parser.add_argument('--fps', type=float, default=10.0)
     parser.add_argument('--png-every', type=int, default=5, help='write every Nth frame as PNG')
-    parser.add_argument('--mp4', action='store_true', help='also write an MP4 (needs imageio-ffmpeg)')
+    parser.add_argument('--mp4', action='store_true',
+                        help='also write an MP4 (needs imageio-ffmpeg)')
     parser.add_argument('--out', default='sim_pictures', help='output folder')
     return parser
 

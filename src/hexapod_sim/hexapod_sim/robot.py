@@ -16,7 +16,7 @@ from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.geometry import Geometry
 
 from .kinematics import JOINT_NAMES, LegKinematics, LegLimits
-from .urdf import LinkStyle, TemporaryUrdf, foot_link_names, urdf_string
+from .urdf import foot_link_names, LinkStyle, TemporaryUrdf, urdf_string
 from .world import SimWorld
 
 

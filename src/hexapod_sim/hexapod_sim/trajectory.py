@@ -11,8 +11,8 @@ ground next to a foothold, which matters beside a mine.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 

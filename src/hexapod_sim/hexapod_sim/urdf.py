@@ -13,11 +13,11 @@ The text is plain URDF (no xacro, no mesh files), so PyBullet, ``check_urdf`` an
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 import os
-import tempfile
-from dataclasses import dataclass
 from pathlib import Path
+import tempfile
 from xml.etree import ElementTree
 
 from hexapod_msgs_py.legs import LEG_NAMES
@@ -98,7 +98,8 @@ def _shape(parent: ElementTree.Element, tag: str, geometry: tuple[str, dict[str,
         ElementTree.SubElement(node, 'material', name=material)
 
 
-def _material(robot: ElementTree.Element, name: str, rgba: tuple[float, float, float, float]) -> None:
+def _material(robot: ElementTree.Element, name: str,
+              rgba: tuple[float, float, float, float]) -> None:
     node = ElementTree.SubElement(robot, 'material', name=name)
     ElementTree.SubElement(node, 'color', rgba=_vec(*rgba))
 
@@ -146,8 +147,9 @@ def urdf_tree(geometry: Geometry, *, limits: LegLimits | None = None,
             ElementTree.SubElement(joint, 'origin', xyz=_vec(*origin[0]), rpy=_vec(*origin[1]))
             # Coxa yaws about z; femur and tibia about -y, so that a positive angle lifts.
             ElementTree.SubElement(joint, 'axis', xyz='0 0 1' if kind == 'coxa' else '0 -1 0')
-            ElementTree.SubElement(joint, 'limit', lower=_num(limit.lower), upper=_num(limit.upper),
-                                   effort=_num(limit.effort), velocity=_num(limit.velocity))
+            ElementTree.SubElement(joint, 'limit', lower=_num(limit.lower),
+                                   upper=_num(limit.upper), effort=_num(limit.effort),
+                                   velocity=_num(limit.velocity))
             ElementTree.SubElement(joint, 'dynamics', damping=_num(style.damping),
                                    friction=_num(style.friction))
             parent = link_name(leg, kind)

@@ -20,10 +20,10 @@ as a contact.  A texture paints the cell classes on the ground.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 import os
 import tempfile
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet
@@ -75,7 +75,7 @@ class WorldConfig:
 
 
 def physics_elevation(terrain: Terrain, config: WorldConfig) -> np.ndarray:
-    """Return the heightfield the physics uses: the elevation with holes lowered, obstacles raised."""
+    """Return the physics heightfield: the elevation, holes lowered and obstacles raised."""
     heights = terrain.elevation.astype(np.float64)
     heights[terrain.classes == CellClass.HOLE] -= config.hole_depth
     heights[terrain.classes == CellClass.OBSTACLE] += config.obstacle_height
@@ -198,8 +198,9 @@ class SimWorld:
                                      rgbaColor=[0.85, 0.1, 0.1, 1.0])
         for row, col in loose:
             x, y = t.cell_center(row, col)
-            body = c.createMultiBody(0, shape, visual, basePosition=[x, y, float(t.elevation[row, col])],
-                                     baseOrientation=c.getQuaternionFromEuler([0, 0, t.origin.yaw]))
+            body = c.createMultiBody(
+                0, shape, visual, basePosition=[x, y, float(t.elevation[row, col])],
+                baseOrientation=c.getQuaternionFromEuler([0, 0, t.origin.yaw]))
             self.mine_bodies[body] = Mine(x, y, size)
 
     # -- queries ------------------------------------------------------------------------------

@@ -6,12 +6,12 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 
 import pytest  # noqa: E402
+from sim_terrains import flat_terrain  # noqa: E402, I100
 
 from hexapod_planner.model import WalkingModel  # noqa: E402
-from sim_terrains import flat_terrain  # noqa: E402
 
 
 @pytest.fixture
 def flat_model() -> WalkingModel:
-    """A walking model on flat ground."""
+    """Return a walking model on flat ground."""
     return WalkingModel(flat_terrain())

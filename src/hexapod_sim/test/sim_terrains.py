@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain, mark_disc
+from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain
 
 
 def flat_terrain(cols: int = 150, rows: int = 60, resolution: float = 0.02) -> Terrain:

@@ -125,7 +125,8 @@ def test_a_walk_over_a_minefield_touches_no_mine():
     model = WalkingModel(mined_terrain(mines))
     with PyBulletBackend(model) as backend:
         log = run_walk(backend, steps=7)
-        near = min(math.dist(f[:2], (m.x, m.y)) for f in log.footholds for m in model.terrain.mines)
+        near = min(math.dist(f[:2], (m.x, m.y))
+                   for f in log.footholds for m in model.terrain.mines)
     assert len(log.outcomes) >= 5
     assert near < 0.12, 'the walk should pass close to the mines to mean anything'
     for outcome in log.outcomes:

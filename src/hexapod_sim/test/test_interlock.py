@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
 import pytest
 
 from sim_terrains import flat_terrain, mined_terrain
@@ -23,7 +22,7 @@ def tripod_decision(model: WalkingModel) -> GaitDecision:
 
 
 def mine_under_r1_landing() -> tuple[WalkingModel, GaitDecision]:
-    """A model with a mine exactly where a flat-ground tripod step would put R1."""
+    """Return a model with a mine exactly where a flat-ground tripod step puts R1."""
     flat = WalkingModel(flat_terrain())
     decision = tripod_decision(flat)
     x, y, _ = decision.targets[0]
@@ -114,7 +113,8 @@ def test_refused_decision_moves_nothing_in_either_backend():
             assert not outcome.executed
             assert outcome.reason.startswith('interlock: R1 target')
             assert outcome.refused_by == 'foothold'
-            assert outcome.body_advance == 0.0 and outcome.predicted_advance == decision.body_advance
+            assert outcome.body_advance == 0.0
+            assert outcome.predicted_advance == decision.body_advance
             assert backend.feet == feet and backend.body_position == body
             assert backend.joint_positions == joints and backend.sim_time == sim_time
             assert not outcome.forbidden_contact and not outcome.mine_contact

@@ -82,7 +82,8 @@ def test_kinematics_match_pybullet_link_states():
     try:
         with TemporaryUrdf(urdf_string(geometry)) as path:
             body = client.loadURDF(path, useFixedBase=True)
-        index = {client.getJointInfo(body, j)[1].decode(): j for j in range(client.getNumJoints(body))}
+        index = {client.getJointInfo(body, j)[1].decode(): j
+                 for j in range(client.getNumJoints(body))}
         low, high = kinematics.lower, kinematics.upper
         for _ in range(5):
             angles = rng.uniform(low, high, size=(6, 3))
@@ -101,7 +102,8 @@ def test_hexapod_urdf_prints_and_writes(capsys, tmp_path):
     printed = capsys.readouterr().out
     assert printed.startswith('<?xml') and urdf_problems(printed) == []
     geometry_file = tmp_path / 'geometry.yaml'
-    geometry_file.write_text('sim_node:\n  ros__parameters:\n    geometry:\n      tibia_length: 0.2\n')
+    geometry_file.write_text('sim_node:\n  ros__parameters:\n    geometry:\n'
+                             '      tibia_length: 0.2\n')
     out = tmp_path / 'hexapod.urdf'
     assert urdf_tool.main(['--geometry', str(geometry_file), '-o', str(out)]) == 0
     assert 'length="0.2"' in out.read_text()

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
 from hexapod_sim.world import ground_texture, SimWorld, WorldConfig
+from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
 
 
 def bumpy_terrain() -> Terrain:
@@ -29,7 +29,8 @@ def test_ground_height_at_every_cell_centre_is_the_elevation():
             if terrain.classes[row, col] != CellClass.SAFE:
                 continue
             x, y = terrain.cell_center(int(row), int(col))
-            assert world.ground_height(x, y) == pytest.approx(terrain.elevation[row, col], abs=1e-5)
+            expected = terrain.elevation[row, col]
+            assert world.ground_height(x, y) == pytest.approx(expected, abs=1e-5)
 
 
 def test_a_turned_grid_is_aligned_too():
@@ -38,7 +39,8 @@ def test_a_turned_grid_is_aligned_too():
     with SimWorld(terrain, texture=False) as world:
         for row, col in ((3, 4), (15, 20), (25, 33)):
             x, y = terrain.cell_center(row, col)
-            assert world.ground_height(x, y) == pytest.approx(terrain.elevation[row, col], abs=1e-5)
+            expected = terrain.elevation[row, col]
+            assert world.ground_height(x, y) == pytest.approx(expected, abs=1e-5)
 
 
 def test_holes_and_obstacles_can_be_lowered_and_raised():
@@ -48,8 +50,9 @@ def test_holes_and_obstacles_can_be_lowered_and_raised():
     with SimWorld(terrain, config=config) as world:
         hole = terrain.cell_center(20, 30)
         block = terrain.cell_center(5, 5)
-        assert world.ground_height(*hole) == pytest.approx(terrain.elevation[20, 30] - 0.1, abs=1e-5)
-        assert world.ground_height(*block) == pytest.approx(terrain.elevation[5, 5] + 0.08, abs=1e-5)
+        low, high = terrain.elevation[20, 30] - 0.1, terrain.elevation[5, 5] + 0.08
+        assert world.ground_height(*hole) == pytest.approx(low, abs=1e-5)
+        assert world.ground_height(*block) == pytest.approx(high, abs=1e-5)
 
 
 def test_mines_are_bodies_and_worlds_are_independent():
