@@ -1,1 +1,8 @@
-"""PyBullet-backed (or kinematic) simulated undercarriage of the hexapod, the sim node, and the launcher of the whole graph."""
+"""PyBullet-backed (or kinematic) simulated undercarriage of the hexapod.
+
+The ROS-free core: :mod:`.urdf` (the robot from the shared geometry), :mod:`.kinematics`
+(leg IK/FK), :mod:`.world` and :mod:`.robot` (PyBullet, one client per object),
+:mod:`.interlock` (the safety check before anything moves), :mod:`.backends`
+(``make_backend('kinematic' | 'pybullet', model)``), :mod:`.outcome`, :mod:`.walk`,
+:mod:`.camera` and :mod:`.record` (pictures), :mod:`.bench` and :mod:`.config`.
+"""
