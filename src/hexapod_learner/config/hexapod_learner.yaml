@@ -16,9 +16,9 @@ learner_node:
       alpha0: 0.5            # a0: initial learning rate; a = a0 n0 / (n0 + n(p, r, t))
       n0: 20.0               # n0 of the learning rate
       gamma: 0.9             # g: discount of the next stance's value
-      temperature0: 0.05     # L0: initial Boltzmann temperature (reward units, metres)
-      temperature_min: 0.0005  # Lmin
-      temperature_decay: 0.9995  # b: L_k = max(Lmin, L0 b^k) after k decisions
+      temperature0: 0.3      # L0: initial Boltzmann temperature (reward units, metres)
+      temperature_min: 0.001  # Lmin
+      temperature_decay: 0.9997  # b: L_k = max(Lmin, L0 b^k) after k decisions
       q_init: 0.0            # value of an entry never updated
       learning: true
       seed: -1

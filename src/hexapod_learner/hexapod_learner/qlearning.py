@@ -44,11 +44,11 @@ class QLearningConfig:
     #: Discount factor [g] of the next stance's value, in [0, 1].
     gamma: float = 0.9
     #: Initial Boltzmann temperature [L0], in reward units (metres of advance for n = 1).
-    temperature0: float = 0.05
+    temperature0: float = 0.3
     #: Lowest temperature [Lmin] the schedule decays to.
-    temperature_min: float = 0.0005
+    temperature_min: float = 0.001
     #: Temperature decay factor per decision [b], in (0, 1]: ``L_k = max(Lmin, L0 * b ** k)``.
-    temperature_decay: float = 0.9995
+    temperature_decay: float = 0.9997
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
     #: Update the table and explore; off: greedy decisions, table read-only.

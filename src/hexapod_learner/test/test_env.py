@@ -2,12 +2,11 @@
 
 import gymnasium
 from gymnasium.utils.env_checker import check_env
+from hexapod_learner.env import ENV_ID, HexapodTerrainEnv
+from hexapod_planner.geometry import Geometry
 from learner_terrains import flat, random_minefield, walled
 import numpy as np
 import pytest
-
-from hexapod_learner.env import ENV_ID, HexapodTerrainEnv
-from hexapod_planner.geometry import Geometry
 
 
 def test_passes_the_env_checker():

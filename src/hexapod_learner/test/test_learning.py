@@ -1,10 +1,9 @@
 """Alg. 3 learns faster than Alg. 2 on a fixed seed, and Alg. 2 improves as it cools."""
 
-from learner_terrains import model_of, random_minefield
-
 from hexapod_learner.qlearning import QLearningConfig, QLearningPolicy
 from hexapod_learner.stochastic import StochasticConfig, StochasticQPolicy
 from hexapod_learner.train import first_pass_reaching, train
+from learner_terrains import model_of, random_minefield
 
 
 def test_alg3_learns_faster_than_alg2_on_a_fixed_seed():

@@ -2,9 +2,6 @@
 
 import json
 
-from learner_terrains import flat, model_of, random_minefield, walled, with_mines
-import pytest
-
 from hexapod_learner.baselines import RandomConfig, RandomPolicy, TripodConfig, TripodPolicy
 from hexapod_learner.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
 from hexapod_learner.episode import run_episode
@@ -13,6 +10,8 @@ from hexapod_learner.heuristic import HeuristicPolicy
 from hexapod_learner.policy import Decision, Policy
 from hexapod_msgs_py.domain import METHODS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
+from learner_terrains import flat, model_of, random_minefield, walled, with_mines
+import pytest
 
 
 def test_factory_builds_every_name_and_alias():

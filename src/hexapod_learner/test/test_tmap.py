@@ -1,12 +1,11 @@
 """The T-map (Alg. 1): a miss asks the heuristic and stores, a hit uses the stored action."""
 
-from learner_terrains import flat, model_of, random_minefield
-
 from hexapod_learner.episode import run_episode
 from hexapod_learner.heuristic import HeuristicPolicy
 from hexapod_learner.policy import cache_for
 from hexapod_learner.tables import CountTable
 from hexapod_learner.tmap import TMapConfig, TMapPolicy
+from learner_terrains import flat, model_of, random_minefield
 
 
 def test_miss_then_hit_on_the_same_stance():

@@ -2,9 +2,6 @@
 
 import math
 
-from learner_terrains import flat, model_of, walled
-import pytest
-
 from hexapod_learner.episode import run_episode
 from hexapod_learner.heuristic import HeuristicPolicy
 from hexapod_learner.policy import cache_for
@@ -14,6 +11,8 @@ from hexapod_learner.stochastic import (exploration_rate, StochasticConfig,
                                         StochasticQPolicy)
 from hexapod_learner.tables import QTable
 from hexapod_planner.actions import TRIPOD_A
+from learner_terrains import flat, model_of, walled
+import pytest
 
 
 def test_learning_rate_temperature_and_epsilon_schedules():

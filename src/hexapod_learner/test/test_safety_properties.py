@@ -1,0 +1,49 @@
+"""No policy ever picks an inadmissible action or a forbidden foothold (random minefields)."""
+
+from hexapod_learner.episode import run_episode
+from hexapod_learner.factory import make_policy
+from hexapod_learner.oracle import OracleConfig, OraclePolicy
+from hexapod_learner.policy import cache_for
+from hexapod_terrain.grid import TerrainError
+from hypothesis import given, HealthCheck, settings, strategies as st
+from learner_terrains import model_of, random_minefield
+
+POLICIES = ('heuristic', 'tmap', 'q', 'q3', 'composed', 'random', 'tripod')
+
+
+def check_walk(model, policy, steps):
+    walk = run_episode(model, policy, max_steps=steps, learn=True)
+    for state, record in zip(walk.states, walk.records):
+        # Checked on the model, independently of what the policy claims.
+        if policy.name != 'tripod':
+            assert model.admissible(state, record.action)
+            assert record.action in {t.action for t in cache_for(model).moves(state)}
+        assert record.margin >= model.geometry.stability_margin - 1e-9
+    assert walk.summary.forbidden_footholds == 0
+    for state in walk.states:
+        for x, y, _ in model.feet_points(state):
+            assert model.footholds.is_foothold(x, y)
+    return walk
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), count=st.integers(0, 140),
+       name=st.sampled_from(POLICIES))
+def test_no_policy_picks_an_inadmissible_action(seed, count, name):
+    try:
+        model = model_of(random_minefield(seed, count))
+        model.initial_state()
+    except TerrainError:
+        return
+    check_walk(model, make_policy(name, seed=seed), 25)
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), count=st.integers(20, 140))
+def test_the_oracle_walks_safely_too(seed, count):
+    try:
+        model = model_of(random_minefield(seed, count))
+        model.initial_state()
+    except TerrainError:
+        return
+    check_walk(model, OraclePolicy(OracleConfig(horizon=4)), 8)

@@ -1,0 +1,82 @@
+"""Subprocess smoke tests of hexapod_train, hexapod_evaluate and hexapod_bench on tiny budgets."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+TERRAIN = 'minefield:length=2.5,density=2'
+
+
+def run(*args, timeout=120):
+    result = subprocess.run([sys.executable, '-m', *args], capture_output=True, text=True,
+                            timeout=timeout)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return result
+
+
+@pytest.mark.parametrize('method', ['q3', 'q', 'tmap'])
+def test_train_writes_table_csv_and_curve(tmp_path, method):
+    out = tmp_path / 'out'
+    result = run('hexapod_learner.train', '--method', method, '--passes', '4', '--terrain',
+                 TERRAIN, '--seed', '1', '--out', str(out), '--set', 'stochastic.depth=3')
+    files = sorted(p.name for p in out.iterdir())
+    assert len(files) == 3 and any(f.endswith('.table') for f in files)
+    rows = list(csv.DictReader(open(next(out.glob('*.csv')))))
+    assert len(rows) == 4 and float(rows[0]['oracle_distance']) > 0
+    png = next(out.glob('*.png')).read_bytes()
+    assert png.startswith(b'\x89PNG')
+    assert 'first pass at >= 95%' in result.stdout
+    # Resume from the table just written.
+    run('hexapod_learner.train', '--method', method, '--passes', '1', '--terrain', TERRAIN,
+        '--seed', '1', '--out', str(out), '--resume', '--quiet', '--no-oracle')
+
+
+def test_train_refuses_a_foreign_table(tmp_path):
+    bad = tmp_path / 'bad.table'
+    bad.write_text('hello\n')
+    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.train', '--passes', '1',
+                             '--terrain', TERRAIN, '--table', str(bad), '--resume', '--quiet',
+                             '--out', str(tmp_path)], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2 and 'bad.table' in result.stderr
+    assert bad.read_text() == 'hello\n'
+
+
+def test_evaluate_prints_json_and_log(tmp_path):
+    out = tmp_path / 'results.json'
+    log = tmp_path / 'steps.jsonl'
+    table = tmp_path / 'q3.table'
+    run('hexapod_learner.train', '--passes', '2', '--terrain', TERRAIN, '--out', str(tmp_path),
+        '--table', str(table), '--quiet', '--set', 'stochastic.depth=2')
+    result = run('hexapod_learner.evaluate', '--policies',
+                 'heuristic,tmap,q,composed,tripod,random,oracle', '--terrain', TERRAIN,
+                 '--terrain', 'flat:length=2', '--json', str(out), '--log', str(log),
+                 '--table', str(table), '--max-steps', '30', '--cycles',
+                 '--set', 'stochastic.depth=2', '--set', 'oracle.horizon=4', '--horizon', '4')
+    assert 'ratio' in result.stdout
+    document = json.loads(out.read_text())
+    rows = document['results']
+    assert len(rows) == 14
+    for row in rows:
+        assert row['forbidden_footholds'] == 0
+        assert row['oracle_distance'] > 0 and 'decision_time_mean' in row
+        if row['policy'] == 'oracle':
+            assert row['ratio_to_oracle'] == pytest.approx(1.0)
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    assert lines and {'policy', 'terrain', 'targets', 'feet', 'method', 'margin',
+                      'body_after', 'levels', 'reward'} <= set(lines[0])
+
+
+def test_evaluate_refuses_an_unknown_policy():
+    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.evaluate', '--policies',
+                             'sarsa'], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and 'unknown policy' in result.stderr
+
+
+def test_bench_prints_figures():
+    result = run('hexapod_learner.bench', '--terrain', 'flat:length=2', '--states', '30',
+                 '--repeats', '1', '--passes', '2')
+    assert 'T-map hit' in result.stdout and 'transitions' in result.stdout
