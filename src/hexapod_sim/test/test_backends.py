@@ -24,6 +24,7 @@ from hexapod_sim.backends import PyBulletBackend
 from hexapod_sim.kinematics import JOINT_NAMES
 from hexapod_sim.outcome import SimOutcome
 from hexapod_sim.walk import decision_from_transition, run_walk
+from hexapod_terrain.grid import Pose2D
 
 #: Largest |measured - predicted| body advance of a PyBullet step on flat ground, metres.
 ADVANCE_TOLERANCE = 0.005
@@ -149,3 +150,15 @@ def test_joint_positions_and_poses(flat_model):
             assert backend.model_state() == flat_model.initial_state()
     with pytest.raises(ValueError, match='unknown backend'):
         make_backend('mujoco', flat_model)
+
+
+def test_a_walk_on_a_turned_heading_follows_the_model():
+    terrain = flat_terrain(cols=150, rows=100)
+    terrain.start = Pose2D(0.71, 0.71, 0.35)
+    model = WalkingModel(terrain)
+    with PyBulletBackend(model) as backend:
+        log = run_walk(backend, steps=3)
+        assert backend.body_rpy[2] == pytest.approx(0.35, abs=0.02)
+    assert [o.executed for o in log.outcomes] == [True] * 3
+    for outcome in log.outcomes:
+        assert abs(outcome.advance_error) <= ADVANCE_TOLERANCE
