@@ -224,6 +224,10 @@ class WalkingModel:
                                      f'of its track ({self.footholds.why_not(point[0], point[1])})')
                 k = min(near, key=lambda j: abs(self.foot_point(leg, j)[0] - point[0])
                         + abs(self.foot_point(leg, j)[1] - point[1]))
+            back, front = self.workspace_cells[leg]
+            if not body + back <= k <= body + front:
+                raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) lies outside the '
+                                 f'leg workspace of the body at ({body_xy[0]:.3f}, {body_xy[1]:.3f})')
             indices.append(k)
         return WalkState(body, tuple(indices))
 
@@ -353,8 +357,11 @@ class WalkingModel:
                 landings.append(k)
             else:
                 break
-        else:  # pragma: no cover - shift 0 always lands (each foot can be put back where it is)
-            raise AssertionError('no landing even without a body shift')
+        else:
+            # Only a stance the model never produces gets here (a foot off its workspace or
+            # off a foothold): each foot of a model stance can be put back where it is.
+            raise InadmissibleAction(f'action {action}: a swing foot has no foothold in its '
+                                     f'workspace even without a body shift ({state})')
         new_feet = list(feet)
         for leg, k in zip(swing, landings):
             new_feet[leg] = k
