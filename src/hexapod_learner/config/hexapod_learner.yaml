@@ -36,6 +36,8 @@ learner_node:
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
+      exploration_depth: 1   # depth of the Alg. 3 learner's explorations here (overrides stochastic.depth)
+      learner_alpha0: 1.0    # a0 of the learner here (overrides its alpha0)
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:

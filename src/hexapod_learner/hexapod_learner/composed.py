@@ -33,6 +33,13 @@ class ComposedConfig:
     complexity_threshold: float = 0.05
     #: The learner of complex terrain: 'stochastic' (Alg. 3) or 'qlearning' (Alg. 2).
     complex_method: str = 'stochastic'
+    #: Steps of each model exploration of an Alg. 3 learner here (overrides its ``depth``):
+    #: deep explorations from an untrained, coarse table mislead a controller that walks on
+    #: new ground, one-step explorations keep it at least as good as the heuristic.
+    exploration_depth: int = 1
+    #: Initial learning rate of the learner here (overrides its ``alpha0``); 1 on this
+    #: deterministic model, so that an entry updated once is not worth half an old one.
+    learner_alpha0: float = 1.0
     #: Length of the region ahead of the body the complexity is measured over, metres.
     ahead: float = 0.8
     #: Half-width of that region, metres.

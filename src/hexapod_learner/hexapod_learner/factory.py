@@ -75,8 +75,11 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
     elif key == 'stochastic':
         policy = StochasticQPolicy(s_config)
     elif key == 'composed':
-        learner = (StochasticQPolicy(s_config) if config.composed.complex_method == 'stochastic'
-                   else QLearningPolicy(q_config))
+        composed = config.composed
+        learner = (StochasticQPolicy(replace(s_config, depth=composed.exploration_depth,
+                                             alpha0=composed.learner_alpha0))
+                   if composed.complex_method == 'stochastic'
+                   else QLearningPolicy(replace(q_config, alpha0=composed.learner_alpha0)))
         policy = ComposedPolicy(config.composed, tmap=TMapPolicy(t_config), learner=learner)
     elif key == 'tripod':
         policy = TripodPolicy(config.tripod)

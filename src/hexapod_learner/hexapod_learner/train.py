@@ -160,7 +160,12 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
         ax.axhline(1.0, color='tab:red', ls='--', lw=1.2, label='oracle')
         ax.axhline(0.95, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
         ax.set_ylabel(f'{horizon}-step distance / oracle')
-    ax.set_xlabel('passes')
+    if len(passes) > 300:
+        # Most of the learning happens in the first passes: show them on a log axis.
+        ax.set_xscale('log')
+        ax.set_xlabel('passes (log scale)')
+    else:
+        ax.set_xlabel('passes')
     ax.set_title(title)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
