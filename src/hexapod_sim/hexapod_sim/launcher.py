@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import threading
@@ -26,7 +27,7 @@ from typing import Any, Sequence
 from hexapod_msgs_py.node_tools import default_discovery_environment
 
 from .processes import NodeProcess, stop_all
-from .walk_log import WalkLog
+from .walk_log import StepLog
 
 NODES = (
     ('terrain', 'hexapod_terrain.terrain_node'),
@@ -45,8 +46,8 @@ def default_params_file() -> Path:
         installed = Path(get_package_share_directory('hexapod_sim')) / 'config' / 'hexapod.yaml'
         if installed.exists():
             return installed
-    except (ImportError, LookupError, ValueError):
-        pass
+    except (ImportError, LookupError, ValueError, OSError):
+        pass  # not installed by colcon (the pip environment): use the source tree's
     return Path(__file__).resolve().parents[1] / 'config' / 'hexapod.yaml'
 
 
@@ -79,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
 class WalkMonitor:
     """The launcher's own node: follows the step loop and feeds the step log."""
 
-    def __init__(self, log: WalkLog, printer: Any, context: Any) -> None:
+    def __init__(self, log: StepLog, printer: Any, context: Any) -> None:
         """Subscribe to leg state, decisions and outcomes, in the launcher's own context."""
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.node import Node
@@ -94,6 +95,7 @@ class WalkMonitor:
         self.last_event = time.monotonic()
         self.ended = threading.Event()
         self.started = threading.Event()
+        self.start_client = None
         for topic, callback in ((names.LEG_STATE_TOPIC, self._on_state),
                                 (names.GAIT_DECISION_TOPIC, self._on_decision),
                                 (names.STEP_OUTCOME_TOPIC, self._on_outcome)):
@@ -111,7 +113,7 @@ class WalkMonitor:
         state = self._convert(leg_state_from_msg, msg)
         if state is not None:
             with self.lock:
-                self.log.add_state(state)
+                self._show(self.log.add_state(state))
             self.started.set()
 
     def _on_decision(self, msg: Any) -> None:
@@ -119,7 +121,7 @@ class WalkMonitor:
         decision = self._convert(gait_decision_from_msg, msg)
         if decision is not None:
             with self.lock:
-                self.log.add_decision(decision)
+                self._show(self.log.add_decision(decision))
 
     def _on_outcome(self, msg: Any) -> None:
         from hexapod_msgs_py.conversions import step_outcome_from_msg
@@ -127,17 +129,19 @@ class WalkMonitor:
         if outcome is None:
             return
         with self.lock:
-            record = self.log.add_outcome(outcome)
-            summary = self.log.summary
+            self._show(self.log.add_outcome(outcome))
             self.last_event = time.monotonic()
-        if record is not None:
-            d, o = record['decision'], record['outcome']
-            status = 'ok' if o['executed'] else f'REFUSED ({o["reason"]})'
-            self.printer(f'step {record["step"]:4d}  distance {summary.distance:6.2f} m  '
-                         f'{d["action"]:<10s} by {d["method"]:<9s}  advance {o["body_advance"]:5.3f} m  '
-                         f'margin {o["margin"]:6.3f} m  {status}')
         if outcome.reached_goal or outcome.deadlock:
             self.ended.set()
+
+    def _show(self, records: list[dict[str, Any]]) -> None:
+        for record in records:
+            d, o = record['decision'], record['outcome']
+            body = (record['state'] or {}).get('body') or (math.nan,)
+            status = 'ok' if o['executed'] else f'REFUSED ({o["reason"]})'
+            self.printer(f'step {record["step"]:4d}  x {body[0]:5.2f} m  {d["action"]:<10s} '
+                         f'by {d["method"]:<9s}  advance {o["body_advance"]:5.3f} m  '
+                         f'margin {o["margin"]:6.3f} m  {status}')
 
 
 def run(args: argparse.Namespace) -> int:
@@ -164,24 +168,22 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     overrides: dict[str, list[str]] = {
-        'terrain': [f'terrain:={args.terrain}', f'seed:={args.seed}', f'start:={args.start}']
+        'terrain': [f'terrain:={json.dumps(args.terrain)}', f'seed:={args.seed}',
+                    f'start:={json.dumps(args.start)}']
                    + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else []),
         'planner': [],
-        'learner': [f'method:={args.method}'],
+        # The learner waits (auto_decide false) until the monitor listens, see _follow.
+        'learner': [f'method:={args.method}', 'auto_decide:=false'],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
                 f'gui:={"true" if args.gui else "false"}'],
     }
-    table = None
     if report is not None and args.pretrain_passes > 0 and args.method in ('composed', 'q', 'q3'):
-        table = pretrain(terrain, args, report)
-        if table is not None:
-            overrides['learner'].append(f'table_path:={table}')
+        table = pretrain(terrain, args, report, params_file, _printer())
+        overrides['learner'].append(f'table:={json.dumps(str(table))}')
     if report is not None and args.backend == 'pybullet' and not args.no_gif:
         frames = report / 'frames'
         frames.mkdir(exist_ok=True)
-        overrides['sim'].append(f'frames_dir:={frames}')
-    if report is not None:
-        overrides['learner'].append(f'save_path:={report / "tables"}')
+        overrides['sim'].append(f'frames_dir:={json.dumps(str(frames))}')
 
     printer = _printer()
     processes = [NodeProcess(name, module, ros_args=['--params-file', str(params_file),
@@ -189,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
                              env=env, output=printer)
                  for name, module in NODES]
     log_stream = open(report / 'steps.jsonl', 'w') if report is not None else None
-    log = WalkLog(log_stream)
+    log = StepLog(log_stream)
     context = rclpy.context.Context()
     os.environ.update({k: v for k, v in env.items() if k.startswith('ROS_')})
     rclpy.init(context=context)
@@ -214,6 +216,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         exits = stop_all(processes)
         if monitor is not None:
+            with monitor.lock:
+                monitor._show(log.close())
             monitor.node.destroy_node()
         rclpy.try_shutdown(context=context)
         if log_stream is not None:
@@ -238,11 +242,34 @@ def _spin(executor: Any, context: Any) -> None:
             raise
 
 
+def _start_walk(monitor: WalkMonitor) -> bool:
+    """Switch the learner's auto_decide on once the monitor hears every step-loop topic."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    from hexapod_msgs_py import names
+    node = monitor.node
+    topics = (names.LEG_STATE_TOPIC, names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC)
+    if not monitor.started.is_set() or any(node.count_publishers(t) == 0 for t in topics):
+        return False
+    if monitor.start_client is None:
+        monitor.start_client = node.create_client(SetParameters, '/learner_node/set_parameters')
+    if not monitor.start_client.service_is_ready():
+        return False
+    monitor.start_client.call_async(SetParameters.Request(
+        parameters=[Parameter('auto_decide', value=True).to_parameter_msg()]))
+    return True
+
+
 def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argparse.Namespace,
             started_at: float, printer: Any) -> int:
-    """Wait for the walk to end; return the exit code."""
+    """Start the walk once the graph is up, wait for it to end; return the exit code."""
+    walking = False
     while True:
         time.sleep(0.1)
+        if not walking and _start_walk(monitor):
+            walking = True
+            printer('hexapod_launch: graph up, walking')
         dead = [p for p in processes if not p.running]
         if dead:
             printer(f'hexapod_launch: node {dead[0].name} exited with code {dead[0].returncode}')
@@ -271,25 +298,81 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
             return EXIT_NOT_REACHED
 
 
-def pretrain(terrain: Any, args: argparse.Namespace, report: Path) -> Path | None:
-    """Train Q on the terrain model before the walk; write the curve; return the table path."""
-    from hexapod_learner.train import pretrain_for_walk
-    return pretrain_for_walk(terrain, passes=args.pretrain_passes, out_dir=report,
-                             seed=args.seed)
+def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
+             printer: Any) -> Path | None:
+    """Train the learner on the terrain model before the walk; write the curve; return the table.
+
+    The passes start from stances spread along the course (the table key, ``(p, r)``, does
+    not depend on where the robot is), so the Q-table has seen the complex stretches too.
+    """
+    import yaml
+
+    from hexapod_learner.config import LearnerConfig
+    from hexapod_learner.factory import make_policy, save_policy_tables
+    from hexapod_learner.learner_node import NODE_PARAMS
+    from hexapod_learner.train import plot_learning_curve, train, write_csv
+    from hexapod_planner.model import WalkingModel
+    from hexapod_terrain.grid import Pose2D, TerrainError
+
+    section = yaml.safe_load(params_file.read_text())['learner_node']['ros__parameters']
+    own = {p.name for p in NODE_PARAMS}
+    config = LearnerConfig.from_mapping({k: v for k, v in section.items() if k not in own})
+    config = config.updated({'method': args.method})
+    policy = make_policy(config.method, config, seed=args.seed)
+    start = terrain.start_pose()
+    length = terrain.goal_line_x() - start.x
+    models = []
+    for fraction in (0.0, 0.2, 0.4, 0.55, 0.7, 0.85):
+        pose = Pose2D(start.x + fraction * length, start.y, start.yaw)
+        try:
+            model = WalkingModel(terrain, start=pose)
+            model.initial_state()
+        except TerrainError:
+            continue  # no stable stance there: skip that start
+        models.append((f'x={pose.x:.1f}', model))
+    printer(f'hexapod_launch: pretraining {policy.name} for {args.pretrain_passes} passes from '
+            f'{len(models)} stances along the course')
+    last = {'t': 0.0}
+
+    def show(result: Any) -> None:
+        if time.monotonic() - last['t'] > 2.0 or result.index == args.pretrain_passes:
+            last['t'] = time.monotonic()
+            printer(f'  pass {result.index:4d}/{args.pretrain_passes}  {result.terrain:>7s}  '
+                    f'greedy {result.greedy_distance:5.2f} m  oracle {result.oracle_distance:5.2f} m')
+    results = train(policy, models, passes=args.pretrain_passes, on_pass=show)
+    write_csv(report / 'learning_curve.csv', results)
+    plot_learning_curve(report / 'learning_curve.png', results,
+                        title=f'{policy.name} on {terrain.name}: 11-step distance / oracle')
+    table = report / 'tables.hexq'
+    save_policy_tables(table, policy, models[0][1], meta={'pretrain_passes': args.pretrain_passes})
+    return table
 
 
-def write_report(report: Path, terrain: Any, log: WalkLog, summary: dict, *, gif: bool,
+def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif: bool,
                  printer: Any) -> None:
     """Write the summary, the top-down walk picture and the GIF into the report folder."""
-    from .pictures import frames_to_gif, render_walk
+    from .camera import write_gif, write_topdown
     (report / 'summary.json').write_text(json.dumps(summary, indent=2, default=str) + '\n')
+    footholds, trail = [], []
+    for record in log.records:
+        state = record['state']
+        if state is not None and state['body'] is not None:
+            trail.append(state['body'][:2])
+        if record['outcome']['executed']:
+            for leg, point in enumerate(record['outcome']['actual_footholds'].values()):
+                if record['decision']['lift'][list(record['decision']['lift'])[leg]]:
+                    footholds.append((point[0], point[1], leg))
     try:
-        render_walk(terrain, log.records, report / 'walk.png')
+        write_topdown(terrain, report / 'walk.png', footholds=footholds, trail=trail,
+                      title=f'{terrain.name}: {summary["steps"]} steps, '
+                            f'{summary["forbidden_footholds"]} forbidden footholds')
     except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
         printer(f'hexapod_launch: could not draw the walk: {error}')
-    frames = report / 'frames'
-    if gif and frames.is_dir() and any(frames.glob('*.png')):
-        frames_to_gif(sorted(frames.glob('*.png')), report / 'walk.gif')
+    frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []
+    if gif and frames:
+        import imageio.v3 as iio
+        step = max(1, len(frames) // 300)
+        write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
 
 
 def print_summary(summary: dict, report: Path | None, printer: Any) -> None:

@@ -38,7 +38,7 @@ class WalkSummary:
         return out
 
 
-class WalkLog:
+class StepLog:
     """Joins leg states, decisions and outcomes by step index into JSON-line records."""
 
     def __init__(self, stream: IO[str] | None = None) -> None:
@@ -46,40 +46,66 @@ class WalkLog:
         self.stream = stream
         self.states: dict[int, LegState] = {}
         self.decisions: dict[int, GaitDecision] = {}
+        self.outcomes: list[StepOutcome] = []
         self.records: list[dict[str, Any]] = []
         self.summary = WalkSummary()
 
-    def add_state(self, state: LegState) -> None:
-        """Remember the leg state of a stance."""
+    def add_state(self, state: LegState) -> list[dict[str, Any]]:
+        """Remember the leg state of a stance; return the records it completes."""
         self.states[state.step] = state
         if state.body is not None:
             if self.summary.start_x is None:
                 self.summary.start_x = state.body[0]
             self.summary.body_x = state.body[0]
+        return self._flush()
 
-    def add_decision(self, decision: GaitDecision) -> None:
-        """Remember the decision that answers a stance."""
+    def add_decision(self, decision: GaitDecision) -> list[dict[str, Any]]:
+        """Remember the decision that answers a stance; return the records it completes."""
         self.decisions[decision.step] = decision
+        return self._flush()
 
-    def add_outcome(self, outcome: StepOutcome) -> dict[str, Any] | None:
-        """Record the step ``outcome`` answers; return the record (None for a reset outcome)."""
-        decision = self.decisions.get(outcome.step)
+    def add_outcome(self, outcome: StepOutcome) -> list[dict[str, Any]]:
+        """Count an outcome and return the records it completes (none for a reset outcome).
+
+        The three parts of a step travel on three topics and may arrive in any order; a
+        record is written once the decision and the outcome of a step and its leg state are in.
+        """
         if outcome.reason.startswith('reset'):
-            return None
+            return []
         s = self.summary
         s.reached_goal = s.reached_goal or outcome.reached_goal
         s.deadlock = s.deadlock or outcome.deadlock
-        if decision is None:
-            return None
-        state = self.states.get(outcome.step)
         if outcome.executed:
             s.steps += 1
             s.distance += outcome.body_advance
             s.min_margin = min(s.min_margin, outcome.margin)
             s.forbidden_footholds += int(outcome.forbidden_contact)
-            s.methods[decision.method] = s.methods.get(decision.method, 0) + 1
         else:
             s.refused += 1
+        self.outcomes.append(outcome)
+        return self._flush()
+
+    def _flush(self, *, force: bool = False) -> list[dict[str, Any]]:
+        done, waiting = [], []
+        for outcome in self.outcomes:
+            decision = self.decisions.get(outcome.step)
+            state = self.states.get(outcome.step)
+            if decision is not None and (state is not None or force):
+                done.append(self._record(outcome, decision, state))
+            else:
+                waiting.append(outcome)
+        self.outcomes = waiting
+        return done
+
+    def close(self) -> list[dict[str, Any]]:
+        """Write what is still waiting for its leg state (at the end of the walk)."""
+        return self._flush(force=True)
+
+    def _record(self, outcome: StepOutcome, decision: GaitDecision,
+                state: LegState | None) -> dict[str, Any]:
+        if outcome.executed:
+            methods = self.summary.methods
+            methods[decision.method] = methods.get(decision.method, 0) + 1
         index = action_to_index(decision.lift)
         record = {
             'step': outcome.step,
@@ -109,6 +135,6 @@ class WalkLog:
 
 
 def read_log(path: str | Path) -> list[dict[str, Any]]:
-    """Read a step log written by :class:`WalkLog`."""
+    """Read a step log written by :class:`StepLog`."""
     with open(path) as stream:
         return [json.loads(line) for line in stream if line.strip()]
