@@ -136,7 +136,7 @@ def test_echo_times_out_when_too_few_messages_arrive(
                                                 latched_qos())
     publisher.publish(occupancy_grid_to_msg(np.zeros((2, 2), np.int8), resolution=1.0))
     code, stdout, stderr = _finish(
-        _start(ros_domain, FOOTPRINT_MAP_TOPIC, '--count', '2', '--timeout', '3'), ros_probe)
+        _start(ros_domain, FOOTPRINT_MAP_TOPIC, '--count', '2', '--timeout', '12'), ros_probe)
     assert code == 1
     assert stdout.count('---\n') == 1
     assert 'received 1 of 2 messages' in stderr
