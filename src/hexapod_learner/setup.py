@@ -25,7 +25,6 @@ setup(
                  'Q-learning, composed controller, oracle, training and evaluation tools, '
                  'and the learner node.'),
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'learner_node = hexapod_learner.learner_node:main',

@@ -21,9 +21,9 @@ setup(
     zip_safe=True,
     maintainer='Hexapod demining maintainers',
     maintainer_email='hexapod-maintainers@example.org',
-    description='Shared typed contract of the hexapod demining walker: names, QoS, leg order, action encoding and conversions to standard ROS messages.',
+    description=('Shared typed contract of the hexapod demining walker: names, QoS, leg order, '
+                 'action encoding and conversions to standard ROS messages.'),
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'hexapod_echo = hexapod_msgs_py.echo:main',

@@ -23,7 +23,6 @@ setup(
     maintainer_email='hexapod-maintainers@example.org',
     description='Walking model of the hexapod: geometry, footholds, static stability, stable action set, step transition and the (p, r) leg state; the planner node.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'planner_node = hexapod_planner.planner_node:main',

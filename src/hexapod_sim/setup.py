@@ -23,7 +23,6 @@ setup(
     maintainer_email='hexapod-maintainers@example.org',
     description='PyBullet-backed (or kinematic) simulated undercarriage of the hexapod, the sim node, and the launcher of the whole graph.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'sim_node = hexapod_sim.sim_node:main',

@@ -23,7 +23,6 @@ setup(
     maintainer_email='hexapod-maintainers@example.org',
     description='Terrain footprint maps for the hexapod demining walker: grid terrain, map_server files, seeded generators, complexity, and the terrain node.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'hexapod_terrain_gen = hexapod_terrain.tools.terrain_gen:main',
