@@ -1,1 +1,1 @@
-"""Shared typed contract of the hexapod demining walker: names, QoS, leg order, action encoding and conversions to standard ROS messages."""
+"""Shared typed contract of the hexapod demining walker: names, QoS, leg order, action encoding and conversions to standard ROS messages."""  # noqa: E501 (one-line summary; shortening would reword it)

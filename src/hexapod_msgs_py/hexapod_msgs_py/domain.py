@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 Point3 = tuple[float, float, float]
 
 #: Methods that may make a gait decision; ``ros2 topic echo`` shows the name as it is.
-METHODS: tuple[str, ...] = ('heuristic', 'tmap', 'qlearning', 'composed', 'tripod', 'random', 'oracle')
+METHODS: tuple[str, ...] = ('heuristic', 'tmap', 'qlearning', 'composed', 'tripod', 'random',
+                            'oracle')
 
 
 @dataclass(frozen=True)

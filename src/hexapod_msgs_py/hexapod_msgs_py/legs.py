@@ -28,7 +28,8 @@ def leg_index(name: str) -> int:
     try:
         return LEG_NAMES.index(name)
     except ValueError:
-        raise ValueError(f'unknown leg name {name!r}; expected one of {", ".join(LEG_NAMES)}') from None
+        raise ValueError(f'unknown leg name {name!r}; '
+                         f'expected one of {", ".join(LEG_NAMES)}') from None
 
 
 def action_to_index(lift: Sequence[bool]) -> int:
@@ -46,8 +47,10 @@ def action_to_index(lift: Sequence[bool]) -> int:
 
 def index_to_action(index: int) -> tuple[bool, ...]:
     """Decode a table index 0..63 into six lift booleans (leg order)."""
-    if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < NUM_ACTION_INDICES:
-        raise ValueError(f'action index: expected an integer in 0..{NUM_ACTION_INDICES - 1}, got {index!r}')
+    if (not isinstance(index, int) or isinstance(index, bool)
+            or not 0 <= index < NUM_ACTION_INDICES):
+        raise ValueError(f'action index: expected an integer in 0..{NUM_ACTION_INDICES - 1}, '
+                         f'got {index!r}')
     return tuple(bool(index >> leg & 1) for leg in range(NUM_LEGS))
 
 

@@ -8,8 +8,8 @@ with a reason and the node keeps its old value.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
+import os
 from typing import Any, Callable, Sequence
 
 
@@ -38,7 +38,8 @@ class Param:
         """Return '' if ``value`` is acceptable, else the reason it is not."""
         if isinstance(self.default, bool) != isinstance(value, bool):
             return f'{self.name}: expected {type(self.default).__name__}, got {value!r}'
-        if isinstance(self.default, float) and isinstance(value, int) and not isinstance(value, bool):
+        if (isinstance(self.default, float) and isinstance(value, int)
+                and not isinstance(value, bool)):
             value = float(value)
         if not isinstance(value, type(self.default)):
             return f'{self.name}: expected {type(self.default).__name__}, got {value!r}'
