@@ -55,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the command line of the launcher."""
     parser = argparse.ArgumentParser(
         prog='hexapod_launch', description=__doc__.split('\n\n')[1].replace('\n', ' '),
+        epilog=__doc__.split('\n\n')[2].replace('\n', ' '),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--terrain', default='',
                         help="map_server YAML file or generator spec; '' = the embedded mixed course")
@@ -385,8 +386,9 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
             f'methods {summary["methods"]}')
     if report is not None:
-        printer(f'report: {report}/ (steps.jsonl, summary.json, walk.png, learning_curve.png, '
-                f'walk.gif)')
+        made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
+                                  'walk.gif', 'tables.hexq') if (report / name).exists()]
+        printer(f'report: {report}/ ({", ".join(made)})')
 
 
 def _printer() -> Any:
