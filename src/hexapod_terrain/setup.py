@@ -21,7 +21,8 @@ setup(
     zip_safe=True,
     maintainer='Hexapod demining maintainers',
     maintainer_email='hexapod-maintainers@example.org',
-    description='Terrain footprint maps for the hexapod demining walker: grid terrain, map_server files, seeded generators, complexity, and the terrain node.',
+    description=('Terrain footprint maps for the hexapod demining walker: grid terrain, '
+                 'map_server files, seeded generators, complexity, and the terrain node.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

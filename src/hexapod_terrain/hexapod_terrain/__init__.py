@@ -1,1 +1,1 @@
-"""Terrain footprint maps for the hexapod demining walker: grid terrain, map_server files, seeded generators, complexity, and the terrain node."""
+"""Terrain footprint maps for the hexapod demining walker: grid terrain, map_server files, seeded generators, complexity, and the terrain node."""  # noqa: E501 (one-line summary; shortening would reword it)

@@ -8,9 +8,9 @@ origin yaw is 0.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
+import math
 
 import numpy as np
 
@@ -60,7 +60,8 @@ class Pose2D:
         try:
             values = [float(part) for part in text.split(',')]
         except ValueError:
-            raise ValueError(f'--start: expected X,Y[,YAW] in metres/radians, got {text!r}') from None
+            raise ValueError(f'--start: expected X,Y[,YAW] in metres/radians, '
+                             f'got {text!r}') from None
         if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
             raise ValueError(f'--start: expected X,Y[,YAW] with finite numbers, got {text!r}')
         return cls(*values)
@@ -98,25 +99,28 @@ class Terrain:
         where = f'terrain {self.name!r}'
         if not (isinstance(self.resolution, (int, float)) and math.isfinite(self.resolution)
                 and self.resolution > 0):
-            raise TerrainError(f'{where}: resolution must be a positive number, got {self.resolution!r}')
+            raise TerrainError(f'{where}: resolution must be a positive number, '
+                               f'got {self.resolution!r}')
         self.resolution = float(self.resolution)
         self.classes = np.asarray(self.classes, dtype=np.uint8)
         self.elevation = np.asarray(self.elevation, dtype=np.float32)
         if self.classes.ndim != 2 or self.classes.size == 0:
-            raise TerrainError(f'{where}: classes must be a non-empty 2-D array, got shape {self.classes.shape}')
+            raise TerrainError(f'{where}: classes must be a non-empty 2-D array, '
+                               f'got shape {self.classes.shape}')
         if self.elevation.shape != self.classes.shape:
             raise TerrainError(f'{where}: elevation shape {self.elevation.shape} differs from '
                                f'class shape {self.classes.shape}')
         if not np.all(np.isfinite(self.elevation)):
             bad = np.argwhere(~np.isfinite(self.elevation))[0]
-            raise TerrainError(f'{where}: elevation is NaN or infinite at cell (row {bad[0]}, col {bad[1]})')
+            raise TerrainError(f'{where}: elevation is NaN or infinite at cell '
+                               f'(row {bad[0]}, col {bad[1]})')
         if self.classes.max() > max(CellClass):
             raise TerrainError(f'{where}: unknown cell class {int(self.classes.max())}')
 
     # -- geometry ---------------------------------------------------------------------------
     @property
     def rows(self) -> int:
-        """Number of cell rows (along y)."""
+        """Number of cell rows (along y)."""  # noqa: D402 (prose, not a signature)
         return int(self.classes.shape[0])
 
     @property
@@ -129,7 +133,8 @@ class Terrain:
         """Width (x) and height (y) of the grid in metres."""
         return self.cols * self.resolution, self.rows * self.resolution
 
-    def world_to_grid(self, x: np.ndarray | float, y: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    def world_to_grid(self, x: np.ndarray | float,
+                      y: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Return continuous grid coordinates (col, row) of map points; floor them for a cell."""
         dx = np.asarray(x, dtype=float) - self.origin.x
         dy = np.asarray(y, dtype=float) - self.origin.y
@@ -174,7 +179,7 @@ class Terrain:
         return lookup[self.classes]
 
     def start_pose(self) -> Pose2D:
-        """Return the start pose: the file's, or just inside the left edge at mid-height, facing +x."""
+        """Return the start pose: the file's, or just inside the left edge at mid-height, facing +x."""  # noqa: E501 (one-line summary; shortening would reword it)
         if self.start is not None:
             return self.start
         width, height = self.size_m
@@ -188,8 +193,9 @@ class Terrain:
         width, _ = self.size_m
         return self.origin.x + width - min(START_INSET, width / 4)
 
-    def with_overrides(self, *, start: Pose2D | None = None, goal_x: float | None = None) -> 'Terrain':
-        """Return a copy with ``--start`` / ``--goal-x`` overrides applied (None keeps the value)."""
+    def with_overrides(self, *, start: Pose2D | None = None,
+                       goal_x: float | None = None) -> 'Terrain':
+        """Return a copy with ``--start`` / ``--goal-x`` overrides applied (None keeps the value)."""  # noqa: E501 (one-line summary; shortening would reword it)
         return replace(self, start=start if start is not None else self.start,
                        goal_x=goal_x if goal_x is not None else self.goal_x,
                        classes=self.classes.copy(), elevation=self.elevation.copy(),

@@ -26,7 +26,8 @@ def _window_reduce(grid: np.ndarray, cells: int, pad_value: float, reduce) -> np
 
 def dilate(mask: np.ndarray, cells: int) -> np.ndarray:
     """Return ``mask`` grown by ``cells`` in every direction (square structuring element)."""
-    grown = _window_reduce(np.asarray(mask, dtype=bool).astype(np.uint8), int(cells), 0, np.maximum)
+    grown = _window_reduce(np.asarray(mask, dtype=bool).astype(np.uint8), int(cells), 0,
+                           np.maximum)
     return grown.astype(bool)
 
 

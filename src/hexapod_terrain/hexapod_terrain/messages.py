@@ -42,7 +42,8 @@ def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int) -> tuple[Any, Any, Any]:
     start = terrain.start_pose()
     markers.markers.append(Marker(
         header=header, ns=START_NAMESPACE, id=0, type=Marker.ARROW, action=Marker.ADD,
-        pose=Pose(position=Point(x=start.x, y=start.y, z=0.02), orientation=yaw_to_quaternion(start.yaw)),
+        pose=Pose(position=Point(x=start.x, y=start.y, z=0.02),
+                  orientation=yaw_to_quaternion(start.yaw)),
         scale=Vector3(x=0.3, y=0.04, z=0.04), color=ColorRGBA(r=0.1, g=0.4, b=1.0, a=1.0)))
     goal_x = terrain.goal_line_x()
     _, height = terrain.size_m
@@ -105,7 +106,7 @@ class TerrainAssembler:
         """Store a message of ``kind`` ('grid', 'elevation', 'markers'); return a new Terrain or None.
 
         Raises ValueError (and keeps the previous terrain) when the messages are malformed.
-        """
+        """  # noqa: E501 (summary line; shortening would reword it)
         from hexapod_msgs_py.conversions import stamp_from_msg
 
         if kind not in ('grid', 'elevation', 'markers'):

@@ -22,9 +22,8 @@ from sensor_msgs.msg import Image
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.node_tools import Param, declare_params, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, run_node
 from hexapod_msgs_py.qos import latched_qos
-
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
 from .messages import terrain_to_msgs
@@ -34,7 +33,7 @@ PARAMS = (
           "'' is the embedded default course"),
     Param('seed', 7, 'seed of a generated terrain', minimum=0),
     Param('start', '', "start pose override 'X,Y,YAW' in the map frame; '' keeps the terrain's"),
-    Param('goal_x', float('inf'), 'goal line override x (m); inf keeps the terrain\'s'),
+    Param('goal_x', float('inf'), "goal line override x (m); inf keeps the terrain's"),
 )
 
 
@@ -74,8 +73,10 @@ class TerrainNode(Node):
         self.elevation_pub.publish(elevation)
         self.markers_pub.publish(markers)
         self.get_logger().info(
-            f'terrain {terrain.name!r}: {terrain.cols}x{terrain.rows} cells at {terrain.resolution} m, '
-            f'{len(terrain.mines)} mines, start {terrain.start_pose()}, goal x={terrain.goal_line_x():.2f}')
+            f'terrain {terrain.name!r}: {terrain.cols}x{terrain.rows} cells '
+            f'at {terrain.resolution} m, '
+            f'{len(terrain.mines)} mines, start {terrain.start_pose()}, '
+            f'goal x={terrain.goal_line_x():.2f}')
 
     def _on_params(self, changes: dict[str, Any]) -> str:
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
@@ -113,7 +114,6 @@ class TerrainNode(Node):
         response.result = code
         response.map.header.frame_id = f'error: {reason}'[:1000]
         return response
-
 
 
 def main(args: Sequence[str] | None = None) -> int:
