@@ -21,7 +21,8 @@ setup(
     zip_safe=True,
     maintainer='Hexapod demining maintainers',
     maintainer_email='hexapod-maintainers@example.org',
-    description='Walking model of the hexapod: geometry, footholds, static stability, stable action set, step transition and the (p, r) leg state; the planner node.',
+    description=('Walking model of the hexapod: geometry, footholds, static stability, '
+                 'stable action set, step transition and the (p, r) leg state; the planner node.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -1,1 +1,1 @@
-"""Walking model of the hexapod: geometry, footholds, static stability, stable action set, step transition and the (p, r) leg state; the planner node."""
+"""Walking model of the hexapod: geometry, footholds, static stability, stable action set, step transition and the (p, r) leg state; the planner node."""  # noqa: E501 (one-line summary; shortening would reword it)

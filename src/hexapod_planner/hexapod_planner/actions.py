@@ -9,14 +9,14 @@ admissible in a particular stance is decided by the walking model on the actual 
 
 from __future__ import annotations
 
-from hexapod_msgs_py.legs import LEG_NAMES, NUM_ACTION_INDICES, NUM_LEGS, action_to_index, swing_legs
-
+from hexapod_msgs_py.legs import (action_to_index, LEG_NAMES, NUM_ACTION_INDICES, NUM_LEGS,
+                                  swing_legs)
 from .geometry import Geometry
 from .stability import stability_margin
 
 
 def nominal_margin(geometry: Geometry, action: int) -> float:
-    """Return the stability margin of ``action``'s stance with all feet at their workspace centres."""
+    """Return the stability margin of ``action``'s stance with all feet at their workspace centres."""  # noqa: E501 (one-line summary; shortening would reword it)
     lifted = set(swing_legs(action))
     feet = [geometry.nominal_foot(leg) for leg in range(NUM_LEGS) if leg not in lifted]
     return stability_margin(feet, (0.0, 0.0))

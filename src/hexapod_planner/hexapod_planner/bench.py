@@ -13,7 +13,6 @@ import time
 import numpy as np
 
 from hexapod_terrain.grid import Mine, Pose2D, Terrain
-
 from .model import WalkingModel
 
 
@@ -82,7 +81,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f'model transitions/s, cached:       {cached:12,.0f}')
     print(f'baseline dict look-ups/s:          {baseline:12,.0f}  '
           f'(uncached transition = {baseline / uncached:.0f} look-ups)')
-    print(f'evaluate every admissible action:  {full_eval_ms:12.3f} ms per stance  (target < 0.5 ms)')
+    print(f'evaluate every admissible action:  {full_eval_ms:12.3f} ms per stance  '
+          '(target < 0.5 ms)')
     return 0
 
 

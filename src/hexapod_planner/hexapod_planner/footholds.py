@@ -9,14 +9,13 @@ the walking model only does integer look-ups.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
 from hexapod_terrain.grid import CELL_EPS, CellClass, Pose2D, Terrain
 from hexapod_terrain.masks import dilate, window_max, window_min
-
 from .geometry import Geometry
 
 
@@ -120,5 +119,6 @@ def build_tracks(footholds: FootholdMap, start: Pose2D, step: float, origin_inde
                               if v else 0.0 for si, ui, v in zip(s, u, valid)])
         prev = np.where(valid, np.arange(count), -1)
         prev = np.maximum.accumulate(prev)
-        tracks.append(LegTrack(valid.tolist(), lateral.tolist(), elevation.tolist(), prev.tolist()))
+        tracks.append(LegTrack(valid.tolist(), lateral.tolist(), elevation.tolist(),
+                               prev.tolist()))
     return tracks

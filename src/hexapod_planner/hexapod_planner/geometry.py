@@ -7,8 +7,8 @@ Legs are listed in the order R1, L1, R2, L2, R3, L3.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, fields, replace
+import math
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -70,8 +70,10 @@ class Geometry:
             value = getattr(self, item.name)
             values = value if isinstance(value, tuple) else (value,)
             for number in values:
-                if not isinstance(number, (int, float)) or isinstance(number, bool) or not math.isfinite(number):
-                    raise GeometryError(f'geometry.{item.name}: expected finite numbers, got {value!r}')
+                if (not isinstance(number, (int, float)) or isinstance(number, bool)
+                        or not math.isfinite(number)):
+                    raise GeometryError(f'geometry.{item.name}: expected finite numbers, '
+                                        f'got {value!r}')
         positive = ('body_length', 'body_width', 'body_thickness', 'body_mass', 'foot_y',
                     'workspace_length', 'foot_radius', 'coxa_length', 'femur_length',
                     'tibia_length', 'coxa_mass', 'femur_mass', 'tibia_mass', 'standing_height')
@@ -83,16 +85,21 @@ class Geometry:
             if getattr(self, name) < 0:
                 raise GeometryError(f'geometry.{name}: must be >= 0, got {getattr(self, name)!r}')
         if len(self.mount_x) != 3 or len(self.workspace_offset_x) != 3:
-            raise GeometryError('geometry.mount_x and workspace_offset_x: expected 3 values (front, mid, rear)')
+            raise GeometryError('geometry.mount_x and workspace_offset_x: '
+                                'expected 3 values (front, mid, rear)')
         if not self.mount_x[0] > self.mount_x[1] > self.mount_x[2]:
-            raise GeometryError(f'geometry.mount_x: must decrease front to rear, got {self.mount_x!r}')
+            raise GeometryError('geometry.mount_x: must decrease front to rear, '
+                                f'got {self.mount_x!r}')
         if self.foot_y <= self.mount_y:
-            raise GeometryError(f'geometry.foot_y: must exceed mount_y ({self.mount_y}), got {self.foot_y}')
-        if int(self.safety_margin_cells) != self.safety_margin_cells or self.safety_margin_cells < 0:
+            raise GeometryError(f'geometry.foot_y: must exceed mount_y ({self.mount_y}), '
+                                f'got {self.foot_y}')
+        if (int(self.safety_margin_cells) != self.safety_margin_cells
+                or self.safety_margin_cells < 0):
             raise GeometryError(f'geometry.safety_margin_cells: expected an integer >= 0, '
                                 f'got {self.safety_margin_cells!r}')
         reach = self.femur_length + self.tibia_length
-        if math.hypot(self.foot_y - self.mount_y - self.coxa_length, self.standing_height) >= reach:
+        if math.hypot(self.foot_y - self.mount_y - self.coxa_length,
+                      self.standing_height) >= reach:
             raise GeometryError('geometry: the legs cannot reach the nominal foot position '
                                 f'(femur + tibia = {reach:.3f} m)')
 
@@ -140,8 +147,10 @@ def _coerce(values: Mapping[str, Any]) -> dict[str, Any]:
     known = {item.name for item in fields(Geometry)}
     unknown = sorted(set(values) - known)
     if unknown:
-        raise GeometryError(f'geometry: unknown key(s) {", ".join(unknown)}; known: {", ".join(sorted(known))}')
-    return {key: tuple(value) if isinstance(value, list) else value for key, value in values.items()}
+        raise GeometryError(f'geometry: unknown key(s) {", ".join(unknown)}; '
+                            f'known: {", ".join(sorted(known))}')
+    return {key: tuple(value) if isinstance(value, list) else value
+            for key, value in values.items()}
 
 
 def geometry_from_mapping(values: Mapping[str, Any]) -> Geometry:

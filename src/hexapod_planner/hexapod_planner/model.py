@@ -20,17 +20,16 @@ or above the minimum during the whole shift, and a foothold for every swing leg.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Iterable
 
 from hexapod_msgs_py.legs import NUM_LEGS, swing_legs
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
-
 from .actions import stable_actions
-from .footholds import FootholdMap, build_tracks
+from .footholds import build_tracks, FootholdMap
 from .geometry import Geometry
-from .stability import edge_constraints, convex_hull
+from .stability import convex_hull, edge_constraints
 
 
 class InadmissibleAction(ValueError):
@@ -140,7 +139,8 @@ class WalkingModel:
         behind = max(-back for back, _ in self.workspace_cells) + self.dks_cells + 2
         self.origin_index = behind
         self.track_length = behind + self._cells_ahead() + self.dks_cells + 2
-        self.tracks = build_tracks(self.footholds, self.start, ds, self.origin_index, self.track_length)
+        self.tracks = build_tracks(self.footholds, self.start, ds, self.origin_index,
+                                   self.track_length)
         self._valid = [t.valid for t in self.tracks]
         self._prev = [t.prev_valid for t in self.tracks]
         self._elev = [t.elevation for t in self.tracks]
@@ -197,7 +197,7 @@ class WalkingModel:
 
     # -- states ---------------------------------------------------------------------------------
     def index_of(self, x: float, y: float) -> int:
-        """Return the track sample index nearest a map point's distance along the walking direction."""
+        """Return the track sample index nearest a map point's distance along the walking direction."""  # noqa: E501 (one-line summary; shortening would reword it)
         s = (x - self.start.x) * self._cos + (y - self.start.y) * self._sin
         return int(round(s / self.step_size)) + self.origin_index
 
@@ -216,18 +216,22 @@ class WalkingModel:
         for leg, point in enumerate(feet):
             k = self.index_of(point[0], point[1])
             if not 0 <= k < self.track_length:
-                raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) is off the terrain')
+                raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) '
+                                 'is off the terrain')
             if not self._valid[leg][k]:
-                near = [j for j in (k - 1, k + 1) if 0 <= j < self.track_length and self._valid[leg][j]]
+                near = [j for j in (k - 1, k + 1)
+                        if 0 <= j < self.track_length and self._valid[leg][j]]
                 if not near:
-                    raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) is not on a foothold '
-                                     f'of its track ({self.footholds.why_not(point[0], point[1])})')
+                    raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) '
+                                     'is not on a foothold of its track '
+                                     f'({self.footholds.why_not(point[0], point[1])})')
                 k = min(near, key=lambda j: abs(self.foot_point(leg, j)[0] - point[0])
                         + abs(self.foot_point(leg, j)[1] - point[1]))
             back, front = self.workspace_cells[leg]
             if not body + back <= k <= body + front:
                 raise ValueError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) lies outside the '
-                                 f'leg workspace of the body at ({body_xy[0]:.3f}, {body_xy[1]:.3f})')
+                                 'leg workspace of the body at '
+                                 f'({body_xy[0]:.3f}, {body_xy[1]:.3f})')
             indices.append(k)
         return WalkState(body, tuple(indices))
 
@@ -239,12 +243,14 @@ class WalkingModel:
             centre = (back + front) / 2
             candidates = [body + k for k in range(back, front + 1) if self._valid[leg][body + k]]
             if not candidates:
-                raise TerrainError(f'terrain {self.terrain.name!r}: no foothold for the feet of leg '
+                raise TerrainError(f'terrain {self.terrain.name!r}: '
+                                   'no foothold for the feet of leg '
                                    f'{leg} at the start pose {self.start}')
             feet.append(min(candidates, key=lambda k: (abs(k - body - centre), -k)))
         state = WalkState(body, tuple(feet))
         if self.margin(state) < self.geometry.stability_margin:
-            raise TerrainError(f'terrain {self.terrain.name!r}: the start stance is not statically stable')
+            raise TerrainError(f'terrain {self.terrain.name!r}: '
+                               'the start stance is not statically stable')
         return state
 
     def margin(self, state: WalkState, legs: Iterable[int] | None = None) -> float:
@@ -284,7 +290,7 @@ class WalkingModel:
 
     # -- the transition -------------------------------------------------------------------------
     def _landing(self, leg: int, foot: int, low: int, high: int) -> int:
-        """Return the forward-most foothold in ``[low, high]`` within step height of ``foot``, or -1."""
+        """Return the forward-most foothold in ``[low, high]`` within step height of ``foot``, or -1."""  # noqa: E501 (one-line summary; shortening would reword it)
         prev = self._prev[leg]
         elev = self._elev[leg]
         limit = self.geometry.max_step_height + 1e-9
@@ -307,7 +313,7 @@ class WalkingModel:
         return tuple(a for a in self.actions if self.admissible(state, a))
 
     def step(self, state: WalkState, action: int) -> Transition:
-        """Predict the step ``action`` makes from ``state``; InadmissibleAction if it is unstable."""
+        """Predict the step ``action`` makes from ``state``; InadmissibleAction if it is unstable."""  # noqa: E501 (one-line summary; shortening would reword it)
         cached = self._cache.get((state, action))
         if cached is not None:
             self.cache_hits += 1
@@ -326,7 +332,8 @@ class WalkingModel:
         body, feet = state.body, state.feet
         stance = self._stance[action]
         swing = self._swing[action]
-        # Stance feet stay in their workspace: the body may advance until one reaches its back limit.
+        # Stance feet stay in their workspace: the body may advance until one reaches its back
+        # limit.
         stroke = min(feet[j] - (body + self.workspace_cells[j][0]) for j in stance)
         # Stability: the margin along the shift is linear per edge; find where it hits the minimum.
         hull = convex_hull([self._local(j, feet[j], body) for j in stance])
@@ -335,7 +342,8 @@ class WalkingModel:
         edges = edge_constraints(hull)
         start_margin = min(-c for _, _, c in edges)
         if start_margin < g.stability_margin - 1e-12:
-            raise InadmissibleAction(f'action {action}: stability margin {start_margin:.4f} m below '
+            raise InadmissibleAction(f'action {action}: '
+                                     f'stability margin {start_margin:.4f} m below '
                                      f'the minimum {g.stability_margin:.4f} m')
         stable_shift = math.inf
         for nx, _, c in edges:

@@ -21,10 +21,9 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_from_msg,
                                          leg_state_to_msg, stamp_from_msg, step_outcome_from_msg)
 from hexapod_msgs_py.domain import LegState
-from hexapod_msgs_py.node_tools import Param, declare_params, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.messages import TerrainAssembler
-
 from .geometry import load_geometry
 from .model import Discretisation, WalkingModel
 from .stance_sync import Stance, StanceSync

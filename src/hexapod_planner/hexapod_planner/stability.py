@@ -15,7 +15,7 @@ Point = tuple[float, float]
 
 
 def convex_hull(points: Sequence[Point]) -> list[Point]:
-    """Return the convex hull counter-clockwise (Andrew's monotone chain), collinear points dropped."""
+    """Return the convex hull counter-clockwise (Andrew's monotone chain), collinear points dropped."""  # noqa: E501 (one-line summary; shortening would reword it)
     pts = sorted(set(points))
     if len(pts) < 3:
         return pts
@@ -37,7 +37,7 @@ def convex_hull(points: Sequence[Point]) -> list[Point]:
 
 
 def edge_constraints(hull: Sequence[Point]) -> list[tuple[float, float, float]]:
-    """Return each hull edge as ``(nx, ny, c)``: inward unit normal and offset, distance = n.p - c."""
+    """Return each hull edge as ``(nx, ny, c)``: inward unit normal and offset, distance = n.p - c."""  # noqa: E501 (one-line summary; shortening would reword it)
     edges = []
     count = len(hull)
     for k in range(count):
@@ -52,21 +52,22 @@ def edge_constraints(hull: Sequence[Point]) -> list[tuple[float, float, float]]:
 
 
 def stability_margin(feet: Sequence[Point], com: Point) -> float:
-    """Return the margin of ``com`` in the support polygon of ``feet``; -inf with fewer than 3 feet."""
+    """Return the margin of ``com`` in the support polygon of ``feet``; -inf with fewer than 3 feet."""  # noqa: E501 (one-line summary; shortening would reword it)
     hull = convex_hull(feet)
     if len(hull) < 3:
         return -math.inf
     return min(nx * com[0] + ny * com[1] - c for nx, ny, c in edge_constraints(hull))
 
 
-def shift_limit(feet: Sequence[Point], com: Point, direction: Point, minimum: float) -> tuple[float, float]:
+def shift_limit(feet: Sequence[Point], com: Point, direction: Point,
+                minimum: float) -> tuple[float, float]:
     """Return how far the centre of mass can move along ``direction`` with the margin >= ``minimum``.
 
     Returns ``(distance, margin_at_start)``; distance is -1 when the margin is already below
     ``minimum`` at the start, and ``inf`` when no edge limits the motion.  The margin along a
     straight path through a convex polygon is concave, so checking both ends of the shift is
     checking the whole shift.
-    """
+    """  # noqa: E501 (summary line; shortening would reword it)
     hull = convex_hull(feet)
     if len(hull) < 3:
         return -1.0, -math.inf
@@ -84,7 +85,8 @@ def shift_limit(feet: Sequence[Point], com: Point, direction: Point, minimum: fl
     return max(limit, 0.0), start
 
 
-def margin_along_shift(feet: Sequence[Point], com: Point, direction: Point, distance: float) -> float:
-    """Return the smallest margin while the centre of mass moves ``distance`` along ``direction``."""
+def margin_along_shift(feet: Sequence[Point], com: Point, direction: Point,
+                       distance: float) -> float:
+    """Return the smallest margin while the centre of mass moves ``distance`` along ``direction``."""  # noqa: E501 (one-line summary; shortening would reword it)
     end = (com[0] + direction[0] * distance, com[1] + direction[1] * distance)
     return min(stability_margin(feet, com), stability_margin(feet, end))

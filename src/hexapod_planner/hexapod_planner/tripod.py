@@ -8,11 +8,10 @@ foothold or, where it must stop short, deadlocks.  Both failures are reported, n
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from hexapod_msgs_py.legs import LEG_NAMES
-
 from .actions import TRIPOD_A, TRIPOD_B
 from .model import InadmissibleAction, Transition, WalkingModel, WalkState
 from .stability import convex_hull, edge_constraints
@@ -23,7 +22,8 @@ class CyclicStep:
     """One step of the cyclic gait: the transition, or why the gait cannot make it."""
 
     transition: Transition | None
-    #: '' when the step is possible; otherwise 'forbidden foothold: ...', 'unstable: ...' or 'deadlock'.
+    #: '' when the step is possible; otherwise 'forbidden foothold: ...', 'unstable: ...' or
+    #: 'deadlock'.
     failure: str = ''
 
 
@@ -36,13 +36,16 @@ def cyclic_tripod_step(model: WalkingModel, state: WalkState, phase: int) -> Cyc
     """Predict the cyclic gait's step ``phase`` from ``state``, with fixed swing footholds."""
     action = tripod_phase_action(phase)
     if not model.admissible(state, action):
-        return CyclicStep(None, f'unstable: lifting {"+".join(_names(action))} loses static stability')
+        return CyclicStep(None, f'unstable: lifting {"+".join(_names(action))} '
+                                'loses static stability')
     g, ds = model.geometry, model.step_size
     stance = [leg for leg in range(6) if not action >> leg & 1]
     swing = [leg for leg in range(6) if action >> leg & 1]
     stroke = min(state.feet[j] - (state.body + model.workspace_cells[j][0]) for j in stance)
-    edges = edge_constraints(convex_hull([model._local(j, state.feet[j], state.body) for j in stance]))
-    stable = min([(-c - g.stability_margin) / -nx for nx, _, c in edges if nx < -1e-12] or [math.inf])
+    edges = edge_constraints(convex_hull([model._local(j, state.feet[j], state.body)
+                                          for j in stance]))
+    stable = min([(-c - g.stability_margin) / -nx for nx, _, c in edges if nx < -1e-12]
+                 or [math.inf])
     shift = max(0, min(stroke, int(math.floor(stable / ds + 1e-9))))
     feet = list(state.feet)
     for leg in swing:
@@ -57,9 +60,11 @@ def cyclic_tripod_step(model: WalkingModel, state: WalkState, phase: int) -> Cyc
         return CyclicStep(None, 'deadlock')
     advance = shift * ds
     margin = min(min(-c for _, _, c in edges), min(nx * advance - c for nx, _, c in edges))
-    return CyclicStep(Transition(action=action, state=state, next_state=next_state, advance=advance,
+    return CyclicStep(Transition(action=action, state=state, next_state=next_state,
+                                 advance=advance,
                                  reward=advance ** model.reward_exponent, margin=margin,
-                                 foot_progress=sum(feet[leg] - state.feet[leg] for leg in swing) * ds))
+                                 foot_progress=sum(feet[leg] - state.feet[leg]
+                                                   for leg in swing) * ds))
 
 
 def _names(action: int) -> list[str]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain, mark_disc
+from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain
 
 
 def flat(cols: int = 250, rows: int = 60, resolution: float = 0.02) -> Terrain:
@@ -13,7 +13,8 @@ def flat(cols: int = 250, rows: int = 60, resolution: float = 0.02) -> Terrain:
                    np.zeros((rows, cols), np.float32), name='flat')
 
 
-def with_mines(mines: list[tuple[float, float, float]], cols: int = 250, rows: int = 60) -> Terrain:
+def with_mines(mines: list[tuple[float, float, float]], cols: int = 250,
+               rows: int = 60) -> Terrain:
     """Return a flat terrain with mines at (x, y, radius)."""
     terrain = flat(cols, rows)
     terrain.mines = tuple(Mine(*m) for m in mines)

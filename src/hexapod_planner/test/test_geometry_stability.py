@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from hexapod_msgs_py.legs import LEG_NAMES, action_names, swing_legs
-from hexapod_planner.actions import TRIPOD_A, TRIPOD_B, nominal_margin, stable_actions
+from hexapod_msgs_py.legs import action_names, LEG_NAMES, swing_legs
+from hexapod_planner.actions import nominal_margin, stable_actions, TRIPOD_A, TRIPOD_B
 from hexapod_planner.geometry import Geometry, GeometryError, load_geometry
 from hexapod_planner.stability import convex_hull, shift_limit, stability_margin
 
@@ -20,7 +20,8 @@ def test_default_geometry_has_workspaces_in_leg_order():
 
 @pytest.mark.parametrize('field,value', [('workspace_length', 0.0), ('foot_radius', -0.01),
                                          ('stability_margin', float('nan')),
-                                         ('mount_x', (0.0, 0.1, -0.1)), ('safety_margin_cells', 1.5)])
+                                         ('mount_x', (0.0, 0.1, -0.1)),
+                                         ('safety_margin_cells', 1.5)])
 def test_bad_geometry_names_the_field(field, value):
     with pytest.raises(GeometryError, match=field):
         Geometry(**{field: value})

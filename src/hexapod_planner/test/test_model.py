@@ -2,13 +2,12 @@
 
 import pytest
 
-from planner_terrains import flat, with_mines
-
 from hexapod_msgs_py.legs import NUM_LEGS
-from hexapod_terrain.grid import CellClass
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
 from hexapod_planner.model import Discretisation, InadmissibleAction, WalkingModel
 from hexapod_planner.tripod import cyclic_tripod_step
+from hexapod_terrain.grid import CellClass
+from planner_terrains import flat, with_mines
 
 
 def greedy(model, state):

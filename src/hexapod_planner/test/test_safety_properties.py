@@ -12,15 +12,14 @@ distances to every forbidden cell, stability recomputed from the map-frame feet)
 
 import math
 
+from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
-from hypothesis import HealthCheck, given, settings, strategies as st
-
-from planner_terrains import random_minefield
 
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import stability_margin
 from hexapod_terrain.grid import CellClass, TerrainError
+from planner_terrains import random_minefield
 
 EPS = 1e-9
 
@@ -55,11 +54,13 @@ def clearance_violations(terrain, geometry, points):
 
 
 def along(model, x, y):
-    return (x - model.start.x) * math.cos(model.start.yaw) + (y - model.start.y) * math.sin(model.start.yaw)
+    return ((x - model.start.x) * math.cos(model.start.yaw)
+            + (y - model.start.y) * math.sin(model.start.yaw))
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), geometry=geometries, data=st.data())
+@given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), geometry=geometries,
+       data=st.data())
 def test_random_walks_keep_every_safety_invariant(seed, mines, geometry, data):
     terrain = random_minefield(np.random.default_rng(seed), mines, cols=160, rows=56)
     model = WalkingModel(terrain, geometry)
