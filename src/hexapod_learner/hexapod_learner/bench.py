@@ -19,7 +19,6 @@ import time
 from typing import Any, Callable, Sequence
 
 from hexapod_planner.model import WalkingModel, WalkState
-
 from .episode import run_episode
 from .heuristic import HeuristicPolicy
 from .policy import cache_for

@@ -16,7 +16,6 @@ from typing import Any, Callable
 import weakref
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .policy import Decision
 from .qlearning import QLearningPolicy
 from .stochastic import StochasticQPolicy

@@ -14,12 +14,12 @@ from typing import Any
 import gymnasium as gym
 from gymnasium import spaces
 from gymnasium.envs.registration import register, registry
+import numpy as np
+
 from hexapod_msgs_py.legs import action_names
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import Discretisation, WalkingModel, WalkState
 from hexapod_terrain.grid import Pose2D, Terrain
-import numpy as np
-
 from .policy import cache_for
 
 ENV_ID = 'HexapodTerrain-v0'

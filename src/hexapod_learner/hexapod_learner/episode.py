@@ -17,7 +17,6 @@ from typing import Any, Callable
 
 from hexapod_msgs_py.legs import action_names
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .policy import cache_for, Decision, Policy
 
 Point3 = tuple[float, float, float]

@@ -26,7 +26,6 @@ import sys
 from typing import Any, Sequence, TextIO
 
 from hexapod_planner.model import WalkingModel, WalkState
-
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy

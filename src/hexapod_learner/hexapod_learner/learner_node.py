@@ -29,15 +29,14 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_msgs_py.legs import index_to_action
-from hexapod_msgs_py.node_tools import Param, declare_params, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import Discretisation, InadmissibleAction, WalkingModel, WalkState
 from hexapod_terrain.messages import TerrainAssembler
-
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
-from .policy import Decision, best_by_heuristic
+from .policy import best_by_heuristic, Decision
 from .tables import TableError
 
 #: Parameters of the node itself; the learner's own come from LearnerConfig.
@@ -311,7 +310,8 @@ class LearnerNode(Node):
         if not self.config.table or not hasattr(self.policy, 'tables'):
             return
         if not self.save_allowed:
-            self.get_logger().warning('not saving on shutdown: the table file was refused at start')
+            self.get_logger().warning('not saving on shutdown: '
+                                      'the table file was refused at start')
             return
         reason = self.save()
         if reason:

@@ -25,7 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .policy import cache_for, deadlock_decision, Decision
 
 

@@ -29,7 +29,6 @@ import random
 from typing import Any
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .policy import actual_reward, cache_for, deadlock_decision, Decision
 from .qlearning import check_q_config, greedy_move, QUpdater
 from .tables import QTable

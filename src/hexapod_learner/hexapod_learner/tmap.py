@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Collection
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .heuristic import HeuristicPolicy
 from .policy import cache_for, Decision
 from .tables import CountTable

@@ -26,7 +26,6 @@ import time
 from typing import Callable, Sequence
 
 from hexapod_planner.model import WalkingModel
-
 from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables

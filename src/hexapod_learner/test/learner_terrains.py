@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain
-import numpy as np
 
 
 def flat(cols: int = 150, rows: int = 60, resolution: float = 0.02, *,

@@ -4,9 +4,10 @@ from pathlib import Path
 import subprocess
 import sys
 
+import pytest
+
 from hexapod_learner.config import LearnerConfig, load_learner_config
 from hexapod_learner.factory import make_policy
-import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1]
 

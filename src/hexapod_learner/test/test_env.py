@@ -2,11 +2,12 @@
 
 import gymnasium
 from gymnasium.utils.env_checker import check_env
+import numpy as np
+import pytest
+
 from hexapod_learner.env import ENV_ID, HexapodTerrainEnv
 from hexapod_planner.geometry import Geometry
 from learner_terrains import flat, random_minefield, walled
-import numpy as np
-import pytest
 
 
 def test_passes_the_env_checker():

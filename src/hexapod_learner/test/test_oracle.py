@@ -2,12 +2,13 @@
 
 import itertools
 
+import pytest
+
 from hexapod_learner.episode import run_episode
 from hexapod_learner.heuristic import HeuristicPolicy
 from hexapod_learner.oracle import best_distance, OracleConfig, OraclePolicy
 from hexapod_learner.policy import cache_for
 from learner_terrains import flat, model_of, random_minefield
-import pytest
 
 
 def brute_force(model, state, horizon):

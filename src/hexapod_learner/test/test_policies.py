@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from hexapod_learner.baselines import RandomConfig, RandomPolicy, TripodConfig, TripodPolicy
 from hexapod_learner.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
 from hexapod_learner.episode import run_episode
@@ -11,7 +13,6 @@ from hexapod_learner.policy import Decision, Policy
 from hexapod_msgs_py.domain import METHODS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
 from learner_terrains import flat, model_of, random_minefield, walled, with_mines
-import pytest
 
 
 def test_factory_builds_every_name_and_alias():

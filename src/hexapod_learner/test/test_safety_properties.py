@@ -1,11 +1,12 @@
 """No policy ever picks an inadmissible action or a forbidden foothold (random minefields)."""
 
+from hypothesis import given, HealthCheck, settings, strategies as st
+
 from hexapod_learner.episode import run_episode
 from hexapod_learner.factory import make_policy
 from hexapod_learner.oracle import OracleConfig, OraclePolicy
 from hexapod_learner.policy import cache_for
 from hexapod_terrain.grid import TerrainError
-from hypothesis import given, HealthCheck, settings, strategies as st
 from learner_terrains import model_of, random_minefield
 
 POLICIES = ('heuristic', 'tmap', 'q', 'q3', 'composed', 'random', 'tripod')

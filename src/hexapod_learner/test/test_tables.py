@@ -2,13 +2,14 @@
 
 import os
 
+import pytest
+
 from hexapod_learner.factory import load_policy_tables, make_policy, save_policy_tables
 from hexapod_learner.tables import (bytes_per_entry, CountTable, load_tables, QTable,
                                     save_tables, TableFormatError, TableMismatchError,
                                     TableVersionError)
 from hexapod_planner.model import Discretisation
 from learner_terrains import flat, model_of
-import pytest
 
 LEVELS = Discretisation()
 ACTIONS = (1, 2, 3, 5)

@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from hexapod_learner.episode import run_episode
 from hexapod_learner.heuristic import HeuristicPolicy
 from hexapod_learner.policy import cache_for
@@ -12,7 +14,6 @@ from hexapod_learner.stochastic import (exploration_rate, StochasticConfig,
 from hexapod_learner.tables import QTable
 from hexapod_planner.actions import TRIPOD_A
 from learner_terrains import flat, model_of, walled
-import pytest
 
 
 def test_learning_rate_temperature_and_epsilon_schedules():
