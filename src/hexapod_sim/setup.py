@@ -21,7 +21,8 @@ setup(
     zip_safe=True,
     maintainer='Hexapod demining maintainers',
     maintainer_email='hexapod-maintainers@example.org',
-    description='PyBullet-backed (or kinematic) simulated undercarriage of the hexapod, the sim node, and the launcher of the whole graph.',
+    description=('PyBullet-backed (or kinematic) simulated undercarriage of the hexapod, '
+                 'the sim node, and the launcher of the whole graph.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

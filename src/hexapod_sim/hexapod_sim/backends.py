@@ -31,7 +31,6 @@ from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_planner.stability import stability_margin
 from hexapod_terrain.grid import CellClass, Pose2D
-
 from .interlock import InterlockVerdict, SafetyInterlock
 from .kinematics import JOINT_NAMES, LegKinematics, LegLimits, map_to_body, yaw_matrix
 from .outcome import Cell, SimOutcome

@@ -27,7 +27,6 @@ import numpy as np
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
-
 from .backends import KinematicBackend, PyBulletBackend
 from .walk import run_walk
 

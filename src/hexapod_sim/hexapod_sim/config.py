@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from hexapod_planner.geometry import Geometry, geometry_from_mapping
-
 from .backends import BACKENDS
 from .robot import DriveConfig
 from .world import WorldConfig

@@ -29,7 +29,6 @@ from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import margin_along_shift
-
 from .kinematics import LegKinematics, yaw_matrix
 
 #: Numerical slack on the stability and reach checks, metres.

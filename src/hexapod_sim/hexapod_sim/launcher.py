@@ -18,14 +18,13 @@ import argparse
 import json
 import math
 import os
+from pathlib import Path
 import sys
 import threading
 import time
-from pathlib import Path
 from typing import Any, Sequence
 
 from hexapod_msgs_py.node_tools import default_discovery_environment
-
 from .processes import NodeProcess, stop_all
 from .walk_log import StepLog
 
@@ -58,7 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=__doc__.split('\n\n')[2].replace('\n', ' '),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--terrain', default='',
-                        help="map_server YAML file or generator spec; '' = the embedded mixed course")
+                        help='map_server YAML file or generator spec; '
+                             "'' = the embedded mixed course")
     parser.add_argument('--seed', type=int, default=7, help='seed of a generated terrain')
     parser.add_argument('--start', default='', help="start pose override 'X,Y,YAW'")
     parser.add_argument('--goal-x', type=float, default=None, help='goal line override (m)')
@@ -169,9 +169,9 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     overrides: dict[str, list[str]] = {
-        'terrain': [f'terrain:={json.dumps(args.terrain)}', f'seed:={args.seed}',
-                    f'start:={json.dumps(args.start)}']
-                   + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else []),
+        'terrain': ([f'terrain:={json.dumps(args.terrain)}', f'seed:={args.seed}',
+                     f'start:={json.dumps(args.start)}']
+                    + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else [])),
         'planner': [],
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
         'learner': [f'method:={args.method}', 'auto_decide:=false'],
@@ -187,8 +187,9 @@ def run(args: argparse.Namespace) -> int:
         overrides['sim'].append(f'frames_dir:={json.dumps(str(frames))}')
 
     printer = _printer()
-    processes = [NodeProcess(name, module, ros_args=['--params-file', str(params_file),
-                                                      *sum((['-p', o] for o in overrides[name]), [])],
+    processes = [NodeProcess(name, module,
+                             ros_args=['--params-file', str(params_file),
+                                       *sum((['-p', o] for o in overrides[name]), [])],
                              env=env, output=printer)
                  for name, module in NODES]
     log_stream = open(report / 'steps.jsonl', 'w') if report is not None else None
@@ -277,7 +278,8 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
             return EXIT_NODE_FAILED
         now = time.monotonic()
         if not monitor.started.is_set() and now - started_at > args.startup_timeout:
-            printer(f'hexapod_launch: the graph did not come up within {args.startup_timeout:.0f} s')
+            printer(f'hexapod_launch: the graph did not come up within '
+                    f'{args.startup_timeout:.0f} s')
             return EXIT_NODE_FAILED
         with monitor.lock:
             summary = monitor.log.summary
@@ -339,7 +341,8 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
         if time.monotonic() - last['t'] > 2.0 or result.index == args.pretrain_passes:
             last['t'] = time.monotonic()
             printer(f'  pass {result.index:4d}/{args.pretrain_passes}  {result.terrain:>7s}  '
-                    f'greedy {result.greedy_distance:5.2f} m  oracle {result.oracle_distance:5.2f} m')
+                    f'greedy {result.greedy_distance:5.2f} m  '
+                    f'oracle {result.oracle_distance:5.2f} m')
     results = train(policy, models, passes=args.pretrain_passes, on_pass=show)
     write_csv(report / 'learning_curve.csv', results)
     plot_learning_curve(report / 'learning_curve.png', results,

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import os
 import signal
 import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from typing import IO, Callable, Sequence
+from typing import Callable, IO, Sequence
 
 
 @dataclass
@@ -30,7 +30,8 @@ class NodeProcess:
         self.process = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
             env=self.env, text=True, bufsize=1, start_new_session=True)
-        self._reader = threading.Thread(target=self._pump, args=(self.process.stdout,), daemon=True)
+        self._reader = threading.Thread(target=self._pump, args=(self.process.stdout,),
+                                        daemon=True)
         self._reader.start()
 
     def _pump(self, stream: IO[str]) -> None:

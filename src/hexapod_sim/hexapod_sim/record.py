@@ -17,7 +17,6 @@ from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import Terrain
-
 from .backends import PyBulletBackend
 from .camera import CameraConfig, FrameRecorder, save_png, write_gif, write_mp4, write_topdown
 from .walk import run_walk, WalkLog

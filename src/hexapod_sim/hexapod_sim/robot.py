@@ -14,7 +14,6 @@ import pybullet
 
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.geometry import Geometry
-
 from .kinematics import JOINT_NAMES, LegKinematics, LegLimits
 from .urdf import foot_link_names, LinkStyle, TemporaryUrdf, urdf_string
 from .world import SimWorld

@@ -27,18 +27,18 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
                                          odometry_to_msg, step_outcome_to_msg)
 from hexapod_msgs_py.domain import GaitDecision, StepOutcome
-from hexapod_msgs_py.node_tools import Param, declare_params, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.messages import TerrainAssembler
-
 from .backends import Backend, make_backend
 from .config import SimConfig
 from .urdf import urdf_string
 
 PARAMS = (
-    Param('backend', 'pybullet', 'undercarriage: physics or the model', choices=('pybullet', 'kinematic')),
+    Param('backend', 'pybullet', 'undercarriage: physics or the model',
+          choices=('pybullet', 'kinematic')),
     Param('gui', False, 'open the PyBullet GUI window (needs a display)'),
     Param('max_steps', 200, 'steps executed before the node stops executing', minimum=1),
     Param('step_duration', 1.0, 'simulated seconds per step', minimum=0.05, maximum=30.0),
@@ -83,7 +83,8 @@ class SimNode(Node):
                                                 qos_for_topic(names.JOINT_STATES_TOPIC))
         self.description_pub = self.create_publisher(String, names.ROBOT_DESCRIPTION_TOPIC,
                                                      qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC))
-        self.description_pub.publish(String(data=urdf_string(load_geometry(self.values['geometry_file']))))
+        self.description_pub.publish(
+            String(data=urdf_string(load_geometry(self.values['geometry_file']))))
 
     # -- set-up -------------------------------------------------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -122,7 +123,8 @@ class SimNode(Node):
         self.model = WalkingModel(self.assembler.terrain, geometry)
         options = self._config().backend_options()
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
-            options.update(on_frame=self._frame_writer(), frame_interval=self.values['frame_interval'])
+            options.update(on_frame=self._frame_writer(),
+                           frame_interval=self.values['frame_interval'])
         try:
             self.backend = make_backend(self.values['backend'], self.model, **options)
             self.backend.reset()
@@ -169,7 +171,8 @@ class SimNode(Node):
                 f'(stamp {self.stamp_ns})')
             return
         if self.finished:
-            self.get_logger().info(f'ignored a gait decision: the walk has ended ({self.finished})')
+            self.get_logger().info(f'ignored a gait decision: '
+                                   f'the walk has ended ({self.finished})')
             return
         self._execute(decision)
 
@@ -186,17 +189,19 @@ class SimNode(Node):
             if self.finished:
                 self.get_logger().info(f'walk ended after {self.step} steps: {self.finished}')
         else:
-            self.get_logger().warning(f'decision for step {decision.step} refused: {outcome.reason}')
+            self.get_logger().warning(f'decision for step {decision.step} refused: '
+                                      f'{outcome.reason}')
         self._publish_stance(outcome)
 
     def _publish_stance(self, outcome: StepOutcome) -> None:
-        """Publish the outcome (naming the new stance), then the stance's footholds, odom, joints."""
+        """Publish the outcome (naming the new stance), then the stance's footholds, odom, joints."""  # noqa: E501 (one-line summary; shortening would reword it)
         executed_or_reset = outcome.executed or outcome.reason.startswith('reset')
         if executed_or_reset:
             self.stamp_ns = max(self.get_clock().now().nanoseconds, self.stamp_ns + 1)
         pose = self.backend.body_pose
         reward = max(outcome.body_advance, 0.0) ** self.model.reward_exponent
-        extras = {**outcome.extras, 'next_step': str(self.step), 'next_stamp_ns': str(self.stamp_ns),
+        extras = {**outcome.extras, 'next_step': str(self.step),
+                  'next_stamp_ns': str(self.stamp_ns),
                   'body_x': repr(pose.x), 'body_y': repr(pose.y), 'body_yaw': repr(pose.yaw),
                   'reward': repr(reward), 'walk_ended': self.finished}
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
@@ -207,7 +212,8 @@ class SimNode(Node):
             reached_goal=outcome.reached_goal, deadlock=outcome.deadlock, extras=extras)))
         if not executed_or_reset:
             return
-        self.footholds_pub.publish(footholds_to_msg(tuple(self.backend.feet), stamp_ns=self.stamp_ns))
+        self.footholds_pub.publish(footholds_to_msg(tuple(self.backend.feet),
+                                                    stamp_ns=self.stamp_ns))
         self.odom_pub.publish(odometry_to_msg(pose.x, pose.y, pose.yaw,
                                               outcome.body_advance / self.values['step_duration'],
                                               self.stamp_ns))

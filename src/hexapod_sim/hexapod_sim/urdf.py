@@ -22,7 +22,6 @@ from xml.etree import ElementTree
 
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_planner.geometry import Geometry
-
 from .kinematics import JOINT_KINDS, LegLimits
 
 #: Name of the root link (the body).

@@ -8,7 +8,6 @@ import sys
 from typing import Sequence
 
 from hexapod_planner.geometry import GeometryError, load_geometry
-
 from .urdf import urdf_string
 
 

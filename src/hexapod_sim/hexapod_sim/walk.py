@@ -15,7 +15,6 @@ from typing import Callable
 from hexapod_msgs_py.domain import GaitDecision, Point3
 from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-
 from .backends import Backend
 from .outcome import SimOutcome
 

@@ -6,14 +6,14 @@ feeds it what it receives and it writes a record once the outcome of a step is i
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import json
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import Any, IO
 
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
-from hexapod_msgs_py.legs import LEG_NAMES, action_names, action_to_index
+from hexapod_msgs_py.legs import action_names, action_to_index, LEG_NAMES
 
 
 @dataclass

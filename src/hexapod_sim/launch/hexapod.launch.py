@@ -15,14 +15,17 @@ from launch_ros.actions import Node
 
 def generate_launch_description() -> LaunchDescription:
     """Return the graph: terrain, planner, learner and sim nodes."""
-    default_params = os.path.join(get_package_share_directory('hexapod_sim'), 'config', 'hexapod.yaml')
+    default_params = os.path.join(get_package_share_directory('hexapod_sim'), 'config',
+                                  'hexapod.yaml')
     params = LaunchConfiguration('params_file')
     arguments = [
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='parameter file of the four nodes'),
         DeclareLaunchArgument('terrain', default_value='',
-                              description="map_server YAML or generator spec; '' = default course"),
-        DeclareLaunchArgument('backend', default_value='pybullet', description='pybullet | kinematic'),
+                              description='map_server YAML or generator spec; '
+                                          "'' = default course"),
+        DeclareLaunchArgument('backend', default_value='pybullet',
+                              description='pybullet | kinematic'),
         DeclareLaunchArgument('method', default_value='composed',
                               description='composed | heuristic | tmap | q | q3'),
         DeclareLaunchArgument('max_steps', default_value='200', description='step budget'),

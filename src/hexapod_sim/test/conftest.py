@@ -6,9 +6,9 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 
 import pytest  # noqa: E402
-from sim_terrains import flat_terrain  # noqa: E402, I100
 
 from hexapod_planner.model import WalkingModel  # noqa: E402
+from sim_terrains import flat_terrain  # noqa: E402
 
 
 @pytest.fixture

@@ -13,8 +13,6 @@ import math
 import numpy as np
 import pytest
 
-from sim_terrains import flat_terrain, mined_terrain
-
 from hexapod_msgs_py.domain import StepOutcome
 from hexapod_msgs_py.legs import NUM_LEGS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
@@ -25,6 +23,7 @@ from hexapod_sim.kinematics import JOINT_NAMES
 from hexapod_sim.outcome import SimOutcome
 from hexapod_sim.walk import decision_from_transition, run_walk
 from hexapod_terrain.grid import Pose2D
+from sim_terrains import flat_terrain, mined_terrain
 
 #: Largest |measured - predicted| body advance of a PyBullet step on flat ground, metres.
 ADVANCE_TOLERANCE = 0.005

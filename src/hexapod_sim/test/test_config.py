@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import fields
 
 import pytest
-from sim_terrains import flat_terrain
 
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.backends import make_backend
 from hexapod_sim.config import default_config_path, load_sim_config, SimConfig
 from hexapod_sim.config import sim_config_from_mapping
+from sim_terrains import flat_terrain
 
 
 def test_param_file_matches_the_defaults():

@@ -6,14 +6,13 @@ from dataclasses import replace
 
 import pytest
 
-from sim_terrains import flat_terrain, mined_terrain
-
 from hexapod_msgs_py.domain import GaitDecision
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.backends import KinematicBackend, PyBulletBackend
 from hexapod_sim.interlock import SafetyInterlock
 from hexapod_sim.walk import decision_from_transition
+from sim_terrains import flat_terrain, mined_terrain
 
 
 def tripod_decision(model: WalkingModel) -> GaitDecision:

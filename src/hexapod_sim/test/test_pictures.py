@@ -6,12 +6,11 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from sim_terrains import mined_terrain
-
 from hexapod_planner.model import WalkingModel
 from hexapod_sim import camera
 from hexapod_sim.camera import CameraConfig, FrameRecorder, save_png, write_gif
 from hexapod_sim.record import record_walk
+from sim_terrains import mined_terrain
 
 
 def test_a_short_run_renders_frames_a_gif_and_a_topdown_map(tmp_path):
