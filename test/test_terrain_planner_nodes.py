@@ -2,17 +2,15 @@
 
 import math
 
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, LoadMap
+import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
 from visualization_msgs.msg import MarkerArray
-
-from rosenv import node_process, wait_for
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (admissible_actions_from_msg, footholds_to_msg,
@@ -22,6 +20,7 @@ from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.messages import terrain_from_msgs
+from rosenv import node_process, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
