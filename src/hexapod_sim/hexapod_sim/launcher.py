@@ -303,10 +303,12 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
 
 def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
              printer: Any) -> Path | None:
-    """Train the learner on the terrain model before the walk; write the curve; return the table.
+    """Train Q on the terrain model before the walk; write the curve; return the table.
 
-    The passes start from stances spread along the course (the table key, ``(p, r)``, does
-    not depend on where the robot is), so the Q-table has seen the complex stretches too.
+    The composed controller and Alg. 3 get a Q-table trained by Alg. 3 (model explorations
+    eleven steps deep), Alg. 2 one trained by itself.  The passes start from stances spread
+    along the course (the table key, ``(p, r)``, does not depend on where the robot is), so
+    the Q-table has seen the complex stretches too.
     """
     import yaml
 
@@ -320,8 +322,8 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     section = yaml.safe_load(params_file.read_text())['learner_node']['ros__parameters']
     own = {p.name for p in NODE_PARAMS}
     config = LearnerConfig.from_mapping({k: v for k, v in section.items() if k not in own})
-    config = config.updated({'method': args.method})
-    policy = make_policy(config.method, config, seed=args.seed)
+    trainer = 'qlearning' if args.method == 'q' else 'stochastic'
+    policy = make_policy(trainer, config, seed=args.seed)
     start = terrain.start_pose()
     length = terrain.goal_line_x() - start.x
     models = []
@@ -346,7 +348,7 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     results = train(policy, models, passes=args.pretrain_passes, on_pass=show)
     write_csv(report / 'learning_curve.csv', results)
     plot_learning_curve(report / 'learning_curve.png', results,
-                        title=f'{policy.name} on {terrain.name}: 11-step distance / oracle')
+                        title=f'{policy.name} (pretraining for {args.method}) on {terrain.name}')
     table = report / 'tables.hexq'
     save_policy_tables(table, policy, models[0][1], meta={'pretrain_passes': args.pretrain_passes})
     return table
