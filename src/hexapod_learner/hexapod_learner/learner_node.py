@@ -160,11 +160,14 @@ class LearnerNode(Node):
             return
         if terrain is not None:
             first = self.model is None
-            self._rebuild_model()
+            # The table is loaded before a stance that came before the terrain is decided.
+            self._rebuild_model(take_stance=not first)
             if first:
                 self._load_table()
+                if self.stance is not None:
+                    self._take_stance(self.stance)
 
-    def _rebuild_model(self) -> None:
+    def _rebuild_model(self, *, take_stance: bool = True) -> None:
         if self.assembler.terrain is None:
             return
         v = self.values
@@ -173,7 +176,7 @@ class LearnerNode(Node):
             reward_exponent=v['reward_exponent'],
             discretisation=Discretisation(p_levels=v['p_levels'], r_levels=v['r_levels']))
         self.last = None
-        if self.stance is not None:
+        if take_stance and self.stance is not None:
             self._take_stance(self.stance)
 
     # -- the step loop ------------------------------------------------------------------------

@@ -149,6 +149,11 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # SIGINT shuts the context down from rclpy's signal handler thread; a spin that races
+        # it fails with a RuntimeError (RCLError: cannot build the wait set) instead.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             close = getattr(node, 'close', None)
