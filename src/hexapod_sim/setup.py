@@ -30,6 +30,7 @@ setup(
             'hexapod_urdf = hexapod_sim.urdf_tool:main',
             'hexapod_sim_bench = hexapod_sim.bench:main',
             'hexapod_launch = hexapod_sim.launcher:main',
+            'hexapod_graph_bench = hexapod_sim.graph_bench:main',
         ],
     },
 )
