@@ -78,6 +78,8 @@ class LearnerNode(Node):
         self.state: WalkState | None = None
         self.last: tuple[LegState, WalkState, Decision] | None = None
         self.refused: set[int] = set()
+        #: Stance stamp -> action, for the decisions the undercarriage reported as executed.
+        self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
         self._load_table()
@@ -213,7 +215,11 @@ class LearnerNode(Node):
             return
         previous, state, decision = self.last
         self.last = None
-        if stance.step != previous.step + 1 or decision.transition is None:
+        # Learn only from a step the undercarriage confirmed it executed: a restarted learner
+        # also answers the replayed history of stances, and those decisions were never made.
+        executed = self.executed.pop(previous.stamp_ns, None)
+        if stance.step != previous.step + 1 or decision.transition is None or executed is None \
+                or executed != decision.action:
             return
         try:
             self.policy.learn(self.model, decision.transition, self.state)
@@ -250,6 +256,11 @@ class LearnerNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed step outcome: {error}')
             return
+        if outcome.executed and self.last is not None \
+                and outcome.stamp_ns == self.last[0].stamp_ns:
+            if len(self.executed) > 64:  # confirmations nobody learnt from (learning off)
+                self.executed.clear()
+            self.executed[outcome.stamp_ns] = self.last[2].action
         if (outcome.executed or self.stance is None or self.last is None
                 or (outcome.step, outcome.stamp_ns) != (self.stance.step, self.stance.stamp_ns)
                 or outcome.reason.startswith('reset')):
