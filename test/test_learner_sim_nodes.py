@@ -241,7 +241,8 @@ def test_learner_decides_an_early_stance_with_its_loaded_table(ros_probe, ros_do
         _publish_terrain(ros_probe, terrain)
         assert wait_for(lambda: decisions, ros_probe), learner.lines
         assert decisions[0].method == 'tmap', learner.lines
-        assert _logged(learner, 'loaded 1 table entries')
+        # The log line travels through the process's stdout pipe: give it time to arrive.
+        assert wait_for(lambda: _logged(learner, 'loaded 1 table entries'), ros_probe, 10)
 
 
 # -- the sim ----------------------------------------------------------------------------------

@@ -18,11 +18,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
-from sensor_msgs.msg import Image
 from std_srvs.srv import SetBool, Trigger
-from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_msg,
@@ -33,6 +30,7 @@ from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import Discretisation, InadmissibleAction, WalkingModel, WalkState
+from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
@@ -83,11 +81,7 @@ class LearnerNode(Node):
         self.save_allowed = True
         self.decisions = 0
         self._load_table()
-        for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
-                                      (names.ELEVATION_TOPIC, 'elevation', Image),
-                                      (names.MARKERS_TOPIC, 'markers', MarkerArray)):
-            self.create_subscription(msg_type, topic, lambda msg, k=kind: self._on_terrain(k, msg),
-                                     qos_for_topic(topic))
+        self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
                                  qos_for_topic(names.LEG_STATE_TOPIC))
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
@@ -154,20 +148,14 @@ class LearnerNode(Node):
         self.get_logger().info(f'loaded {entries} table entries from {path}')
 
     # -- the terrain --------------------------------------------------------------------------
-    def _on_terrain(self, kind: str, msg: Any) -> None:
-        try:
-            terrain = self.assembler.add(kind, msg)
-        except ValueError as error:
-            self.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
-            return
-        if terrain is not None:
-            first = self.model is None
-            # The table is loaded before a stance that came before the terrain is decided.
-            self._rebuild_model(take_stance=not first)
-            if first:
-                self._load_table()
-                if self.stance is not None:
-                    self._take_stance(self.stance)
+    def _on_terrain(self, terrain: Terrain) -> None:
+        first = self.model is None
+        # The table is loaded before a stance that came before the terrain is decided.
+        self._rebuild_model(take_stance=not first)
+        if first:
+            self._load_table()
+            if self.stance is not None:
+                self._take_stance(self.stance)
 
     def _rebuild_model(self, *, take_stance: bool = True) -> None:
         if self.assembler.terrain is None:

@@ -12,10 +12,7 @@ from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
-from sensor_msgs.msg import Image
-from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_from_msg,
@@ -23,6 +20,7 @@ from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_fr
 from hexapod_msgs_py.domain import LegState
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import Discretisation, WalkingModel
@@ -60,11 +58,7 @@ class PlannerNode(Node):
         self.sync = StanceSync()
         self.model: WalkingModel | None = None
         self.pending: Stance | None = None
-        for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
-                                      (names.ELEVATION_TOPIC, 'elevation', Image),
-                                      (names.MARKERS_TOPIC, 'markers', MarkerArray)):
-            self.create_subscription(msg_type, topic, lambda msg, k=kind: self._on_terrain(k, msg),
-                                     qos_for_topic(topic))
+        self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(PoseArray, names.FOOTHOLDS_TOPIC, self._on_footholds,
                                  qos_for_topic(names.FOOTHOLDS_TOPIC))
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
@@ -85,14 +79,8 @@ class PlannerNode(Node):
         self._rebuild_model()
         return ''
 
-    def _on_terrain(self, kind: str, msg: Any) -> None:
-        try:
-            terrain = self.assembler.add(kind, msg)
-        except ValueError as error:
-            self.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
-            return
-        if terrain is not None:
-            self._rebuild_model()
+    def _on_terrain(self, terrain: Terrain) -> None:
+        self._rebuild_model()
 
     def _rebuild_model(self) -> None:
         if self.assembler.terrain is None:

@@ -17,11 +17,10 @@ from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import OccupancyGrid, Odometry
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import Image, JointState
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
@@ -31,6 +30,7 @@ from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
+from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .backends import Backend, make_backend
 from .config import SimConfig
@@ -66,11 +66,7 @@ class SimNode(Node):
         self.stamp_ns = 0
         self.finished = ''
         self.frames = 0
-        for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
-                                      (names.ELEVATION_TOPIC, 'elevation', Image),
-                                      (names.MARKERS_TOPIC, 'markers', MarkerArray)):
-            self.create_subscription(msg_type, topic, lambda msg, k=kind: self._on_terrain(k, msg),
-                                     qos_for_topic(topic))
+        self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, self._on_decision,
                                  qos_for_topic(names.GAIT_DECISION_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
@@ -100,14 +96,8 @@ class SimNode(Node):
             self._build()
         return ''
 
-    def _on_terrain(self, kind: str, msg: Any) -> None:
-        try:
-            terrain = self.assembler.add(kind, msg)
-        except ValueError as error:
-            self.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
-            return
-        if terrain is not None:
-            self._build()
+    def _on_terrain(self, terrain: Terrain) -> None:
+        self._build()
 
     def _config(self) -> SimConfig:
         v = self.values

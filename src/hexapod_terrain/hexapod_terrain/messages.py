@@ -15,7 +15,7 @@ one stamp have arrived, whatever order the latched topics deliver them in.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -101,6 +101,33 @@ class TerrainAssembler:
         self._latest: dict[str, Any] = {}
         self.stamp_ns: int | None = None
         self.terrain: Terrain | None = None
+
+    def subscribe(self, node: Any, on_terrain: Callable[[Terrain], None]) -> None:
+        """Subscribe ``node`` to the terrain topics; call ``on_terrain`` with each new terrain.
+
+        A malformed message is logged on the node and dropped; the previous terrain stays.
+        """
+        from nav_msgs.msg import OccupancyGrid
+        from sensor_msgs.msg import Image
+        from visualization_msgs.msg import MarkerArray
+
+        from hexapod_msgs_py import names
+        from hexapod_msgs_py.qos import qos_for_topic
+
+        def receive(kind: str, msg: Any) -> None:
+            try:
+                terrain = self.add(kind, msg)
+            except ValueError as error:
+                node.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
+                return
+            if terrain is not None:
+                on_terrain(terrain)
+
+        for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
+                                      (names.ELEVATION_TOPIC, 'elevation', Image),
+                                      (names.MARKERS_TOPIC, 'markers', MarkerArray)):
+            node.create_subscription(msg_type, topic, lambda msg, k=kind: receive(k, msg),
+                                     qos_for_topic(topic))
 
     def add(self, kind: str, msg: Any) -> Terrain | None:
         """Store a message of ``kind`` ('grid', 'elevation', 'markers'); return a new Terrain or None.
