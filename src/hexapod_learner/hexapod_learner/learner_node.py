@@ -29,7 +29,8 @@ from hexapod_msgs_py.legs import index_to_action
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
-from hexapod_planner.model import Discretisation, InadmissibleAction, WalkingModel, WalkState
+from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
+from hexapod_planner.model_params import model_from_values, MODEL_KEYS, MODEL_PARAMS
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
@@ -40,10 +41,7 @@ from .tables import TableError
 #: Parameters of the node itself; the learner's own come from LearnerConfig.
 NODE_PARAMS = (
     Param('auto_decide', True, 'decide as soon as a new leg state arrives'),
-    Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
-    Param('p_levels', 4, 'levels of p in the table key', minimum=1, maximum=32),
-    Param('r_levels', 5, 'levels of r in the table key', minimum=1, maximum=32),
-    Param('reward_exponent', 1.0, 'n of the reward c = l^n', minimum=0.01, maximum=10.0),
+    *MODEL_PARAMS,
 )
 
 
@@ -57,7 +55,6 @@ def learner_params() -> tuple[Param, ...]:
 
 
 PARAMS = learner_params()
-MODEL_KEYS = ('geometry_file', 'p_levels', 'r_levels', 'reward_exponent')
 
 
 class LearnerNode(Node):
@@ -160,11 +157,7 @@ class LearnerNode(Node):
     def _rebuild_model(self, *, take_stance: bool = True) -> None:
         if self.assembler.terrain is None:
             return
-        v = self.values
-        self.model = WalkingModel(
-            self.assembler.terrain, load_geometry(v['geometry_file']),
-            reward_exponent=v['reward_exponent'],
-            discretisation=Discretisation(p_levels=v['p_levels'], r_levels=v['r_levels']))
+        self.model = model_from_values(self.assembler.terrain, self.values)
         self.last = None
         if take_stance and self.stance is not None:
             self._take_stance(self.stance)

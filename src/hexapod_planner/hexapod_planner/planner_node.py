@@ -18,20 +18,16 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_from_msg,
                                          leg_state_to_msg, stamp_from_msg, step_outcome_from_msg)
 from hexapod_msgs_py.domain import LegState
-from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
-from .model import Discretisation, WalkingModel
+from .model import WalkingModel
+from .model_params import model_from_values, MODEL_PARAMS
 from .stance_sync import Stance, StanceSync
 
-PARAMS = (
-    Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
-    Param('p_levels', 4, 'levels of p in the table key', minimum=1, maximum=32),
-    Param('r_levels', 5, 'levels of r in the table key', minimum=1, maximum=32),
-    Param('reward_exponent', 1.0, 'n of the reward c = l^n', minimum=0.01, maximum=10.0),
-)
+PARAMS = MODEL_PARAMS
 
 
 def stance_from_outcome(outcome: Any) -> tuple[int, tuple[float, float, float]] | None:
@@ -85,11 +81,7 @@ class PlannerNode(Node):
     def _rebuild_model(self) -> None:
         if self.assembler.terrain is None:
             return
-        v = self.values
-        self.model = WalkingModel(
-            self.assembler.terrain, load_geometry(v['geometry_file']),
-            reward_exponent=v['reward_exponent'],
-            discretisation=Discretisation(p_levels=v['p_levels'], r_levels=v['r_levels']))
+        self.model = model_from_values(self.assembler.terrain, self.values)
         self.get_logger().info(f'walking model ready: {len(self.model.actions)} stable actions')
         if self.pending is not None:
             self._publish(self.pending)
