@@ -66,7 +66,10 @@ def _run_launcher(probe, tmp_path, *args, timeout=150.0):
     """Run ``hexapod_launch`` while the probe spins; return (code, output, children pids)."""
     log = tmp_path / 'launcher.log'
     command = [str(VENV_BIN / 'hexapod_launch'), '--terrain', SPEC, '--seed', str(SEED),
-               '--report', str(tmp_path / 'report'), '--pretrain-passes', '0', *args]
+               '--report', str(tmp_path / 'report'), '--pretrain-passes', '0',
+               # Held up after the walk, so the test's listener hears the latched history
+               # even when discovery is slower than a short walk.
+               '--hold', '3', *args]
     children = set()
     with open(log, 'w') as out:
         proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,

@@ -73,6 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
     parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
+    parser.add_argument('--hold', type=float, default=0.0,
+                        help='keep the nodes up this long after the walk ends (s), e.g. to '
+                             'inspect the latched topics with hexapod_echo')
     parser.add_argument('--startup-timeout', type=float, default=60.0,
                         help='how long the graph may take to come up (s)')
     return parser
@@ -212,6 +215,9 @@ def run(args: argparse.Namespace) -> int:
                 f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
                 f'max {args.max_steps} steps; parameters {params_file}')
         code = _follow(monitor, processes, args, started_at, printer)
+        if args.hold > 0:
+            printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
+            time.sleep(args.hold)
     except KeyboardInterrupt:
         printer('hexapod_launch: interrupted, stopping the nodes')
         code = EXIT_INTERRUPTED
