@@ -12,6 +12,7 @@ when ``max_steps`` is used up it stops executing and says so.
 
 from __future__ import annotations
 
+from dataclasses import fields
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -36,15 +37,23 @@ from .backends import Backend, make_backend
 from .config import SimConfig
 from .urdf import urdf_string
 
+#: Limits of the sim parameters that have them (the rest take any value of their type).
+_SIM_LIMITS: dict[str, dict[str, Any]] = {
+    'backend': {'choices': ('pybullet', 'kinematic')},
+    'step_duration': {'minimum': 0.05, 'maximum': 30.0},
+    'settle_duration': {'minimum': 0.0, 'maximum': 10.0},
+    'lift_fraction': {'minimum': 0.01, 'maximum': 0.49},
+    'time_step': {'minimum': 1e-4, 'maximum': 0.05},
+    'control_every': {'minimum': 1}, 'sense_every': {'minimum': 1},
+    'position_gain': {'minimum': 0.0}, 'friction': {'minimum': 0.0},
+    'stance_tolerance': {'minimum': 0.0},
+}
+#: Every SimConfig field is a parameter (see config/hexapod_sim.yaml for each one's meaning).
+SIM_KEYS = tuple(f.name for f in fields(SimConfig))
 PARAMS = (
-    Param('backend', 'pybullet', 'undercarriage: physics or the model',
-          choices=('pybullet', 'kinematic')),
-    Param('gui', False, 'open the PyBullet GUI window (needs a display)'),
+    *(Param(name, getattr(SimConfig(), name), f'undercarriage setting {name} '
+            '(see config/hexapod_sim.yaml)', **_SIM_LIMITS.get(name, {})) for name in SIM_KEYS),
     Param('max_steps', 200, 'steps executed before the node stops executing', minimum=1),
-    Param('step_duration', 1.0, 'simulated seconds per step', minimum=0.05, maximum=30.0),
-    Param('settle_duration', 0.25, 'simulated seconds of settling after a step', minimum=0.0,
-          maximum=10.0),
-    Param('lift_height', -1.0, "swing foot lift (m); negative: the geometry's"),
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
     Param('frames_dir', '', "write camera frames (PNG) here during a PyBullet walk; '' = none"),
     Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02),
@@ -89,8 +98,11 @@ class SimNode(Node):
             load_geometry(values['geometry_file'])
         except ValueError as error:
             return str(error)
-        rebuild = any(k in changes for k in ('backend', 'gui', 'geometry_file', 'step_duration',
-                                             'settle_duration', 'lift_height'))
+        try:
+            SimConfig(**{name: values[name] for name in SIM_KEYS})
+        except ValueError as error:
+            return str(error)
+        rebuild = any(k in changes for k in (*SIM_KEYS, 'geometry_file'))
         self.values = values
         if rebuild and self.assembler.terrain is not None:
             self._build()
@@ -100,9 +112,7 @@ class SimNode(Node):
         self._build()
 
     def _config(self) -> SimConfig:
-        v = self.values
-        return SimConfig(backend=v['backend'], gui=v['gui'], step_duration=v['step_duration'],
-                         settle_duration=v['settle_duration'], lift_height=v['lift_height'])
+        return SimConfig(**{name: self.values[name] for name in SIM_KEYS})
 
     def _build(self) -> None:
         """(Re)create the model and backend for the current terrain and reset the walk."""
