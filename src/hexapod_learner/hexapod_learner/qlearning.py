@@ -145,20 +145,20 @@ class QUpdater:
         return self.table.update(key, action, target, alpha)
 
 
-class QLearningPolicy:
-    """Alg. 2: Boltzmann exploration, one update per executed step."""
+class QTablePolicy:
+    """What both Q-learning policies share: the table, its updater, the seed, the switches.
 
-    name = 'qlearning'
+    Subclasses set ``name`` and the default config, and implement ``decide`` and ``learn``.
+    """
 
-    def __init__(self, config: QLearningConfig | None = None, *,
-                 table: QTable | None = None) -> None:
+    name = 'qtable'
+
+    def __init__(self, config: Any, *, table: QTable | None = None) -> None:
         """Build the policy over a (possibly pre-filled) table."""
-        self.config = config or QLearningConfig()
+        self.config = config
         self.table = table if table is not None else QTable(q_init=self.config.q_init)
         self.updater = QUpdater(self.table, self.config)
         self.rng = random.Random(self.config.seed)
-        #: Exploring decisions made so far: the clock of the temperature schedule.
-        self.decisions = 0
 
     @property
     def learning(self) -> bool:
@@ -175,6 +175,30 @@ class QLearningPolicy:
         self.updater.config = self.config
         if 'seed' in changes:
             self.rng.seed(self.config.seed)
+
+    @property
+    def tables(self) -> dict[str, QTable]:
+        """The tables to save, by name."""
+        return {'q': self.table}
+
+    def set_tables(self, tables: dict) -> None:
+        """Replace the tables with loaded ones (missing names keep the current table)."""
+        if 'q' in tables:
+            self.table = tables['q']
+            self.updater.table = self.table
+
+
+class QLearningPolicy(QTablePolicy):
+    """Alg. 2: Boltzmann exploration, one update per executed step."""
+
+    name = 'qlearning'
+
+    def __init__(self, config: QLearningConfig | None = None, *,
+                 table: QTable | None = None) -> None:
+        """Build the policy over a (possibly pre-filled) table."""
+        super().__init__(config or QLearningConfig(), table=table)
+        #: Exploring decisions made so far: the clock of the temperature schedule.
+        self.decisions = 0
 
     @property
     def temperature(self) -> float:
@@ -214,17 +238,6 @@ class QLearningPolicy:
 
     def reset(self) -> None:
         """Keep everything: the schedule runs on over walks, the table is kept."""
-
-    @property
-    def tables(self) -> dict[str, QTable]:
-        """The tables to save, by name."""
-        return {'q': self.table}
-
-    def set_tables(self, tables: dict) -> None:
-        """Replace the tables with loaded ones (missing names keep the current table)."""
-        if 'q' in tables:
-            self.table = tables['q']
-            self.updater.table = self.table
 
     def schedule_state(self) -> dict[str, int]:
         """Return the exploration clock, saved with the table so training can resume."""

@@ -24,13 +24,11 @@ updates again only when the stance actually reached differs from the model's pre
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-import random
-from typing import Any
+from dataclasses import dataclass
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import actual_reward, cache_for, deadlock_decision, Decision
-from .qlearning import check_q_config, greedy_move, QUpdater
+from .qlearning import check_q_config, greedy_move, QTablePolicy
 from .tables import QTable
 
 
@@ -79,7 +77,7 @@ def exploration_rate(epsilon0: float, epsilon_n0: float, visits: int) -> float:
     return epsilon0 * epsilon_n0 / (epsilon_n0 + visits)
 
 
-class StochasticQPolicy:
+class StochasticQPolicy(QTablePolicy):
     """Alg. 3: epsilon-greedy model explorations with updates, then the greedy move."""
 
     name = 'stochastic'
@@ -87,27 +85,8 @@ class StochasticQPolicy:
     def __init__(self, config: StochasticConfig | None = None, *,
                  table: QTable | None = None) -> None:
         """Build the policy over a (possibly pre-filled) table."""
-        self.config = config or StochasticConfig()
-        self.table = table if table is not None else QTable(q_init=self.config.q_init)
-        self.updater = QUpdater(self.table, self.config)
-        self.rng = random.Random(self.config.seed)
+        super().__init__(config or StochasticConfig(), table=table)
         self.explorations_made = 0
-
-    @property
-    def learning(self) -> bool:
-        """Whether the policy explores and updates."""
-        return self.config.learning
-
-    @learning.setter
-    def learning(self, value: bool) -> None:
-        self.config.learning = bool(value)
-
-    def configure(self, **changes: Any) -> None:
-        """Change parameters at run time (validated; the table is kept)."""
-        self.config = replace(self.config, **changes)
-        self.updater.config = self.config
-        if 'seed' in changes:
-            self.rng.seed(self.config.seed)
 
     def _epsilon_greedy(self, key: int, moves: list[Transition]) -> int:
         """Return the index in ``moves`` of an epsilon-greedy choice at a state key."""
@@ -174,14 +153,3 @@ class StochasticQPolicy:
 
     def reset(self) -> None:
         """Keep everything: the schedules depend on the table's counts only."""
-
-    @property
-    def tables(self) -> dict[str, QTable]:
-        """The tables to save, by name."""
-        return {'q': self.table}
-
-    def set_tables(self, tables: dict) -> None:
-        """Replace the tables with loaded ones (missing names keep the current table)."""
-        if 'q' in tables:
-            self.table = tables['q']
-            self.updater.table = self.table
