@@ -302,7 +302,11 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
     except TerrainError as error:
         raise reader.fail(str(error)) from None
     if reader.doc.get('class_image') in (None, ''):
-        # Without class codes a listed mine is what tells a mine from an obstacle.
+        # Without class codes a listed mine is what tells a mine from an obstacle; every cell
+        # its disc touches is forbidden (conservative rasterisation).  With class codes the
+        # file's classes stand as written, and the listed discs still count as discs in the
+        # metric foothold test (hexapod_terrain.clearance).
+        terrain.classes = np.array(terrain.classes)
         for mine in mines:
             terrain.classes[disc_mask(terrain, mine.x, mine.y, mine.radius)] = CellClass.MINE
     return terrain

@@ -295,6 +295,25 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
         placer.place(draw, _add_mine(canvas))
 
 
+def _rectangle_touches(canvas: _Canvas, x: float, y: float, angle: float, half_x: float,
+                       half_y: float) -> np.ndarray:
+    """Return the cells whose closed square touches a rotated rectangle (conservative).
+
+    Two convex shapes are disjoint exactly when their projections on some edge normal of
+    one of them are (separating axes): here the grid's x and y and the rectangle's two axes.
+    """
+    half = canvas.terrain.resolution / 2
+    cos, sin = abs(math.cos(angle)), abs(math.sin(angle))
+    dx, dy = canvas.x - x, canvas.y - y
+    along = math.cos(angle) * dx + math.sin(angle) * dy
+    across = -math.sin(angle) * dx + math.cos(angle) * dy
+    slack = 1e-9
+    return ((np.abs(along) <= half_x + half * (cos + sin) + slack)
+            & (np.abs(across) <= half_y + half * (cos + sin) + slack)
+            & (np.abs(dx) <= half + half_x * cos + half_y * sin + slack)
+            & (np.abs(dy) <= half + half_x * sin + half_y * cos + slack))
+
+
 def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
                             x_range: tuple[float, float], radius_min: float, radius_max: float,
                             depth: float, rubble: float, height: float) -> None:
@@ -314,10 +333,7 @@ def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
         # A rotated rectangle whose half-diagonal is the drawn radius.
         angle, aspect = rng.uniform(0, math.pi), rng.uniform(0.4, 1.0)
         half_x, half_y = radius / math.hypot(1, aspect), radius * aspect / math.hypot(1, aspect)
-        dx, dy = canvas.x - x, canvas.y - y
-        along = np.cos(angle) * dx + np.sin(angle) * dy
-        across = -np.sin(angle) * dx + np.cos(angle) * dy
-        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        inside = _rectangle_touches(canvas, x, y, angle, half_x, half_y)
         # Like a mine's disc, a block always covers the cell of its centre.
         inside |= disc_mask(terrain, x, y, 0.0)
         terrain.classes[inside] = CellClass.OBSTACLE

@@ -202,18 +202,30 @@ class Terrain:
                        metadata=dict(self.metadata))
 
     def mark_mines(self) -> None:
-        """Set every cell whose centre lies within a mine's radius to MINE."""
+        """Set every cell that any part of a mine's disc touches to MINE."""
         for mine in self.mines:
             mark_disc(self, mine.x, mine.y, mine.radius, CellClass.MINE)
 
 
+#: Slack of the disc rasterisation, metres: a disc that misses a cell by less still marks it
+#: (rounding must never leave a touched cell safe).
+TOUCH_EPS = 1e-9
+
+
 def disc_mask(terrain: Terrain, x: float, y: float, radius: float) -> np.ndarray:
-    """Return a mask of the cells whose centre lies within ``radius`` of ``(x, y)``."""
+    """Return a mask of the cells that any part of the closed disc at ``(x, y)`` touches.
+
+    Conservative rasterisation: a cell is in the mask when the distance from the disc's
+    centre to the cell's closed square is at most ``radius``, not only when the cell's centre
+    is, so no part of the disc ever overhangs a cell outside the mask.  The cell containing
+    the centre is always marked, however small the radius.
+    """
     rows, cols = np.mgrid[0:terrain.rows, 0:terrain.cols]
     gc, gr = terrain.world_to_grid(x, y)
-    dist = np.hypot(cols + 0.5 - gc, rows + 0.5 - gr) * terrain.resolution
-    # The cell containing the centre is always marked, however small the radius.
-    inside = dist <= max(radius, 0.0)
+    # Distance from the centre to the nearest point of each cell's square, in cells.
+    dx = np.maximum(np.maximum(cols - gc, gc - (cols + 1)), 0.0)
+    dy = np.maximum(np.maximum(rows - gr, gr - (rows + 1)), 0.0)
+    inside = np.hypot(dx, dy) * terrain.resolution <= max(radius, 0.0) + TOUCH_EPS
     cell = terrain.cell_of(x, y)
     if cell is not None:
         inside[cell] = True
@@ -221,5 +233,5 @@ def disc_mask(terrain: Terrain, x: float, y: float, radius: float) -> np.ndarray
 
 
 def mark_disc(terrain: Terrain, x: float, y: float, radius: float, cls: CellClass) -> None:
-    """Set the class of every cell whose centre lies within ``radius`` of ``(x, y)``."""
+    """Set the class of every cell that any part of the disc at ``(x, y)`` touches."""
     terrain.classes[disc_mask(terrain, x, y, radius)] = cls

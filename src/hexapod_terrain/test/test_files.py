@@ -143,8 +143,10 @@ def test_saved_map_image_reads_as_map_server_would(tmp_path):
     text = path.read_text().replace('class_image: tiny_classes.png\n', '')
     path.write_text(text)
     loaded = load_terrain(path)
-    # Without class codes: free, forbidden (mine where listed, else obstacle), unknown.
-    assert loaded.classes.tolist() == [[S, M, O], [O, U, S]]
+    # Without class codes: free, forbidden (mine where listed, else obstacle), unknown.  The
+    # listed mine (r 0.01 m, centre in cell (0, 1) just below row 1 and near column 2) marks
+    # every cell its disc touches, not only the cell of its centre.
+    assert loaded.classes.tolist() == [[S, M, M], [O, M, M]]
 
 
 def test_flat_elevation_round_trips_exactly(tmp_path):

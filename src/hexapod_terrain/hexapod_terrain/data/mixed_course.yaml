@@ -8,20 +8,20 @@ negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196
 elevation_image: mixed_course_elevation.png
-elevation_scale: 2.4767920682966332e-06
-elevation_offset: -0.11460240185260773
+elevation_scale: 2.120788240902046e-06
+elevation_offset: -0.08351796865463257
 class_image: mixed_course_classes.png
 mines:
-- [3.5302, 0.2877, 0.04]
-- [3.6966, 0.28, 0.04]
 - [4.0057, 0.2512, 0.04]
 - [3.1563, 0.4375, 0.04]
 - [3.2506, 0.9653, 0.04]
 - [3.7376, 0.7939, 0.04]
 - [3.4963, 0.6589, 0.04]
+- [3.6213, 0.2279, 0.04]
 - [4.212, 1.0172, 0.04]
 - [4.2691, 0.2624, 0.04]
 - [3.851, 0.813, 0.04]
+- [3.7374, 0.4465, 0.04]
 name: mixed:seed=7
 start: [0.45, 0.61, 0.0]
 goal_x: 5.55
@@ -30,8 +30,8 @@ metadata:
   params: {amplitude: 0.02, correlation: 0.15, mine_density_min: 2.0, mine_density_max: 8.0, mine_radius: 0.04,
     feature_density: 6.0, radius_min: 0.04, radius_max: 0.08, depth: 0.1, rubble: 0.5, height: 0.05,
     passable: true, length: 6.0, width: 1.2, resolution: 0.02, seed: 7}
-  mines: {placed: 10, redrawn: 4, dropped: 0}
-  features: {placed: 8, redrawn: 2, dropped: 0}
+  mines: {placed: 10, redrawn: 3, dropped: 0}
+  features: {placed: 8, redrawn: 3, dropped: 0}
   sections:
   - name: flat
     x: [0.0, 2.0]
