@@ -13,6 +13,7 @@
   <depend>sensor_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>python3-numpy</depend>
+  <depend>python3-scipy</depend>
   <depend>python3-yaml</depend>
   <depend>python3-pil</depend>
   <depend>python3-matplotlib</depend>

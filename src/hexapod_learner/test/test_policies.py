@@ -82,7 +82,9 @@ def test_tripod_fails_on_a_mine_where_the_free_gait_goes_on():
     walk = run_episode(model, TripodPolicy(), max_steps=20)
     assert walk.summary.steps == 0 and walk.summary.end_reason.startswith('forbidden foothold')
     free = run_episode(model, HeuristicPolicy(), max_steps=20)
-    assert free.summary.distance > 2.0 and free.summary.forbidden_footholds == 0
+    # The free gait walks past the mine to the goal line, 2.0 m from the start.
+    assert free.summary.reached_goal and free.summary.distance >= 2.0 - 1e-9
+    assert free.summary.forbidden_footholds == 0
 
 
 def test_tripod_alternates_on_flat_ground():

@@ -1,29 +1,35 @@
 """Footholds: which places on the terrain may carry a foot, and each leg's track of them.
 
-A point is a foothold only if every cell under the foot, grown by the safety margin, is
-SAFE (so a foot never lands on or beside a mine, a hole, an obstacle or unknown ground)
-and the elevation under the foot is flat enough.  Each leg walks along a track parallel to
-the walking direction; :class:`LegTrack` samples the foothold test along it once, so that
-the walking model only does integer look-ups.
+A point is a foothold only if the gap from the foot pad's edge to every forbidden geometry
+(cells that are not SAFE, as squares; known mines, as discs; the grid's edge) is at least
+the safety margin in metres, at the point itself (:class:`hexapod_terrain.clearance.Clearance`),
+and the elevation under the foot is flat enough.  A cell grid pre-filter runs first: the
+point's cell must have no forbidden cell within the pad plus ``safety_margin_cells`` cells;
+both tests must pass, so the pre-filter never makes the rule less strict than the metric
+test.  Each leg walks along a track parallel to the walking direction; :class:`LegTrack`
+samples the foothold test along it once, at exactly the points the model puts the feet on,
+so that the walking model only does integer look-ups.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
 
+from hexapod_terrain.clearance import Clearance
 from hexapod_terrain.grid import CELL_EPS, CellClass, Pose2D, Terrain
 from hexapod_terrain.masks import dilate, window_max, window_min
 from .geometry import Geometry
 
 
 class FootholdMap:
-    """Per-cell foothold test for one terrain and geometry."""
+    """Foothold test for one terrain and geometry: the grid pre-filter, then the metric test."""
 
     def __init__(self, terrain: Terrain, geometry: Geometry) -> None:
-        """Precompute the grown forbidden mask and the roughness under a foot."""
+        """Precompute the grown forbidden mask, the roughness under a foot and the clearance."""
         self.terrain = terrain
         self.geometry = geometry
         # Wherever the foot centre lies in its cell, a square of ceil(r / res) cells around that
@@ -35,41 +41,60 @@ class FootholdMap:
         spread = (window_max(terrain.elevation, self.pad_cells)
                   - window_min(terrain.elevation, self.pad_cells))
         self.rough = spread > geometry.max_foot_roughness + 1e-9
-        #: True where a foot centred in the cell is allowed.
-        self.ok = ~(self.blocked | self.rough)
+        #: True where the grid pre-filter allows a foot in the cell (the metric test decides).
+        self.grid_ok = ~(self.blocked | self.rough)
         # Cells near the grid border would need cells outside the grid: unknown, never safe.
         c = self.clearance_cells
         if c:
-            self.ok[:c, :] = self.ok[-c:, :] = False
-            self.ok[:, :c] = self.ok[:, -c:] = False
+            self.grid_ok[:c, :] = self.grid_ok[-c:, :] = False
+            self.grid_ok[:, :c] = self.grid_ok[:, -c:] = False
+        #: The metric test: pad edge to forbidden squares, mine discs and the grid's edge.
+        self.clearance = Clearance(terrain, foot_radius=geometry.foot_radius,
+                                   safety_margin=geometry.safety_margin)
+
+    @functools.cached_property
+    def ok(self) -> np.ndarray:
+        """Return True where a foot centred on the cell's centre is allowed (both tests)."""
+        ok = self.grid_ok.copy()
+        centres = np.argwhere(ok)
+        if centres.size:
+            x, y = self.terrain.cell_center(centres[:, 0] + 0.0, centres[:, 1] + 0.0)
+            ok[ok] = self.clearance.points_ok(x, y)
+        return ok
 
     def is_foothold(self, x: float, y: float) -> bool:
         """Return whether a foot centred at map point ``(x, y)`` is allowed."""
-        cell = self.terrain.cell_of(x, y)
-        return cell is not None and bool(self.ok[cell])
+        return bool(self.points_ok(np.array([x], dtype=float), np.array([y], dtype=float))[0])
+
+    def gap(self, x: float, y: float) -> float:
+        """Return, in metres, the gap from a pad centred at ``(x, y)`` to the nearest forbidden geometry."""  # noqa: E501 (one-line summary; shortening would reword it)
+        return self.clearance.gap(float(x), float(y)).item()
 
     def why_not(self, x: float, y: float) -> str:
         """Return why ``(x, y)`` is not a foothold, or '' when it is one."""
         cell = self.terrain.cell_of(x, y)
         if cell is None:
             return f'({x:.3f}, {y:.3f}) is outside the terrain'
-        if self.ok[cell]:
-            return ''
         if self.terrain.classes[cell] != CellClass.SAFE:
             name = CellClass(int(self.terrain.classes[cell])).name.lower()
             return f'({x:.3f}, {y:.3f}) lies on a forbidden cell ({name}) at {cell}'
-        if self.blocked[cell]:
+        if self.blocked[cell] or (not self.grid_ok[cell] and not self.rough[cell]):
             return (f'({x:.3f}, {y:.3f}) lies within the safety margin '
-                    f'({self.clearance_cells} cells) of a forbidden cell')
-        return f'({x:.3f}, {y:.3f}) is too rough for the foot'
+                    f'({self.clearance_cells} cells) of a forbidden cell or the map edge')
+        if self.rough[cell]:
+            return f'({x:.3f}, {y:.3f}) is too rough for the foot'
+        return self.clearance.why_not(float(x), float(y))
 
     def points_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Vectorised :meth:`is_foothold` over arrays of map points."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         gc, gr = self.terrain.world_to_grid(x, y)
         col, row = np.floor(gc + CELL_EPS).astype(int), np.floor(gr + CELL_EPS).astype(int)
         inside = (row >= 0) & (row < self.terrain.rows) & (col >= 0) & (col < self.terrain.cols)
         result = np.zeros(np.shape(x), dtype=bool)
-        result[inside] = self.ok[row[inside], col[inside]]
+        result[inside] = self.grid_ok[row[inside], col[inside]]
+        # The metric test at the point itself, where the pre-filter passes.
+        result[result] = self.clearance.points_ok(x[result], y[result])
         return result
 
 

@@ -61,8 +61,13 @@ class Geometry:
     #: Minimal static stability margin (distance of the centre of mass projection from the
     #: nearest support polygon edge) during the whole body shift.
     stability_margin: float = 0.03
-    #: Safety margin in cells around every forbidden cell (the demining parameter).
+    #: Safety margin in cells around every forbidden cell: the cell grid's pre-filter of the
+    #: foothold test (forbidden cells grown by the pad plus this many cells).
     safety_margin_cells: int = 1
+    #: Safety margin in metres from the foot pad's edge to every forbidden geometry
+    #: (forbidden cells as squares, known mines as discs), at any heading and resolution:
+    #: the demining parameter.
+    safety_margin: float = 0.02
 
     def __post_init__(self) -> None:
         """Reject non-physical values with a message naming the field."""
@@ -81,7 +86,7 @@ class Geometry:
             if getattr(self, name) <= 0:
                 raise GeometryError(f'geometry.{name}: must be > 0, got {getattr(self, name)!r}')
         for name in ('lateral_reach', 'max_step_height', 'max_foot_roughness', 'stability_margin',
-                     'lift_height', 'mount_y'):
+                     'lift_height', 'mount_y', 'safety_margin'):
             if getattr(self, name) < 0:
                 raise GeometryError(f'geometry.{name}: must be >= 0, got {getattr(self, name)!r}')
         if len(self.mount_x) != 3 or len(self.workspace_offset_x) != 3:

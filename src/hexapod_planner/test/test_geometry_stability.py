@@ -21,7 +21,8 @@ def test_default_geometry_has_workspaces_in_leg_order():
 @pytest.mark.parametrize('field,value', [('workspace_length', 0.0), ('foot_radius', -0.01),
                                          ('stability_margin', float('nan')),
                                          ('mount_x', (0.0, 0.1, -0.1)),
-                                         ('safety_margin_cells', 1.5)])
+                                         ('safety_margin_cells', 1.5),
+                                         ('safety_margin', -0.01)])
 def test_bad_geometry_names_the_field(field, value):
     with pytest.raises(GeometryError, match=field):
         Geometry(**{field: value})

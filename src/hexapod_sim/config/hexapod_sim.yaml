@@ -58,3 +58,4 @@ sim_node:
       lift_height: 0.05
       stability_margin: 0.03
       safety_margin_cells: 1
+      safety_margin: 0.02

@@ -1,10 +1,13 @@
 """Terrain-wide foothold masks and the foot tracks of a straight walk, for generators and metrics.
 
-The rule is the walking model's (``hexapod_planner.footholds.FootholdMap``): a foot centred
-in a cell is allowed when no forbidden cell lies within the foot pad plus the safety margin
-and the elevation spread under the pad is at most the foot's roughness limit.  It is
-restated here because hexapod_planner depends on this package, not the other way round; the
-defaults below mirror ``hexapod_planner.geometry.Geometry``.
+The rule is the walking model's (``hexapod_planner.footholds.FootholdMap``): a foot centred at
+a point is allowed when the gap from its pad's edge to every forbidden geometry (forbidden
+cells as squares, known mines as discs, the grid's edge) is at least the safety margin in
+metres (:mod:`hexapod_terrain.clearance`), when the cell grid's pre-filter allows the point's
+cell (no forbidden cell within the pad plus ``margin_cells`` cells; never less strict than
+the metric test, since both must pass), and when the elevation spread under the pad is at
+most the foot's roughness limit.  It is restated here because hexapod_planner depends on this
+package, not the other way round; the defaults below mirror ``hexapod_planner.geometry.Geometry``.
 
 The walking model walks straight from the start pose, each side's three feet on one track at
 ``start_y +- foot_y`` (in the start pose's frame) with a lateral reach either side, so a
@@ -18,14 +21,18 @@ import math
 
 import numpy as np
 
-from .grid import CellClass, Pose2D, Terrain
+from .clearance import Clearance
+from .grid import CELL_EPS, CellClass, Pose2D, Terrain
 from .masks import dilate, window_max, window_min
 
 #: Foot pad radius, metres (Geometry.foot_radius).
 FOOT_RADIUS = 0.02
 #: Largest elevation spread under one foot, metres (Geometry.max_foot_roughness).
 MAX_FOOT_ROUGHNESS = 0.03
-#: Safety margin around forbidden cells, cells (Geometry.safety_margin_cells).
+#: Safety margin from the pad's edge to every forbidden geometry, metres
+#: (Geometry.safety_margin).
+SAFETY_MARGIN = 0.02
+#: Safety margin of the cell grid's pre-filter, cells (Geometry.safety_margin_cells).
 SAFETY_MARGIN_CELLS = 1
 #: Lateral distance of the foot tracks from the body centre line (Geometry.foot_y).
 FOOT_Y = 0.30
@@ -51,14 +58,14 @@ def foot_spread(terrain: Terrain, *, foot_radius: float = FOOT_RADIUS) -> np.nda
     return window_max(terrain.elevation, pad) - window_min(terrain.elevation, pad)
 
 
-def foothold_mask(terrain: Terrain, *, margin_cells: int = SAFETY_MARGIN_CELLS,
-                  foot_radius: float = FOOT_RADIUS,
-                  max_foot_roughness: float = MAX_FOOT_ROUGHNESS,
-                  border: bool = True) -> np.ndarray:
-    """Return True where a foot centred in the cell is allowed (the walking model's rule).
+def grid_mask(terrain: Terrain, *, margin_cells: int = SAFETY_MARGIN_CELLS,
+              foot_radius: float = FOOT_RADIUS, max_foot_roughness: float = MAX_FOOT_ROUGHNESS,
+              border: bool = True) -> np.ndarray:
+    """Return True where the cell grid's pre-filter and the roughness limit allow a foot.
 
-    With ``border`` (as in the walking model) cells whose clearance reaches past the grid's
-    edge are not allowed either.
+    The pre-filter: no forbidden cell within the pad plus ``margin_cells`` cells (a square
+    window) of the foot's cell.  With ``border`` (as in the walking model) cells whose window
+    reaches past the grid's edge are not allowed either.
     """
     clearance = pad_cells(terrain.resolution, foot_radius) + int(margin_cells)
     blocked = dilate(terrain.classes != CellClass.SAFE, clearance)
@@ -69,6 +76,50 @@ def foothold_mask(terrain: Terrain, *, margin_cells: int = SAFETY_MARGIN_CELLS,
         ok[:clearance, :] = ok[-clearance:, :] = False
         ok[:, :clearance] = ok[:, -clearance:] = False
     return ok
+
+
+def cell_centres(terrain: Terrain) -> tuple[np.ndarray, np.ndarray]:
+    """Return the map coordinates (x, y) of every cell's centre, each of the grid's shape."""
+    row, col = np.mgrid[0:terrain.rows, 0:terrain.cols]
+    gx, gy = (col + 0.5) * terrain.resolution, (row + 0.5) * terrain.resolution
+    cos, sin = math.cos(terrain.origin.yaw), math.sin(terrain.origin.yaw)
+    return terrain.origin.x + cos * gx - sin * gy, terrain.origin.y + sin * gx + cos * gy
+
+
+def foothold_mask(terrain: Terrain, *, margin_cells: int = SAFETY_MARGIN_CELLS,
+                  foot_radius: float = FOOT_RADIUS,
+                  max_foot_roughness: float = MAX_FOOT_ROUGHNESS,
+                  safety_margin: float = SAFETY_MARGIN, border: bool = True) -> np.ndarray:
+    """Return True where a foot centred on the cell's centre is allowed (the walking model's rule).
+
+    With ``border`` (as in the walking model) cells whose grid clearance reaches past the
+    grid's edge are not allowed either; without it the metric test still keeps the pad and
+    margin inside the grid.
+    """  # noqa: E501 (one-line summary; shortening would reword it)
+    ok = grid_mask(terrain, margin_cells=margin_cells, foot_radius=foot_radius,
+                   max_foot_roughness=max_foot_roughness, border=border)
+    metric = Clearance(terrain, foot_radius=foot_radius, safety_margin=safety_margin,
+                       edge=border)
+    ok &= metric.points_ok(*cell_centres(terrain))
+    return ok
+
+
+def foothold_points(terrain: Terrain, x: np.ndarray, y: np.ndarray, *, grid: np.ndarray,
+                    clearance: Clearance) -> np.ndarray:
+    """Return whether a foot centred at each map point is allowed (the walking model's rule).
+
+    ``grid`` is :func:`grid_mask` of the terrain, ``clearance`` its metric test; the metric
+    test is applied at the point itself, not at its cell's centre.
+    """
+    gc, gr = terrain.world_to_grid(x, y)
+    col, row = np.floor(gc + CELL_EPS).astype(int), np.floor(gr + CELL_EPS).astype(int)
+    inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+    result = np.zeros(np.shape(gc), dtype=bool)
+    result[inside] = grid[row[inside], col[inside]]
+    # The metric test only where the pre-filter passes: it is the slower of the two.
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    result[result] = clearance.points_ok(x[result], y[result])
+    return result
 
 
 @dataclass(frozen=True)
@@ -86,18 +137,23 @@ class TrackReport:
 
 
 def track_reports(terrain: Terrain, *, start: Pose2D | None = None, goal_x: float | None = None,
-                  mask: np.ndarray | None = None, foot_y: float = FOOT_Y,
-                  lateral_reach: float = LATERAL_REACH) -> list[TrackReport]:
+                  mask: np.ndarray | None = None, clearance: Clearance | None = None,
+                  foot_y: float = FOOT_Y, lateral_reach: float = LATERAL_REACH,
+                  ) -> list[TrackReport]:
     """Report the right (-foot_y) and left (+foot_y) foot tracks from the start to the goal.
 
     The tracks run from the rear feet at the start to one step past the front feet at the
     goal line (the step that carries the body over it); each sample (one cell apart) counts
     as a foothold when some lateral offset within reach, in cell steps and with the same
-    arithmetic as the walking model samples them, lands on an allowed cell.
+    arithmetic as the walking model samples them, is allowed by :func:`foothold_points`
+    (``mask``, default :func:`grid_mask`, and ``clearance``, default the metric test with the
+    default margin).
     """
     start = start or terrain.start_pose()
     goal = terrain.goal_line_x() if goal_x is None else float(goal_x)
-    ok = foothold_mask(terrain) if mask is None else mask
+    grid = grid_mask(terrain) if mask is None else mask
+    if clearance is None:
+        clearance = Clearance(terrain, foot_radius=FOOT_RADIUS, safety_margin=SAFETY_MARGIN)
     step = terrain.resolution
     reach_x = FOOTPRINT_HALF_EXTENT[0]
     cos, sin = math.cos(start.yaw), math.sin(start.yaw)
@@ -111,12 +167,7 @@ def track_reports(terrain: Terrain, *, start: Pose2D | None = None, goal_x: floa
         for k in range(-reach, reach + 1):
             u = side * foot_y + k * step
             x, y = start.x + cos * s - sin * u, start.y + sin * s + cos * u
-            gc, gr = terrain.world_to_grid(x, y)
-            col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
-            inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
-            hit = np.zeros(s.shape, dtype=bool)
-            hit[inside] = ok[row[inside], col[inside]]
-            found |= hit
+            found |= foothold_points(terrain, x, y, grid=grid, clearance=clearance)
         foothold_s = s[found]
         if foothold_s.size < 2:
             gap, gap_start = math.inf, float(s[0])

@@ -31,7 +31,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .files import default_terrain_path, load_terrain
-from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
+from .footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
 from .noise import smooth_field
@@ -213,7 +213,7 @@ class _Placer:
     def gap_ok(self) -> bool:
         """Return whether both foot tracks still have footholds close enough together."""
         terrain = self.canvas.terrain
-        reports = track_reports(terrain, mask=foothold_mask(terrain))
+        reports = track_reports(terrain)
         return all(report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9 for report in reports)
 
     def place(self, draw: Callable[[], tuple[float, float, float] | None],
@@ -459,7 +459,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
             stones += 1
     added = 0
     for _ in range(int(length / resolution) * 2 if passable else 0):
-        worst = max(track_reports(terrain, mask=foothold_mask(terrain)),
+        worst = max(track_reports(terrain),
                     key=lambda report: report.longest_gap)
         if worst.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9:
             break

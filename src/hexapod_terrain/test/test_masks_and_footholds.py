@@ -6,9 +6,11 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from hexapod_terrain.footholds import foothold_mask, pad_cells, track_reports
+from hexapod_terrain.clearance import Clearance
+from hexapod_terrain.footholds import foothold_mask, foothold_points, grid_mask, pad_cells
+from hexapod_terrain.footholds import SAFETY_MARGIN, track_reports
 from hexapod_terrain.generators import generate
-from hexapod_terrain.grid import CellClass, Pose2D, Terrain
+from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
 from hexapod_terrain.masks import dilate
 
 
@@ -76,3 +78,34 @@ def test_foothold_rule_matches_the_walking_model(spec):
     terrain = generate(spec)
     model = footholds.FootholdMap(terrain, geometry.Geometry())
     np.testing.assert_array_equal(foothold_mask(terrain), model.ok)
+
+
+@pytest.mark.parametrize('spec', ['minefield:seed=2,resolution=0.01', 'mixed'])
+def test_foothold_points_match_the_walking_model_anywhere(spec):
+    # The rule at arbitrary points (any heading): the metric test at the point itself.
+    footholds = pytest.importorskip('hexapod_planner.footholds')
+    geometry = pytest.importorskip('hexapod_planner.geometry')
+    terrain = generate(spec)
+    model = footholds.FootholdMap(terrain, geometry.Geometry())
+    rng = np.random.default_rng(5)
+    width, height = terrain.size_m
+    x, y = rng.uniform(0, width, 20000), rng.uniform(0, height, 20000)
+    metric = Clearance(terrain, foot_radius=0.02, safety_margin=SAFETY_MARGIN)
+    mine = foothold_points(terrain, x, y, grid=grid_mask(terrain), clearance=metric)
+    np.testing.assert_array_equal(mine, model.points_ok(x, y))
+    assert 0.1 < mine.mean() < 0.99
+
+
+def test_the_metric_rule_keeps_a_mine_disc_clear_at_fine_resolution():
+    # At 0.01 m one cell of grid margin is 0.01 m; the metric rule keeps the whole 0.02 m.
+    terrain = Terrain(resolution=0.01, origin=Pose2D(0, 0, 0),
+                      classes=np.zeros((60, 60), dtype=np.uint8), elevation=np.zeros((60, 60)),
+                      mines=(Mine(0.3037, 0.3012, 0.02),))
+    terrain.mark_mines()
+    ok = foothold_mask(terrain)
+    grid_only = grid_mask(terrain)
+    centres = (np.arange(60) + 0.5) * 0.01
+    distance = np.hypot(centres[None, :] - 0.3037, centres[:, None] - 0.3012)
+    # Pad edge to disc edge: the distance less both radii.
+    assert np.all(distance[ok] - 0.04 >= SAFETY_MARGIN - 1e-9)
+    assert np.any(distance[grid_only] - 0.04 < SAFETY_MARGIN - 1e-3)
