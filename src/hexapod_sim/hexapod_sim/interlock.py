@@ -5,14 +5,19 @@ Checks, in order (the first failure is the reason):
 1. the decision is well formed: six lift flags, six finite targets, a finite body advance
    that is not negative;
 2. at least three legs stay on the ground;
-3. every swing target is a foothold: on SAFE cells with the mine/hole safety margin and
-   flat enough (:meth:`hexapod_planner.footholds.FootholdMap.why_not`), at the terrain's
-   height, and within the step height of the leg's current foot;
-4. every stance target is the leg's current foot (a stance foot cannot move);
-5. static stability: the centre of mass stays inside the stance feet's support polygon with
+3. every swing target is a foothold: its pad's edge at least the safety margin, in metres,
+   from every forbidden cell (as a square), known mine (as a disc) and the map's edge, on
+   the grid pre-filter's allowed cells and flat enough
+   (:meth:`hexapod_planner.footholds.FootholdMap.why_not`), at the terrain's height, and
+   within the step height of the leg's current foot;
+4. clearance of the measured feet: every stance foot, where it actually stands, keeps the
+   same metric margin (:meth:`SafetyInterlock.clearance_problem`); a foot that physics put
+   into the margin stops the walk rather than carry the body;
+5. every stance target is the leg's current foot (a stance foot cannot move);
+6. static stability: the centre of mass stays inside the stance feet's support polygon with
    at least the geometry's stability margin during the whole body shift
    (:func:`hexapod_planner.stability.margin_along_shift`);
-6. reach: every foot is within the leg's reach and joint limits before and after the shift
+7. reach: every foot is within the leg's reach and joint limits before and after the shift
    (:class:`hexapod_sim.kinematics.LegKinematics`).
 
 Both backends run it; a refused decision leaves the robot exactly as it was.
@@ -41,10 +46,14 @@ class InterlockVerdict:
 
     ok: bool
     reason: str = ''
-    #: Which check refused: '', 'malformed', 'support', 'foothold', 'stance', 'stability', 'reach'.
+    #: Which check refused: '', 'malformed', 'support', 'foothold', 'clearance', 'stance',
+    #: 'stability', 'reach'.
     check: str = ''
     #: Predicted smallest stability margin of the stance feet during the shift, metres.
     margin: float = math.nan
+    #: Smallest metric gap, pad edge to forbidden geometry, of the measured stance feet and
+    #: the swing targets, metres (nan when not measured).
+    clearance: float = math.nan
 
 
 class SafetyInterlock:
@@ -97,6 +106,10 @@ class SafetyInterlock:
                 return InterlockVerdict(False, f'{LEG_NAMES[leg]} step height '
                                                f'{abs(z - feet[leg, 2]):.3f} m exceeds '
                                                f'{g.max_step_height:.3f} m', 'foothold')
+        clearance = self.smallest_gap(feet, targets, lift)
+        problem = self.clearance_problem(feet, stance)
+        if problem:
+            return InterlockVerdict(False, problem, 'clearance', clearance=clearance)
         for leg in stance:
             moved = float(np.hypot(*(targets[leg, :2] - feet[leg, :2])))
             if moved > self.stance_tolerance:
@@ -116,12 +129,28 @@ class SafetyInterlock:
             return InterlockVerdict(
                 False, f'static stability: margin {margin:.4f} m over the stance legs {names} '
                        f'falls below {g.stability_margin:.4f} m during the {distance:.3f} m '
-                       'body shift', 'stability', margin)
+                       'body shift', 'stability', margin, clearance)
         reach = self.reach_problem(feet=feet, targets=targets, lift=lift, body_xy=body_xy,
                                    body_end_xy=end, yaw=yaw)
         if reach:
-            return InterlockVerdict(False, reach, 'reach', margin)
-        return InterlockVerdict(True, '', '', margin)
+            return InterlockVerdict(False, reach, 'reach', margin, clearance)
+        return InterlockVerdict(True, '', '', margin, clearance)
+
+    def clearance_problem(self, feet: np.ndarray, legs: list[int]) -> str:
+        """Return why a measured foot of ``legs`` breaks the metric safety margin, or ''."""
+        metric = self.footholds.clearance
+        feet = np.asarray(feet, dtype=float).reshape(NUM_LEGS, 3)
+        gaps = metric.gap(feet[:, 0], feet[:, 1])
+        for leg in legs:
+            if gaps[leg] < self.geometry.safety_margin:
+                x, y = float(feet[leg, 0]), float(feet[leg, 1])
+                return f'{LEG_NAMES[leg]} measured foot {metric.why_not(x, y)}'
+        return ''
+
+    def smallest_gap(self, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray) -> float:
+        """Return the smallest metric gap of the stance feet and swing targets, metres."""
+        points = np.where(np.asarray(lift, dtype=bool)[:, None], targets, feet)
+        return float(np.min(self.footholds.clearance.gap(points[:, 0], points[:, 1])))
 
     def reach_problem(self, *, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray,
                       body_xy: np.ndarray, body_end_xy: np.ndarray, yaw: float) -> str:

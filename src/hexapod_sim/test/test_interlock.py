@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import replace
+import math
 
+import numpy as np
 import pytest
 
 from hexapod_msgs_py.domain import GaitDecision
@@ -12,6 +14,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_sim.backends import KinematicBackend, PyBulletBackend
 from hexapod_sim.interlock import SafetyInterlock
 from hexapod_sim.walk import decision_from_transition
+from hexapod_terrain.grid import Mine
 from sim_terrains import flat_terrain, mined_terrain
 
 
@@ -118,3 +121,54 @@ def test_refused_decision_moves_nothing_in_either_backend():
             assert backend.joint_positions == joints and backend.sim_time == sim_time
             assert not outcome.forbidden_contact and not outcome.mine_contact
             assert backend.stance_index == 0
+
+
+def _diagonal_mine(x: float, y: float, gap: float, radius: float = 0.02,
+                   angle: float = 0.7) -> tuple[float, float, float]:
+    """Return a mine whose disc edge lies ``gap`` from the edge of a pad centred at (x, y)."""
+    distance = 0.02 + gap + radius  # foot radius + gap + mine radius
+    return x + distance * math.cos(angle), y + distance * math.sin(angle), radius
+
+
+def test_a_measured_stance_foot_within_the_metric_margin_is_refused():
+    flat = WalkingModel(flat_terrain())
+    decision = tripod_decision(flat)
+    feet = np.array(flat.feet_points(flat.initial_state()))
+    # L1 stands in TRIPOD_A; a mine off its axes 0.012 m from its pad's edge.
+    mine = _diagonal_mine(feet[1, 0], feet[1, 1], 0.012)
+    model = WalkingModel(mined_terrain([mine]))
+    interlock = SafetyInterlock(model)
+    body = np.array([flat.start.x, flat.start.y])
+    verdict = interlock.check(decision, feet=feet, body_xy=body, yaw=0.0)
+    assert not verdict.ok and verdict.check == 'clearance'
+    assert verdict.reason.startswith('L1 measured foot') and 'safety margin' in verdict.reason
+    assert f'the mine at ({mine[0]:.4f}, {mine[1]:.4f}' in verdict.reason
+    # The cells the disc touches count as squares: they come at least as close as the disc.
+    assert verdict.clearance <= 0.012 + 1e-9
+
+
+def test_a_swing_target_short_of_the_metric_margin_is_refused_at_fine_resolution():
+    # At 0.01 m the cell pre-filter keeps only 0.01 m beyond the pad; the metric test decides.
+    flat = WalkingModel(flat_terrain(cols=300, rows=120, resolution=0.01))
+    decision = tripod_decision(flat)
+    x, y, _ = decision.targets[0]  # R1 swings in TRIPOD_A
+    mine = _diagonal_mine(x, y, 0.016, angle=0.0)
+    terrain = flat_terrain(cols=300, rows=120, resolution=0.01)
+    terrain.mines = (Mine(*mine),)
+    terrain.mark_mines()
+    model = WalkingModel(terrain)
+    assert model.footholds.grid_ok[terrain.cell_of(x, y)]
+    verdict = check(model, decision)
+    assert not verdict.ok and verdict.check == 'foothold'
+    assert verdict.reason.startswith('R1 target') and 'the mine at' in verdict.reason
+    assert 'below the 0.020 m safety margin' in verdict.reason
+
+
+def test_a_passed_decision_reports_its_smallest_metric_gap():
+    flat = WalkingModel(flat_terrain())
+    decision = tripod_decision(flat)
+    x, y, _ = decision.targets[0]
+    model = WalkingModel(mined_terrain([_diagonal_mine(x, y, 0.05)]))
+    verdict = check(model, decision)
+    assert verdict.ok and verdict.clearance == pytest.approx(0.05, abs=0.02)
+    assert verdict.clearance >= model.geometry.safety_margin
