@@ -2,9 +2,10 @@
 
 Over random terrains, random geometries within sane bounds and random sequences of
 admissible actions, checked independently of the model's own bookkeeping (map-frame
-distances to every forbidden cell, stability recomputed from the map-frame feet):
+distances to every forbidden cell and mine disc, stability recomputed from the map-frame feet):
 
-* no foot ever stands on a forbidden cell or within the foot pad plus the safety margin of one;
+* no foot's pad ever comes closer than the safety margin, in metres, to a forbidden cell (as a
+  square), a mine (as a disc) or the grid's edge;
 * the stability margin never drops below the minimum during any body shift;
 * every foot stays in its leg workspace;
 * the body never moves backwards, and stance feet never move during a step.
@@ -18,39 +19,29 @@ import numpy as np
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import stability_margin
-from hexapod_terrain.grid import CellClass, TerrainError
+from hexapod_terrain.grid import TerrainError
+from metric_geometry import foot_gaps
 from planner_terrains import random_minefield
 
 EPS = 1e-9
 
 geometries = st.builds(
-    lambda front, ws, foot_y, margin, cells, radius, reach: Geometry(
+    lambda front, ws, foot_y, margin, cells, metres, radius, reach: Geometry(
         mount_x=(front, 0.0, -front), workspace_length=ws, foot_y=foot_y, stability_margin=margin,
-        safety_margin_cells=cells, foot_radius=radius, lateral_reach=reach),
+        safety_margin_cells=cells, safety_margin=metres, foot_radius=radius, lateral_reach=reach),
     front=st.floats(0.22, 0.34), ws=st.floats(0.10, 0.28), foot_y=st.floats(0.22, 0.34),
-    margin=st.floats(0.0, 0.06), cells=st.integers(0, 2), radius=st.floats(0.008, 0.04),
-    reach=st.floats(0.0, 0.06))
+    margin=st.floats(0.0, 0.06), cells=st.integers(0, 2), metres=st.floats(0.0, 0.04),
+    radius=st.floats(0.008, 0.04), reach=st.floats(0.0, 0.06))
 
 
 def clearance_violations(terrain, geometry, points):
-    """Return the feet closer than pad + margin to a forbidden cell or to the grid's edge."""
-    res = terrain.resolution
-    need = geometry.foot_radius + geometry.safety_margin_cells * res - EPS
-    rows, cols = np.nonzero(terrain.classes != CellClass.SAFE)
-    bad = []
-    for leg, (x, y, _) in enumerate(points):
-        gx, gy = terrain.world_to_grid(x, y)
-        gx, gy = float(gx) * res, float(gy) * res
-        width, height = terrain.size_m
-        if min(gx, gy, width - gx, height - gy) < need:
-            bad.append((leg, 'edge'))
-            continue
-        # Distance from the foot centre to the nearest point of each forbidden cell square.
-        dx = np.maximum(np.maximum(cols * res - gx, gx - (cols + 1) * res), 0.0)
-        dy = np.maximum(np.maximum(rows * res - gy, gy - (rows + 1) * res), 0.0)
-        if rows.size and float(np.min(np.hypot(dx, dy))) < need:
-            bad.append((leg, 'forbidden'))
-    return bad
+    """Return the feet whose pad edge is closer than the metric margin to a forbidden geometry.
+
+    Forbidden cells as squares, mines as discs, the grid's edge (plain float geometry).
+    """
+    gaps = foot_gaps(terrain, points, geometry.foot_radius)
+    return [(leg, float(gap)) for leg, gap in enumerate(gaps)
+            if gap < geometry.safety_margin - EPS]
 
 
 def along(model, x, y):
