@@ -83,3 +83,13 @@ class AdmissibleActions:
     #: :mod:`hexapod_msgs_py.legs` and the forward body distance ``l`` it would give, metres.
     #: Empty when no action is safe (a deadlock).
     actions: tuple[tuple[int, float], ...]
+
+
+@dataclass(frozen=True)
+class FrameTransform:
+    """One TF transform parent -> child: translation (m) and rotation quaternion (x, y, z, w)."""
+
+    parent: str
+    child: str
+    translation: Point3
+    rotation: tuple[float, float, float, float]

@@ -14,6 +14,11 @@ prints each message field by field in YAML, followed by ``---``.  Arrays of numb
 written on one line and cut after ``--truncate-length`` items (``'...'`` marks the cut)
 unless ``--full``.  Exit codes: 0 done or interrupted, 1 timed out or the type could not be
 loaded, 2 bad arguments.  ``ROS_AUTOMATIC_DISCOVERY_RANGE`` defaults to ``LOCALHOST``.
+
+``hexapod_echo --bag report/walk.mcap /hexapod/step_outcome`` prints the messages recorded
+on a topic of an MCAP bag (:mod:`hexapod_msgs_py.bag`) the same way, with no ROS graph: each
+message is deserialized into its message class, or, for a type whose Python package is not
+installed here (``/tf`` without tf2_msgs), decoded from the bag's schema.
 """
 
 from __future__ import annotations
@@ -202,6 +207,70 @@ def format_message(msg: Any, *, truncate_length: int | None = DEFAULT_TRUNCATE_L
     return '\n'.join(lines) if lines else '{}'
 
 
+def _decoded_lines(msg: Any, limit: int | None) -> list[str]:
+    """Return YAML lines of a message decoded from a schema (fields in ``__slots__``)."""
+    lines: list[str] = []
+    for name in msg.__slots__:
+        value = getattr(msg, name)
+        if hasattr(value, '__slots__'):
+            inner = _decoded_lines(value, limit)
+            lines.extend([f'{name}:', *('  ' + line for line in inner)] if inner
+                         else [f'{name}: {{}}'])
+        elif isinstance(value, (list, tuple, bytes, bytearray, array, np.ndarray)):
+            items = _items(value)
+            shown = items if limit is None else items[:limit]
+            if not items:
+                lines.append(f'{name}: []')
+            elif hasattr(items[0], '__slots__'):
+                lines.append(f'{name}:')
+                for item in shown:
+                    inner = _decoded_lines(item, limit) or ['{}']
+                    lines.extend(['- ' + inner[0], *('  ' + line for line in inner[1:])])
+                if len(shown) < len(items):
+                    lines.append(f'- {_TRUNCATED}  # {len(items)} items')
+            else:
+                text = ', '.join(_flow_scalar(item, limit) for item in shown)
+                lines.append(f'{name}: [{text}, {_TRUNCATED}]  # {len(items)} items'
+                             if len(shown) < len(items) else f'{name}: [{text}]')
+        else:
+            lines.append(f'{name}: {_scalar(value, limit)}')
+    return lines
+
+
+def echo_bag(path: str, topic: str, *, count: int | None, out: TextIO,
+             truncate_length: int | None = DEFAULT_TRUNCATE_LENGTH) -> int:
+    """Print the messages of ``topic`` recorded in the MCAP bag ``path``; return the exit code."""
+    from rclpy.serialization import deserialize_message
+
+    from hexapod_msgs_py.bag import bag_topics, read_bag
+    try:
+        topics = bag_topics(path)
+    except (OSError, ValueError) as error:
+        return _fail(f'--bag {path}: {error}')
+    except Exception as error:  # noqa: BLE001 - the mcap reader's own errors: not an MCAP file
+        return _fail(f'--bag {path}: not a readable MCAP file ({type(error).__name__}: {error})')
+    if topic not in topics:
+        return _fail(f'--bag {path}: no topic {topic}; it records '
+                     f'{", ".join(sorted(topics)) or "nothing"}')
+    try:
+        message_class: type | None = import_message_type(topics[topic][0])
+    except ValueError:
+        message_class = None  # not installed here: print what the bag's schema decodes
+    printed = 0
+    for record in read_bag(path, [topic]):
+        if count is not None and printed >= count:
+            break
+        if message_class is not None:
+            text = format_message(deserialize_message(record.data, message_class),
+                                  truncate_length=truncate_length)
+        else:
+            text = '\n'.join(_decoded_lines(record.message, truncate_length)) or '{}'
+        out.write(text + '\n---\n')
+        printed += 1
+    out.flush()
+    return EXIT_OK
+
+
 # The node ----------------------------------------------------------------------------------
 
 class EchoNode(Node):
@@ -304,6 +373,9 @@ def build_parser() -> argparse.ArgumentParser:
                         default=DEFAULT_TRUNCATE_LENGTH,
                         help='array items and string characters shown before "..." '
                              f'(default {DEFAULT_TRUNCATE_LENGTH})')
+    parser.add_argument('--bag', metavar='FILE', default=None,
+                        help='print the messages recorded on the topic in this MCAP bag '
+                             '(e.g. report/walk.mcap) instead of live ones')
     parser.add_argument('-v', '--verbose', action='store_true',
                         help='tell on stderr which type and QoS the subscription uses')
     return parser
@@ -329,6 +401,12 @@ def main(args: list[str] | None = None) -> int:
     topic = options.topic if options.topic.startswith('/') else '/' + options.topic
     count = 1 if options.once else options.count
     limit = None if options.full else options.truncate_length
+    if options.bag is not None:
+        try:
+            return echo_bag(options.bag, topic, count=count, out=sys.stdout,
+                            truncate_length=limit)
+        except BrokenPipeError:
+            return EXIT_OK
     if not os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'):
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 

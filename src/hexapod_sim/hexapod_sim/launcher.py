@@ -72,6 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--pretrain-passes', type=int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
+    parser.add_argument('--no-record', action='store_true',
+                        help='do not record the topics into <report>/walk.mcap')
     parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
     parser.add_argument('--hold', type=float, default=0.0,
                         help='keep the nodes up this long after the walk ends (s), e.g. to '
@@ -202,11 +204,14 @@ def run(args: argparse.Namespace) -> int:
     rclpy.init(context=context)
     code = EXIT_NOT_REACHED
     started_at = time.monotonic()
-    monitor = None
+    monitor = recorder = None
     try:
         monitor = WalkMonitor(log, printer, context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(monitor.node)
+        if report is not None and not args.no_record:
+            from .recording.recorder_node import attach_recorder
+            recorder = attach_recorder(executor, context, str(report / 'walk.mcap'))
         spinner = threading.Thread(target=_spin, args=(executor, context), daemon=True)
         spinner.start()
         for proc in processes:
@@ -223,6 +228,8 @@ def run(args: argparse.Namespace) -> int:
         code = EXIT_INTERRUPTED
     finally:
         exits = stop_all(processes)
+        if recorder is not None:
+            printer(f'hexapod_launch: {recorder.close()}')
         if monitor is not None:
             with monitor.lock:
                 monitor._show(log.close())
@@ -398,7 +405,8 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'methods {summary["methods"]}')
     if report is not None:
         made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
-                                  'walk.gif', 'tables.hexq') if (report / name).exists()]
+                                  'walk.gif', 'tables.hexq', 'walk.mcap')
+                if (report / name).exists()]
         printer(f'report: {report}/ ({", ".join(made)})')
 
 

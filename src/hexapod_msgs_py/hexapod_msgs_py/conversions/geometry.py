@@ -77,10 +77,12 @@ def footholds_from_msg(msg: PoseArray, *, frame_id: str | None = MAP_FRAME
 
 
 def odometry_to_msg(x: float, y: float, yaw: float, vx: float, stamp_ns: int, *,
-                    frame_id: str = ODOM_FRAME, child_frame_id: str = BASE_FRAME) -> Odometry:
-    """Return a planar pose and forward speed as Odometry ``odom`` -> ``base_link``."""
+                    frame_id: str = ODOM_FRAME, child_frame_id: str = BASE_FRAME,
+                    z: float = 0.0) -> Odometry:
+    """Return a planar pose (at height ``z``) and forward speed as Odometry ``odom`` -> ``base_link``."""  # noqa: E501
     msg = Odometry(header=header_to_msg(stamp_ns, frame_id), child_frame_id=child_frame_id)
-    msg.pose.pose.position = Point(x=check_finite('x', x), y=check_finite('y', y), z=0.0)
+    msg.pose.pose.position = Point(x=check_finite('x', x), y=check_finite('y', y),
+                                   z=check_finite('z', z))
     msg.pose.pose.orientation = yaw_to_quaternion(yaw)
     # Twist is in the child frame, so forward speed is linear.x whatever the heading.
     msg.twist.twist.linear.x = check_finite('vx', vx)

@@ -1,0 +1,160 @@
+"""An MCAP bag of ROS 2 messages: CDR data under ``ros2msg`` schemas, as rosbag2 writes it.
+
+:class:`BagWriter` is the writing side, with no node (the recorder node is
+:mod:`hexapod_sim.recording.recorder_node`): a channel per topic, the schema text
+of its type (:func:`hexapod_msgs_py.schemas.message_definition`), and each message either
+as the CDR bytes a subscription received (``rclpy`` raw subscriptions, or
+``rclpy.serialization.serialize_message``) or as a dict that ``mcap_ros2`` encodes with the
+schema (for a type whose Python package is not installed, e.g. ``tf2_msgs/msg/TFMessage``).
+Channels carry the ``offered_qos_profiles`` metadata rosbag2 reads, so ``ros2 bag play``
+re-publishes a latched topic latched.  The file is written under a temporary name and
+renamed on :meth:`BagWriter.close`, so a reader never sees half a bag.
+
+:func:`read_bag` is the reading side: every message decoded with ``mcap_ros2``'s decoder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+from typing import Any, Iterator
+
+from hexapod_msgs_py.schemas import canonical_type, message_definition
+
+#: Profile, schema and message encodings of a ROS 2 MCAP bag.
+PROFILE, SCHEMA_ENCODING, MESSAGE_ENCODING = 'ros2', 'ros2msg', 'cdr'
+
+
+@dataclass(frozen=True)
+class ChannelQos:
+    """The QoS a topic's publisher offered, in rosbag2's metadata vocabulary."""
+
+    reliability: str = 'reliable'
+    durability: str = 'volatile'
+    depth: int = 10
+
+    def to_yaml(self) -> str:
+        """Return the ``offered_qos_profiles`` metadata value rosbag2 reads."""
+        zero = '\n    sec: 0\n    nsec: 0'
+        return (f'- history: keep_last\n  depth: {self.depth}\n'
+                f'  reliability: {self.reliability}\n  durability: {self.durability}\n'
+                f'  deadline:{zero}\n  lifespan:{zero}\n  liveliness: automatic\n'
+                f'  liveliness_lease_duration:{zero}\n  avoid_ros_namespace_conventions: false\n')
+
+
+class BagWriter:
+    """Writes ROS 2 messages into one MCAP file (see the module docstring)."""
+
+    def __init__(self, path: str | Path) -> None:
+        """Open ``<path>.part`` for writing; :meth:`close` renames it to ``path``."""
+        from mcap.writer import Writer
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._part = self.path.with_name(self.path.name + '.part')
+        self._stream = open(self._part, 'wb')
+        self._writer = Writer(self._stream)
+        self._writer.start(profile=PROFILE, library='hexapod_msgs_py.bag')
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, tuple[int, str]] = {}
+        self._encoders: dict[str, Any] = {}
+        self._sequence: dict[str, int] = {}
+        #: Messages written per topic.
+        self.counts: dict[str, int] = {}
+        self.closed = False
+
+    def add_topic(self, topic: str, type_name: str, qos: ChannelQos | None = None) -> None:
+        """Register a topic's channel and its type's schema (again: ValueError on a new type)."""
+        type_name = canonical_type(type_name)
+        if topic in self._channels:
+            if self._channels[topic][1] != type_name:
+                raise ValueError(f'{topic}: recorded as {self._channels[topic][1]}, '
+                                 f'not {type_name}')
+            return
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._writer.register_schema(
+                type_name, SCHEMA_ENCODING, message_definition(type_name).encode())
+        metadata = {'offered_qos_profiles': (qos or ChannelQos()).to_yaml()}
+        channel = self._writer.register_channel(topic, MESSAGE_ENCODING,
+                                                self._schemas[type_name], metadata)
+        self._channels[topic] = (channel, type_name)
+        self.counts.setdefault(topic, 0)
+
+    def write(self, topic: str, data: bytes, *, log_time_ns: int,
+              publish_time_ns: int | None = None) -> None:
+        """Write one CDR-serialized message on a registered topic."""
+        if topic not in self._channels:
+            raise ValueError(f'{topic}: not registered with add_topic')
+        sequence = self._sequence.get(topic, 0)
+        self._sequence[topic] = sequence + 1
+        self._writer.add_message(
+            channel_id=self._channels[topic][0], log_time=int(log_time_ns), data=bytes(data),
+            publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
+            sequence=sequence)
+        self.counts[topic] += 1
+
+    def write_dict(self, topic: str, message: dict[str, Any], *, log_time_ns: int) -> None:
+        """Write one message given as nested dicts, CDR-encoded with the topic's schema."""
+        from mcap_ros2._dynamic import serialize_dynamic  # the encoder mcap_ros2.writer uses
+
+        type_name = self._channels[topic][1]
+        encoder = self._encoders.get(type_name)
+        if encoder is None:
+            encoder = self._encoders[type_name] = serialize_dynamic(
+                type_name, message_definition(type_name))[type_name]
+        self.write(topic, encoder(message), log_time_ns=log_time_ns)
+
+    def close(self) -> Path:
+        """Finish the file (summary and index) and move it to its name; return the path."""
+        if not self.closed:
+            self.closed = True
+            self._writer.finish()
+            self._stream.close()
+            os.replace(self._part, self.path)
+        return self.path
+
+    def __enter__(self) -> 'BagWriter':
+        """Return the writer itself."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the file."""
+        self.close()
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    """One recorded message: topic, type, log time and the decoded message."""
+
+    topic: str
+    type_name: str
+    log_time_ns: int
+    message: Any
+    data: bytes
+
+
+def read_bag(path: str | Path, topics: list[str] | None = None) -> Iterator[BagMessage]:
+    """Yield the messages of an MCAP bag in log-time order, decoded by ``mcap_ros2``."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages(
+                topics=topics, log_time_order=True):
+            yield BagMessage(channel.topic, schema.name if schema else '', message.log_time,
+                             decoded, message.data)
+
+
+def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
+    """Return ``{topic: (type, message count)}`` from an MCAP bag's summary."""
+    from mcap.reader import make_reader
+
+    with open(path, 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+    if summary is None or summary.statistics is None:
+        raise ValueError(f'{path}: an MCAP file without a summary (not closed properly?)')
+    counts = summary.statistics.channel_message_counts
+    return {channel.topic: (summary.schemas[channel.schema_id].name, counts.get(cid, 0))
+            for cid, channel in summary.channels.items()}
