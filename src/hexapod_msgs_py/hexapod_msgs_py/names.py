@@ -8,15 +8,21 @@ topic                       type                                qos     frame
 /terrain/footprint_map      nav_msgs/msg/OccupancyGrid          latched map
 /terrain/elevation          sensor_msgs/msg/Image (32FC1)       latched map
 /terrain/markers            visualization_msgs/msg/MarkerArray  latched map
-/hexapod/footholds          geometry_msgs/msg/PoseArray         step    map
-/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray step    base_link
-/hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray step    base_link
+/hexapod/footholds          geometry_msgs/msg/PoseArray         state   map
+/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray state   base_link
+/hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray state   base_link
 /hexapod/gait_decision      diagnostic_msgs/msg/DiagnosticArray step    map
 /hexapod/step_outcome       diagnostic_msgs/msg/DiagnosticArray step    map
 /hexapod/odom               nav_msgs/msg/Odometry               sensor  odom
 /hexapod/joint_states       sensor_msgs/msg/JointState          sensor  (none)
 /robot_description          std_msgs/msg/String                 latched (none)
+/tf                         tf2_msgs/msg/TFMessage              tf      (each)
+/tf_static                  tf2_msgs/msg/TFMessage              latched (each)
+/hexapod/joint_trajectory   trajectory_msgs/msg/JointTrajectory sensor  base_link
 =========================== =================================== ======= =========
+
+``/tf`` and ``/tf_static`` are published where ``tf2_msgs`` is installed (a full ROS
+install; :data:`OPTIONAL_INTERFACE_PACKAGES`) and always written into the recording.
 
 The footprint map holds 0 for a safe cell, 100 for a forbidden one (a mine and its
 safety disc) and -1 for unknown.  The elevation image is aligned cell for cell with the
@@ -63,6 +69,12 @@ STEP_OUTCOME_TOPIC: str = '/hexapod/step_outcome'
 ODOM_TOPIC: str = '/hexapod/odom'
 JOINT_STATES_TOPIC: str = '/hexapod/joint_states'
 ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
+TF_TOPIC: str = '/tf'
+TF_STATIC_TOPIC: str = '/tf_static'
+JOINT_TRAJECTORY_TOPIC: str = '/hexapod/joint_trajectory'
+
+#: Interface packages of the table that a pip install may lack (a full ROS install has them).
+OPTIONAL_INTERFACE_PACKAGES: tuple[str, ...] = ('tf2_msgs',)
 
 # Services.
 GET_MAP_SERVICE: str = '/terrain/get_map'
@@ -98,7 +110,8 @@ class TopicSpec:
     name: str
     #: Interface name as ``ros2 topic list -t`` prints it, ``pkg/msg/Type``.
     type_name: str
-    #: ``'latched'``, ``'step'`` or ``'sensor'``: the QoS function of :mod:`hexapod_msgs_py.qos`.
+    #: ``'latched'``, ``'state'``, ``'step'``, ``'sensor'`` or ``'tf'``: the QoS function of
+    #: :mod:`hexapod_msgs_py.qos`.
     qos: str
     #: Frame of ``header.frame_id`` (empty for a message without a header).
     frame_id: str
@@ -123,11 +136,11 @@ TOPICS: tuple[TopicSpec, ...] = (
               'terrain height per grid cell, 32FC1, rows in OccupancyGrid order'),
     TopicSpec(MARKERS_TOPIC, 'visualization_msgs/msg/MarkerArray', 'latched', MAP_FRAME,
               'mines as red cylinders for RViz'),
-    TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'step', MAP_FRAME,
+    TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'state', MAP_FRAME,
               'six current foot positions in leg order, stamped with the stance'),
-    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', BASE_FRAME,
+    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state', BASE_FRAME,
               'the 12-D state: p and r per leg'),
-    TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step',
+    TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state',
               BASE_FRAME, 'the safe actions of the stance with their predicted advance'),
     TopicSpec(GAIT_DECISION_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', MAP_FRAME,
               'which legs lift, their targets, and which method decided'),
@@ -139,6 +152,12 @@ TOPICS: tuple[TopicSpec, ...] = (
               'joint angles of the 18 leg joints'),
     TopicSpec(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', 'latched', '',
               'URDF of the walker'),
+    TopicSpec(TF_TOPIC, 'tf2_msgs/msg/TFMessage', 'tf', '',
+              'odom -> base_link and the 18 leg joints of each stance'),
+    TopicSpec(TF_STATIC_TOPIC, 'tf2_msgs/msg/TFMessage', 'latched', '',
+              'map -> odom and the fixed foot joints'),
+    TopicSpec(JOINT_TRAJECTORY_TOPIC, 'trajectory_msgs/msg/JointTrajectory', 'sensor',
+              BASE_FRAME, 'the planned motion of the 18 joints for each executed step'),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (

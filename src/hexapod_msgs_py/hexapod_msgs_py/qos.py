@@ -4,13 +4,20 @@ rclpy is imported inside each function, so this module imports where rclpy does 
 
 * :func:`latched_qos` -- maps, markers, ``/robot_description``: reliable, transient local,
   keep last 1, so that a node started late still receives the one current value.
-* :func:`step_qos` -- the step loop (leg state, admissible actions, decisions, outcomes,
-  footholds): reliable, transient local, keep last 10.  Transient local so that a node that
-  is restarted mid-walk (the learner, say) receives the current stance and resumes; every
-  message carries the stance's stamp and ``step``, so consumers drop what does not answer
-  the current stance.
-* :func:`sensor_qos` -- ``/hexapod/odom`` and ``/hexapod/joint_states``: reliable, volatile,
-  keep last 10 (reliable keeps ``ros2 topic echo`` and rosbag defaults compatible).
+* :func:`state_qos` -- the state of the current stance (leg state, footholds, admissible
+  actions): reliable, transient local, keep last 1.  A late or restarted subscriber (a
+  learner restarted mid-walk, ``ros2 topic echo --once``) receives the current stance and
+  nothing older: what the restart needs, and what a user expects to see.
+* :func:`step_qos` -- the events of the step loop (decisions, outcomes): reliable, transient
+  local, keep last 10.  The latest outcome names the stance to resume from; the short
+  history lets a monitor or recorder that joins a little late log the steps it missed.
+  Every message carries the stance's stamp and ``step``, so consumers drop what does not
+  answer the current stance.
+* :func:`sensor_qos` -- ``/hexapod/odom``, ``/hexapod/joint_states`` and
+  ``/hexapod/joint_trajectory``: reliable, volatile, keep last 10 (reliable keeps
+  ``ros2 topic echo``, rosbag and joint_trajectory_controller defaults compatible).
+* :func:`tf_qos` -- ``/tf``: reliable, volatile, keep last 100, as tf2's broadcasters;
+  ``/tf_static`` is latched, as tf2's static broadcaster.
 
 A volatile subscription matches a transient-local publisher, so a subscriber that does not
 care about the latched value can use :func:`step_qos` on any topic; a transient-local
@@ -35,6 +42,11 @@ def latched_qos() -> QoSProfile:
         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def state_qos() -> QoSProfile:
+    """Return reliable, transient-local, keep-last-1: only the current stance replays."""
+    return latched_qos()
+
+
 def step_qos() -> QoSProfile:
     """Return reliable, transient-local, keep-last-10: the messages of the step loop."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -51,7 +63,16 @@ def sensor_qos() -> QoSProfile:
         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
-_BY_KIND = {'latched': latched_qos, 'step': step_qos, 'sensor': sensor_qos}
+def tf_qos() -> QoSProfile:
+    """Return reliable, volatile, keep-last-100: tf2's ``/tf`` profile."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=100,
+        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+
+_BY_KIND = {'latched': latched_qos, 'state': state_qos, 'step': step_qos, 'sensor': sensor_qos,
+            'tf': tf_qos}
 
 
 def qos_for_topic(topic: str) -> QoSProfile:

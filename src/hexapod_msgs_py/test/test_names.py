@@ -36,9 +36,9 @@ def test_types_and_frames_of_the_brief() -> None:
     assert spec(names.LEG_STATE_TOPIC).frame_id == names.BASE_FRAME
     assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
             and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
-                               names.JOINT_STATES_TOPIC)} == {
+                               names.JOINT_STATES_TOPIC, names.JOINT_TRAJECTORY_TOPIC)} == {
         'diagnostic_msgs/msg/DiagnosticArray'}
-    assert {s.qos for s in names.TOPICS} == {'latched', 'step', 'sensor'}
+    assert {s.qos for s in names.TOPICS} == {'latched', 'state', 'step', 'sensor', 'tf'}
 
 
 def test_foot_frames_follow_leg_order() -> None:
@@ -54,9 +54,12 @@ def test_unknown_topic_is_refused_by_name() -> None:
 
 
 def test_interface_types_exist() -> None:
-    import importlib
+    import importlib.util
     for spec in (*names.TOPICS, *names.SERVICES):
         package, kind, type_name = spec.type_name.split('/')
+        if package in names.OPTIONAL_INTERFACE_PACKAGES \
+                and importlib.util.find_spec(package) is None:
+            continue
         assert hasattr(importlib.import_module(f'{package}.{kind}'), type_name), spec
 
 
@@ -88,3 +91,14 @@ def test_qos_profiles() -> None:
     assert qos.qos_for_topic(names.MARKERS_TOPIC) == latched
     assert qos.qos_for_topic(names.GAIT_DECISION_TOPIC) == qos.step_qos()
     assert qos.qos_for_topic(names.ODOM_TOPIC) == qos.sensor_qos()
+
+
+def test_state_topics_replay_only_the_current_stance() -> None:
+    from rclpy.qos import DurabilityPolicy
+    for topic in (names.LEG_STATE_TOPIC, names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC):
+        profile = qos.qos_for_topic(topic)
+        assert (profile.durability, profile.depth) == (DurabilityPolicy.TRANSIENT_LOCAL, 1), topic
+    for topic in (names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC):
+        assert qos.qos_for_topic(topic).depth == 10, topic
+    assert qos.qos_for_topic(names.TF_TOPIC).depth == 100
+    assert qos.qos_for_topic(names.TF_STATIC_TOPIC) == qos.latched_qos()
