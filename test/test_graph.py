@@ -4,6 +4,7 @@ A test node in the same private ROS domain listens to the step loop while the gr
 the launcher's step log can be checked against the messages that actually went over the wire.
 """
 
+import importlib.util
 import json
 import os
 from pathlib import Path
@@ -309,11 +310,18 @@ ECHO_EXPECTATIONS = {
     names.ODOM_TOPIC: ('frame_id: odom', 'child_frame_id: base_link', 'position:'),
     names.JOINT_STATES_TOPIC: ('name: [', 'position: ['),
     names.ROBOT_DESCRIPTION_TOPIC: ('data:', 'xml'),
+    names.JOINT_TRAJECTORY_TOPIC: ('joint_names: [', 'points:', 'time_from_start:'),
 }
+# TF goes on the wire only where tf2_msgs is installed (it is always in the recording).
+if importlib.util.find_spec('tf2_msgs') is not None:
+    ECHO_EXPECTATIONS.update({names.TF_TOPIC: ('transforms:', 'child_frame_id: base_link'),
+                              names.TF_STATIC_TOPIC: ('child_frame_id: odom',)})
 
 
 def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path):
-    assert set(ECHO_EXPECTATIONS) == {spec.name for spec in names.TOPICS}
+    assert set(ECHO_EXPECTATIONS) == {
+        spec.name for spec in names.TOPICS
+        if importlib.util.find_spec(spec.type_name.split('/')[0]) is not None}
     listener = StepLoopListener(ros_probe)
     with node_process('hexapod_terrain.terrain_node',
                       *_graph_args(f'terrain:={SPEC}', f'seed:={SEED}'), domain_id=ros_domain), \

@@ -8,6 +8,14 @@ stamp and body pose), the footholds, odometry and joint states; the URDF goes ou
 stance (same step and stamp); the safety interlock refuses anything that would put a foot on
 a forbidden cell or lose static stability, and nothing moves.  At the goal, at a deadlock or
 when ``max_steps`` is used up it stops executing and says so.
+
+Every executed step also goes out as the planned joint motion on
+``/hexapod/joint_trajectory`` (:mod:`hexapod_sim.joint_trajectory`), and, where tf2_msgs is
+installed, every stance as TF (``/tf``, ``/tf_static``; :mod:`hexapod_sim.frames`).  The
+``trajectory`` backend is the bridge to a real undercarriage: it sends the trajectory first,
+waits (up to ``feedback_timeout`` seconds) for ``/hexapod/joint_states`` from the
+controller to reach its last point, and only then takes the step as executed; it publishes
+no joint states of its own.
 """
 
 from __future__ import annotations
@@ -22,10 +30,13 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
-                                         odometry_to_msg, step_outcome_to_msg)
+                                         odometry_to_msg, step_outcome_to_msg, yaw_to_quaternion)
+from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
+from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
 from hexapod_msgs_py.domain import GaitDecision, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
@@ -35,11 +46,14 @@ from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .backends import Backend, make_backend
 from .config import SimConfig
+from .frames import body_transform, stance_transforms, UrdfTree
+from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
+from .outcome import SimOutcome
 from .urdf import urdf_string
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
 _SIM_LIMITS: dict[str, dict[str, Any]] = {
-    'backend': {'choices': ('pybullet', 'kinematic')},
+    'backend': {'choices': ('pybullet', 'kinematic', 'trajectory')},
     'step_duration': {'minimum': 0.05, 'maximum': 30.0},
     'settle_duration': {'minimum': 0.0, 'maximum': 10.0},
     'lift_fraction': {'minimum': 0.01, 'maximum': 0.49},
@@ -57,6 +71,8 @@ PARAMS = (
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
     Param('frames_dir', '', "write camera frames (PNG) here during a PyBullet walk; '' = none"),
     Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02),
+    Param('feedback_timeout', 5.0, 'trajectory backend: seconds to wait for the joint states '
+          'to reach the end of a step', minimum=0.1, maximum=600.0),
 )
 
 
@@ -88,8 +104,30 @@ class SimNode(Node):
                                                 qos_for_topic(names.JOINT_STATES_TOPIC))
         self.description_pub = self.create_publisher(String, names.ROBOT_DESCRIPTION_TOPIC,
                                                      qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC))
-        self.description_pub.publish(
-            String(data=urdf_string(load_geometry(self.values['geometry_file']))))
+        self.trajectory_pub = self.create_publisher(JointTrajectory, names.JOINT_TRAJECTORY_TOPIC,
+                                                    qos_for_topic(names.JOINT_TRAJECTORY_TOPIC))
+        self.tf_pub = self.tf_static_pub = None
+        if tf_messages_available():
+            from tf2_msgs.msg import TFMessage
+            self.tf_pub = self.create_publisher(TFMessage, names.TF_TOPIC,
+                                                qos_for_topic(names.TF_TOPIC))
+            self.tf_static_pub = self.create_publisher(TFMessage, names.TF_STATIC_TOPIC,
+                                                       qos_for_topic(names.TF_STATIC_TOPIC))
+        # The trajectory backend's feedback from the controller.
+        self.pending: tuple[GaitDecision, FeedbackWait] | None = None
+        self.create_subscription(JointState, names.JOINT_STATES_TOPIC, self._on_joint_states,
+                                 qos_for_topic(names.JOINT_STATES_TOPIC))
+        self.create_timer(0.05, self._check_feedback)
+        self._publish_description()
+
+    def _publish_description(self) -> None:
+        """Publish the URDF (latched) and, with tf2_msgs, the static transforms."""
+        text = urdf_string(load_geometry(self.values['geometry_file']))
+        self.tree = UrdfTree.parse(text)
+        self.description_pub.publish(String(data=text))
+        if self.tf_static_pub is not None:
+            self.tf_static_pub.publish(transforms_to_msg(
+                self.tree.static_transforms(), stamp_ns=self.get_clock().now().nanoseconds))
 
     # -- set-up -------------------------------------------------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -99,7 +137,7 @@ class SimNode(Node):
         except ValueError as error:
             return str(error)
         try:
-            SimConfig(**{name: values[name] for name in SIM_KEYS})
+            SimConfig(**self._config_values(values))
         except ValueError as error:
             return str(error)
         rebuild = any(k in changes for k in (*SIM_KEYS, 'geometry_file'))
@@ -111,8 +149,19 @@ class SimNode(Node):
     def _on_terrain(self, terrain: Terrain) -> None:
         self._build()
 
+    @staticmethod
+    def _config_values(values: dict[str, Any]) -> dict[str, Any]:
+        config = {name: values[name] for name in SIM_KEYS}
+        if config['backend'] == 'trajectory':
+            config['backend'] = 'kinematic'  # its bookkeeping: the stance the controller reached
+        return config
+
     def _config(self) -> SimConfig:
-        return SimConfig(**{name: self.values[name] for name in SIM_KEYS})
+        return SimConfig(**self._config_values(self.values))
+
+    @property
+    def _backend_name(self) -> str:
+        return self._config().backend
 
     def _build(self) -> None:
         """(Re)create the model and backend for the current terrain and reset the walk."""
@@ -122,11 +171,12 @@ class SimNode(Node):
         geometry = load_geometry(self.values['geometry_file'])
         self.model = WalkingModel(self.assembler.terrain, geometry)
         options = self._config().backend_options()
+        self.pending = None
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
             options.update(on_frame=self._frame_writer(),
                            frame_interval=self.values['frame_interval'])
         try:
-            self.backend = make_backend(self.values['backend'], self.model, **options)
+            self.backend = make_backend(self._backend_name, self.model, **options)
             self.backend.reset()
         except Exception as error:  # noqa: BLE001 - report, keep the node alive for a new terrain
             self.get_logger().error(f'cannot set the robot up on this terrain: {error}')
@@ -174,10 +224,73 @@ class SimNode(Node):
             self.get_logger().info(f'ignored a gait decision: '
                                    f'the walk has ended ({self.finished})')
             return
+        if self.values['backend'] == 'trajectory':
+            self._send_trajectory(decision)
+            return
         self._execute(decision)
 
-    def _execute(self, decision: GaitDecision) -> None:
+    # -- the trajectory backend ---------------------------------------------------------------
+    def _plan_trajectory(self, decision: GaitDecision) -> JointTrajectoryPlan:
+        """Return the joint trajectory of a decision from the current stance."""
+        lift_height = self.values['lift_height']
+        plan = step_plan(self.model, decision, feet=self.backend.feet,
+                         body=self.backend.body_position, yaw=self.backend.body_rpy[2],
+                         lift_height=None if lift_height < 0 else lift_height,
+                         lift_fraction=self.values['lift_fraction'])
+        return sample_joint_trajectory(self.backend.kinematics, plan,
+                                       duration=self.values['step_duration'])
+
+    def _publish_trajectory(self, trajectory: JointTrajectoryPlan) -> None:
+        self.trajectory_pub.publish(joint_trajectory_to_msg(
+            trajectory.joint_names, trajectory.times, trajectory.positions,
+            trajectory.velocities))
+
+    def _send_trajectory(self, decision: GaitDecision) -> None:
+        """Check the decision, send its trajectory and wait for the controller's feedback."""
+        if self.pending is not None:
+            self.get_logger().warning(f'dropped a gait decision for step {decision.step}: '
+                                      'the previous step is still being executed')
+            return
+        verdict = self.backend.check(decision)
+        if not verdict.ok:
+            self._publish_stance(self.backend._refused(decision, verdict).to_step_outcome())
+            return
+        trajectory = self._plan_trajectory(decision)
+        self._publish_trajectory(trajectory)
+        deadline = self._now() + self.values['feedback_timeout']
+        self.pending = (decision, FeedbackWait(trajectory.positions[-1], trajectory.joint_names,
+                                               deadline=deadline))
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        if self.pending is None or self.values['backend'] != 'trajectory':
+            return
+        decision, wait = self.pending
+        if wait.reached(list(msg.name), list(msg.position)):
+            self.pending = None
+            self._execute(decision, published=True)
+
+    def _check_feedback(self) -> None:
+        if self.pending is None or not self.pending[1].expired(self._now()):
+            return
+        decision, wait = self.pending
+        self.pending = None
+        reason = (f'trajectory: the joint states did not reach the end of the step within '
+                  f'{self.values["feedback_timeout"]:g} s (worst joint off by {wait.worst:.3f} '
+                  f'rad)' if wait.worst < float('inf') else
+                  f'trajectory: no joint states on {names.JOINT_STATES_TOPIC} within '
+                  f'{self.values["feedback_timeout"]:g} s')
+        self.get_logger().error(f'step {decision.step} not executed: {reason}')
+        self._publish_stance(_not_executed(decision, reason, self.backend))
+
+    # -- execution ----------------------------------------------------------------------------
+    def _execute(self, decision: GaitDecision, *, published: bool = False) -> None:
+        trajectory = None if published else self._plan_trajectory(decision)
         outcome = self.backend.execute(decision).to_step_outcome()
+        if outcome.executed and trajectory is not None:
+            self._publish_trajectory(trajectory)
         if outcome.executed:
             self.step += 1
             if outcome.reached_goal:
@@ -216,17 +329,36 @@ class SimNode(Node):
                                                     stamp_ns=self.stamp_ns))
         self.odom_pub.publish(odometry_to_msg(pose.x, pose.y, pose.yaw,
                                               outcome.body_advance / self.values['step_duration'],
-                                              self.stamp_ns))
-        joints = JointState(header=header_to_msg(self.stamp_ns, names.BASE_FRAME))
-        joints.name = list(self.backend.joint_names)
-        joints.position = [float(a) for a in self.backend.joint_positions]
-        self.joints_pub.publish(joints)
+                                              self.stamp_ns, z=self.backend.body_position[2]))
+        names_, positions = list(self.backend.joint_names), list(self.backend.joint_positions)
+        if self.values['backend'] != 'trajectory':  # there the controller reports the joints
+            joints = JointState(header=header_to_msg(self.stamp_ns, names.BASE_FRAME))
+            joints.name, joints.position = names_, [float(a) for a in positions]
+            self.joints_pub.publish(joints)
+        if self.tf_pub is not None:
+            x, y, z = self.backend.body_position
+            q = yaw_to_quaternion(pose.yaw)  # the odometry's orientation
+            body = body_transform(x, y, z, (q.x, q.y, q.z, q.w))
+            self.tf_pub.publish(transforms_to_msg(
+                stance_transforms(self.tree, body, names_, positions), stamp_ns=self.stamp_ns))
 
     def close(self) -> None:
         """Release the physics client."""
         if self.backend is not None:
             self.backend.close()
             self.backend = None
+
+
+def _not_executed(decision: GaitDecision, reason: str, backend: Backend) -> StepOutcome:
+    """Return the outcome of a step the undercarriage did not confirm: nothing moved."""
+    x, y, _ = backend.body_position
+    return SimOutcome(
+        step=decision.step, stamp_ns=decision.stamp_ns, executed=False, reason=reason,
+        body_advance=0.0, predicted_advance=float(decision.body_advance),
+        margin=backend._static_margin(), predicted_margin=float(decision.margin),
+        feet=backend.feet, body_position=backend.body_position, body_rpy=backend.body_rpy,
+        body_displacement=(0.0, 0.0, 0.0), touched_cells=tuple(() for _ in range(6)),
+        sim_time=0.0, wall_time=0.0, backend='trajectory').to_step_outcome()
 
 
 def main(args: Sequence[str] | None = None) -> int:

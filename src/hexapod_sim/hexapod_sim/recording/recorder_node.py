@@ -63,7 +63,8 @@ class RecorderNode(Node):
         self.skipped: set[str] = set()
         self.synthesize_tf = not tf_messages_available()
         self._tree: UrdfTree | None = None
-        self._odom: Any = None
+        #: Odometry and joint states by stance stamp, until both of a stance are in.
+        self._stance: dict[int, dict[str, Any]] = {}
         if self.synthesize_tf:
             for topic in (names.TF_TOPIC, names.TF_STATIC_TOPIC):
                 self.writer.add_topic(topic, TF_MESSAGE_TYPE, _channel_qos(
@@ -120,16 +121,22 @@ class RecorderNode(Node):
                 return
             self.writer.write_dict(names.TF_STATIC_TOPIC, transforms_to_dict(
                 self._tree.static_transforms(), stamp_ns=now), log_time_ns=now)
-        elif topic == names.ODOM_TOPIC:
-            self._odom = deserialize_message(data, message_class)
-        elif topic == names.JOINT_STATES_TOPIC and self._tree is not None \
-                and self._odom is not None:
-            joints = deserialize_message(data, message_class)
-            pose = self._odom.pose.pose
+        elif topic in (names.ODOM_TOPIC, names.JOINT_STATES_TOPIC):
+            # The odometry and the joint states of one stance share its stamp; they may
+            # arrive in either order.
+            msg = deserialize_message(data, message_class)
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self._stance.setdefault(stamp, {})[topic] = msg
+            for old in sorted(self._stance)[:-8]:
+                del self._stance[old]
+            pair = self._stance[stamp]
+            if self._tree is None or len(pair) < 2:
+                return
+            del self._stance[stamp]
+            pose, joints = pair[names.ODOM_TOPIC].pose.pose, pair[names.JOINT_STATES_TOPIC]
             body = body_transform(pose.position.x, pose.position.y, pose.position.z,
                                   (pose.orientation.x, pose.orientation.y,
                                    pose.orientation.z, pose.orientation.w))
-            stamp = joints.header.stamp.sec * 1_000_000_000 + joints.header.stamp.nanosec
             try:
                 transforms = stance_transforms(self._tree, body, joints.name, joints.position)
             except KeyError as error:

@@ -1,0 +1,144 @@
+"""The launcher records the graph into report/walk.mcap: topics, counts, content and TF.
+
+One short kinematic walk while a test node listens to the wire; the recording is then read
+back with the MCAP reader (``mcap_ros2``'s decoder) and checked against the step log the
+launcher wrote and against the messages the test node received.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message
+
+from hexapod_msgs_py import names
+from hexapod_msgs_py.bag import bag_topics, read_bag
+from hexapod_msgs_py.conversions import step_outcome_from_msg
+from hexapod_msgs_py.domain import FrameTransform
+from hexapod_msgs_py.echo import format_message
+from hexapod_msgs_py.legs import LEG_NAMES
+from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_planner.geometry import Geometry
+from hexapod_sim.frames import chain_to_root
+from rosenv import ros_environment, VENV_BIN
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+SPEC = 'minefield:length=2.5,density=4'
+STEPS = 6
+
+
+def _frame_transforms(msg):
+    return [FrameTransform(t.header.frame_id, t.child_frame_id,
+                           (t.transform.translation.x, t.transform.translation.y,
+                            t.transform.translation.z),
+                           (t.transform.rotation.x, t.transform.rotation.y,
+                            t.transform.rotation.z, t.transform.rotation.w))
+            for t in msg.transforms]
+
+
+@pytest.fixture(scope='module')
+def walk(tmp_path_factory):
+    """Run one short recorded walk while a test node listens; return what both saw."""
+    from rosenv import claim_domain_id, private_node
+    tmp = tmp_path_factory.mktemp('recorded_walk')
+    lease = claim_domain_id()
+    heard = []
+    try:
+        with private_node('recording_probe', domain_id=lease.domain_id) as probe:
+            probe.node.create_subscription(
+                DiagnosticArray, names.STEP_OUTCOME_TOPIC, heard.append,
+                qos_for_topic(names.STEP_OUTCOME_TOPIC))
+            command = [str(VENV_BIN / 'hexapod_launch'), '--terrain', SPEC, '--seed', '7',
+                       '--backend', 'kinematic', '--max-steps', str(STEPS),
+                       '--pretrain-passes', '0', '--report', str(tmp / 'report'), '--hold', '1']
+            with open(tmp / 'launcher.log', 'w') as out:
+                proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,
+                                        stdin=subprocess.DEVNULL,
+                                        env=ros_environment(lease.domain_id))
+                end = time.monotonic() + 150
+                while proc.poll() is None and time.monotonic() < end:
+                    probe.spin_for(0.1)
+                if proc.poll() is None:
+                    proc.send_signal(signal.SIGINT)
+                    proc.wait(20)
+            probe.spin_for(0.3)
+    finally:
+        lease.release()
+    log = (tmp / 'launcher.log').read_text()
+    return {'report': tmp / 'report', 'heard': heard, 'log': log, 'code': proc.returncode}
+
+
+def test_every_topic_of_the_graph_is_recorded(walk):
+    path = walk['report'] / 'walk.mcap'
+    assert path.exists(), walk['log']
+    topics = bag_topics(path)
+    wanted = {spec.name: spec.type_name for spec in names.TOPICS}
+    for topic, type_name in wanted.items():
+        assert topic in topics, (topic, sorted(topics))
+        assert topics[topic][0] == type_name
+        assert topics[topic][1] > 0, (topic, topics[topic])
+    assert '/rosout' in topics and 'recorded' in walk['log']
+
+
+def test_message_counts_match_the_step_log(walk):
+    steps = [json.loads(line) for line in (walk['report'] / 'steps.jsonl').read_text().splitlines()]
+    assert len(steps) == STEPS, walk['log']
+    counts = {topic: count for topic, (_, count) in bag_topics(
+        walk['report'] / 'walk.mcap').items()}
+    outcomes = [step_outcome_from_msg(r.message) for r in read_bag(
+        walk['report'] / 'walk.mcap', [names.STEP_OUTCOME_TOPIC])]
+    executed = [o for o in outcomes if o.executed]
+    assert [o.step for o in executed] == [record['step'] for record in steps]
+    # One stance before the walk and one after every step; one trajectory per step.
+    assert counts[names.FOOTHOLDS_TOPIC] == counts[names.LEG_STATE_TOPIC] == STEPS + 1
+    assert counts[names.JOINT_TRAJECTORY_TOPIC] == STEPS
+    assert counts[names.GAIT_DECISION_TOPIC] >= STEPS
+    assert counts[names.TF_STATIC_TOPIC] == 1
+    assert STEPS <= counts[names.TF_TOPIC] <= STEPS + 1
+
+
+def test_a_decoded_message_equals_what_was_published(walk):
+    path = walk['report'] / 'walk.mcap'
+    recorded = list(read_bag(path, [names.STEP_OUTCOME_TOPIC]))
+    assert walk['heard'], walk['log']
+    assert len(recorded) == len(walk['heard'])
+    for record, heard in zip(recorded, walk['heard']):
+        assert deserialize_message(record.data, DiagnosticArray) == heard
+        # The schema decoding (what Foxglove does) gives the same fields.
+        assert [s.name for s in record.message.status] == [s.name for s in heard.status]
+        assert [(v.key, v.value) for v in record.message.status[0].values] == [
+            (v.key, v.value) for v in heard.status[0].values]
+    echo = subprocess.run([str(VENV_BIN / 'hexapod_echo'), '--bag', str(path),
+                           names.STEP_OUTCOME_TOPIC, '--full'], capture_output=True, text=True,
+                          timeout=60, env=dict(os.environ))
+    assert echo.returncode == 0, echo.stderr
+    assert echo.stdout == ''.join(format_message(m, truncate_length=None) + '\n---\n'
+                                  for m in walk['heard'])
+
+
+def test_recorded_tf_puts_every_foot_on_its_foothold(walk):
+    path = walk['report'] / 'walk.mcap'
+    static = _frame_transforms(next(read_bag(path, [names.TF_STATIC_TOPIC])).message)
+    footholds = {}
+    for record in read_bag(path, [names.FOOTHOLDS_TOPIC]):
+        stamp = record.message.header.stamp
+        footholds[stamp.sec * 10**9 + stamp.nanosec] = [
+            (p.position.x, p.position.y, p.position.z) for p in record.message.poses]
+    radius = Geometry().foot_radius
+    checked = 0
+    for record in read_bag(path, [names.TF_TOPIC]):
+        stamp = record.message.transforms[0].header.stamp
+        feet = footholds[stamp.sec * 10**9 + stamp.nanosec]
+        transforms = static + _frame_transforms(record.message)
+        for leg, foot in enumerate(feet):
+            link = f'{LEG_NAMES[leg]}_foot_link'
+            position, _ = chain_to_root(transforms, link)
+            np.testing.assert_allclose(position, np.array(foot) + [0, 0, radius], atol=1e-3)
+        checked += 1
+    assert checked >= STEPS
