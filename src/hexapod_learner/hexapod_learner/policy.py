@@ -103,11 +103,21 @@ class ModelCache:
     """
 
     def __init__(self, model: WalkingModel, *, max_states: int = 200_000) -> None:
-        """Bind the memo to one model."""
-        self.model = model
+        """Bind the memo to one model (weakly: the cache lives as long as its model)."""
+        # A strong reference would keep the key of the WeakKeyDictionary below alive for
+        # ever (its value would hold it), so no model and none of its tables were ever freed.
+        self._model = weakref.ref(model)
         self.max_states = max_states
         self._keys: dict[WalkState, int] = {}
         self._infos: dict[WalkState, StanceInfo] = {}
+
+    @property
+    def model(self) -> WalkingModel:
+        """The model this memo belongs to."""
+        model = self._model()
+        if model is None:
+            raise ReferenceError('the walking model of this cache was freed')
+        return model
 
     def clear(self) -> None:
         """Forget every stance."""
