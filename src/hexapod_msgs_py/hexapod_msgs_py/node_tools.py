@@ -14,9 +14,14 @@ from typing import Any, Callable, Sequence
 
 
 def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str, str]:
-    """Return ``env`` (default: os.environ) with localhost-only discovery unless already chosen."""
+    """Return ``env`` (default: os.environ) with localhost-only discovery unless already chosen.
+
+    An empty ``ROS_AUTOMATIC_DISCOVERY_RANGE`` counts as unset, as in ``hexapod_echo`` (rmw
+    itself treats an empty value as the default, which is not localhost-only).
+    """
     target = os.environ if env is None else env
-    target.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if not target.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip():
+        target['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     return target
 
 
