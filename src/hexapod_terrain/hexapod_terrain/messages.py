@@ -9,7 +9,10 @@ The terrain node publishes, all with the same stamp (the time the terrain was lo
   namespace ``goal``), so that RViz shows them and every node learns them from the wire.
 
 :class:`TerrainAssembler` lets a node rebuild the :class:`Terrain` once all three messages of
-one stamp have arrived, whatever order the latched topics deliver them in.
+one stamp have arrived, whatever order the latched topics deliver them in, and applies the
+monotonic map-safety rule of :mod:`hexapod_terrain.map_guard`: the footprint map's
+``info.map_load_time`` is the walk epoch, and within one epoch a new map may add forbidden
+cells but never clear one.
 """
 
 from __future__ import annotations
@@ -20,22 +23,29 @@ from typing import Any, Callable
 import numpy as np
 
 from .grid import CellClass, Mine, Pose2D, Terrain
+from .map_guard import MapGuard, MapVerdict
 
 START_NAMESPACE = 'start'
 GOAL_NAMESPACE = 'goal'
 
 
-def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int) -> tuple[Any, Any, Any]:
-    """Return ``(OccupancyGrid, Image, MarkerArray)`` of a terrain, all stamped ``stamp_ns``."""
+def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int,
+                    epoch_ns: int | None = None) -> tuple[Any, Any, Any]:
+    """Return ``(OccupancyGrid, Image, MarkerArray)`` of a terrain, all stamped ``stamp_ns``.
+
+    ``epoch_ns`` (default: ``stamp_ns``) is the walk epoch, the grid's ``info.map_load_time``.
+    """
     from geometry_msgs.msg import Point, Pose, Vector3
     from std_msgs.msg import ColorRGBA
     from visualization_msgs.msg import Marker
 
     from hexapod_msgs_py.conversions import (elevation_to_msg, header_to_msg, mines_to_msg,
-                                             occupancy_grid_to_msg, yaw_to_quaternion)
+                                             occupancy_grid_to_msg, stamp_to_msg,
+                                             yaw_to_quaternion)
     origin = (terrain.origin.x, terrain.origin.y, terrain.origin.yaw)
     grid = occupancy_grid_to_msg(terrain.occupancy(), resolution=terrain.resolution,
                                  origin=origin, stamp_ns=stamp_ns)
+    grid.info.map_load_time = stamp_to_msg(stamp_ns if epoch_ns is None else epoch_ns)
     elevation = elevation_to_msg(terrain.elevation, stamp_ns=stamp_ns)
     markers = mines_to_msg([(m.x, m.y, m.radius) for m in terrain.mines], stamp_ns=stamp_ns)
     header = header_to_msg(stamp_ns, 'map')
@@ -94,18 +104,39 @@ def terrain_from_msgs(grid_msg: Any, elevation_msg: Any, markers_msg: Any, *,
 
 
 class TerrainAssembler:
-    """Keeps the latest terrain messages and yields a Terrain when one stamp's three are in."""
+    """Keeps the latest terrain messages and yields a Terrain when one stamp's three are in.
 
-    def __init__(self) -> None:
+    Each complete set passes the node's :class:`~hexapod_terrain.map_guard.MapGuard`
+    (``union=True`` for the simulator's interlock); :attr:`verdict` says what happened to the
+    last one, :attr:`new_walk` whether the current terrain began a new walk epoch.
+    """
+
+    def __init__(self, *, union: bool = False) -> None:
         """Start with nothing received."""
         self._latest: dict[str, Any] = {}
+        self.guard = MapGuard(union=union)
+        #: Stamp of the newest complete set received (adopted or not).
         self.stamp_ns: int | None = None
         self.terrain: Terrain | None = None
+        self.verdict: MapVerdict | None = None
+        #: Why the set completed by the last :meth:`add` was (partly) refused, or ''.
+        self.refusal = ''
+
+    @property
+    def epoch_ns(self) -> int | None:
+        """The walk epoch of the current terrain (the map's ``info.map_load_time``)."""
+        return self.guard.epoch_ns
+
+    @property
+    def new_walk(self) -> bool:
+        """Whether the last adopted map began a new walk epoch."""
+        return self.verdict is not None and self.verdict.new_walk
 
     def subscribe(self, node: Any, on_terrain: Callable[[Terrain], None]) -> None:
         """Subscribe ``node`` to the terrain topics; call ``on_terrain`` with each new terrain.
 
         A malformed message is logged on the node and dropped; the previous terrain stays.
+        A map refused by the monotonic rule is logged as an error.
         """
         from nav_msgs.msg import OccupancyGrid
         from sensor_msgs.msg import Image
@@ -115,11 +146,14 @@ class TerrainAssembler:
         from hexapod_msgs_py.qos import qos_for_topic
 
         def receive(kind: str, msg: Any) -> None:
+            self.refusal = ''
             try:
                 terrain = self.add(kind, msg)
             except ValueError as error:
                 node.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
                 return
+            if self.refusal:
+                node.get_logger().error(f'refused a new map: {self.refusal}')
             if terrain is not None:
                 on_terrain(terrain)
 
@@ -132,7 +166,9 @@ class TerrainAssembler:
     def add(self, kind: str, msg: Any) -> Terrain | None:
         """Store a message of ``kind`` ('grid', 'elevation', 'markers'); return a new Terrain or None.
 
-        Raises ValueError (and keeps the previous terrain) when the messages are malformed.
+        None also when the set is complete but the map guard kept the current terrain
+        (:attr:`verdict` says why).  Raises ValueError (and keeps the previous terrain) when
+        the messages are malformed.
         """  # noqa: E501 (summary line; shortening would reword it)
         from hexapod_msgs_py.conversions import stamp_from_msg
 
@@ -149,7 +185,13 @@ class TerrainAssembler:
         stamp = stamps.pop()
         if stamp == self.stamp_ns:
             return None
+        epoch = stamp_from_msg(self._latest['grid'].info.map_load_time)
         terrain = terrain_from_msgs(self._latest['grid'], self._latest['elevation'],
                                     self._latest['markers'])
-        self.stamp_ns, self.terrain = stamp, terrain
-        return terrain
+        self.stamp_ns = stamp
+        self.verdict = self.guard.admit(terrain, epoch)
+        self.refusal = self.verdict.refused
+        if not self.verdict.changed and not self.verdict.new_walk:
+            return None
+        self.terrain = self.verdict.terrain
+        return self.terrain

@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 CORE = ['grid', 'masks', 'footholds', 'noise', 'files', 'generators', 'complexity', 'render',
-        'tools.terrain_gen']
+        'tools.terrain_gen', 'map_guard']
 
 SCRIPT = f"""
 import sys
