@@ -26,35 +26,18 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_msgs_py.legs import index_to_action
-from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
-from hexapod_planner.model_params import model_from_values, MODEL_KEYS, MODEL_PARAMS
+from hexapod_planner.model_params import model_from_values, MODEL_KEYS
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
+from .node_params import NODE_PARAMS, PARAMS
 from .policy import best_by_heuristic, Decision
 from .tables import TableError
-
-#: Parameters of the node itself; the learner's own come from LearnerConfig.
-NODE_PARAMS = (
-    Param('auto_decide', True, 'decide as soon as a new leg state arrives'),
-    *MODEL_PARAMS,
-)
-
-
-def learner_params() -> tuple[Param, ...]:
-    """Return every parameter: the node's and LearnerConfig's (dotted names), typed defaults."""
-    params = list(NODE_PARAMS)
-    for name, default in LearnerConfig().to_parameters().items():
-        params.append(Param(name, default, f'learner configuration {name} '
-                            '(see config/hexapod_learner.yaml)'))
-    return tuple(params)
-
-
-PARAMS = learner_params()
 
 
 class LearnerNode(Node):

@@ -42,21 +42,29 @@ _SIM_LIMITS: dict[str, dict[str, Any]] = {
     'backend': {'choices': ('pybullet', 'kinematic')},
     'step_duration': {'minimum': 0.05, 'maximum': 30.0},
     'settle_duration': {'minimum': 0.0, 'maximum': 10.0},
+    'lift_height': {'minimum': -1.0, 'maximum': 0.5},
     'lift_fraction': {'minimum': 0.01, 'maximum': 0.49},
     'time_step': {'minimum': 1e-4, 'maximum': 0.05},
-    'control_every': {'minimum': 1}, 'sense_every': {'minimum': 1},
-    'position_gain': {'minimum': 0.0}, 'friction': {'minimum': 0.0},
-    'stance_tolerance': {'minimum': 0.0},
+    'control_every': {'minimum': 1, 'maximum': 1000},
+    'sense_every': {'minimum': 1, 'maximum': 1000},
+    'position_gain': {'minimum': 0.0, 'maximum': 10.0},
+    'friction': {'minimum': 0.0, 'maximum': 10.0},
+    'hole_depth': {'minimum': 0.0, 'maximum': 2.0},
+    'obstacle_height': {'minimum': 0.0, 'maximum': 2.0},
+    # A stance foot that may move more than this is no stance foot (10 cm at most).
+    'stance_tolerance': {'minimum': 0.0, 'maximum': 0.1},
 }
 #: Every SimConfig field is a parameter (see config/hexapod_sim.yaml for each one's meaning).
 SIM_KEYS = tuple(f.name for f in fields(SimConfig))
 PARAMS = (
     *(Param(name, getattr(SimConfig(), name), f'undercarriage setting {name} '
             '(see config/hexapod_sim.yaml)', **_SIM_LIMITS.get(name, {})) for name in SIM_KEYS),
-    Param('max_steps', 200, 'steps executed before the node stops executing', minimum=1),
+    Param('max_steps', 200, 'steps executed before the node stops executing', minimum=1,
+          maximum=1_000_000),
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
     Param('frames_dir', '', "write camera frames (PNG) here during a PyBullet walk; '' = none"),
-    Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02),
+    Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02,
+          maximum=60.0),
 )
 
 

@@ -27,13 +27,16 @@ from hexapod_msgs_py.qos import latched_qos
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
 from .messages import terrain_to_msgs
+from .walk_bounds import check_walk
 
 PARAMS = (
     Param('terrain', '', 'map_server YAML file or generator spec (e.g. minefield:seed=3); '
-          "'' is the embedded default course"),
-    Param('seed', 7, 'seed of a generated terrain', minimum=0),
-    Param('start', '', "start pose override 'X,Y,YAW' in the map frame; '' keeps the terrain's"),
-    Param('goal_x', float('inf'), "goal line override x (m); inf keeps the terrain's"),
+          "'' is the embedded default course; LoadMap sets it to the map it loaded"),
+    Param('seed', 7, 'seed of a generated terrain', minimum=0, maximum=2 ** 31 - 1),
+    Param('start', '', "start pose override 'X,Y[,YAW]' (m, rad) inside the map; '' keeps the "
+          "terrain's"),
+    Param('goal_x', float('inf'), 'goal line override x (m), ahead of the start; inf keeps the '
+          "terrain's", minimum=-1e6, maximum=float('inf')),
 )
 
 
@@ -42,7 +45,7 @@ def load_from_values(values: dict[str, Any]) -> Terrain:
     start = Pose2D.parse(values['start']) if values['start'] else None
     goal = values['goal_x'] if values['goal_x'] != float('inf') else None
     spec = values['terrain'] or str(default_terrain_path())
-    return load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed'])
+    return check_walk(load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed']))
 
 
 class TerrainNode(Node):
