@@ -40,6 +40,7 @@ from PIL import Image, UnidentifiedImageError
 import yaml
 
 from .grid import CellClass, disc_mask, Mine, OCCUPANCY_OF_CLASS, Pose2D, Terrain, TerrainError
+from .limits import check_cells, check_resolution, MAX_CELLS
 
 REQUIRED_KEYS = ('image', 'resolution', 'origin', 'negate', 'occupied_thresh', 'free_thresh')
 MODES = ('trinary', 'scale', 'raw')
@@ -53,6 +54,8 @@ SAVE_FREE_THRESH = 0.196
 PIXEL_FREE, PIXEL_UNKNOWN, PIXEL_OCCUPIED = 254, 205, 0
 DEFAULT_ELEVATION_SCALE = 0.001
 ELEVATION_LEVELS = 65535
+#: Largest terrain YAML read (its mine list included); the images have their own limit.
+MAX_YAML_BYTES = 16 * 1024 * 1024
 
 
 def default_terrain_path() -> Path:
@@ -61,6 +64,25 @@ def default_terrain_path() -> Path:
 
 
 # -- loading -----------------------------------------------------------------------------------
+def _kind(value: Any) -> str:
+    """Describe a value read from a file without echoing its text (numbers are shown).
+
+    A LoadMap request may name any file the node can read; its error reply must not carry
+    that file's content back to the caller.
+    """
+    if isinstance(value, bool):
+        return f'the boolean {value}'
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return 'text'
+    if isinstance(value, (list, tuple)):
+        return f'a list of {len(value)} item(s)'
+    if isinstance(value, dict):
+        return 'a mapping'
+    return 'nothing' if value is None else type(value).__name__
+
+
 class _Reader:
     """Validates the keys of one terrain YAML; every error names the file."""
 
@@ -92,9 +114,9 @@ class _Reader:
             try:
                 value = float(value)
             except ValueError:
-                raise self.fail(f'{key}: expected a number, got {value!r}') from None
+                raise self.fail(f'{key}: expected a number, got text') from None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(f'{key}: expected a number, got {value!r}')
+            raise self.fail(f'{key}: expected a number, got {_kind(value)}')
         if not math.isfinite(value):
             raise self.fail(f'{key}: expected a finite number, got {value!r}')
         return float(value)
@@ -104,14 +126,14 @@ class _Reader:
         value = self.require(key)
         wanted = ' or '.join(str(count) for count in counts)
         if not isinstance(value, (list, tuple)) or len(value) not in counts:
-            raise self.fail(f'{key}: expected a list of {wanted} numbers, got {value!r}')
+            raise self.fail(f'{key}: expected a list of {wanted} numbers, got {_kind(value)}')
         return [self.number(f'{key}[{i}]', item) for i, item in enumerate(value)]
 
     def string(self, key: str) -> str:
         """Return a non-empty string."""
         value = self.require(key)
         if not isinstance(value, str) or not value.strip():
-            raise self.fail(f'{key}: expected a non-empty string, got {value!r}')
+            raise self.fail(f'{key}: expected a non-empty string, got {_kind(value)}')
         return value
 
     def image_path(self, key: str) -> Path:
@@ -126,8 +148,16 @@ class _Reader:
             raise self.fail(f'{key} {path}: no such image file')
         try:
             with Image.open(path) as opened:
+                # The header gives the size: refuse a huge image before decoding a pixel.
+                width, height = opened.size
+                check_cells(width, height, f'{key} {path}')
                 opened.load()
                 image = opened.copy()
+        except Image.DecompressionBombError:
+            raise self.fail(f'{key} {path}: the image claims more than the {MAX_CELLS:,} pixels '
+                            'this package accepts') from None
+        except TerrainError as error:
+            raise self.fail(str(error)) from None
         except (UnidentifiedImageError, OSError, ValueError) as error:
             raise self.fail(f'{key} {path}: cannot read the image: {error}') from None
         if image.mode not in modes:
@@ -141,11 +171,20 @@ def _read_document(path: Path) -> dict:
     if not path.is_file():
         raise TerrainError(f'{path}: no such terrain file')
     try:
+        if path.stat().st_size > MAX_YAML_BYTES:
+            raise TerrainError(f'{path}: larger than the {MAX_YAML_BYTES:,} bytes a terrain '
+                               'YAML may have')
         doc = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except (OSError, UnicodeDecodeError) as error:
-        raise TerrainError(f'{path}: cannot read the terrain file: {error}') from None
+    except UnicodeDecodeError:
+        raise TerrainError(f'{path}: not a terrain file (not UTF-8 text)') from None
+    except OSError as error:
+        raise TerrainError(f'{path}: cannot read the terrain file: '
+                           f'{error.strerror or type(error).__name__}') from None
     except yaml.YAMLError as error:
-        raise TerrainError(f'{path}: not valid YAML: {error}') from None
+        # PyYAML's message quotes the offending lines: say where, never what.
+        mark = getattr(error, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise TerrainError(f'{path}: not valid YAML{where}') from None
     if not isinstance(doc, dict):
         raise TerrainError(f'{path}: expected a YAML mapping of map_server keys, '
                            f'got {type(doc).__name__}')
@@ -194,11 +233,11 @@ def _read_mines(reader: _Reader) -> tuple[Mine, ...]:
     if value is None:
         return ()
     if not isinstance(value, list):
-        raise reader.fail(f'mines: expected a list of [x, y, radius], got {value!r}')
+        raise reader.fail(f'mines: expected a list of [x, y, radius], got {_kind(value)}')
     mines = []
     for i, item in enumerate(value):
         if not isinstance(item, (list, tuple)) or len(item) != 3:
-            raise reader.fail(f'mines[{i}]: expected [x, y, radius], got {item!r}')
+            raise reader.fail(f'mines[{i}]: expected [x, y, radius], got {_kind(item)}')
         x, y, radius = (reader.number(f'mines[{i}]', part) for part in item)
         if radius < 0:
             raise reader.fail(f'mines[{i}]: radius must be >= 0, got {radius!r}')
@@ -259,10 +298,14 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
     resolution = reader.number('resolution')
     if resolution <= 0:
         raise reader.fail(f'resolution: must be > 0, got {resolution!r}')
+    try:
+        check_resolution(resolution, 'resolution')
+    except TerrainError as error:
+        raise reader.fail(str(error)) from None
     origin = Pose2D(*reader.numbers('origin', (3,)))
     negate_value = reader.require('negate')
     if not isinstance(negate_value, (bool, int)):
-        raise reader.fail(f'negate: expected 0 or 1, got {negate_value!r}')
+        raise reader.fail(f'negate: expected 0 or 1, got {_kind(negate_value)}')
     thresholds = {key: reader.number(key) for key in ('occupied_thresh', 'free_thresh')}
     for key, value in thresholds.items():
         if not 0.0 <= value <= 1.0:
@@ -272,7 +315,7 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
                           f'occupied_thresh ({thresholds["occupied_thresh"]})')
     mode = reader.doc.get('mode', 'trinary')
     if mode not in MODES:
-        raise reader.fail(f'mode: expected one of {", ".join(MODES)}, got {mode!r}')
+        raise reader.fail(f'mode: expected one of {", ".join(MODES)}, got {_kind(mode)}')
     image, _ = reader.image('image', MAP_IMAGE_MODES)
     from_map = np.flipud(_pixel_classes(image, negate=bool(negate_value), mode=mode,
                                         **thresholds))
@@ -291,10 +334,10 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
         goal_x = reader.number('goal_x')
     name = reader.doc.get('name', path.stem)
     if not isinstance(name, str):
-        raise reader.fail(f'name: expected a string, got {name!r}')
+        raise reader.fail(f'name: expected a string, got {_kind(name)}')
     metadata = reader.doc.get('metadata') or {}
     if not isinstance(metadata, dict):
-        raise reader.fail(f'metadata: expected a mapping, got {metadata!r}')
+        raise reader.fail(f'metadata: expected a mapping, got {_kind(metadata)}')
     try:
         terrain = Terrain(resolution=resolution, origin=origin, classes=classes,
                           elevation=elevation, mines=mines, start=start, goal_x=goal_x,

@@ -34,6 +34,7 @@ from .files import default_terrain_path, load_terrain
 from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
+from .limits import check_cells, check_features, check_resolution
 from .noise import smooth_field
 
 DEFAULT_SEED = 7
@@ -141,6 +142,9 @@ class _Canvas:
 def _canvas(*, length: float, width: float, resolution: float, seed: int) -> _Canvas:
     """Return an all-SAFE, flat terrain with start and goal, and the seeded generator."""
     _positive(length=length, width=width, resolution=resolution)
+    # Checked before numpy allocates the grid: length=1e6 must not be a MemoryError.
+    check_resolution(resolution, 'resolution')
+    check_cells(round(length / resolution), round(width / resolution), 'length x width')
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f'seed: expected an integer >= 0, got {seed!r}')
     need_width = 2 * (FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE)
@@ -278,6 +282,7 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
                  x_range: tuple[float, float], accept: Callable[[float], float] | None = None,
                  ) -> None:
     """Place ``count`` mines of ``radius`` over ``x_range`` (density thinned by ``accept``)."""
+    check_features(count, 'mines', 'density')
     base = _uniform_draw(canvas, x_range, lambda: radius, accept)
     spacing = canvas.terrain.resolution
     terrain = canvas.terrain
@@ -299,6 +304,7 @@ def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
                             x_range: tuple[float, float], radius_min: float, radius_max: float,
                             depth: float, rubble: float, height: float) -> None:
     """Place ``count`` features: discs of HOLE sunk by ``depth``, or raised OBSTACLE blocks."""
+    check_features(count, 'holes and rubble blocks', 'density')
     rng, terrain = canvas.rng, canvas.terrain
     ground = terrain.elevation.copy() if canvas.ground is None else canvas.ground
     draw = _uniform_draw(canvas, x_range, lambda: float(rng.uniform(radius_min, radius_max)))
@@ -433,6 +439,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
     top_row = canvas.start.y + FOOT_Y
     steps = np.arange(math.ceil(-top_row / pitch_y), math.floor((width - top_row) / pitch_y) + 1)
     ys = top_row + steps * pitch_y
+    check_features(len(xs) * len(ys), 'stones', 'stone_size and gap')
     stones = 0
     for y in ys:
         for x in xs:
