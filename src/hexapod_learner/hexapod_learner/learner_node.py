@@ -26,7 +26,8 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_msgs_py.legs import index_to_action
-from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
+from hexapod_msgs_py.node_tools import (declare_params, Param, param_values, run_node,
+                                        startup_parameter)
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
@@ -95,7 +96,8 @@ class LearnerNode(Node):
     def _learner_config(values: dict[str, Any]) -> LearnerConfig:
         own = {p.name for p in NODE_PARAMS}
         config = LearnerConfig().updated({k: v for k, v in values.items() if k not in own})
-        canonical_name(config.method)
+        with startup_parameter('method'):
+            canonical_name(config.method)
         return config
 
     def _on_params(self, changes: dict[str, Any]) -> str:

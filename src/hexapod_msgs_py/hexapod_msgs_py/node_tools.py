@@ -8,9 +8,12 @@ with a reason and the node keeps its old value.
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 import os
-from typing import Any, Callable, Sequence
+import signal
+import threading
+from typing import Any, Callable, Iterator, Sequence
 
 
 def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str, str]:
@@ -124,12 +127,53 @@ def node_help(name: str, description: str, params: Sequence[Param]) -> str:
     return '\n'.join(lines)
 
 
+class StartupError(ValueError):
+    """A node cannot start: the message names the parameter (or file) and the reason."""
+
+
+@contextlib.contextmanager
+def startup_parameter(name: str) -> Iterator[None]:
+    """Name the parameter ``name`` in any ValueError/OSError raised while a node starts up."""
+    try:
+        yield
+    except StartupError:
+        raise
+    except (ValueError, OSError) as error:
+        raise StartupError(f'parameter {name}: {error}') from None
+
+
+#: The signals a node's shutdown must not be cut short by (double Ctrl-C, ros2 launch).
+SHUTDOWN_SIGNALS = tuple(getattr(signal, name) for name in ('SIGINT', 'SIGTERM', 'SIGHUP')
+                         if hasattr(signal, name))
+
+
+def hold_signals() -> Callable[[], None]:
+    """Ignore SIGINT, SIGTERM and SIGHUP from now on; return the function that restores them.
+
+    Shutdown (above all a table save) then completes whole: a second Ctrl-C, or ros2 launch
+    forwarding SIGINT after the terminal did, no longer raises KeyboardInterrupt halfway
+    through it.  Only the main thread may change signal handlers; elsewhere this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    saved = {sig: signal.signal(sig, signal.SIG_IGN) for sig in SHUTDOWN_SIGNALS}
+
+    def restore() -> None:
+        for sig, handler in saved.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+    return restore
+
+
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
              name: str = '', description: str = '', params: Sequence[Param] = ()) -> int:
     """Run a node the Jazzy way: init, spin until Ctrl-C or shutdown, destroy, try_shutdown.
 
     ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
-    and returns without starting ROS.
+    and returns without starting ROS.  A node that cannot be built from its parameters
+    (ValueError or OSError from its constructor) logs one FATAL line with the reason and
+    returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
+    ``close``, ``destroy_node``, ``try_shutdown``) ignores further signals, and the exit
+    code is 0.
     """
     import sys
 
@@ -144,9 +188,18 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     default_discovery_environment()
     rclpy.init(args=None if args is None else ['node', *argv])
     node = None
+    code = 0
+    restore = None
     try:
-        node = factory()
-        rclpy.spin(node)
+        try:
+            node = factory()
+        except (ValueError, OSError) as error:
+            restore = hold_signals()
+            reason = ' '.join(str(error).split()) or type(error).__name__
+            rclpy.logging.get_logger(name or 'node').fatal(f'cannot start: {reason}')
+            code = 1
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:
@@ -155,10 +208,14 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         if rclpy.ok():
             raise
     finally:
-        if node is not None:
-            close = getattr(node, 'close', None)
-            if callable(close):
-                close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        restore = restore or hold_signals()
+        try:
+            if node is not None:
+                close = getattr(node, 'close', None)
+                if callable(close):
+                    close()
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            restore()
+    return code

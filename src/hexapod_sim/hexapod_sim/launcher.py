@@ -9,7 +9,8 @@ summary, a top-down picture of the walk, the learning curve and an animated GIF.
 
 Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
 refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
-130 interrupted.
+130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM, 129 by SIGHUP: each stops the nodes
+and writes the report (during the pretraining it just stops).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import time
 from typing import Any, Sequence
 
 from hexapod_msgs_py.node_tools import default_discovery_environment
-from .processes import NodeProcess, stop_all
+from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .walk_log import StepLog
 
 NODES = (
@@ -218,10 +219,12 @@ def run(args: argparse.Namespace) -> int:
         if args.hold > 0:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
-    except KeyboardInterrupt:
-        printer('hexapod_launch: interrupted, stopping the nodes')
-        code = EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:
+        code = getattr(stop, 'code', EXIT_INTERRUPTED)
+        printer(f'hexapod_launch: interrupted ({getattr(stop, "signal_name", "SIGINT")}), '
+                'stopping the nodes')
     finally:
+        hold_stop_signals()
         exits = stop_all(processes)
         if monitor is not None:
             with monitor.lock:
@@ -417,7 +420,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.max_steps <= 0:
         print('hexapod_launch: --max-steps must be positive', file=sys.stderr)
         return EXIT_USAGE
-    return run(args)
+    catch_stop_signals()
+    try:
+        return run(args)
+    except Interrupted as stop:
+        # Before the nodes started (the pretraining): nothing to stop, no walk to report.
+        print(f'hexapod_launch: interrupted ({stop.signal_name}) before the walk started',
+              file=sys.stderr)
+        return stop.code
 
 
 if __name__ == '__main__':

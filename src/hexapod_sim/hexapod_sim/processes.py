@@ -1,7 +1,14 @@
-"""Child processes of the launcher: start a node, prefix its output, stop it without orphans."""
+"""Child processes of the launcher: start a node, prefix its output, stop it without orphans.
+
+Each node runs in its own session (so a Ctrl-C in the terminal reaches the launcher only,
+which then stops the nodes in order), and on Linux asks the kernel to send it SIGTERM when
+the launcher dies (``prctl(PR_SET_PDEATHSIG)``), so even a SIGKILL of the launcher leaves no
+node behind: rclpy handles that SIGTERM like Ctrl-C.
+"""
 
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass, field
 import os
 import signal
@@ -9,7 +16,48 @@ import subprocess
 import sys
 import threading
 import time
-from typing import Callable, IO, Sequence
+from typing import Any, Callable, IO, Sequence
+
+
+#: prctl option of <linux/prctl.h>: the signal a process gets when its parent dies.
+PR_SET_PDEATHSIG = 1
+#: What a node gets when the launcher dies: rclpy shuts down cleanly on it.
+PARENT_DEATH_SIGNAL = signal.SIGTERM
+
+
+def _resolve_prctl() -> Callable[..., int] | None:
+    """Return libc's prctl, looked up now: the child after fork must not load libraries."""
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
+                      ctypes.c_ulong]
+    prctl.restype = ctypes.c_int
+    return prctl
+
+
+_PRCTL = _resolve_prctl()
+
+
+def die_with_parent() -> Callable[[], None] | None:
+    """Return a ``preexec_fn`` that ties the child's life to this process (None off Linux).
+
+    The kernel signals the child when the *thread* that forked it ends, so start children
+    from the main thread (the launcher does).
+    """
+    if _PRCTL is None:
+        return None
+    prctl, parent = _PRCTL, os.getpid()
+
+    def preexec() -> None:
+        prctl(PR_SET_PDEATHSIG, int(PARENT_DEATH_SIGNAL), 0, 0, 0)
+        if os.getppid() != parent:
+            # The parent died between fork and prctl: the signal will never come.
+            os.kill(os.getpid(), PARENT_DEATH_SIGNAL)
+    return preexec
 
 
 @dataclass
@@ -29,7 +77,8 @@ class NodeProcess:
         command = [sys.executable, '-u', '-m', self.module, '--ros-args', *self.ros_args]
         self.process = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-            env=self.env, text=True, bufsize=1, start_new_session=True)
+            env=self.env, text=True, bufsize=1, start_new_session=True,
+            preexec_fn=die_with_parent())
         self._reader = threading.Thread(target=self._pump, args=(self.process.stdout,),
                                         daemon=True)
         self._reader.start()
@@ -89,3 +138,44 @@ def stop_all(processes: Sequence[NodeProcess], timeout: float = 8.0) -> dict[str
             except subprocess.TimeoutExpired:
                 pass
     return {proc.name: proc.stop(timeout=1.0) for proc in processes}
+
+
+# -- the launcher's own signals -----------------------------------------------------------------
+#: Signals that stop the launcher the way Ctrl-C does.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT, SIGTERM or SIGHUP arrived; ``code`` is the exit code, 128 + the signal."""
+
+    def __init__(self, signum: int) -> None:
+        """Keep the signal's name and the exit code that reports it."""
+        self.signal_name = signal.Signals(signum).name
+        self.code = 128 + int(signum)
+        super().__init__(self.signal_name)
+
+
+def _raise_interrupted(signum: int, frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+def _already_stopping(signum: int, frame: Any) -> None:
+    # No print(): the main thread may hold the printer's lock while this handler runs.
+    os.write(2, f'hexapod_launch: {signal.Signals(signum).name} ignored, already '
+                'stopping the nodes\n'.encode())
+
+
+def catch_stop_signals() -> None:
+    """Make SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread, like SIGINT."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _raise_interrupted)
+
+
+def hold_stop_signals() -> None:
+    """From now on the stop signals only print that the launcher is already stopping.
+
+    The shutdown (stopping the nodes, writing the report) then runs to its end instead of
+    being cut off by a second Ctrl-C.
+    """
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _already_stopping)

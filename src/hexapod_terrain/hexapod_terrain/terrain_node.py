@@ -22,7 +22,7 @@ from sensor_msgs.msg import Image
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.node_tools import declare_params, Param, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, run_node, startup_parameter
 from hexapod_msgs_py.qos import latched_qos
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
@@ -61,7 +61,11 @@ class TerrainNode(Node):
         self.terrain: Terrain | None = None
         self.messages: tuple[Any, Any, Any] | None = None
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
-        self.publish(load_from_values(values))
+        with startup_parameter('start'):
+            Pose2D.parse(values['start']) if values['start'] else None
+        with startup_parameter('terrain'):
+            terrain = load_from_values(values)
+        self.publish(terrain)
 
     def publish(self, terrain: Terrain) -> None:
         """Make ``terrain`` current and publish its three messages with one new stamp."""

@@ -1,0 +1,185 @@
+"""Signals and processes: the launcher and the nodes stop cleanly and leave nothing behind.
+
+Process-level tests, each a short kinematic walk on a tiny terrain (or no walk at all):
+SIGTERM of ``hexapod_launch`` behaves like Ctrl-C (nodes stopped, report written, 143),
+SIGKILL leaves no node running (they die with their parent), SIGINT or SIGTERM during the
+pretraining stops without a traceback, a second signal during a node's shutdown does not cut
+it short, and a node with a bad start-up parameter logs one FATAL line and exits nonzero.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from rosenv import ros_environment, VENV_BIN, VENV_PYTHON
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+TERRAIN = 'flat:length=2'
+
+
+def _children(pid):
+    """Return the pids of the direct children of ``pid``."""
+    found = set()
+    for task in Path(f'/proc/{pid}/task').glob('*'):
+        try:
+            found |= {int(c) for c in (task / 'children').read_text().split()}
+        except OSError:
+            pass
+    return found
+
+
+def _alive(pid):
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != 'Z'
+
+
+def _start_launcher(tmp_path, domain, *args):
+    log = open(tmp_path / 'launcher.log', 'w')
+    command = [str(VENV_BIN / 'hexapod_launch'), '--backend', 'kinematic', '--terrain', TERRAIN,
+               '--report', str(tmp_path / 'report'), *args]
+    proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL, env=ros_environment(domain))
+    log.close()
+    return proc
+
+
+def _wait_for_line(proc, tmp_path, text, timeout=60.0):
+    """Wait until the launcher printed ``text``; return its children seen by then."""
+    end = time.monotonic() + timeout
+    children = set()
+    while time.monotonic() < end:
+        children |= _children(proc.pid)
+        if text in (tmp_path / 'launcher.log').read_text():
+            return children | _children(proc.pid)
+        assert proc.poll() is None, (tmp_path / 'launcher.log').read_text()
+        time.sleep(0.1)
+    proc.kill()
+    pytest.fail(f'no {text!r} within {timeout} s: {(tmp_path / "launcher.log").read_text()}')
+
+
+def _assert_gone(pids, timeout=15.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and any(_alive(pid) for pid in pids):
+        time.sleep(0.2)
+    left = [pid for pid in pids if _alive(pid)]
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f'node processes left running: {left}'
+
+
+def test_sigterm_of_the_launcher_stops_the_nodes_and_writes_the_report(tmp_path, ros_domain):
+    proc = _start_launcher(tmp_path, ros_domain, '--pretrain-passes', '0', '--hold', '60')
+    children = _wait_for_line(proc, tmp_path, 'holding the graph up')
+    assert len(children) == 4
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(40) == 143
+    output = (tmp_path / 'launcher.log').read_text()
+    assert 'interrupted (SIGTERM), stopping the nodes' in output
+    assert 'Traceback' not in output
+    summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
+    assert summary['exit_code'] == 143 and summary['reached_goal']
+    # Each node was stopped with SIGINT, shut down cleanly and exited 0.
+    assert set(summary['node_exit_codes'].values()) == {0}
+    _assert_gone(children)
+
+
+def test_sigkill_of_the_launcher_takes_the_nodes_with_it(tmp_path, ros_domain):
+    proc = _start_launcher(tmp_path, ros_domain, '--pretrain-passes', '0', '--hold', '60')
+    children = _wait_for_line(proc, tmp_path, 'holding the graph up')
+    assert len(children) == 4
+    proc.kill()
+    proc.wait(10)
+    _assert_gone(children)
+
+
+@pytest.mark.parametrize('sig,code', [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_the_pretraining_stops_cleanly(tmp_path, ros_domain, sig, code):
+    proc = _start_launcher(tmp_path, ros_domain, '--method', 'q', '--pretrain-passes', '100000')
+    _wait_for_line(proc, tmp_path, 'pass ')
+    proc.send_signal(sig)
+    assert proc.wait(30) == code
+    output = (tmp_path / 'launcher.log').read_text()
+    assert 'Traceback' not in output and 'KeyboardInterrupt' not in output
+    assert f'interrupted ({signal.Signals(sig).name}) before the walk started' in output
+
+
+SLOW_SHUTDOWN = textwrap.dedent("""
+    import os, signal, sys, time
+    from pathlib import Path
+    from rclpy.node import Node
+    from hexapod_msgs_py.node_tools import run_node
+
+    out, first = Path(sys.argv[1]), getattr(signal, sys.argv[2])
+
+    class SlowShutdown(Node):
+        def __init__(self):
+            super().__init__('slow_shutdown')
+            self.create_timer(0.2, lambda: os.kill(os.getpid(), first))
+
+        def close(self):
+            # Signals in the middle of the save, as double Ctrl-C or ros2 launch send them.
+            with open(out, 'w') as stream:
+                for i, sig in enumerate((signal.SIGINT, signal.SIGTERM, signal.SIGINT)):
+                    os.kill(os.getpid(), sig)
+                    time.sleep(0.05)
+                    stream.write(f'{i}\\n')
+            out.with_suffix('.closed').touch()
+
+        def destroy_node(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            super().destroy_node()
+            out.with_suffix('.destroyed').touch()
+
+    raise SystemExit(run_node(SlowShutdown, []))
+""")
+
+
+@pytest.mark.parametrize('first', ['SIGINT', 'SIGTERM'])
+def test_a_second_signal_does_not_cut_a_nodes_shutdown_short(tmp_path, ros_domain, first):
+    script = tmp_path / 'slow.py'
+    script.write_text(SLOW_SHUTDOWN)
+    out = tmp_path / 'table.txt'
+    done = subprocess.run([str(VENV_PYTHON), str(script), str(out), first], capture_output=True,
+                          text=True, timeout=60, env=ros_environment(ros_domain))
+    assert done.returncode == 0, done.stderr
+    assert 'Traceback' not in done.stderr
+    assert out.read_text() == '0\n1\n2\n'
+    assert out.with_suffix('.closed').exists() and out.with_suffix('.destroyed').exists()
+
+
+def test_a_bad_start_up_parameter_is_one_fatal_line_and_a_nonzero_exit(ros_domain):
+    cases = [('hexapod_learner.learner_node', 'method:=bogus', 'parameter method'),
+             ('hexapod_terrain.terrain_node', 'terrain:=/missing.yaml', 'parameter terrain'),
+             ('hexapod_terrain.terrain_node', 'goal_x:=nan', 'parameter goal_x'),
+             ('hexapod_sim.sim_node', 'backend:=warp', 'parameter backend')]
+    for module, value, named in cases:
+        done = subprocess.run([str(VENV_PYTHON), '-m', module, '--ros-args', '-p', value],
+                              capture_output=True, text=True, timeout=60,
+                              env=ros_environment(ros_domain))
+        output = done.stdout + done.stderr
+        fatal = [line for line in output.splitlines() if '[FATAL]' in line]
+        assert done.returncode == 1, (value, output)
+        assert len(fatal) == 1 and named in fatal[0], (value, output)
+        assert 'Traceback' not in output, (value, output)
+
+
+def test_the_launcher_children_get_the_parent_death_signal():
+    # The preexec_fn asks the kernel for SIGTERM on the parent's death; read it back.
+    probe = ('import ctypes, signal; v = ctypes.c_int(); '
+             'ctypes.CDLL(None).prctl(2, ctypes.byref(v), 0, 0, 0); print(v.value)')
+    from hexapod_sim.processes import die_with_parent
+    done = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True,
+                          timeout=30, preexec_fn=die_with_parent())
+    assert int(done.stdout) == signal.SIGTERM
