@@ -41,6 +41,13 @@ class Geometry:
     workspace_offset_x: tuple[float, float, float] = (0.0, 0.0, 0.0)
     #: How far a foot may land beside its nominal track, either side.
     lateral_reach: float = 0.04
+    #: How far outward beyond its nominal track a foot may stand while the robot turns in
+    #: place: the 2-D leg workspace of a turn (:meth:`Geometry.turn_workspace`) spans the
+    #: along-track workspace times ``lateral_reach`` inward and this much outward.  The
+    #: straight walk never uses it.  hexapod_sim's tests check that the URDF's joints and
+    #: limits reach the whole region (IK) with the foot at its standing height give or take
+    #: the step height, and lifted by the lift height.
+    turn_outer_reach: float = 0.08
     #: Radius of the foot's contact pad.
     foot_radius: float = 0.02
     #: Largest height difference between the old and the new foothold of a swing leg.
@@ -80,8 +87,8 @@ class Geometry:
         for name in positive:
             if getattr(self, name) <= 0:
                 raise GeometryError(f'geometry.{name}: must be > 0, got {getattr(self, name)!r}')
-        for name in ('lateral_reach', 'max_step_height', 'max_foot_roughness', 'stability_margin',
-                     'lift_height', 'mount_y'):
+        for name in ('lateral_reach', 'turn_outer_reach', 'max_step_height',
+                     'max_foot_roughness', 'stability_margin', 'lift_height', 'mount_y'):
             if getattr(self, name) < 0:
                 raise GeometryError(f'geometry.{name}: must be >= 0, got {getattr(self, name)!r}')
         if len(self.mount_x) != 3 or len(self.workspace_offset_x) != 3:
@@ -93,6 +100,14 @@ class Geometry:
         if self.foot_y <= self.mount_y:
             raise GeometryError(f'geometry.foot_y: must exceed mount_y ({self.mount_y}), '
                                 f'got {self.foot_y}')
+        if self.turn_outer_reach < self.lateral_reach:
+            raise GeometryError('geometry.turn_outer_reach: must be >= lateral_reach '
+                                f'({self.lateral_reach}) so that every straight-walk stance '
+                                f'lies in the turn workspace, got {self.turn_outer_reach}')
+        if self.foot_y - self.lateral_reach <= self.mount_y:
+            raise GeometryError(f'geometry.lateral_reach: the inner edge of the workspace '
+                                f'(foot_y - lateral_reach) must lie outside mount_y '
+                                f'({self.mount_y}), got {self.lateral_reach}')
         if (int(self.safety_margin_cells) != self.safety_margin_cells
                 or self.safety_margin_cells < 0):
             raise GeometryError(f'geometry.safety_margin_cells: expected an integer >= 0, '
@@ -121,6 +136,21 @@ class Geometry:
         centre = self.mount_x[self.pair(leg)] + self.workspace_offset_x[self.pair(leg)]
         half = self.workspace_length / 2
         return centre - half, centre + half
+
+    def turn_workspace(self, leg: int) -> tuple[float, float, float, float]:
+        """Return the 2-D leg workspace of a turn as ``(x_min, x_max, y_min, y_max)``, body frame.
+
+        Along the body it is the straight walk's workspace; across it reaches
+        ``lateral_reach`` inward of the nominal track and ``turn_outer_reach`` outward.  It
+        contains every foot position of the 1-D workspace (the track within
+        ``lateral_reach``), so a turn can start from and end in a straight-walk stance.
+        """
+        back, front = self.workspace(leg)
+        inner = self.foot_y - self.lateral_reach
+        outer = self.foot_y + self.turn_outer_reach
+        if self.side(leg) > 0:
+            return back, front, inner, outer
+        return back, front, -outer, -inner
 
     def nominal_foot(self, leg: int) -> tuple[float, float]:
         """Return the foot at its workspace centre on its nominal track, body frame."""

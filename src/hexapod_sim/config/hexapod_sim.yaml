@@ -45,6 +45,7 @@ sim_node:
       workspace_length: 0.2
       workspace_offset_x: [0.0, 0.0, 0.0]
       lateral_reach: 0.04
+      turn_outer_reach: 0.08
       foot_radius: 0.02
       max_step_height: 0.06
       max_foot_roughness: 0.03

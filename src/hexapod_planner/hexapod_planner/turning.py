@@ -1,0 +1,376 @@
+"""Turning in place: statically stable steps that turn the body about its centre.
+
+The straight walk keeps each foot on its track, so it cannot change the heading.  A turn is a
+sequence of :class:`TurnStep`: a set of legs lifts (at least three stay down, with the
+stability margin of the straight walk), the body rotates about its centre while they swing,
+and each swing foot lands on a foothold of the same :class:`~.footholds.FootholdMap` the
+walking model uses, inside its 2-D leg workspace (:meth:`~.geometry.Geometry.turn_workspace`)
+of the body's new pose and within the step height of where it lifted.  The stance feet stay
+inside their workspaces during the whole rotation; that is checked exactly over the arc each
+stance foot describes in the body frame (a foot can leave a rectangle between two poses that
+both hold it), and the stability margin is checked at poses no more than a degree apart.
+
+:func:`plan_turn` searches these steps depth first, greedily (the largest rotation first,
+each swing foot where it allows the most further rotation, landing on its final foothold as
+soon as that holds for the rest of the turn) and backtracks on a dead end.  The turn ends in
+the stance the walking model of the new heading starts from, so the next straight segment
+starts from it:
+``WalkingModel(terrain, geometry, start=Pose2D(x, y, target_yaw)).initial_state()``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS, swing_legs
+from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
+from .actions import stable_actions
+from .footholds import FootholdMap
+from .geometry import Geometry
+from .stability import stability_margin
+
+Point3 = tuple[float, float, float]
+#: Largest rotation between two poses at which the margin is evaluated, radians.
+MARGIN_SAMPLE_ANGLE = math.radians(1.0)
+#: Largest body translation between two such poses, metres (the interlock's measured start
+#: pose may be a few millimetres from the planned centre).
+MARGIN_SAMPLE_DISTANCE = 0.005
+#: Numerical slack on the workspace and margin tests, metres.
+TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class TurnStep:
+    """One step of a turn in place (map frame; legs in the order R1, L1, R2, L2, R3, L3)."""
+
+    #: Leg indices that swing (sorted); the others carry the body.
+    lifted: tuple[int, ...]
+    body_before: Pose2D
+    #: The body rotates about its centre: x and y as before.
+    body_after: Pose2D
+    feet_before: tuple[Point3, ...]
+    feet_after: tuple[Point3, ...]
+    #: Smallest static stability margin of the stance feet during the step, metres.
+    margin: float
+
+    @property
+    def rotation(self) -> float:
+        """Signed body rotation of the step, radians."""
+        return self.body_after.yaw - self.body_before.yaw
+
+
+class TurnError(ValueError):
+    """No safe, statically stable turn exists (message says why)."""
+
+
+# -- frames and the 2-D workspace --------------------------------------------------------------
+def to_body(point: Sequence[float], body: Pose2D) -> tuple[float, float]:
+    """Return a map point's (x, y) in the body frame of ``body``."""
+    dx, dy = point[0] - body.x, point[1] - body.y
+    cos, sin = math.cos(body.yaw), math.sin(body.yaw)
+    return cos * dx + sin * dy, -sin * dx + cos * dy
+
+
+def to_map(local: Sequence[float], body: Pose2D) -> tuple[float, float]:
+    """Return a body-frame point's (x, y) in the map frame."""
+    cos, sin = math.cos(body.yaw), math.sin(body.yaw)
+    return body.x + cos * local[0] - sin * local[1], body.y + sin * local[0] + cos * local[1]
+
+
+def workspace_excess(geometry: Geometry, leg: int, local: Sequence[float]) -> float:
+    """Return how far a body-frame foot lies outside its leg's turn workspace (0 inside), metres."""  # noqa: E501 (one-line summary; shortening would reword it)
+    x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
+    return max(0.0, x_min - local[0], local[0] - x_max, y_min - local[1], local[1] - y_max)
+
+
+def sweep_excess(geometry: Geometry, leg: int, point: Sequence[float], body: Pose2D,
+                 yaw_end: float) -> float:
+    """Return the largest workspace excess of a fixed map foot while the body turns to ``yaw_end``.
+
+    Exact: in the body frame the foot moves on a circle about the body centre, so each
+    coordinate is a sinusoid of the rotation; its extremes over the turn lie at the two ends
+    or where the foot crosses a body axis, and those poses are all evaluated.
+    """  # noqa: E501 (summary line; shortening would reword it)
+    qx, qy = to_body(point, body)
+    turn = yaw_end - body.yaw
+    angles = [0.0, turn]
+    phase = math.atan2(qy, qx)
+    low, high = min(0.0, turn), max(0.0, turn)
+    # The body-frame angle of the foot is phase - theta; critical where it is k * pi / 2.
+    first = math.ceil((phase - high) / (math.pi / 2))
+    last = math.floor((phase - low) / (math.pi / 2))
+    angles += [phase - k * math.pi / 2 for k in range(first, last + 1)]
+    return max(workspace_excess(geometry, leg, to_body(point, Pose2D(body.x, body.y,
+                                                                     body.yaw + theta)))
+               for theta in angles)
+
+
+def turn_poses(start: Pose2D, end: Pose2D) -> list[Pose2D]:
+    """Return poses from ``start`` to ``end`` (both included) at most a degree and 5 mm apart."""  # noqa: E501 (one-line summary; shortening would reword it)
+    count = max(1, math.ceil(abs(end.yaw - start.yaw) / MARGIN_SAMPLE_ANGLE),
+                math.ceil(math.hypot(end.x - start.x, end.y - start.y) / MARGIN_SAMPLE_DISTANCE))
+    dx, dy, turn = end.x - start.x, end.y - start.y, end.yaw - start.yaw
+    return [Pose2D(start.x + dx * k / count, start.y + dy * k / count,
+                   start.yaw + turn * k / count) for k in range(count + 1)]
+
+
+def turn_margin(stance: Sequence[Sequence[float]], start: Pose2D, end: Pose2D) -> float:
+    """Return the smallest stability margin of the body centre over fixed stance feet along the turn.
+
+    The centre of mass is taken at the body centre, as the walking model takes it; the
+    margin is evaluated at every pose of :func:`turn_poses` (the body may also translate a
+    little when the start pose is a measured one).
+    """  # noqa: E501 (summary line; shortening would reword it)
+    points = [(float(p[0]), float(p[1])) for p in stance]
+    return min(stability_margin(points, (pose.x, pose.y)) for pose in turn_poses(start, end))
+
+
+# -- the planner ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Node:
+    """A stance of the search: how far the body has turned and where the feet are."""
+
+    turned: float
+    feet: tuple[Point3, ...]
+    last: tuple[int, ...]
+
+
+class _TurnPlanner:
+    """Depth-first search for the steps of one turn (see the module docstring)."""
+
+    #: Rotation resolution of the search, radians.
+    ANGLE_STEP = math.radians(0.5)
+
+    def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
+                 feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
+                 max_steps: int, budget: int) -> None:
+        self.terrain = terrain
+        self.geometry = geometry
+        self.body = body
+        self.footholds = footholds
+        self.target_yaw = float(target_yaw)
+        self.total = math.remainder(self.target_yaw - body.yaw, math.tau)
+        self.sign = 1.0 if self.total >= 0 else -1.0
+        self.amount = abs(self.total)
+        self.max_steps = max_steps
+        self.budget = budget
+        self.expanded = 0
+        self.failure = ''
+        self.start = _Node(0.0, feet, ())
+        self.final = self._final_feet()
+        self.lift_sets = sorted({tuple(swing_legs(a)) for a in stable_actions(geometry)},
+                                key=lambda legs: -len(legs))
+        spacing = min(terrain.resolution, 0.01)
+        self.grids = []
+        for leg in range(NUM_LEGS):
+            x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
+            xs = np.arange(x_min, x_max + 1e-9, spacing)
+            ys = np.arange(y_min, y_max + 1e-9, spacing)
+            gx, gy = np.meshgrid(xs, ys)
+            self.grids.append((gx.ravel(), gy.ravel()))
+
+    def _final_feet(self) -> tuple[Point3, ...]:
+        from .model import WalkingModel  # the model imports this package's modules too
+
+        start = Pose2D(self.body.x, self.body.y, self.target_yaw)
+        try:
+            model = WalkingModel(self.terrain, self.geometry, start=start)
+            return model.feet_points(model.initial_state())
+        except TerrainError as error:
+            raise TurnError(f'turn to yaw {self.target_yaw:.3f} rad: no straight-walk stance '
+                            f'at the new heading ({error})') from None
+
+    # -- poses --------------------------------------------------------------------------------
+    def pose(self, turned: float) -> Pose2D:
+        """Return the body pose after turning ``turned`` (>= 0) toward the target."""
+        if abs(turned - self.amount) <= 1e-12:
+            return Pose2D(self.body.x, self.body.y, self.target_yaw)
+        return Pose2D(self.body.x, self.body.y, self.body.yaw + self.sign * turned)
+
+    def allowance(self, leg: int, x: np.ndarray, y: np.ndarray, turned: float,
+                  cap: float) -> np.ndarray:
+        """Return, per map foot, how much further the body can turn (<= cap) keeping it inside."""  # noqa: E501 (one-line summary; shortening would reword it)
+        count = int(math.floor(cap / self.ANGLE_STEP + 1e-9))
+        thetas = np.append(np.arange(1, count + 1) * self.ANGLE_STEP, cap)
+        yaws = self.body.yaw + self.sign * (turned + thetas)
+        dx, dy = np.asarray(x)[:, None] - self.body.x, np.asarray(y)[:, None] - self.body.y
+        cos, sin = np.cos(yaws)[None, :], np.sin(yaws)[None, :]
+        lx, ly = cos * dx + sin * dy, -sin * dx + cos * dy
+        x_min, x_max, y_min, y_max = self.geometry.turn_workspace(leg)
+        inside = ((lx >= x_min - TOLERANCE) & (lx <= x_max + TOLERANCE)
+                  & (ly >= y_min - TOLERANCE) & (ly <= y_max + TOLERANCE))
+        exits = np.where(inside.all(axis=1), len(thetas), np.argmin(inside, axis=1))
+        reach = np.concatenate([[0.0], thetas])
+        return reach[exits]
+
+    # -- steps --------------------------------------------------------------------------------
+    def done(self, node: _Node) -> bool:
+        """Return whether a node is the final stance at the target heading."""
+        return abs(node.turned - self.amount) <= 1e-12 and node.feet == self.final
+
+    def options(self, node: _Node) -> Iterator[tuple[TurnStep, _Node]]:
+        """Yield the steps from a node, the most promising first."""
+        g = self.geometry
+        before = self.pose(node.turned)
+        remaining = self.amount - node.turned
+        sets = sorted(self.lift_sets, key=lambda legs: (bool(set(legs) & set(node.last)),
+                                                        -len(legs)))
+        for lifted in sets:
+            stance = [leg for leg in range(NUM_LEGS) if leg not in lifted]
+            margin = turn_margin([node.feet[leg] for leg in stance], before, before)
+            if margin < g.stability_margin - TOLERANCE:
+                self.failure = self.failure or 'lifting any leg set loses static stability'
+                continue
+            rotation = remaining
+            for leg in stance:
+                foot = node.feet[leg]
+                rotation = min(rotation, float(self.allowance(
+                    leg, np.array([foot[0]]), np.array([foot[1]]), node.turned, remaining)[0]))
+            for delta in dict.fromkeys((rotation, rotation / 2, 0.0)):
+                option = self._option(node, lifted, stance, delta)
+                if option is not None:
+                    yield option
+
+    def _option(self, node: _Node, lifted: tuple[int, ...], stance: list[int],
+                delta: float) -> tuple[TurnStep, _Node] | None:
+        """Return the step lifting ``lifted`` with body rotation ``delta``, or None."""
+        g = self.geometry
+        before = self.pose(node.turned)
+        turned = node.turned + delta
+        if self.amount - turned <= 1e-12:
+            turned = self.amount
+        after = self.pose(turned)
+        # The sampled allowance can overstate an exit between samples: check the arc exactly.
+        while delta > 0 and any(sweep_excess(g, leg, node.feet[leg], before, after.yaw)
+                                > TOLERANCE for leg in stance):
+            delta = max(0.0, delta - self.ANGLE_STEP)
+            turned = node.turned + delta
+            after = self.pose(turned)
+        remaining = self.amount - turned
+        feet = list(node.feet)
+        moved = []
+        for leg in lifted:
+            landing = self._landing(leg, node.feet[leg], after, turned, remaining)
+            if landing is None:
+                self.failure = (f'{LEG_NAMES[leg]} has no foothold in its turn workspace '
+                                f'at yaw {after.yaw:.3f} rad')
+                return None
+            # A leg that would land where it stands stays down if it can ride the rotation.
+            if (landing != node.feet[leg]
+                    or sweep_excess(g, leg, landing, before, after.yaw) > TOLERANCE):
+                feet[leg] = landing
+                moved.append(leg)
+        if delta <= 0 and not moved:
+            return None
+        stance_feet = [node.feet[leg] for leg in range(NUM_LEGS) if leg not in moved]
+        margin = turn_margin(stance_feet, before, after)
+        step = TurnStep(lifted=tuple(moved), body_before=before, body_after=after,
+                        feet_before=node.feet, feet_after=tuple(feet), margin=margin)
+        return step, _Node(turned, tuple(feet), tuple(moved))
+
+    def _landing(self, leg: int, foot: Point3, after: Pose2D, turned: float,
+                 remaining: float) -> Point3 | None:
+        """Return where a swing foot lands, or None when no foothold is in its workspace."""
+        g = self.geometry
+        final = self.final[leg]
+        cap = min(remaining, math.radians(60.0))
+        if (workspace_excess(g, leg, to_body(final, after)) <= TOLERANCE
+                and abs(final[2] - foot[2]) <= g.max_step_height + 1e-9
+                and sweep_excess(g, leg, final, after, self.target_yaw) <= TOLERANCE):
+            return final
+        gx, gy = self.grids[leg]
+        cos, sin = math.cos(after.yaw), math.sin(after.yaw)
+        x = after.x + cos * gx - sin * gy
+        y = after.y + sin * gx + cos * gy
+        ok = self.footholds.points_ok(x, y)
+        if not ok.any():
+            return None
+        x, y = x[ok], y[ok]
+        z = np.array([self.terrain.elevation_at(float(a), float(b)) for a, b in zip(x, y)])
+        ok = np.abs(z - foot[2]) <= g.max_step_height + 1e-9
+        if not ok.any():
+            return None
+        x, y, z = x[ok], y[ok], z[ok]
+        reach = self.allowance(leg, x, y, turned, cap) if cap > 0 else np.zeros(len(x))
+        distance = np.hypot(x - final[0], y - final[1])
+        best = int(np.lexsort((distance, -np.round(reach / self.ANGLE_STEP)))[0])
+        return float(x[best]), float(y[best]), float(z[best])
+
+    def search(self) -> list[TurnStep]:
+        """Return the steps of the turn, or raise TurnError."""
+        if self.done(self.start):
+            return []
+        seen = {self._key(self.start)}
+        path: list[TurnStep] = []
+        stack = [self.options(self.start)]
+        while stack:
+            if self.expanded >= self.budget:
+                break
+            try:
+                step, child = next(stack[-1])
+            except StopIteration:
+                stack.pop()
+                if path:
+                    path.pop()
+                continue
+            self.expanded += 1
+            key = self._key(child)
+            if key in seen:
+                continue
+            seen.add(key)
+            path.append(step)
+            if self.done(child):
+                return path
+            if len(path) >= self.max_steps:
+                path.pop()
+                continue
+            stack.append(self.options(child))
+        raise TurnError(f'no statically stable turn from yaw {self.body.yaw:.3f} to '
+                        f'{self.target_yaw:.3f} rad at ({self.body.x:.3f}, {self.body.y:.3f}) '
+                        f'within {self.max_steps} steps: {self.failure or "search exhausted"}')
+
+    @staticmethod
+    def _key(node: _Node) -> tuple:
+        return (round(node.turned, 6),
+                tuple((round(f[0], 4), round(f[1], 4)) for f in node.feet))
+
+
+def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
+              feet: Sequence[tuple[float, float, float]], target_yaw: float,
+              *, footholds: FootholdMap | None = None, max_steps: int = 48,
+              budget: int = 4000) -> list[TurnStep]:
+    """Return the steps that turn the robot in place from body.yaw to target_yaw.
+
+    The final stance's feet are those of
+    ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
+    so the next straight segment starts from it.  The turn goes the short way round.
+    ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
+    ``body``; ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
+    Raises :class:`TurnError` when no safe, statically stable turn is found.
+    """  # noqa: E501 (the interface's docstring)
+    footholds = footholds or FootholdMap(terrain, geometry)
+    points = tuple(tuple(float(v) for v in foot) for foot in feet)
+    if len(points) != NUM_LEGS or any(len(p) != 3 for p in points):
+        raise TurnError(f'feet: expected {NUM_LEGS} points (x, y, z), got {len(points)}')
+    if not all(math.isfinite(v) for v in (body.x, body.y, body.yaw, target_yaw)):
+        raise TurnError('plan_turn: body pose and target_yaw must be finite')
+    for leg, point in enumerate(points):
+        excess = workspace_excess(geometry, leg, to_body(point, body))
+        if excess > 1e-6:
+            raise TurnError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) lies {excess:.3f} m '
+                            f'outside the turn workspace of {LEG_NAMES[leg]}')
+    margin = stability_margin([p[:2] for p in points], (body.x, body.y))
+    if margin < geometry.stability_margin - TOLERANCE:
+        raise TurnError(f'the start stance has stability margin {margin:.4f} m, below '
+                        f'{geometry.stability_margin:.4f} m')
+    planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
+                           max_steps=max_steps, budget=budget)
+    return planner.search()
+
+
+__all__ = ['TurnError', 'TurnStep', 'plan_turn', 'sweep_excess', 'to_body', 'to_map',
+           'turn_margin', 'turn_poses', 'workspace_excess']
