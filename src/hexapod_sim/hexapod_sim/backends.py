@@ -14,6 +14,12 @@ never needs to know which one runs:
   position-controlled joints, lets the robot settle, and measures feet, body, contacts and
   margin from the physics.
 
+Turning in place: ``execute_turn_step(step)`` runs one
+:class:`~hexapod_planner.turning.TurnStep` the same way (interlock first, then the swing
+legs land on their targets while the body rotates about its centre on the stance legs), and
+``set_model(model)`` switches to the next straight segment's walking model keeping the
+physical stance, so that :meth:`Backend.model_state` then snaps the stance to that model.
+
 ``make_backend('kinematic' | 'pybullet', model, **options)`` picks one by name.
 """
 
@@ -30,6 +36,7 @@ from hexapod_msgs_py.domain import GaitDecision, Point3
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_planner.stability import stability_margin
+from hexapod_planner.turning import TurnStep
 from hexapod_terrain.grid import CellClass, Pose2D
 from .interlock import InterlockVerdict, SafetyInterlock
 from .kinematics import JOINT_NAMES, LegKinematics, LegLimits, map_to_body, yaw_matrix
@@ -72,6 +79,10 @@ class Backend(abc.ABC):
     def execute(self, decision: GaitDecision) -> SimOutcome:
         """Check and execute one decision and return what was measured."""
 
+    @abc.abstractmethod
+    def execute_turn_step(self, step: TurnStep) -> SimOutcome:
+        """Check and execute one step of a turn in place and return what was measured."""
+
     @property
     @abc.abstractmethod
     def feet(self) -> tuple[Point3, ...]:
@@ -96,6 +107,32 @@ class Backend(abc.ABC):
         """Release what the backend holds (idempotent)."""
 
     # -- shared -------------------------------------------------------------------------------
+    def set_model(self, model: WalkingModel) -> None:
+        """Switch to the next segment's walking model, keeping the physical stance.
+
+        The model must be of the same terrain and geometry (the robot and its world stay);
+        the interlock is rebound to it with the same settings, and the walking direction
+        becomes the model's heading.
+        """
+        terrain = self.model.terrain
+        if model.terrain is not terrain and (model.terrain.name != terrain.name
+                                             or model.terrain.classes.shape
+                                             != terrain.classes.shape):
+            raise ValueError(f'set_model: the model is of terrain {model.terrain.name!r}, '
+                             f'the backend runs on {self.model.terrain.name!r}')
+        if model.geometry != self.geometry:
+            raise ValueError('set_model: the model has another geometry than the backend')
+        self.model = model
+        self.interlock = self.interlock.for_model(model)
+        yaw = model.start.yaw
+        self.direction = np.array([math.cos(yaw), math.sin(yaw)])
+
+    def check_turn_step(self, step: TurnStep) -> InterlockVerdict:
+        """Run the safety interlock on a turn step from the current stance, moving nothing."""
+        x, y, _ = self.body_position
+        return self.interlock.check_turn(step, feet=np.array(self.feet), body_xy=np.array([x, y]),
+                                         yaw=self.body_rpy[2])
+
     @property
     def body_pose(self) -> Pose2D:
         """Current body pose in the map frame (x, y, yaw)."""
@@ -155,14 +192,29 @@ class Backend(abc.ABC):
 
     def _refused(self, decision: GaitDecision, verdict: InterlockVerdict) -> SimOutcome:
         """Return the outcome of a refused decision: nothing moved."""
+        goal, deadlock, extras = self._goal_and_deadlock()
+        return self._refusal(verdict, step=decision.step, stamp_ns=decision.stamp_ns,
+                             predicted_advance=float(decision.body_advance),
+                             predicted_margin=float(decision.margin), goal=goal,
+                             deadlock=deadlock, extras=extras)
+
+    def _refused_turn(self, step: TurnStep, verdict: InterlockVerdict) -> SimOutcome:
+        """Return the outcome of a refused turn step: nothing moved."""
+        return self._refusal(verdict, step=self.stance_index, stamp_ns=0, predicted_advance=0.0,
+                             predicted_margin=float(step.margin), goal=False, deadlock=False,
+                             extras=_turn_extras(step, self.body_rpy[2]))
+
+    def _refusal(self, verdict: InterlockVerdict, *, step: int, stamp_ns: int,
+                 predicted_advance: float, predicted_margin: float, goal: bool, deadlock: bool,
+                 extras: dict[str, str]) -> SimOutcome:
+        """Return the outcome of a refused step or turn step (nothing moved)."""
         feet = self.feet
         position = self.body_position
-        goal, deadlock, extras = self._goal_and_deadlock()
         return SimOutcome(
-            step=decision.step, stamp_ns=decision.stamp_ns, executed=False,
+            step=step, stamp_ns=stamp_ns, executed=False,
             reason=f'interlock: {verdict.reason}', body_advance=0.0,
-            predicted_advance=float(decision.body_advance), margin=self._static_margin(),
-            predicted_margin=float(decision.margin), feet=feet, body_position=position,
+            predicted_advance=predicted_advance, margin=self._static_margin(),
+            predicted_margin=predicted_margin, feet=feet, body_position=position,
             body_rpy=self.body_rpy, body_displacement=(0.0, 0.0, 0.0),
             touched_cells=tuple(() for _ in range(NUM_LEGS)), reached_goal=goal,
             deadlock=deadlock, refused_by=verdict.check, sim_time=0.0, wall_time=0.0,
@@ -276,6 +328,40 @@ class KinematicBackend(Backend):
             foot_errors=(0.0,) * NUM_LEGS, reached_goal=goal, deadlock=deadlock,
             sim_time=0.0, wall_time=time.perf_counter() - started, backend=self.name,
             extras=extras)
+
+    def execute_turn_step(self, step: TurnStep) -> SimOutcome:
+        """Apply a turn step exactly (swing feet on their targets, body at its end pose)."""
+        started = time.perf_counter()
+        yaw0 = float(self._yaw)
+        verdict = self.interlock.check_turn(step, feet=self._feet, body_xy=self._body[:2],
+                                            yaw=self._yaw)
+        if not verdict.ok:
+            return self._refused_turn(step, verdict)
+        lift = _lift_mask(step)
+        start_feet = self._feet.copy()
+        start_body = self._body.copy()
+        self._feet = np.where(lift[:, None], np.array(step.feet_after, dtype=float), self._feet)
+        after = step.body_after
+        self._body = np.array([after.x, after.y,
+                               self._feet[:, 2].mean() + self.geometry.standing_height])
+        self._yaw = float(after.yaw)
+        self.stance_index += 1
+        before, events_before, mine_before = self._cells_report(start_feet)
+        landed, events_after, mine_after = self._cells_report(self._feet)
+        touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
+                        for b, a in zip(before, landed))
+        events = tuple(dict.fromkeys(events_before + events_after))
+        return SimOutcome(
+            step=self.stance_index - 1, stamp_ns=0, executed=True, reason='',
+            body_advance=float((self._body[:2] - start_body[:2]) @ self.direction),
+            predicted_advance=0.0, margin=verdict.margin, predicted_margin=float(step.margin),
+            feet=self.feet, body_position=self.body_position, body_rpy=self.body_rpy,
+            body_displacement=tuple(float(v) for v in self._body - start_body),
+            touched_cells=touched, forbidden_contact=bool(events),
+            mine_contact=mine_before or mine_after, contact_events=events,
+            foot_errors=(0.0,) * NUM_LEGS, sim_time=0.0,
+            wall_time=time.perf_counter() - started, backend=self.name,
+            extras=_turn_extras(step, yaw0, self._yaw))
 
 
 class PyBulletBackend(Backend):
@@ -393,12 +479,50 @@ class PyBulletBackend(Backend):
         if not verdict.ok:
             return self._refused(decision, verdict)
         feet_end = np.where(lift[:, None], targets, feet0)
+        plan = self._plan(feet0, feet_end, lift, position0, yaw0, body_end_xy,
+                          self.model.start.yaw)
+        return self._perform(plan, step=decision.step, stamp_ns=decision.stamp_ns,
+                             predicted_advance=advance, predicted_margin=float(decision.margin),
+                             started=(started_wall, started_sim))
+
+    def execute_turn_step(self, step: TurnStep) -> SimOutcome:
+        """Check a turn step; swing the legs by IK while the stance legs turn the body; measure."""  # noqa: E501 (one-line summary; shortening would reword it)
+        started_wall = time.perf_counter()
+        started_sim = self.world.sim_time
+        feet0 = self._measure_feet()
+        position0, _ = self.robot.base_pose()
+        yaw0 = self.robot.base_rpy()[2]
+        verdict = self.interlock.check_turn(step, feet=feet0, body_xy=position0[:2], yaw=yaw0)
+        if not verdict.ok:
+            return self._refused_turn(step, verdict)
+        lift = _lift_mask(step)
+        feet_end = np.where(lift[:, None], np.array(step.feet_after, dtype=float), feet0)
+        after = step.body_after
+        yaw_end = yaw0 + math.remainder(after.yaw - yaw0, math.tau)
+        plan = self._plan(feet0, feet_end, lift, position0, yaw0,
+                          np.array([after.x, after.y]), yaw_end)
+        return self._perform(plan, step=self.stance_index, stamp_ns=0, predicted_advance=0.0,
+                             predicted_margin=float(step.margin),
+                             started=(started_wall, started_sim), turn=step)
+
+    def _plan(self, feet0: np.ndarray, feet_end: np.ndarray, lift: np.ndarray,
+              position0: np.ndarray, yaw0: float, body_end_xy: np.ndarray,
+              yaw_end: float) -> StepPlan:
+        """Return the motion of one step from the measured stance to the planned end."""
         h = self.geometry.standing_height
         body_start = np.array([position0[0], position0[1], feet0[:, 2].mean() + h])
         body_end = np.array([*body_end_xy, feet_end[:, 2].mean() + h])
-        plan = StepPlan(body_start=body_start, body_end=body_end, yaw_start=yaw0,
-                        yaw_end=self.model.start.yaw, feet_start=feet0, feet_end=feet_end,
-                        swing=lift, lift_height=self.lift_height, lift_fraction=self.lift_fraction)
+        return StepPlan(body_start=body_start, body_end=body_end, yaw_start=yaw0,
+                        yaw_end=yaw_end, feet_start=feet0, feet_end=feet_end, swing=lift,
+                        lift_height=self.lift_height, lift_fraction=self.lift_fraction)
+
+    def _perform(self, plan: StepPlan, *, step: int, stamp_ns: int, predicted_advance: float,
+                 predicted_margin: float, started: tuple[float, float],
+                 turn: TurnStep | None = None) -> SimOutcome:
+        """Run a checked step plan (of a turn step, if given), settle, and measure."""
+        started_wall, started_sim = started
+        feet_end = plan.feet_end
+        position0, _ = self.robot.base_pose()
         sensing = _Sensing(self)
         steps = max(1, round(self.step_duration / self.world.time_step))
         self._run(steps, sensing, plan=plan)
@@ -409,12 +533,18 @@ class PyBulletBackend(Backend):
         position1, _ = self.robot.base_pose()
         displacement = position1 - position0
         failures = sensing.failures + self._joint_limit_hits()
-        goal, deadlock, extras = self._goal_and_deadlock()
+        if turn is None:
+            goal, deadlock, extras = self._goal_and_deadlock()
+        else:
+            # Mid-turn the stance belongs to no segment's model: no goal, no deadlock test.
+            goal, deadlock = False, False
+            extras = _turn_extras(turn, plan.yaw_start, self.body_rpy[2])
         extras['final_margin'] = f'{self._contact_margin(sensing.last_support):.6f}'
         return SimOutcome(
-            step=decision.step, stamp_ns=decision.stamp_ns, executed=True, reason='',
-            body_advance=float(displacement[:2] @ self.direction), predicted_advance=advance,
-            margin=sensing.min_margin, predicted_margin=float(decision.margin),
+            step=step, stamp_ns=stamp_ns, executed=True, reason='',
+            body_advance=float(displacement[:2] @ self.direction),
+            predicted_advance=predicted_advance,
+            margin=sensing.min_margin, predicted_margin=predicted_margin,
             feet=tuple(tuple(float(v) for v in foot) for foot in feet1),
             body_position=tuple(float(v) for v in position1), body_rpy=self.body_rpy,
             body_displacement=tuple(float(v) for v in displacement),
@@ -578,6 +708,24 @@ class _Sensing:
             if not solution.ok and solution.leg not in self._failed_legs:
                 self._failed_legs.add(solution.leg)
                 self.failures.append(f'{solution.reason} (at phase {phase:.2f})')
+
+
+def _lift_mask(step: TurnStep) -> np.ndarray:
+    """Return the swing legs of a turn step as a (6,) bool mask."""
+    lift = np.zeros(NUM_LEGS, dtype=bool)
+    lift[list(step.lifted)] = True
+    return lift
+
+
+def _turn_extras(step: TurnStep, yaw_before: float,
+                 yaw_after: float | None = None) -> dict[str, str]:
+    """Return the outcome extras of a turn step: planned and measured rotation."""
+    extras = {'turn': 'true', 'turn_lifted': ','.join(LEG_NAMES[leg] for leg in step.lifted),
+              'predicted_rotation': f'{step.body_after.yaw - step.body_before.yaw:.6f}',
+              'target_yaw': f'{step.body_after.yaw:.6f}'}
+    if yaw_after is not None:
+        extras['rotation'] = f'{math.remainder(yaw_after - yaw_before, math.tau):.6f}'
+    return extras
 
 
 def make_backend(name: str, model: WalkingModel, **options) -> Backend:

@@ -15,6 +15,13 @@ Checks, in order (the first failure is the reason):
 6. reach: every foot is within the leg's reach and joint limits before and after the shift
    (:class:`hexapod_sim.kinematics.LegKinematics`).
 
+A turn step (:class:`hexapod_planner.turning.TurnStep`) gets the same checks in
+:meth:`SafetyInterlock.check_turn`, with the straight shift replaced by the rotation about
+the body centre: every swing target a foothold inside its leg's 2-D turn workspace of the
+body's end pose, every stance foot inside its workspace and the stability margin at or
+above the minimum at every intermediate pose of the rotation, and the reach before and
+after.
+
 Both backends run it; a refused decision leaves the robot exactly as it was.
 """
 
@@ -29,6 +36,8 @@ from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import margin_along_shift
+from hexapod_planner.turning import to_body, turn_margin, turn_poses, TurnStep, workspace_excess
+from hexapod_terrain.grid import Pose2D
 from .kinematics import LegKinematics, yaw_matrix
 
 #: Numerical slack on the stability and reach checks, metres.
@@ -41,7 +50,8 @@ class InterlockVerdict:
 
     ok: bool
     reason: str = ''
-    #: Which check refused: '', 'malformed', 'support', 'foothold', 'stance', 'stability', 'reach'.
+    #: Which check refused: '', 'malformed', 'support', 'foothold', 'stance', 'workspace' (turn
+    #: steps), 'stability', 'reach'.
     check: str = ''
     #: Predicted smallest stability margin of the stance feet during the shift, metres.
     margin: float = math.nan
@@ -51,8 +61,19 @@ class SafetyInterlock:
     """Checks gait decisions against the terrain, the mine margin, stability and reach."""
 
     def __init__(self, model: WalkingModel, *, kinematics: LegKinematics | None = None,
-                 stance_tolerance: float = 0.03, max_advance: float | None = None) -> None:
-        """Bind the model's footholds and geometry; ``stance_tolerance`` in metres."""
+                 stance_tolerance: float = 0.03, max_advance: float | None = None,
+                 workspace_tolerance: float = 0.01, yaw_tolerance: float = 0.05,
+                 max_turn: float = math.radians(45.0)) -> None:
+        """Bind the model's footholds and geometry; tolerances in metres and radians.
+
+        ``workspace_tolerance`` is how far a measured stance foot may lie outside its turn
+        workspace (physics moves a foot by millimetres), ``yaw_tolerance`` how far the measured
+        heading may be from a turn step's start, ``max_turn`` the largest rotation of one step.
+        """
+        self._max_advance = max_advance
+        self.workspace_tolerance = float(workspace_tolerance)
+        self.yaw_tolerance = float(yaw_tolerance)
+        self.max_turn = float(max_turn)
         self.model = model
         self.geometry = model.geometry
         self.footholds = model.footholds
@@ -83,20 +104,9 @@ class SafetyInterlock:
             return InterlockVerdict(False, f'only {len(stance)} stance legs: at least three must '
                                            'stay on the ground', 'support')
         g = self.geometry
-        terrain = self.model.terrain
-        for leg in np.flatnonzero(lift):
-            x, y, z = targets[leg]
-            why = self.footholds.why_not(float(x), float(y))
-            if why:
-                return InterlockVerdict(False, f'{LEG_NAMES[leg]} target {why}', 'foothold')
-            ground = terrain.elevation_at(float(x), float(y))
-            if abs(z - ground) > g.max_foot_roughness + 1e-6:
-                return InterlockVerdict(False, f'{LEG_NAMES[leg]} target height {z:.3f} m differs '
-                                               f'from the terrain ({ground:.3f} m)', 'foothold')
-            if abs(z - feet[leg, 2]) > g.max_step_height + 1e-6:
-                return InterlockVerdict(False, f'{LEG_NAMES[leg]} step height '
-                                               f'{abs(z - feet[leg, 2]):.3f} m exceeds '
-                                               f'{g.max_step_height:.3f} m', 'foothold')
+        problem = self._swing_problem(lift, targets, feet)
+        if problem:
+            return InterlockVerdict(False, problem, 'foothold')
         for leg in stance:
             moved = float(np.hypot(*(targets[leg, :2] - feet[leg, :2])))
             if moved > self.stance_tolerance:
@@ -122,6 +132,134 @@ class SafetyInterlock:
         if reach:
             return InterlockVerdict(False, reach, 'reach', margin)
         return InterlockVerdict(True, '', '', margin)
+
+    def for_model(self, model: WalkingModel) -> 'SafetyInterlock':
+        """Return an interlock with the same settings bound to another (the next segment's) model."""  # noqa: E501 (one-line summary; shortening would reword it)
+        return type(self)(model, kinematics=self.kinematics,
+                          stance_tolerance=self.stance_tolerance, max_advance=self._max_advance,
+                          workspace_tolerance=self.workspace_tolerance,
+                          yaw_tolerance=self.yaw_tolerance, max_turn=self.max_turn)
+
+    def check_turn(self, step: TurnStep, *, feet: np.ndarray, body_xy: np.ndarray,
+                   yaw: float) -> InterlockVerdict:
+        """Return whether a turn step may run from feet (6, 3) and body ``body_xy``/``yaw``.
+
+        The body is taken to move from where it is to ``step.body_after`` (the planned
+        centre and heading), the stance feet staying put.
+        """
+        feet = np.asarray(feet, dtype=float).reshape(NUM_LEGS, 3)
+        body_xy = np.asarray(body_xy, dtype=float)[:2]
+        problem = self._malformed_turn(step)
+        if problem:
+            return InterlockVerdict(False, problem, 'malformed')
+        lift = np.zeros(NUM_LEGS, dtype=bool)
+        lift[list(step.lifted)] = True
+        stance = [leg for leg in range(NUM_LEGS) if not lift[leg]]
+        if len(stance) < 3:
+            return InterlockVerdict(False, f'only {len(stance)} stance legs: at least three must '
+                                           'stay on the ground', 'support')
+        g = self.geometry
+        start = Pose2D(float(body_xy[0]), float(body_xy[1]), float(yaw))
+        before, after = step.body_before, step.body_after
+        off = math.hypot(start.x - before.x, start.y - before.y)
+        turn_error = abs(math.remainder(start.yaw - before.yaw, math.tau))
+        if off > self.stance_tolerance or turn_error > self.yaw_tolerance:
+            return InterlockVerdict(False, f'the body is {off:.3f} m and {turn_error:.3f} rad '
+                                           "from the turn step's start pose (stale step?)",
+                                    'stance')
+        # The measured heading, unwrapped next to the planned one, turns to the planned end.
+        end = Pose2D(after.x, after.y, start.yaw + math.remainder(after.yaw - start.yaw,
+                                                                  math.tau))
+        targets = np.array(step.feet_after, dtype=float)
+        problem = self._swing_problem(lift, targets, feet)
+        if problem:
+            return InterlockVerdict(False, problem, 'foothold')
+        for leg in np.flatnonzero(lift):
+            excess = workspace_excess(g, leg, to_body(targets[leg], end))
+            if excess > SLACK:
+                return InterlockVerdict(False, f'{LEG_NAMES[leg]} target lies {excess:.3f} m '
+                                               'outside its turn workspace', 'workspace')
+        for leg in stance:
+            moved = float(np.hypot(*(targets[leg, :2] - feet[leg, :2])))
+            if moved > self.stance_tolerance:
+                return InterlockVerdict(
+                    False, f'{LEG_NAMES[leg]} is a stance leg but its target is {moved:.3f} m '
+                           'from its foot (a stance foot cannot move; stale step?)', 'stance')
+        poses = turn_poses(start, end)
+        for leg in stance:
+            excess = max(workspace_excess(g, leg, to_body(feet[leg], pose)) for pose in poses)
+            if excess > self.workspace_tolerance:
+                return InterlockVerdict(False, f'{LEG_NAMES[leg]} stance foot leaves its turn '
+                                               f'workspace by {excess:.3f} m during the rotation',
+                                        'workspace')
+        margin = turn_margin([feet[leg] for leg in stance], start, end)
+        if margin < g.stability_margin - SLACK:
+            names = '+'.join(LEG_NAMES[leg] for leg in stance)
+            return InterlockVerdict(
+                False, f'static stability: margin {margin:.4f} m over the stance legs {names} '
+                       f'falls below {g.stability_margin:.4f} m during the '
+                       f'{math.degrees(end.yaw - start.yaw):.1f} deg rotation', 'stability',
+                margin)
+        reach = self._reach_at(((('before the turn', feet, start),
+                                 ('after the turn', np.where(lift[:, None], targets, feet),
+                                  end))))
+        if reach:
+            return InterlockVerdict(False, reach, 'reach', margin)
+        return InterlockVerdict(True, '', '', margin)
+
+    def _swing_problem(self, lift: np.ndarray, targets: np.ndarray, feet: np.ndarray) -> str:
+        """Return why some swing target is not a foothold for its leg, or ''."""
+        g = self.geometry
+        terrain = self.model.terrain
+        for leg in np.flatnonzero(lift):
+            x, y, z = targets[leg]
+            why = self.footholds.why_not(float(x), float(y))
+            if why:
+                return f'{LEG_NAMES[leg]} target {why}'
+            ground = terrain.elevation_at(float(x), float(y))
+            if abs(z - ground) > g.max_foot_roughness + 1e-6:
+                return (f'{LEG_NAMES[leg]} target height {z:.3f} m differs '
+                        f'from the terrain ({ground:.3f} m)')
+            if abs(z - feet[leg, 2]) > g.max_step_height + 1e-6:
+                return (f'{LEG_NAMES[leg]} step height {abs(z - feet[leg, 2]):.3f} m exceeds '
+                        f'{g.max_step_height:.3f} m')
+        return ''
+
+    def _reach_at(self, poses) -> str:
+        """Return why some foot is out of reach at one of ``(when, feet, Pose2D)``, or ''."""
+        g = self.geometry
+        lift_pad = np.array([0.0, 0.0, g.foot_radius])
+        for when, ground, pose in poses:
+            centre = np.array([pose.x, pose.y, float(ground[:, 2].mean()) + g.standing_height])
+            local = (ground + lift_pad - centre) @ yaw_matrix(pose.yaw)
+            if self.kinematics.solve(local)[1].all():
+                continue
+            for solution in self.kinematics.inverse(local):
+                if not solution.ok:
+                    return f'reach {when}: {solution.reason}'
+        return ''
+
+    def _malformed_turn(self, step: TurnStep) -> str:
+        """Return what is wrong with the shape of a turn step, or ''."""
+        lifted = tuple(step.lifted)
+        if len(set(lifted)) != len(lifted) or not all(
+                isinstance(leg, (int, np.integer)) and 0 <= leg < NUM_LEGS for leg in lifted):
+            return f'turn step lifts {lifted!r}: expected distinct leg indices 0..5'
+        if len(step.feet_after) != NUM_LEGS or any(len(p) != 3 for p in step.feet_after):
+            return f'turn step needs {NUM_LEGS} feet_after of (x, y, z)'
+        values = [v for p in step.feet_after for v in p]
+        for pose in (step.body_before, step.body_after):
+            values += [pose.x, pose.y, pose.yaw]
+        if not all(math.isfinite(v) for v in values):
+            return 'turn step has a non-finite value'
+        if math.hypot(step.body_after.x - step.body_before.x,
+                      step.body_after.y - step.body_before.y) > 1e-6:
+            return 'turn step moves the body centre: a turn rotates about it'
+        turn = abs(step.body_after.yaw - step.body_before.yaw)
+        if turn > self.max_turn + SLACK:
+            return (f'turn step rotates {math.degrees(turn):.1f} deg, more than the largest '
+                    f'{math.degrees(self.max_turn):.1f} deg of one step')
+        return ''
 
     def reach_problem(self, *, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray,
                       body_xy: np.ndarray, body_end_xy: np.ndarray, yaw: float) -> str:
