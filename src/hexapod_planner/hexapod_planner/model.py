@@ -114,8 +114,15 @@ class WalkingModel:
     def __init__(self, terrain: Terrain, geometry: Geometry | None = None, *,
                  reward_exponent: float = 1.0, discretisation: Discretisation | None = None,
                  start: Pose2D | None = None, goal_x: float | None = None,
-                 cache_size: int = 500_000) -> None:
-        """Sample every leg's footholds along its track from the start pose."""
+                 cache_size: int = 500_000, stop_distance: float | None = None,
+                 footholds: FootholdMap | None = None) -> None:
+        """Sample every leg's footholds along its track from the start pose.
+
+        ``stop_distance`` (m along the heading, default None: walk to the goal line) makes the
+        model end at that distance from the start pose: the goal is the body reaching it and
+        no step shifts the body past it (one straight segment of a route).  ``footholds``
+        shares a foothold map of the same terrain and geometry between models.
+        """
         self.terrain = terrain
         self.geometry = geometry or Geometry()
         if not (isinstance(reward_exponent, (int, float)) and reward_exponent > 0):
@@ -125,7 +132,16 @@ class WalkingModel:
         self.start = start or terrain.start_pose()
         self.goal_x = float(goal_x if goal_x is not None else terrain.goal_line_x())
         self.step_size = terrain.resolution
-        self.footholds = FootholdMap(terrain, self.geometry)
+        if stop_distance is not None and not (isinstance(stop_distance, (int, float))
+                                              and math.isfinite(stop_distance)
+                                              and stop_distance >= 0):
+            raise ValueError(f'stop_distance: expected a number >= 0 or None, '
+                             f'got {stop_distance!r}')
+        self.stop_distance = None if stop_distance is None else float(stop_distance)
+        if footholds is not None and (footholds.terrain is not terrain
+                                      or footholds.geometry != self.geometry):
+            raise ValueError('footholds: built for another terrain or geometry')
+        self.footholds = footholds or FootholdMap(terrain, self.geometry)
         g, ds = self.geometry, self.step_size
         self.actions: tuple[int, ...] = stable_actions(self.geometry)
         self._swing = {a: swing_legs(a) for a in self.actions}
@@ -146,6 +162,9 @@ class WalkingModel:
         self._elev = [t.elevation for t in self.tracks]
         self._lateral = [t.lateral for t in self.tracks]
         self._cos, self._sin = math.cos(self.start.yaw), math.sin(self.start.yaw)
+        #: Body sample index the body never passes (None: no stop), see ``stop_distance``.
+        self.stop_index = (None if self.stop_distance is None
+                           else self.origin_index + int(round(self.stop_distance / ds)))
         self._cache: dict[tuple[WalkState, int], Transition] = {}
         self._cache_size = cache_size
         self.cache_hits = 0
@@ -282,7 +301,9 @@ class WalkingModel:
         return self.discretisation.key(self.levels(state))
 
     def is_goal(self, state: WalkState) -> bool:
-        """Return whether the body has reached the goal line."""
+        """Return whether the body has reached the goal line (or the stop distance)."""
+        if self.stop_index is not None:
+            return state.body >= self.stop_index
         pose = self.body_pose(state)
         if abs(self._cos) < 1e-9:
             return False
@@ -352,6 +373,8 @@ class WalkingModel:
         limit = stroke
         if stable_shift < math.inf:
             limit = min(limit, int(math.floor(stable_shift / ds + 1e-9)))
+        if self.stop_index is not None:
+            limit = min(limit, self.stop_index - body)
         limit = max(limit, 0)
         # The largest shift at which every swing leg still finds a foothold in its workspace.
         for shift in range(limit, -1, -1):

@@ -12,11 +12,12 @@ from hexapod_terrain.footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOL
 from hexapod_terrain.footholds import track_reports
 from hexapod_terrain.generators import add_terrain_arguments, generate, GENERATORS
 from hexapod_terrain.generators import GOAL_BAND, load_terrain_arg, mixed_course
-from hexapod_terrain.generators import parse_spec, START_CLEARANCE, stepping_stones
+from hexapod_terrain.generators import parse_spec, ROUTE_FAMILIES, START_CLEARANCE
+from hexapod_terrain.generators import stepping_stones
 from hexapod_terrain.generators import terrain_from_args
 from hexapod_terrain.grid import CellClass, disc_mask, Pose2D, Terrain
 
-NAMES = list(GENERATORS)
+NAMES = [name for name in GENERATORS if name not in ROUTE_FAMILIES]
 RANDOM_NAMES = [name for name in NAMES if name != 'flat']
 
 
