@@ -16,6 +16,7 @@ topics:
   /hexapod/odom:               {type: nav_msgs/msg/Odometry, qos: sensor, frame: odom}
   /hexapod/joint_states:       {type: sensor_msgs/msg/JointState, qos: sensor, frame: ''}
   /robot_description:          {type: std_msgs/msg/String, qos: latched, frame: ''}
+  /hexapod/route:              {type: nav_msgs/msg/Path, qos: latched, frame: map}
 services:
   /terrain/get_map:       nav_msgs/srv/GetMap
   /terrain/load_map:      nav_msgs/srv/LoadMap
@@ -23,6 +24,7 @@ services:
   /hexapod/save_tables:   std_srvs/srv/Trigger
   /hexapod/reset_episode: std_srvs/srv/Trigger
   /hexapod/set_learning:  std_srvs/srv/SetBool
+  /hexapod/get_route:     nav_msgs/srv/GetPlan
 frames:
   map: map
   odom: odom

@@ -16,12 +16,16 @@ topic                       type                                qos     frame
 /hexapod/odom               nav_msgs/msg/Odometry               sensor  odom
 /hexapod/joint_states       sensor_msgs/msg/JointState          sensor  (none)
 /robot_description          std_msgs/msg/String                 latched (none)
+/hexapod/route              nav_msgs/msg/Path                   latched map
 =========================== =================================== ======= =========
 
 The footprint map holds 0 for a safe cell, 100 for a forbidden one (a mine and its
 safety disc) and -1 for unknown.  The elevation image is aligned cell for cell with the
 grid, row 0 being grid row 0 (the lowest ``y``), the same order as ``OccupancyGrid.data``.
 The footholds are six poses in leg order whose ``header.stamp`` is the stance stamp.
+The route holds two poses per straight segment, its start and its end, both with the
+segment's heading; where two segments meet the robot turns in place (same position, new
+heading).  An empty route means that no route exists.
 
 Services:
 
@@ -34,6 +38,7 @@ service                   type
 /hexapod/save_tables      std_srvs/srv/Trigger
 /hexapod/reset_episode    std_srvs/srv/Trigger
 /hexapod/set_learning     std_srvs/srv/SetBool
+/hexapod/get_route        nav_msgs/srv/GetPlan
 ========================= =====================
 
 Frames: ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin), ``base_link``
@@ -63,6 +68,7 @@ STEP_OUTCOME_TOPIC: str = '/hexapod/step_outcome'
 ODOM_TOPIC: str = '/hexapod/odom'
 JOINT_STATES_TOPIC: str = '/hexapod/joint_states'
 ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
+ROUTE_TOPIC: str = '/hexapod/route'
 
 # Services.
 GET_MAP_SERVICE: str = '/terrain/get_map'
@@ -71,6 +77,7 @@ DECIDE_NOW_SERVICE: str = '/hexapod/decide_now'
 SAVE_TABLES_SERVICE: str = '/hexapod/save_tables'
 RESET_EPISODE_SERVICE: str = '/hexapod/reset_episode'
 SET_LEARNING_SERVICE: str = '/hexapod/set_learning'
+GET_ROUTE_SERVICE: str = '/hexapod/get_route'
 
 # Frames.
 MAP_FRAME: str = 'map'
@@ -139,6 +146,8 @@ TOPICS: tuple[TopicSpec, ...] = (
               'joint angles of the 18 leg joints'),
     TopicSpec(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', 'latched', '',
               'URDF of the walker'),
+    TopicSpec(ROUTE_TOPIC, 'nav_msgs/msg/Path', 'latched', MAP_FRAME,
+              'the planned route: start and end pose of each straight segment'),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (
@@ -148,6 +157,8 @@ SERVICES: tuple[ServiceSpec, ...] = (
     ServiceSpec(SAVE_TABLES_SERVICE, 'std_srvs/srv/Trigger', 'write the learned tables to disk'),
     ServiceSpec(RESET_EPISODE_SERVICE, 'std_srvs/srv/Trigger', 'start a new episode'),
     ServiceSpec(SET_LEARNING_SERVICE, 'std_srvs/srv/SetBool', 'switch learning on or off'),
+    ServiceSpec(GET_ROUTE_SERVICE, 'nav_msgs/srv/GetPlan',
+                'plan a route from a start pose to the goal line x of the goal pose'),
 )
 
 

@@ -36,7 +36,7 @@ def test_types_and_frames_of_the_brief() -> None:
     assert spec(names.LEG_STATE_TOPIC).frame_id == names.BASE_FRAME
     assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
             and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
-                               names.JOINT_STATES_TOPIC)} == {
+                               names.JOINT_STATES_TOPIC, names.ROUTE_TOPIC)} == {
         'diagnostic_msgs/msg/DiagnosticArray'}
     assert {s.qos for s in names.TOPICS} == {'latched', 'step', 'sensor'}
 

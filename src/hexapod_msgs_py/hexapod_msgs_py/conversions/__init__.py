@@ -3,7 +3,8 @@
 One module per kind of message: :mod:`.stamps` (Time, Header), :mod:`.diagnostics`
 (LegState, GaitDecision, StepOutcome, admissible actions as DiagnosticArray),
 :mod:`.geometry` (footholds as PoseArray, Odometry), :mod:`.grids` (OccupancyGrid and the
-32FC1 elevation Image), :mod:`.markers` (mines as MarkerArray).  Every ``to_msg`` validates
+32FC1 elevation Image), :mod:`.markers` (mines as MarkerArray), :mod:`.paths` (the route as
+Path).  Every ``to_msg`` validates
 its input and every ``from_msg`` its message with :mod:`hexapod_msgs_py.validation`,
 raising ``ValueError`` that names the field and the value.
 """
@@ -20,6 +21,7 @@ from hexapod_msgs_py.conversions.grids import (
     occupancy_grid_from_msg, occupancy_grid_to_msg)
 from hexapod_msgs_py.conversions.markers import (
     mines_from_msg, MINES_NAMESPACE, mines_to_msg)
+from hexapod_msgs_py.conversions.paths import route_from_msg, route_to_msg
 from hexapod_msgs_py.conversions.stamps import header_to_msg, stamp_from_msg, stamp_to_msg
 
 __all__ = [
@@ -29,6 +31,7 @@ __all__ = [
     'gait_decision_to_msg', 'GridMap', 'header_to_msg', 'leg_state_from_msg',
     'leg_state_to_msg', 'MINES_NAMESPACE', 'mines_from_msg', 'mines_to_msg',
     'occupancy_grid_from_msg', 'occupancy_grid_to_msg', 'odometry_from_msg', 'odometry_to_msg',
-    'OUTCOME_STATUS', 'quaternion_to_yaw', 'stamp_from_msg', 'stamp_to_msg',
+    'OUTCOME_STATUS', 'quaternion_to_yaw', 'route_from_msg', 'route_to_msg',
+    'stamp_from_msg', 'stamp_to_msg',
     'step_outcome_from_msg', 'step_outcome_to_msg', 'yaw_to_quaternion',
 ]
