@@ -309,6 +309,7 @@ ECHO_EXPECTATIONS = {
     names.ODOM_TOPIC: ('frame_id: odom', 'child_frame_id: base_link', 'position:'),
     names.JOINT_STATES_TOPIC: ('name: [', 'position: ['),
     names.ROBOT_DESCRIPTION_TOPIC: ('data:', 'xml'),
+    names.ROUTE_TOPIC: ('frame_id: map', 'poses:'),
 }
 
 

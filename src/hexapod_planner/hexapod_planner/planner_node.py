@@ -4,27 +4,38 @@ Subscribes to the terrain topics and to the stance the simulator publishes (foot
 the latched step outcome that carries the step index and body pose), and publishes, stamped
 with the stance's stamp, the leg state on ``/hexapod/leg_state`` and the admissible action
 set with each action's predicted body advance on ``/hexapod/admissible_actions``.
+
+Routes (issue 11): when a terrain arrives the node plans the route from its start pose to
+its goal line (:func:`hexapod_planner.route.plan_route`) and latches it on
+``/hexapod/route`` (an empty Path and an error log when no route exists, before any walk
+starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
+goal line at the goal pose's x.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Path
+from nav_msgs.srv import GetPlan
 from rclpy.node import Node
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_from_msg,
                                          leg_state_to_msg, stamp_from_msg, step_outcome_from_msg)
+from hexapod_msgs_py.conversions import quaternion_to_yaw, route_to_msg
 from hexapod_msgs_py.domain import LegState
 from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
-from hexapod_terrain.grid import Terrain
+from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import WalkingModel
 from .model_params import model_from_values, MODEL_PARAMS
+from .route import NoRouteError, plan_route, Route
 from .stance_sync import Stance, StanceSync
 
 PARAMS = MODEL_PARAMS
@@ -63,6 +74,9 @@ class PlannerNode(Node):
                                                    qos_for_topic(names.LEG_STATE_TOPIC))
         self.actions_pub = self.create_publisher(DiagnosticArray, names.ADMISSIBLE_ACTIONS_TOPIC,
                                                  qos_for_topic(names.ADMISSIBLE_ACTIONS_TOPIC))
+        self.route_pub = self.create_publisher(Path, names.ROUTE_TOPIC,
+                                               qos_for_topic(names.ROUTE_TOPIC))
+        self.create_service(GetPlan, names.GET_ROUTE_SERVICE, self._get_route)
 
     # -- callbacks: translate, delegate, publish ---------------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -77,6 +91,57 @@ class PlannerNode(Node):
 
     def _on_terrain(self, terrain: Terrain) -> None:
         self._rebuild_model()
+        self._publish_route(terrain)
+
+    # -- routes ---------------------------------------------------------------------------------
+    def _plan(self, start: Pose2D | None, goal_x: float | None) -> Route | None:
+        """Plan a route on the current terrain; log and return None when there is none."""
+        terrain = self.assembler.terrain
+        if terrain is None:
+            self.get_logger().error('no route: no terrain received yet')
+            return None
+        try:
+            route = plan_route(terrain, load_geometry(self.values['geometry_file']), start,
+                               goal_x)
+        except (NoRouteError, ValueError) as error:
+            self.get_logger().error(str(error) if str(error).startswith('no route')
+                                    else f'no route: {error}')
+            return None
+        self.get_logger().info(
+            f'route: {len(route.segments)} segment(s), {route.length:.2f} m, '
+            f'{len(route.turns)} turn(s), planned in {route.info.get("seconds", 0.0):.2f} s')
+        return route
+
+    def _route_msg(self, route: Route | None) -> Path:
+        segments = [] if route is None else [(s.start.x, s.start.y, s.heading, s.length)
+                                             for s in route.segments]
+        return route_to_msg(segments, stamp_ns=self.get_clock().now().nanoseconds)
+
+    def _publish_route(self, terrain: Terrain) -> None:
+        self.route_pub.publish(self._route_msg(self._plan(None, None)))
+
+    def _get_route(self, request: Any, response: Any) -> Any:
+        start = request.start.pose
+        goal = request.goal.pose.position
+        response.plan = self._route_msg(None)
+        try:
+            for field, header in (('start', request.start.header), ('goal', request.goal.header)):
+                if header.frame_id not in ('', names.MAP_FRAME):
+                    raise ValueError(f'{field}: expected frame {names.MAP_FRAME!r} (or empty for '
+                                     f"the terrain's own), got {header.frame_id!r}")
+            # An empty frame means "the terrain's own start pose / goal line".
+            pose = (None if not request.start.header.frame_id else
+                    Pose2D(start.position.x, start.position.y,
+                           quaternion_to_yaw(start.orientation)))
+            values = [goal.x] + ([] if pose is None else [pose.x, pose.y])
+            if not all(math.isfinite(v) for v in values):
+                raise ValueError('start/goal: positions must be finite numbers')
+        except ValueError as error:
+            self.get_logger().error(f'get_route: {error}')
+            return response
+        goal_x = None if not request.goal.header.frame_id else float(goal.x)
+        response.plan = self._route_msg(self._plan(pose, goal_x))
+        return response
 
     def _rebuild_model(self) -> None:
         if self.assembler.terrain is None:
