@@ -4,13 +4,17 @@ The sim node receives :class:`~hexapod_msgs_py.domain.GaitDecision` values from 
 planner; tests, the benchmark and the picture tools need the same without a ROS graph, so
 :func:`decision_from_transition` makes one from a model transition and :func:`run_walk`
 closes the loop: snap the measured stance to the model, let a chooser pick a transition,
-execute it, repeat.
+execute it, repeat.  :func:`run_route` walks a planned route the same way, segment by
+segment, turning in place between segments (:func:`hexapod_planner.turning.plan_turn`
+executed step by step through the backend's interlock) and switching the backend to each
+segment's walking model.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+import math
+from typing import Any, Callable
 
 from hexapod_msgs_py.domain import GaitDecision, Point3
 from hexapod_msgs_py.legs import index_to_action
@@ -49,8 +53,15 @@ class WalkLog:
     footholds: list[tuple[float, float, int]] = field(default_factory=list)
     #: Body positions after reset and after every executed step.
     trail: list[Point3] = field(default_factory=list)
-    #: Why the run stopped: 'steps', 'goal', 'deadlock', 'refused' or 'unrepresentable'.
+    #: Why the run stopped: 'steps', 'goal', 'deadlock', 'refused' or 'unrepresentable'
+    #: (routes also 'turn_failed' and 'turn_refused').
     stopped: str = ''
+    #: Routes: the segment index of each decision (same length as ``decisions``).
+    segments: list[int] = field(default_factory=list)
+    #: Routes: each turn as ``(segment index it leads into, turn steps, outcomes)``.
+    turns: list[tuple[int, list[Any], list[SimOutcome]]] = field(default_factory=list)
+    #: Routes: why a turn could not be planned (empty otherwise).
+    detail: str = ''
 
 
 def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
@@ -86,4 +97,67 @@ def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
                              in enumerate(zip(decision.targets, decision.lift)) if up)
         log.trail.append(outcome.body_position)
     log.stopped = 'steps'
+    return log
+
+
+def _angle(a: float, b: float) -> float:
+    """Return the smallest absolute difference of two headings, radians."""
+    return abs(math.atan2(math.sin(a - b), math.cos(a - b)))
+
+
+def run_route(backend: Backend, route: Any, *, steps: int, choose: Chooser = greedy_choice,
+              reset: bool = True, turn_planner: Callable[..., list] | None = None,
+              on_segment: Callable[[int, WalkingModel], None] | None = None) -> WalkLog:
+    """Walk ``route`` (a :class:`hexapod_planner.route.Route`) on ``backend``.
+
+    Each segment is walked by :func:`run_walk` with that segment's walking model (its end at
+    the segment's length, the last one's at the goal line); where the heading changes, the
+    robot turns in place with ``turn_planner`` (default ``plan_turn``) from its measured
+    stance.  ``steps`` bounds the straight-walk steps of the whole route; ``on_segment`` is
+    told each segment index and model as the backend switches to it.
+    """
+    from hexapod_planner.route import segment_model
+
+    if turn_planner is None:
+        from hexapod_planner.turning import plan_turn as turn_planner  # noqa: N813
+    terrain, geometry = backend.model.terrain, backend.geometry
+    footholds = backend.model.footholds
+    if reset:
+        backend.reset()
+    log = WalkLog(footholds=[(x, y, leg) for leg, (x, y, _) in enumerate(backend.feet)],
+                  trail=[backend.body_position])
+    remaining = steps
+    for index, segment in enumerate(route.segments):
+        if _angle(segment.heading, backend.body_pose.yaw) > 1e-6:
+            try:
+                plan = turn_planner(terrain, geometry, backend.body_pose, backend.feet,
+                                    segment.heading, footholds=footholds)
+            except ValueError as error:
+                log.stopped, log.detail = 'turn_failed', str(error)
+                return log
+            outcomes = []
+            log.turns.append((index, plan, outcomes))
+            for step in plan:
+                outcome = backend.execute_turn_step(step)
+                outcomes.append(outcome)
+                if not outcome.executed:
+                    log.stopped, log.detail = 'turn_refused', outcome.reason
+                    return log
+                log.footholds.extend((x, y, leg) for leg in step.lifted
+                                     for x, y, _ in [step.feet_after[leg]])
+                log.trail.append(outcome.body_position)
+        model = segment_model(terrain, geometry, route, index, footholds=footholds)
+        backend.set_model(model)
+        if on_segment is not None:
+            on_segment(index, model)
+        part = run_walk(backend, steps=remaining, choose=choose, reset=False)
+        remaining -= len(part.decisions)
+        log.decisions += part.decisions
+        log.outcomes += part.outcomes
+        log.segments += [index] * len(part.decisions)
+        log.footholds += part.footholds[6:]  # run_walk starts with the standing feet
+        log.trail += part.trail[1:]
+        log.stopped = part.stopped
+        if part.stopped != 'goal':
+            return log
     return log
