@@ -159,6 +159,17 @@ class ComposedPolicy:
         self.methods = {}
         self._last_by_learner = False
 
+    def schedule_state(self) -> dict[str, int]:
+        """Return the learner's exploration clock (saved with the tables)."""
+        getter = getattr(self.learner, 'schedule_state', None)
+        return getter() if getter is not None else {}
+
+    def set_schedule_state(self, values: dict) -> None:
+        """Restore the learner's exploration clock."""
+        setter = getattr(self.learner, 'set_schedule_state', None)
+        if setter is not None:
+            setter(values)
+
     @property
     def tables(self) -> dict[str, Any]:
         """The tables to save, by name ('tmap' and 'q')."""

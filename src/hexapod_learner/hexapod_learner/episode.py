@@ -3,7 +3,14 @@
 A walk starts from the model's start stance (or a given one) and ends at the goal line, in
 a deadlock (no admissible action changes the stance), when the policy cannot make a step
 (e.g. the cyclic tripod needs a forbidden foothold), when a step leaves the stance as it is
-(never looped on), or after ``max_steps`` steps.  Every stance walked on is checked
+(never looped on), or after ``max_steps`` steps.
+
+Scoring is honest: the K-step distance is capped at the goal line (a walk earns nothing past
+it), ``steps_to_goal`` is the whole-walk measure, and ``decision_time`` is measured the same
+way for every policy: from before the stance is evaluated (the heuristic's real cost) to after
+the policy has learnt from the step.  What a policy prepares once per terrain
+(``policy.prepare(model)``, e.g. the composed controller's complexity profile) is done before
+the walk, untimed, as a robot does it when the terrain loads.  Every stance walked on is checked
 independently of the policy: each foot must be on a foothold of the terrain
 (:meth:`FootholdMap.is_foothold`) and the summary counts the feet that are not (must be 0).
 """
@@ -51,7 +58,7 @@ class StepRecord:
     targets: tuple[Point3, ...]
     #: Footholds actually reached, map frame, leg order.
     feet: tuple[Point3, ...]
-    #: Seconds the policy took to decide.
+    #: Seconds the policy took: stance evaluation, decision and learning from the step.
     decision_time: float
     #: Body distance walked after the step, metres.
     distance: float
@@ -73,12 +80,14 @@ class EpisodeSummary:
     steps: int = 0
     #: Body distance walked, metres.
     distance: float = 0.0
-    #: Body distance walked within the first ``horizon`` steps, metres.
+    #: Body distance walked within the first ``horizon`` steps, capped at the goal line, metres.
     distance_in_horizon: float = 0.0
     horizon: int = 11
     #: Distance left to the goal line along the walking direction, metres (0 at the goal).
     distance_to_goal: float = 0.0
     reached_goal: bool = False
+    #: Steps made to reach the goal line (None when the walk did not reach it).
+    steps_to_goal: int | None = None
     #: The walk ended in a deadlock: no admissible action changes the stance.
     deadlocked: bool = False
     #: Why the walk ended: 'goal', 'deadlock', 'max_steps', 'no_progress' or the policy's reason.
@@ -87,8 +96,9 @@ class EpisodeSummary:
     forbidden_footholds: int = 0
     #: Smallest predicted stability margin over every step, metres (inf with no step).
     min_margin: float = math.inf
-    #: Mean and largest decision time per step, seconds.
+    #: Mean, median and largest decision time per step, seconds (see module docstring).
     decision_time_mean: float = 0.0
+    decision_time_median: float = 0.0
     decision_time_max: float = 0.0
     #: Steps decided by each method.
     methods: dict[str, int] = field(default_factory=dict)
@@ -153,9 +163,14 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
     state = start if start is not None else model.initial_state()
     if reset:
         policy.reset()
+    prepare = getattr(policy, 'prepare', None)
+    if prepare is not None:
+        prepare(model)
     summary = EpisodeSummary(policy=policy.name,
                              terrain=terrain_name or model.terrain.name, horizon=horizon)
     origin = model.distance(state.body)
+    left = distance_to_goal(model, state)
+    times: list[float] = []
     records: list[StepRecord] = []
     states = [state]
     if check_footholds:
@@ -163,6 +178,7 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
     total_time = 0.0
     clock = time.perf_counter
     for index in range(max_steps):
+        begin = clock()
         info = cache.info(state)
         if info.goal:
             summary.end_reason = 'goal'
@@ -171,7 +187,6 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
             summary.deadlocked = True
             summary.end_reason = 'deadlock'
             break
-        begin = clock()
         decision: Decision = policy.decide(model, state)
         elapsed = clock() - begin
         transition = decision.transition
@@ -186,8 +201,11 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
             summary.end_reason = 'no_progress'
             break
         if learn:
+            begin = clock()
             policy.learn(model, transition, next_state)
+            elapsed += clock() - begin
         total_time += elapsed
+        times.append(elapsed)
         summary.decision_time_max = max(summary.decision_time_max, elapsed)
         summary.steps += 1
         summary.methods[decision.method] = summary.methods.get(decision.method, 0) + 1
@@ -199,7 +217,7 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
         if check_footholds:
             summary.forbidden_footholds += forbidden_feet(model, next_state)
         if index + 1 == horizon:
-            summary.distance_in_horizon = model.distance(next_state.body) - origin
+            summary.distance_in_horizon = min(model.distance(next_state.body) - origin, left)
         if record:
             rec = StepRecord(
                 step=index, levels=model.levels(state), key=cache.key(state),
@@ -223,7 +241,14 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
         summary.end_reason = 'goal'
     summary.distance = model.distance(state.body) - origin
     if summary.steps < horizon:
-        summary.distance_in_horizon = summary.distance
+        summary.distance_in_horizon = min(summary.distance, left)
+    if summary.reached_goal:
+        summary.steps_to_goal = summary.steps
     summary.distance_to_goal = distance_to_goal(model, state)
     summary.decision_time_mean = total_time / summary.steps if summary.steps else 0.0
+    if times:
+        ordered = sorted(times)
+        middle = len(ordered) // 2
+        summary.decision_time_median = (ordered[middle] if len(ordered) % 2 else
+                                        (ordered[middle - 1] + ordered[middle]) / 2)
     return Episode(records, summary, states)

@@ -2,11 +2,15 @@
 
 Each policy walks each terrain from its start stance to the goal line (or a deadlock, a
 failure of the policy, or ``--max-steps``), with a fresh policy per terrain (tables from
-``--table`` loaded anew each time, so results do not depend on the order).  Reported per
-policy and terrain: the distance in the first K steps and the oracle's best K-step distance
-from the same stance (their ratio), the whole walk's distance and distance left to the goal,
-steps, goal reached, deadlock, why the walk ended, forbidden footholds (must be 0), the
-smallest stability margin and the decision time per step.  With ``--cycles`` the walk is also
+``--table`` loaded anew each time, with their exploration schedules, so results do not depend
+on the order) and cold model caches (so decision times compare).  Every distance is capped
+at the goal line.  Reported per policy and terrain: steps to the goal (the whole-walk
+measure), the distance in the first K steps and the oracle's best K-step distance from the
+same stance (their ratio), the whole walk's distance and distance left to the goal, goal
+reached, deadlock, why the walk ended, forbidden footholds (must be 0), the
+smallest stability margin and the decision time per step (mean and median, stance
+evaluation included).  ``horizon_oracle`` (the receding-horizon oracle) is the whole-walk
+limit.  With ``--cycles`` the walk is also
 cut into K-step cycles and each is scored against the oracle from the cycle's first stance.
 
 Example::
@@ -29,7 +33,8 @@ from hexapod_planner.model import WalkingModel, WalkState
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy
-from .oracle import best_distance
+from .oracle import best_distance, capped_advance
+from .policy import clear_caches
 from .tables import load_tables, TableFile
 from .train import parse_overrides
 
@@ -62,8 +67,7 @@ def cycle_ratios(model: WalkingModel, episode: Episode, oracle: OracleCache) -> 
         end = min(begin + k, len(states) - 1)
         best, _ = oracle(model, states[begin])
         if best > 1e-9:
-            walked = model.distance(states[end].body) - model.distance(states[begin].body)
-            ratios.append(walked / best)
+            ratios.append(capped_advance(model, states[begin], states[end]) / best)
     return ratios
 
 
@@ -75,8 +79,8 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
     key = canonical_name(name)
     policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
     for table in tables:
-        if hasattr(policy, 'set_tables'):
-            policy.set_tables(_copied(table))
+        apply_table(policy, table)
+    clear_caches(model)
 
     def write(record: Any) -> None:
         if log is not None:
@@ -101,6 +105,15 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
         row['cycle_ratio_mean'] = sum(ratios) / len(ratios) if ratios else None
         row['cycle_ratio_min'] = min(ratios) if ratios else None
     return row
+
+
+def apply_table(policy: Any, table_file: TableFile) -> None:
+    """Load a copy of a table file's tables and its exploration schedule into a policy."""
+    if hasattr(policy, 'set_tables'):
+        policy.set_tables(_copied(table_file))
+    schedule = table_file.meta.get('schedule')
+    if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
+        policy.set_schedule_state(schedule)
 
 
 def _copied(table_file: TableFile) -> dict[str, Any]:
@@ -132,7 +145,7 @@ def parse_seeds(text: str | None) -> list[int | None]:
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """Return the results as an aligned text table."""
     header = ('policy', 'terrain', 'd@K m', 'oracle', 'ratio', 'dist m', 'to goal', 'steps',
-              'goal', 'end', 'forbid', 'margin mm', 'us/step')
+              'goal', 'end', 'forbid', 'margin mm', 'us/step', 'median us')
     lines = [header]
     for r in rows:
         margin = r['min_margin']
@@ -144,7 +157,8 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
             'yes' if r['reached_goal'] else 'no', r['end_reason'][:24],
             str(r['forbidden_footholds']),
             '-' if margin is None else f'{margin * 1000:.1f}',
-            f'{r["decision_time_mean"] * 1e6:.0f}'))
+            f'{r["decision_time_mean"] * 1e6:.0f}',
+            f'{r.get("decision_time_median", 0.0) * 1e6:.0f}'))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
     return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip()
                      for line in lines)

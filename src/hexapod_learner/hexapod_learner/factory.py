@@ -1,7 +1,8 @@
 """Build any decision method by name: :func:`make_policy`.
 
 Names (and aliases): ``heuristic``; ``tmap``; ``q`` or ``qlearning`` (Alg. 2); ``q3`` or
-``stochastic`` (Alg. 3); ``composed``; ``tripod``; ``random``; ``oracle``.
+``stochastic`` (Alg. 3); ``composed``; ``tripod``; ``random``; ``oracle``; ``horizon_oracle``
+(or ``rh``: the receding-horizon oracle, plan K steps, take the first, plan again).
 """
 
 from __future__ import annotations
@@ -22,10 +23,11 @@ from .tmap import TMapPolicy
 
 #: Canonical policy names.
 POLICY_NAMES = ('heuristic', 'tmap', 'qlearning', 'stochastic', 'composed', 'tripod', 'random',
-                'oracle')
+                'oracle', 'horizon_oracle')
 #: Accepted aliases of the canonical names.
 ALIASES = {'q': 'qlearning', 'q2': 'qlearning', 'alg2': 'qlearning', 'q3': 'stochastic',
-           'alg3': 'stochastic', 'alg1': 'tmap', 't-map': 'tmap'}
+           'alg3': 'stochastic', 'alg1': 'tmap', 't-map': 'tmap', 'rh': 'horizon_oracle',
+           'rh_oracle': 'horizon_oracle', 'receding': 'horizon_oracle'}
 #: Policies that hold tables (and so can be trained, saved and loaded).
 LEARNERS = ('tmap', 'qlearning', 'stochastic', 'composed')
 
@@ -85,6 +87,8 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
         policy = TripodPolicy(config.tripod)
     elif key == 'random':
         policy = RandomPolicy(r_config)
+    elif key == 'horizon_oracle':
+        policy = OraclePolicy(replace(config.oracle, replan=True))
     else:
         policy = OraclePolicy(config.oracle)
     if tables is not None and hasattr(policy, 'set_tables'):

@@ -16,6 +16,16 @@ Two optional reductions make the result a lower bound (``exact`` False):
 * ``max_states``: when a level holds more stances, only the ``max_states`` furthest (body,
   then total foot position) are kept (a beam).
 
+Distances are capped at the goal line: a walk cannot earn distance past it, and among walks
+that reach it the one with the fewest steps is best (the K-step score of the source counted
+the overshoot, which rewarded slower walks).  Among walks of equal capped distance that do
+not reach the goal the one whose feet end furthest forward is kept, which is what makes the
+first move of a plan a good one to take.
+
+The *receding-horizon* oracle (``OracleConfig(replan=True)``, policy ``horizon_oracle``)
+plans K steps, takes the first move and plans again from the stance reached: the limit the
+whole-walk measure (steps to the goal) is scored against.
+
 K = 11 is the source's step cycle; on the default geometry a level holds a few hundred to a
 few thousand stances, so the exact search takes well under a second.
 """
@@ -23,6 +33,7 @@ few thousand stances, so the exact search takes well under a second.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import cache_for, deadlock_decision, Decision
@@ -39,6 +50,8 @@ class OracleConfig:
     max_states: int = 200_000
     #: Drop dominated stances (faster, but a heuristic: the result becomes a lower bound).
     prune_dominated: bool = False
+    #: Plan again at every stance and take only the plan's first move (receding horizon).
+    replan: bool = False
 
     def __post_init__(self) -> None:
         """Reject a horizon or cap that cannot search."""
@@ -52,7 +65,7 @@ class OracleConfig:
 class OracleResult:
     """The best walk found by the search."""
 
-    #: Largest body distance reached within the horizon, metres.
+    #: Largest body distance reached within the horizon, capped at the goal line, metres.
     distance: float
     #: The actions of the best walk, in order (may be shorter than the horizon).
     actions: tuple[int, ...]
@@ -86,14 +99,39 @@ def _dominated(level: dict[WalkState, tuple], model: WalkingModel) -> set[WalkSt
     return dropped
 
 
+def goal_distance_left(model: WalkingModel, state: WalkState) -> float:
+    """Return how far the body of ``state`` is from the goal line along the walk, metres."""
+    pose = model.body_pose(state)
+    cos = math.cos(model.start.yaw)
+    if abs(cos) < 1e-9:
+        return math.inf
+    return max(0.0, (model.goal_x - pose.x) / cos)
+
+
+def capped_advance(model: WalkingModel, start: WalkState, end: WalkState) -> float:
+    """Return the body distance from ``start`` to ``end``, capped at the goal line, metres."""
+    walked = model.distance(end.body) - model.distance(start.body)
+    return min(walked, goal_distance_left(model, start))
+
+
 def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
                   max_states: int = 200_000, prune_dominated: bool = False) -> OracleResult:
-    """Search the largest body distance reachable in ``horizon`` steps from ``state``."""
+    """Search the largest capped body distance reachable in ``horizon`` steps from ``state``."""
     cache = cache_for(model)
     start = state
+    left = goal_distance_left(model, start)
+    origin = model.distance(start.body)
+
+    def score(candidate: WalkState, depth: int) -> tuple[float, int, int]:
+        # Capped distance first; at the goal fewer steps, elsewhere feet further forward.
+        reached = model.is_goal(candidate)
+        walked = min(model.distance(candidate.body) - origin, left)
+        return (round(walked, 9), -depth if reached else -horizon - 1, sum(candidate.feet))
+
     # Each level maps a stance to (parent stance, action) of the first path found to it.
     levels: list[dict[WalkState, tuple[WalkState | None, int | None]]] = [{start: (None, None)}]
     best_state, best_level = start, 0
+    best_score = score(start, 0)
     exact = True
     expanded = 0
     for depth in range(1, horizon + 1):
@@ -118,8 +156,9 @@ def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
             nxt = {s: nxt[s] for s in keep}
         levels.append(nxt)
         for candidate in nxt:
-            if candidate.body > best_state.body:
-                best_state, best_level = candidate, depth
+            value = score(candidate, depth)
+            if value > best_score:
+                best_state, best_level, best_score = candidate, depth, value
     path = [best_state]
     actions: list[int] = []
     for depth in range(best_level, 0, -1):
@@ -129,20 +168,25 @@ def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
     path.reverse()
     actions.reverse()
     return OracleResult(
-        distance=model.distance(best_state.body) - model.distance(start.body),
+        distance=capped_advance(model, start, best_state),
         actions=tuple(actions), states=tuple(path), exact=exact,
         reached_goal=model.is_goal(best_state), level_sizes=tuple(len(lv) for lv in levels),
         expanded=expanded)
 
 
 class OraclePolicy:
-    """Follow the oracle's best K-step walk; search again when it ends or the stance differs."""
+    """Follow the oracle's best K-step walk; search again when it ends or the stance differs.
+
+    With ``replan`` set, search again at every stance (the receding-horizon oracle).
+    """
 
     name = 'oracle'
 
     def __init__(self, config: OracleConfig | None = None) -> None:
         """Build the policy."""
         self.config = config or OracleConfig()
+        if self.config.replan:
+            self.name = 'horizon_oracle'
         self._plan: list[tuple[WalkState, int]] = []
         self.searches = 0
         self.last_result: OracleResult | None = None
@@ -159,19 +203,19 @@ class OraclePolicy:
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Return the next action of the plan (searching first if it has none for ``state``)."""
-        if not self._plan or self._plan[0][0] != state:
+        if self.config.replan or not self._plan or self._plan[0][0] != state:
             self.plan(model, state)
         if not self._plan:
             moves = cache_for(model).moves(state)
             if not moves:
-                return deadlock_decision(self.name)
+                return deadlock_decision('oracle')
             # The search found no advance at all: make the move the heuristic would make.
             best = max(moves, key=lambda t: (t.reward, t.foot_progress, -t.action))
-            return Decision(best.action, self.name, best, {'planned': False})
+            return Decision(best.action, 'oracle', best, {'planned': False})
         _, action = self._plan.pop(0)
         transition = cache_for(model).move(state, action)
         exact = self.last_result.exact if self.last_result else True
-        return Decision(action, self.name, transition, {'planned': True, 'exact': exact})
+        return Decision(action, 'oracle', transition, {'planned': True, 'exact': exact})
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Do nothing: the oracle does not learn; another stance triggers a new search."""

@@ -172,6 +172,14 @@ class ModelCache:
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
+def clear_caches(model: WalkingModel) -> None:
+    """Forget what the model and the shared memo know, so the next walk is timed from cold."""
+    cache = _CACHES.get(model)
+    if cache is not None:
+        cache.clear()
+    model.clear_cache()
+
+
 def cache_for(model: WalkingModel) -> ModelCache:
     """Return the memo shared by every policy for ``model`` (made on first use)."""
     cache = _CACHES.get(model)

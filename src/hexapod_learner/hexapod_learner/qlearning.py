@@ -18,6 +18,18 @@ the stance; the temperature ``L`` decays with every decision ``k`` made while le
 ``L_k = max(Lmin, L0 * b ** k)``.  With learning off, or ``L`` at 0, the choice is greedy;
 ties of ``Q`` (e.g. on a key never seen) are broken by the exact heuristic's order, so an
 untrained table walks like the heuristic.
+
+Two options make a learner that cannot fall below where it starts (both off by default, which
+reproduces the source):
+
+* ``q_init_mode='heuristic'``: an entry never updated is worth its move's one-step reward
+  as a steady return, ``Q0(p, r, t) = c(t) / (1 - g)``.  The greedy choice of an untrained
+  table is then the heuristic's, and a move tried once competes with untried ones on the
+  scale of returns instead of beating every untried move with any reward at all (with
+  ``Q0 = 0`` and rewards >= 0 it does).  ``q_init`` set high is the optimistic variant.
+* ``temperature_schedule='state'``: the temperature decays per visit of the state key,
+  ``L = max(Lmin, L0 * b ** n(p, r))`` with ``n(p, r)`` the updates made at the key, so a
+  stance met late is still explored (with the source's per-decision clock, it is not).
 """
 
 from __future__ import annotations
@@ -50,6 +62,12 @@ class QLearningConfig:
     temperature_decay: float = 0.9997
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
+    #: How an entry never updated is valued: 'constant' (``q_init``) or 'heuristic'
+    #: (its move's one-step reward as a steady return, ``c / (1 - g)``).
+    q_init_mode: str = 'constant'
+    #: Clock of the temperature: 'global' (per decision, the source) or 'state' (per visit
+    #: of the state key: updates made at the key).
+    temperature_schedule: str = 'global'
     #: Update the table and explore; off: greedy decisions, table read-only.
     learning: bool = True
     #: Seed of the exploration's random generator (None: from the operating system).
@@ -58,6 +76,9 @@ class QLearningConfig:
     def __post_init__(self) -> None:
         """Reject values outside the ranges of the update rule."""
         check_q_config(self)
+        if self.temperature_schedule not in ('global', 'state'):
+            raise ValueError("temperature_schedule: expected 'global' or 'state', got "
+                             f'{self.temperature_schedule!r}')
 
 
 def check_q_config(config: Any) -> None:
@@ -75,6 +96,21 @@ def check_q_config(config: Any) -> None:
     decay = getattr(config, 'temperature_decay', 1.0)
     if not 0.0 < decay <= 1.0:
         raise ValueError(f'temperature_decay: expected a number in (0, 1], got {decay!r}')
+    mode = getattr(config, 'q_init_mode', 'constant')
+    if mode not in Q_INIT_MODES:
+        raise ValueError(f'q_init_mode: expected one of {", ".join(Q_INIT_MODES)}, got {mode!r}')
+
+
+#: How an entry never updated is valued (see the module docstring).
+Q_INIT_MODES = ('constant', 'heuristic')
+
+
+def initial_value(config: Any, transition: Transition) -> float:
+    """Return the value of a never-updated entry for the move ``transition``."""
+    if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
+        # A steady return at this step's reward; g = 1 would make it unbounded.
+        return transition.reward / max(1.0 - config.gamma, 0.01)
+    return config.q_init
 
 
 def learning_rate(alpha0: float, n0: float, updates: int) -> float:
@@ -104,16 +140,30 @@ def boltzmann_probabilities(values: Sequence[float], temperature_value: float) -
     return [w / total for w in weights]
 
 
-def greedy_move(table: QTable, key: int, ranked: Sequence[Transition]) -> Transition:
+def greedy_move(table: QTable, key: int, ranked: Sequence[Transition],
+                config: Any = None) -> Transition:
     """Return the move of largest ``Q``; ``ranked`` is best first by the exact heuristic.
 
     ``max`` returns the first of equal values, so ties of ``Q`` go to the heuristic's order.
+    ``config`` (with ``q_init_mode``) values the entries never updated.
     """
     row = table.values.get(key)
-    if row is None:
+    heuristic = config is not None and getattr(config, 'q_init_mode', '') == 'heuristic'
+    if row is None and not heuristic:
         return ranked[0]
+    row = row or {}
+    if heuristic:
+        return max(ranked, key=lambda t: row.get(t.action, initial_value(config, t)))
     q_init = table.q_init
     return max(ranked, key=lambda t: row.get(t.action, q_init))
+
+
+def move_value(table: QTable, key: int, transition: Transition, config: Any) -> float:
+    """Return ``Q(p, r, t)`` of a move, valuing a never-updated entry by ``config``."""
+    row = table.values.get(key)
+    if row is not None and transition.action in row:
+        return row[transition.action]
+    return initial_value(config, transition)
 
 
 class QUpdater:
@@ -130,6 +180,9 @@ class QUpdater:
         info = cache_for(model).info(next_state)
         if info.goal or not info.actions:
             return 0.0, True
+        if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':
+            values = (move_value(self.table, info.key, t, self.config) for t in info.ranked)
+            return max(values), False
         return self.table.best_value(info.key, info.actions), False
 
     def update(self, model: WalkingModel, state: WalkState, action: int, reward: float,
@@ -142,7 +195,12 @@ class QUpdater:
         target = q_target(reward, next_best, gamma=config.gamma, terminal=terminal)
         alpha = learning_rate(config.alpha0, config.n0, self.table.count(key, action))
         self.updates += 1
-        return self.table.update(key, action, target, alpha)
+        initial = None
+        if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
+            predicted = cache.info(state).transitions.get(action)
+            if predicted is not None:
+                initial = initial_value(config, predicted)
+        return self.table.update(key, action, target, alpha, initial=initial)
 
 
 class QTablePolicy:
@@ -202,10 +260,15 @@ class QLearningPolicy(QTablePolicy):
 
     @property
     def temperature(self) -> float:
-        """The current Boltzmann temperature ``L``."""
+        """The current Boltzmann temperature ``L`` of the per-decision clock."""
+        return self.temperature_at(None)
+
+    def temperature_at(self, key: int | None) -> float:
+        """Return ``L`` at a state key: per visit of the key, or per decision (the source)."""
         c = self.config
-        return temperature(self.decisions, temperature0=c.temperature0,
-                           temperature_min=c.temperature_min,
+        clock = (self.table.visits(key) if key is not None and c.temperature_schedule == 'state'
+                 else self.decisions)
+        return temperature(clock, temperature0=c.temperature0, temperature_min=c.temperature_min,
                            temperature_decay=c.temperature_decay)
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
@@ -216,18 +279,19 @@ class QLearningPolicy(QTablePolicy):
             return deadlock_decision('qlearning')
         key = info.key
         explored = False
-        level = self.temperature if self.config.learning else 0.0
+        level = self.temperature_at(key) if self.config.learning else 0.0
         if self.config.learning:
             self.decisions += 1
+        config = self.config
         if level > 0 and len(ranked) > 1:
-            values = [self.table.value(key, a) for a in info.actions]
+            values = [move_value(self.table, key, t, config) for t in ranked]
             chosen = self.rng.choices(ranked, boltzmann_probabilities(values, level))[0]
-            explored = self.table.value(key, chosen.action) < max(values)
+            explored = move_value(self.table, key, chosen, config) < max(values)
         else:
-            chosen = greedy_move(self.table, key, ranked)
+            chosen = greedy_move(self.table, key, ranked, config)
         return Decision(chosen.action, 'qlearning', chosen,
                         {'key': key, 'explored': explored,
-                         'q': self.table.value(key, chosen.action)})
+                         'q': move_value(self.table, key, chosen, config)})
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Update ``Q`` for the executed step (reward from the advance actually made)."""

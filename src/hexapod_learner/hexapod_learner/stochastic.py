@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import actual_reward, cache_for, deadlock_decision, Decision
-from .qlearning import check_q_config, greedy_move, QTablePolicy
+from .qlearning import check_q_config, greedy_move, move_value, QTablePolicy
 from .tables import QTable
 
 
@@ -54,6 +54,9 @@ class StochasticConfig:
     epsilon_n0: float = 20.0
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
+    #: How an entry never updated is valued: 'constant' (``q_init``) or 'heuristic' (its
+    #: move's one-step reward as a steady return, see :mod:`hexapod_learner.qlearning`).
+    q_init_mode: str = 'constant'
     #: Explore and update; off: greedy decisions, table read-only.
     learning: bool = True
     #: Seed of the exploration's random generator (None: from the operating system).
@@ -94,7 +97,7 @@ class StochasticQPolicy(QTablePolicy):
         rate = exploration_rate(config.epsilon0, config.epsilon_n0, self.table.visits(key))
         if len(moves) > 1 and self.rng.random() < rate:
             return self.rng.randrange(len(moves))
-        best = greedy_move(self.table, key, moves)
+        best = greedy_move(self.table, key, moves, config)
         return next(i for i, t in enumerate(moves) if t is best)
 
     def _rollout(self, model: WalkingModel, first: Transition) -> int:
@@ -139,10 +142,10 @@ class StochasticQPolicy(QTablePolicy):
         if not info.ranked:
             return deadlock_decision('qlearning')
         made = self.explore(model, state) if self.config.learning else 0
-        chosen = greedy_move(self.table, info.key, info.ranked)
+        chosen = greedy_move(self.table, info.key, info.ranked, self.config)
         return Decision(chosen.action, 'qlearning', chosen,
                         {'key': info.key, 'explorations': made,
-                         'q': self.table.value(info.key, chosen.action)})
+                         'q': move_value(self.table, info.key, chosen, self.config)})
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Update ``Q`` again only when the step reached another stance than predicted."""

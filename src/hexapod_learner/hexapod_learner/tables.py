@@ -169,13 +169,17 @@ class QTable:
         self.values.setdefault(key, {})[action] = float(value)
         self.counts.setdefault(key, {})[action] = int(count)
 
-    def update(self, key: int, action: int, target: float, alpha: float) -> float:
-        """Move ``Q(key, action)`` by ``alpha`` towards ``target``, count it; return the value."""
+    def update(self, key: int, action: int, target: float, alpha: float, *,
+               initial: float | None = None) -> float:
+        """Move ``Q(key, action)`` by ``alpha`` towards ``target``, count it; return the value.
+
+        ``initial`` is the value of the entry if it was never updated (default ``q_init``).
+        """
         values = self.values.get(key)
         if values is None:
             values = self.values[key] = {}
             self.counts[key] = {}
-        old = values.get(action, self.q_init)
+        old = values.get(action, self.q_init if initial is None else initial)
         new = values[action] = old + alpha * (target - old)
         counts = self.counts[key]
         counts[action] = counts.get(action, 0) + 1

@@ -70,9 +70,22 @@ def test_never_below_the_heuristic(seed):
 
 
 def test_flat_ground_is_the_tripod_pace():
-    model = model_of(flat())
+    model = model_of(flat(cols=250))
     result = best_distance(model, model.initial_state(), horizon=11)
     assert result.exact and result.distance == pytest.approx(2.1)  # 0.1 then 0.2 per step
+
+
+def test_distance_is_capped_at_the_goal_line_and_fewest_steps_win():
+    # 3 m flat ground: the goal line is 2.1 m from the start, so 11 steps would overshoot it.
+    model = model_of(flat())
+    start = model.initial_state()
+    left = model.goal_x - model.body_pose(start).x
+    result = best_distance(model, start, horizon=11)
+    assert result.reached_goal
+    assert result.distance == pytest.approx(left)
+    # No shorter walk reaches the goal: one step fewer falls short.
+    shorter = best_distance(model, start, horizon=len(result.actions) - 1)
+    assert not shorter.reached_goal and shorter.distance < left
 
 
 def test_beam_and_pruning_are_marked_as_bounds():

@@ -382,6 +382,11 @@ class WalkingModel:
                           advance=advance, reward=advance ** self.reward_exponent,
                           margin=margin, foot_progress=progress)
 
+    def clear_cache(self) -> None:
+        """Forget every cached step (so that a timed walk starts from a cold model)."""
+        self._cache.clear()
+        self.cache_hits = self.cache_misses = 0
+
     def evaluate_all(self, state: WalkState) -> list[Transition]:
         """Return the transition of every admissible action from ``state``, in action order."""
         return [self.step(state, a) for a in self.actions if self.admissible(state, a)]

@@ -520,6 +520,121 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
                              for name, a, b in sections])
 
 
+# -- complex families (issue 10): terrain where the one-step heuristic is myopic ---------------
+def _stripe(canvas: _Canvas, x0: float, x1: float, y0: float, y1: float, depth: float) -> None:
+    """Sink every cell whose centre lies in ``[x0, x1) x [y0, y1)`` into a HOLE ``depth`` deep."""
+    terrain = canvas.terrain
+    inside = (canvas.x >= x0) & (canvas.x < x1) & (canvas.y >= y0) & (canvas.y < y1)
+    terrain.classes[inside] = CellClass.HOLE
+    terrain.elevation[inside] = np.minimum(terrain.elevation[inside], np.float32(-depth))
+
+
+@_register('ditches')
+def staggered_ditches(*, pitch: float = 0.40, width_min: float = 0.08, width_max: float = 0.10,
+                      near_shift: str = '0.08:0.16', far_shift: str = '0.24:0.32',
+                      jitter: float = 0.0, depth: float = 0.10, length: float = DEFAULT_LENGTH,
+                      width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
+                      seed: int = DEFAULT_SEED) -> Terrain:
+    """Return staggered transverse ditches at the tripod stride: no tripod timing clears all feet.
+
+    Each side of the course (the right legs' half, ``y`` below the start, and the left legs'
+    half) is crossed by HOLE stripes ``depth`` deep, one every ``pitch`` metres along ``x``,
+    each ``width_min`` to ``width_max`` wide (drawn per stripe).  The left side's stripes are
+    shifted forward against the right side's by one shift per terrain, drawn uniformly from
+    ``near_shift`` or (with equal chance) ``far_shift`` (metres; give a spec value as
+    ``lo:hi``, e.g. ``near_shift=0.08:0.16``).  ``jitter`` moves each stripe by up to that
+    much.  Stripes keep off the start area and the goal band.  With the defaults (0.40 m
+    pitch = two tripod strides of 0.20 m) the forward-most landing of the exact heuristic
+    settles into a slow cycle that a planner looking a few steps ahead avoids.
+    """
+    near, far = _shift_range('near_shift', near_shift), _shift_range('far_shift', far_shift)
+    _positive(pitch=pitch, width_min=width_min, width_max=width_max, depth=depth)
+    _non_negative(jitter=jitter)
+    if width_max < width_min:
+        raise ValueError(f'width_max ({width_max}) must be >= width_min ({width_min})')
+    if width_max >= pitch:
+        raise ValueError(f'width_max ({width_max}) must be below pitch ({pitch})')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    rng, terrain = canvas.rng, canvas.terrain
+    low, high = near if rng.uniform() < 0.5 else far
+    shift = float(rng.uniform(low, high))
+    first = canvas.start_area()[1] + resolution
+    last = terrain.goal_line_x() - GOAL_BAND - resolution
+    mid = canvas.start.y
+    stripes = []
+    for side, (y0, y1), offset in ((-1, (0.0, mid), 0.0), (1, (mid, width), shift)):
+        x = first + offset
+        while True:
+            x_here = x + float(rng.uniform(-jitter, jitter))
+            w = float(rng.uniform(width_min, width_max))
+            if x_here + w > last:
+                break
+            if x_here >= first:
+                _stripe(canvas, x_here, x_here + w, y0, y1, depth)
+                stripes.append({'side': 'left' if side > 0 else 'right',
+                                'x': [round(x_here, 4), round(x_here + w, 4)]})
+            x += pitch
+    return _finish(canvas, shift=round(shift, 4), stripes=stripes)
+
+
+def _shift_range(name: str, value: Any) -> tuple[float, float]:
+    """Return a ``(low, high)`` shift range from a pair or a ``'lo:hi'`` string."""
+    if isinstance(value, str):
+        parts = value.split(':')
+    else:
+        parts = list(value) if isinstance(value, (tuple, list)) else [value]
+    try:
+        low, high = (float(parts[0]), float(parts[-1]))
+    except (TypeError, ValueError, IndexError):
+        raise ValueError(f'{name}: expected lo:hi metres, got {value!r}') from None
+    if not (math.isfinite(low) and math.isfinite(high) and 0 <= low <= high):
+        raise ValueError(f'{name}: expected 0 <= lo <= hi, got {value!r}')
+    return low, high
+
+
+@_register('clusters')
+def track_mine_clusters(*, clusters: float = 3.0, size_min: int = 2, size_max: int = 4,
+                        radius: float = 0.03, spacing: float = 0.16, lateral: float = 0.03,
+                        passable: bool = True, length: float = DEFAULT_LENGTH,
+                        width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
+                        seed: int = DEFAULT_SEED) -> Terrain:
+    """Return clusters of mines laid along the foot tracks: runs of short gaps one after another.
+
+    ``clusters`` per metre of course, each on the right or the left foot track (chosen at
+    random), ``size_min`` to ``size_max`` mines of ``radius`` in a row along ``x``,
+    ``spacing`` metres apart (centre to centre), each up to ``lateral`` metres off the
+    track.  A foot landing on the forward-most foothold often lands just before the next mine
+    of the run and then has to make a short step; a better landing earlier or later crosses
+    two gaps in one stride.  With ``passable`` no stretch of a track loses its footholds for
+    more than the generators' spacing limit.
+    """
+    _non_negative(clusters=clusters, lateral=lateral)
+    _positive(radius=radius, spacing=spacing)
+    for key, value in (('size_min', size_min), ('size_max', size_max)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f'{key}: expected an integer >= 1, got {value!r}')
+    if size_max < size_min:
+        raise ValueError(f'size_max ({size_max}) must be >= size_min ({size_min})')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    rng = canvas.rng
+    x_range = _feature_range(canvas, 0.0, canvas.terrain.goal_line_x() - GOAL_BAND)
+    count = int(round(clusters * max(x_range[1] - x_range[0], 0.0)))
+    placer = _Placer(canvas, passable=passable)
+    add = _add_mine(canvas)
+    for _ in range(count):
+        size = int(rng.integers(size_min, size_max + 1))
+        low = x_range[0] + radius
+        first = float(rng.uniform(low, max(low, x_range[1] - radius)))
+        track = canvas.start.y + FOOT_Y * (1 if rng.uniform() < 0.5 else -1)
+        for index in range(size):
+            x = first + index * spacing
+            y = track + float(rng.uniform(-lateral, lateral))
+            if x > x_range[1] - radius:
+                break
+            placer.place(lambda x=x, y=y: (x, y, radius), add)
+    return _finish(canvas, mines=placer.summary())
+
+
 # -- specs --------------------------------------------------------------------------------------
 def generator_parameters(name: str) -> dict[str, Any]:
     """Return the parameters of a generator and their defaults."""
@@ -541,6 +656,9 @@ def _convert(text: str, default: Any, where: str) -> Any:
         if lowered in ('0', 'false', 'no', 'off'):
             return False
         raise ValueError(f'{where}: expected true or false, got {text!r}')
+    if isinstance(default, str):
+        # A range such as 'lo:hi'; the generator checks it.
+        return text
     if isinstance(default, int):
         try:
             return int(text)
