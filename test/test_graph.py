@@ -311,6 +311,7 @@ ECHO_EXPECTATIONS = {
     names.JOINT_STATES_TOPIC: ('name: [', 'position: ['),
     names.ROBOT_DESCRIPTION_TOPIC: ('data:', 'xml'),
     names.JOINT_TRAJECTORY_TOPIC: ('joint_names: [', 'points:', 'time_from_start:'),
+    names.ROUTE_TOPIC: ('frame_id: map', 'poses:'),
 }
 # TF goes on the wire only where tf2_msgs is installed (it is always in the recording).
 if importlib.util.find_spec('tf2_msgs') is not None:

@@ -87,7 +87,8 @@ def test_every_topic_of_the_graph_is_recorded(walk):
 
 
 def test_message_counts_match_the_step_log(walk):
-    steps = [json.loads(line) for line in (walk['report'] / 'steps.jsonl').read_text().splitlines()]
+    log = (walk['report'] / 'steps.jsonl').read_text()
+    steps = [json.loads(line) for line in log.splitlines()]
     assert len(steps) == STEPS, walk['log']
     counts = {topic: count for topic, (_, count) in bag_topics(
         walk['report'] / 'walk.mcap').items()}

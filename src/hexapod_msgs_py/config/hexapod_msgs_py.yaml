@@ -21,6 +21,7 @@ topics:
   /tf:                         {type: tf2_msgs/msg/TFMessage, qos: tf, frame: ''}
   /tf_static:                  {type: tf2_msgs/msg/TFMessage, qos: latched, frame: ''}
   /hexapod/joint_trajectory:   {type: trajectory_msgs/msg/JointTrajectory, qos: sensor, frame: base_link}
+  /hexapod/route:              {type: nav_msgs/msg/Path, qos: latched, frame: map}
 services:
   /terrain/get_map:       nav_msgs/srv/GetMap
   /terrain/load_map:      nav_msgs/srv/LoadMap
@@ -28,6 +29,7 @@ services:
   /hexapod/save_tables:   std_srvs/srv/Trigger
   /hexapod/reset_episode: std_srvs/srv/Trigger
   /hexapod/set_learning:  std_srvs/srv/SetBool
+  /hexapod/get_route:     nav_msgs/srv/GetPlan
 frames:
   map: map
   odom: odom

@@ -19,6 +19,7 @@ topic                       type                                qos     frame
 /tf                         tf2_msgs/msg/TFMessage              tf      (each)
 /tf_static                  tf2_msgs/msg/TFMessage              latched (each)
 /hexapod/joint_trajectory   trajectory_msgs/msg/JointTrajectory sensor  base_link
+/hexapod/route              nav_msgs/msg/Path                   latched map
 =========================== =================================== ======= =========
 
 ``/tf`` and ``/tf_static`` are published where ``tf2_msgs`` is installed (a full ROS
@@ -28,6 +29,9 @@ The footprint map holds 0 for a safe cell, 100 for a forbidden one (a mine and i
 safety disc) and -1 for unknown.  The elevation image is aligned cell for cell with the
 grid, row 0 being grid row 0 (the lowest ``y``), the same order as ``OccupancyGrid.data``.
 The footholds are six poses in leg order whose ``header.stamp`` is the stance stamp.
+The route holds two poses per straight segment, its start and its end, both with the
+segment's heading; where two segments meet the robot turns in place (same position, new
+heading).  An empty route means that no route exists.
 
 Services:
 
@@ -40,6 +44,7 @@ service                   type
 /hexapod/save_tables      std_srvs/srv/Trigger
 /hexapod/reset_episode    std_srvs/srv/Trigger
 /hexapod/set_learning     std_srvs/srv/SetBool
+/hexapod/get_route        nav_msgs/srv/GetPlan
 ========================= =====================
 
 Frames: ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin), ``base_link``
@@ -72,6 +77,7 @@ ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
 TF_TOPIC: str = '/tf'
 TF_STATIC_TOPIC: str = '/tf_static'
 JOINT_TRAJECTORY_TOPIC: str = '/hexapod/joint_trajectory'
+ROUTE_TOPIC: str = '/hexapod/route'
 
 #: Interface packages of the table that a pip install may lack (a full ROS install has them).
 OPTIONAL_INTERFACE_PACKAGES: tuple[str, ...] = ('tf2_msgs',)
@@ -83,6 +89,7 @@ DECIDE_NOW_SERVICE: str = '/hexapod/decide_now'
 SAVE_TABLES_SERVICE: str = '/hexapod/save_tables'
 RESET_EPISODE_SERVICE: str = '/hexapod/reset_episode'
 SET_LEARNING_SERVICE: str = '/hexapod/set_learning'
+GET_ROUTE_SERVICE: str = '/hexapod/get_route'
 
 # Frames.
 MAP_FRAME: str = 'map'
@@ -158,6 +165,8 @@ TOPICS: tuple[TopicSpec, ...] = (
               'map -> odom and the fixed foot joints'),
     TopicSpec(JOINT_TRAJECTORY_TOPIC, 'trajectory_msgs/msg/JointTrajectory', 'sensor',
               BASE_FRAME, 'the planned motion of the 18 joints for each executed step'),
+    TopicSpec(ROUTE_TOPIC, 'nav_msgs/msg/Path', 'latched', MAP_FRAME,
+              'the planned route: start and end pose of each straight segment'),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (
@@ -167,6 +176,8 @@ SERVICES: tuple[ServiceSpec, ...] = (
     ServiceSpec(SAVE_TABLES_SERVICE, 'std_srvs/srv/Trigger', 'write the learned tables to disk'),
     ServiceSpec(RESET_EPISODE_SERVICE, 'std_srvs/srv/Trigger', 'start a new episode'),
     ServiceSpec(SET_LEARNING_SERVICE, 'std_srvs/srv/SetBool', 'switch learning on or off'),
+    ServiceSpec(GET_ROUTE_SERVICE, 'nav_msgs/srv/GetPlan',
+                'plan a route from a start pose to the goal line x of the goal pose'),
 )
 
 

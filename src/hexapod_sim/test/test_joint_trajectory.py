@@ -13,7 +13,7 @@ from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.backends import KinematicBackend
 from hexapod_sim.joint_trajectory import FeedbackWait, sample_joint_trajectory, step_plan
-from hexapod_sim.kinematics import JOINT_NAMES, body_to_map, yaw_matrix
+from hexapod_sim.kinematics import body_to_map, JOINT_NAMES, yaw_matrix
 from hexapod_sim.urdf import urdf_string
 from hexapod_terrain.generators import generate
 
