@@ -14,6 +14,9 @@
   <depend>std_srvs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>python3-numpy</depend>
+  <depend>python3-yaml</depend>
+  <!-- Gymnasium is not packaged by Debian/Ubuntu: pip, through rosdep. -->
+  <depend>python3-gymnasium-pip</depend>
   <depend>python3-matplotlib</depend>
 
 

@@ -16,7 +16,14 @@
   <depend>visualization_msgs</depend>
   <depend>std_srvs</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>rcl_interfaces</depend>
+  <!-- /tf is published where tf2_msgs is installed (a full ROS install); optional. -->
+  <exec_depend>tf2_msgs</exec_depend>
   <depend>python3-numpy</depend>
+  <!-- MCAP bags (not packaged by Debian/Ubuntu): pip, through rosdep. -->
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
 
 
   <test_depend>python3-pytest</test_depend>

@@ -17,8 +17,17 @@
   <depend>nav_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <depend>rcl_interfaces</depend>
+  <depend>ament_index_python</depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <depend>python3-numpy</depend>
   <depend>python3-pil</depend>
+  <depend>python3-yaml</depend>
+  <depend>python3-matplotlib</depend>
+  <depend>python3-imageio</depend>
+  <depend>python3-pybullet</depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
 

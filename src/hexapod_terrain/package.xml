@@ -10,6 +10,8 @@
   <depend>hexapod_msgs_py</depend>
   <depend>rclpy</depend>
   <depend>nav_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>python3-numpy</depend>

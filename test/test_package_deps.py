@@ -1,0 +1,85 @@
+"""Every third-party import of a package is declared in its package.xml (as rosdep sees it).
+
+The imports of each package's modules and tests are read with ``ast`` (function-local ones
+too); the standard library, the workspace's own packages and test helpers are left out, and
+each remaining top-level module name is mapped to its rosdep key: a ROS package's key is its
+name, a Python library's is the key of :data:`ROSDEP_KEYS` (``python3-...``, or
+``python3-...-pip`` where Debian packages none).
+"""
+
+import ast
+from pathlib import Path
+import sys
+from xml.etree import ElementTree
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = sorted(p.parent for p in (REPO / 'src').glob('*/package.xml'))
+
+#: Import name -> rosdep key, for everything that is not a ROS package of the same name.
+ROSDEP_KEYS = {
+    'numpy': 'python3-numpy',
+    'scipy': 'python3-scipy',
+    'yaml': 'python3-yaml',
+    'PIL': 'python3-pil',
+    'matplotlib': 'python3-matplotlib',
+    'imageio': 'python3-imageio',
+    'pybullet': 'python3-pybullet',
+    'pybullet_utils': 'python3-pybullet',
+    'pybullet_data': 'python3-pybullet',
+    'gymnasium': 'python3-gymnasium-pip',
+    'mcap': 'python3-mcap-pip',
+    'mcap_ros2': 'python3-mcap-ros2-support-pip',
+    'hypothesis': 'python3-hypothesis',
+    'pytest': 'python3-pytest',
+}
+#: Test helpers of the workspace's top-level test folder (on sys.path in every test run).
+WORKSPACE_TEST_HELPERS = {p.stem for p in (REPO / 'test').glob('*.py')}
+
+
+def third_party_imports(package: Path) -> dict[str, set[str]]:
+    """Return ``{module: files}`` of the top-level modules a package's code and tests import."""
+    local = {p.stem for p in package.rglob('*.py')} | WORKSPACE_TEST_HELPERS
+    found: dict[str, set[str]] = {}
+    for folder in (package / package.name, package / 'test', package / 'launch'):
+        for path in folder.rglob('*.py'):
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, ast.Import):
+                    modules = [alias.name for alias in node.names]
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    modules = [node.module]
+                else:
+                    continue
+                for module in modules:
+                    top = module.split('.')[0]
+                    if top in sys.stdlib_module_names or top.startswith('hexapod_') \
+                            or top in local:
+                        continue
+                    found.setdefault(top, set()).add(str(path.relative_to(package.parent)))
+    return found
+
+
+def declared_keys(package: Path) -> set[str]:
+    """Return every dependency key of a package.xml (depend, exec/build/test_depend)."""
+    root = ElementTree.parse(package / 'package.xml').getroot()
+    return {element.text.strip() for element in root
+            if element.tag.endswith('depend') and element.text}
+
+
+@pytest.mark.parametrize('package', PACKAGES, ids=[p.name for p in PACKAGES])
+def test_every_third_party_import_is_declared(package):
+    declared = declared_keys(package)
+    missing = {f'{ROSDEP_KEYS.get(module, module)} (import {module} in {sorted(files)[0]})'
+               for module, files in third_party_imports(package).items()
+               if ROSDEP_KEYS.get(module, module) not in declared}
+    assert not missing, f'{package.name}/package.xml does not declare: {sorted(missing)}'
+
+
+def test_the_scan_sees_imports_inside_functions(tmp_path):
+    package = tmp_path / 'demo_pkg'
+    (package / 'demo_pkg').mkdir(parents=True)
+    (package / 'demo_pkg' / 'mod.py').write_text(
+        'import os\nfrom . import sibling\n\ndef f():\n    import yaml.constructor\n'
+        '    from tf2_msgs.msg import TFMessage\n')
+    assert set(third_party_imports(package)) == {'yaml', 'tf2_msgs'}
