@@ -19,10 +19,9 @@ import sys
 from typing import Sequence
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from hexapod_terrain.grid import Pose2D, Terrain
+from .bullet import BulletClient, pybullet
 
 
 @dataclass(frozen=True)

@@ -10,10 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
 
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.geometry import Geometry
+from .bullet import pybullet
 from .kinematics import JOINT_NAMES, LegKinematics, LegLimits
 from .urdf import foot_link_names, LinkStyle, TemporaryUrdf, urdf_string
 from .world import SimWorld

@@ -26,10 +26,9 @@ import os
 import tempfile
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from hexapod_terrain.grid import CellClass, Mine, Terrain
+from .bullet import connect, pybullet
 
 #: RGB colours of the cell classes in the ground texture.
 CLASS_COLOURS: dict[int, tuple[int, int, int]] = {
@@ -116,7 +115,7 @@ class SimWorld:
         self.terrain = terrain
         self.config = config or WorldConfig()
         self.gui = bool(gui)
-        self.client = BulletClient(connection_mode=pybullet.GUI if self.gui else pybullet.DIRECT)
+        self.client = connect(gui=self.gui)
         self._closed = False
         self.step_count = 0
         c = self.client
