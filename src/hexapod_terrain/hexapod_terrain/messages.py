@@ -6,7 +6,9 @@ The terrain node publishes, all with the same stamp (the time the terrain was lo
 * ``sensor_msgs/Image`` (32FC1) on ``/terrain/elevation``, aligned with the grid;
 * ``visualization_msgs/MarkerArray`` on ``/terrain/markers``: the mines (namespace ``mines``),
   the start pose (an ARROW in namespace ``start``) and the goal line (a LINE_STRIP in
-  namespace ``goal``), so that RViz shows them and every node learns them from the wire.
+  namespace ``goal``), so that RViz shows them and every node learns them from the wire;
+  and the terrain's name (its file or generator spec) as a TEXT_VIEW_FACING marker in
+  namespace ``name`` over the start, so that the nodes' logs name the terrain they walk on.
 
 :class:`TerrainAssembler` lets a node rebuild the :class:`Terrain` once all three messages of
 one stamp have arrived, whatever order the latched topics deliver them in, and applies the
@@ -27,6 +29,7 @@ from .map_guard import MapGuard, MapVerdict
 
 START_NAMESPACE = 'start'
 GOAL_NAMESPACE = 'goal'
+NAME_NAMESPACE = 'name'
 
 
 def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int,
@@ -63,6 +66,13 @@ def terrain_to_msgs(terrain: Terrain, *, stamp_ns: int,
         points=[Point(x=goal_x, y=terrain.origin.y, z=0.01),
                 Point(x=goal_x, y=terrain.origin.y + height, z=0.01)],
         scale=Vector3(x=0.02), color=ColorRGBA(r=0.0, g=0.8, b=0.0, a=1.0)))
+    if terrain.name:
+        markers.markers.append(Marker(
+            header=header, ns=NAME_NAMESPACE, id=0, type=Marker.TEXT_VIEW_FACING,
+            action=Marker.ADD, text=terrain.name,
+            pose=Pose(position=Point(x=start.x, y=start.y, z=0.3),
+                      orientation=yaw_to_quaternion(0.0)),
+            scale=Vector3(z=0.06), color=ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)))
     return grid, elevation, markers
 
 
@@ -70,7 +80,8 @@ def terrain_from_msgs(grid_msg: Any, elevation_msg: Any, markers_msg: Any, *,
                       name: str = 'from-topics') -> Terrain:
     """Rebuild a terrain from its three messages; ValueError when they do not fit together.
 
-    Forbidden cells come back as OBSTACLE, except cells inside a mine marker (MINE).
+    Forbidden cells come back as OBSTACLE, except cells inside a mine marker (MINE).  The
+    terrain is named by its ``name`` marker, else ``name``.
     """
     from hexapod_msgs_py.conversions import (elevation_from_msg, mines_from_msg,
                                              occupancy_grid_from_msg, quaternion_to_yaw)
@@ -89,6 +100,8 @@ def terrain_from_msgs(grid_msg: Any, elevation_msg: Any, markers_msg: Any, *,
             start = Pose2D(float(p.x), float(p.y), quaternion_to_yaw(marker.pose.orientation))
         elif marker.ns == GOAL_NAMESPACE and marker.action == marker.ADD and marker.points:
             goal_x = float(marker.points[0].x)
+        elif marker.ns == NAME_NAMESPACE and marker.action == marker.ADD and marker.text:
+            name = marker.text
     for value, field in ((start and start.x, 'start.x'), (goal_x, 'goal x')):
         if value is not None and not math.isfinite(value):
             raise ValueError(f'markers: {field} is not finite ({value!r})')
