@@ -60,6 +60,7 @@ class LearnerNode(Node):
         self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
+        self.get_logger().info(self._startup_line())
         self._load_table()
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
@@ -113,6 +114,24 @@ class LearnerNode(Node):
         self.policy, self.config = policy, config
         self.last = None
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
+
+    def _startup_line(self) -> str:
+        """Return the start-up log line: the method, learning, and where the tables come from."""
+        path = self.config.table
+        tables = hasattr(self.policy, 'tables')
+        if not tables:
+            source = 'no tables (the method needs none)'
+        elif not path:
+            source = 'tables start empty (no table file set, nothing will be saved)'
+        elif Path(path).exists():
+            source = f'tables from {path} (loaded once the terrain is in)'
+        else:
+            source = f'tables start empty ({path} does not exist yet; saved there on shutdown)'
+        return (f'decision method {self.policy.name}, learning '
+                f'{"on" if self.config.learning else "off"}; {source}')
+
+    def _table_entries(self) -> int:
+        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -295,6 +314,9 @@ class LearnerNode(Node):
         reason = self.save()
         if reason:
             self.get_logger().error(reason)
+        else:
+            self.get_logger().info(f'saved {self._table_entries()} table entries to '
+                                   f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:
