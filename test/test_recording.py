@@ -101,6 +101,7 @@ def test_message_counts_match_the_step_log(walk):
     assert counts[names.JOINT_TRAJECTORY_TOPIC] == STEPS
     assert counts[names.GAIT_DECISION_TOPIC] >= STEPS
     assert counts[names.TF_STATIC_TOPIC] == 1
+    # Odometry and joint states are volatile: the first stance's may precede the recorder.
     assert STEPS <= counts[names.TF_TOPIC] <= STEPS + 1
 
 
@@ -143,3 +144,19 @@ def test_recorded_tf_puts_every_foot_on_its_foothold(walk):
             np.testing.assert_allclose(position, np.array(foot) + [0, 0, radius], atol=1e-3)
         checked += 1
     assert checked >= STEPS
+
+
+def test_the_picture_of_the_recording_is_drawn_from_the_bag_alone(walk, tmp_path):
+    from hexapod_sim.recording.render import read_walk, render_walk
+    path = walk['report'] / 'walk.mcap'
+    recorded = read_walk(path)
+    counts = bag_topics(path)
+    assert len(recorded.bodies) == len(recorded.feet) == counts[names.TF_TOPIC][1]
+    assert [s[0] for s in recorded.steps] == list(range(STEPS))
+    assert recorded.grid is not None and recorded.grid.shape == recorded.elevation.shape
+    assert len(recorded.mines) > 0
+    # The body trail moves forward along the walk.
+    xs = [body[0] for body in recorded.bodies]
+    assert xs == sorted(xs) and xs[-1] > xs[0]
+    out = render_walk(recorded, tmp_path / 'walk.png')
+    assert out.stat().st_size > 10_000

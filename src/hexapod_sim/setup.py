@@ -14,7 +14,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config',
+         glob('config/*.yaml') + glob('config/*.rviz') + glob('config/*.json')),
         ('share/' + package_name + '/launch', glob('launch/*.py')),
     ],
     install_requires=['setuptools'],
@@ -31,6 +32,8 @@ setup(
             'hexapod_sim_bench = hexapod_sim.bench:main',
             'hexapod_launch = hexapod_sim.launcher:main',
             'hexapod_graph_bench = hexapod_sim.graph_bench:main',
+            'hexapod_record = hexapod_sim.recording.recorder_node:main',
+            'hexapod_bag_render = hexapod_sim.recording.render:main',
         ],
     },
 )

@@ -121,6 +121,8 @@ class RecorderNode(Node):
                 return
             self.writer.write_dict(names.TF_STATIC_TOPIC, transforms_to_dict(
                 self._tree.static_transforms(), stamp_ns=now), log_time_ns=now)
+            for stamp in sorted(self._stance):  # stances that came before the URDF
+                self._stance_tf(stamp, now)
         elif topic in (names.ODOM_TOPIC, names.JOINT_STATES_TOPIC):
             # The odometry and the joint states of one stance share its stamp; they may
             # arrive in either order.
@@ -129,21 +131,25 @@ class RecorderNode(Node):
             self._stance.setdefault(stamp, {})[topic] = msg
             for old in sorted(self._stance)[:-8]:
                 del self._stance[old]
-            pair = self._stance[stamp]
-            if self._tree is None or len(pair) < 2:
-                return
-            del self._stance[stamp]
-            pose, joints = pair[names.ODOM_TOPIC].pose.pose, pair[names.JOINT_STATES_TOPIC]
-            body = body_transform(pose.position.x, pose.position.y, pose.position.z,
-                                  (pose.orientation.x, pose.orientation.y,
-                                   pose.orientation.z, pose.orientation.w))
-            try:
-                transforms = stance_transforms(self._tree, body, joints.name, joints.position)
-            except KeyError as error:
-                self.get_logger().error(f'no TF for a joint state without joint {error}')
-                return
-            self.writer.write_dict(names.TF_TOPIC, transforms_to_dict(
-                transforms, stamp_ns=stamp), log_time_ns=now)
+            self._stance_tf(stamp, now)
+
+    def _stance_tf(self, stamp: int, now: int) -> None:
+        """Write the TF of the stance ``stamp`` once its odometry, joints and the URDF are in."""
+        pair = self._stance.get(stamp, {})
+        if self._tree is None or len(pair) < 2:
+            return
+        del self._stance[stamp]
+        pose, joints = pair[names.ODOM_TOPIC].pose.pose, pair[names.JOINT_STATES_TOPIC]
+        body = body_transform(pose.position.x, pose.position.y, pose.position.z,
+                              (pose.orientation.x, pose.orientation.y,
+                               pose.orientation.z, pose.orientation.w))
+        try:
+            transforms = stance_transforms(self._tree, body, joints.name, joints.position)
+        except KeyError as error:
+            self.get_logger().error(f'no TF for a joint state without joint {error}')
+            return
+        self.writer.write_dict(names.TF_TOPIC, transforms_to_dict(transforms, stamp_ns=stamp),
+                               log_time_ns=now)
 
     def close(self) -> str:
         """Finish the file; log and return a one-line summary of what was recorded."""
