@@ -12,6 +12,7 @@ measured value.  Only the learner that decided learns from the step.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+import math
 from typing import Any, Callable
 import weakref
 
@@ -39,6 +40,9 @@ class ComposedConfig:
     #: Initial learning rate of the learner here (overrides its ``alpha0``); 1 on this
     #: deterministic model, so that an entry updated once is not worth half an old one.
     learner_alpha0: float = 1.0
+    #: Score one-step explorations from the table (the successor's stored row) instead of
+    #: evaluating each successor stance in full (overrides the learner's setting).
+    fast_explorations: bool = True
     #: Length of the region ahead of the body the complexity is measured over, metres.
     ahead: float = 0.8
     #: Half-width of that region, metres.
@@ -54,12 +58,67 @@ class ComposedConfig:
                              f'{self.complex_method!r}')
 
 
+def summed_area_profile(model: WalkingModel, *, ahead: float, half_width: float,
+                        margin_cells: int, foot_radius: float,
+                        max_foot_roughness: float) -> dict[int, float]:
+    """Return the complexity ahead of every body index of a +x walk, from summed-area tables.
+
+    The same value as :func:`hexapod_terrain.complexity.terrain_complexity` at each body
+    pose (the cells whose centres lie in the rectangle ahead), for a grid axis-aligned with
+    the walk: two summed-area tables (usable cells, roughness over usable cells) give each
+    rectangle's sums in four look-ups, so the whole profile costs about one pass over the
+    grid instead of one per body position.
+    """
+    import numpy as np
+    from hexapod_terrain.complexity import _Maps, ROUGHNESS_WEIGHT
+
+    terrain = model.terrain
+    maps = _Maps(terrain, margin_cells=margin_cells, foot_radius=foot_radius,
+                 max_foot_roughness=max_foot_roughness)
+    usable = maps.usable.astype(np.float64)
+    rough = np.where(maps.usable, maps.roughness, 0.0).astype(np.float64)
+
+    def table(values: np.ndarray) -> np.ndarray:
+        out = np.zeros((values.shape[0] + 1, values.shape[1] + 1))
+        out[1:, 1:] = values.cumsum(0).cumsum(1)
+        return out
+
+    sat_usable, sat_rough = table(usable), table(rough)
+    res, eps = terrain.resolution, 1e-9
+    # Cell centres along x and y (the grid is axis-aligned: origin yaw 0).
+    col_x = terrain.origin.x + (np.arange(terrain.cols) + 0.5) * res
+    row_y = terrain.origin.y + (np.arange(terrain.rows) + 0.5) * res
+    y = model.start.y
+    row0 = int(np.searchsorted(row_y, y - half_width - eps, side='left'))
+    row1 = int(np.searchsorted(row_y, y + half_width - eps, side='left'))
+    profile: dict[int, float] = {}
+    last = model.origin_index + int(math.ceil((model.goal_x - model.start.x) / model.step_size))
+    for body in range(model.origin_index, last + 2):
+        x = model.body_pose(WalkState(body, ())).x
+        col0 = int(np.searchsorted(col_x, x - eps, side='left'))
+        col1 = int(np.searchsorted(col_x, x + ahead - eps, side='left'))
+        cells = (row1 - row0) * (col1 - col0)
+        if cells <= 0:
+            profile[body] = 1.0
+            continue
+
+        def total(sat: np.ndarray) -> float:
+            return float(sat[row1, col1] - sat[row0, col1] - sat[row1, col0] + sat[row0, col0])
+
+        good = total(sat_usable)
+        blocked = 1.0 - good / cells
+        roughness = total(sat_rough) / good if good > 0 else 0.0
+        value = blocked + (1.0 - blocked) * ROUGHNESS_WEIGHT * roughness
+        profile[body] = float(min(max(value, 0.0), 1.0))
+    return profile
+
+
 class TerrainComplexity:
     """The complexity ahead of a stance's body pose, computed once per model and body index.
 
-    For a model walking along +x (start yaw 0) the whole profile from the start to the goal
-    line is computed at once (:func:`~hexapod_terrain.complexity.complexity_profile`, one
-    sample per body index); otherwise each body pose is measured on its own.
+    For a model walking along +x on a grid with yaw 0 the whole profile from the start to the
+    goal line is computed at once from summed-area tables (:func:`summed_area_profile`), when
+    the terrain loads (:meth:`prepare`); otherwise each body pose is measured on its own.
     """
 
     def __init__(self, *, ahead: float = 0.8, half_width: float = 0.45) -> None:
@@ -70,19 +129,20 @@ class TerrainComplexity:
 
     def _region(self, model: WalkingModel) -> dict[str, Any]:
         g = model.geometry
-        return {'ahead': self.ahead, 'half_width': self.half_width,
-                'margin_cells': int(g.safety_margin_cells), 'foot_radius': g.foot_radius,
+        return {'margin_cells': int(g.safety_margin_cells), 'foot_radius': g.foot_radius,
                 'max_foot_roughness': g.max_foot_roughness}
 
     def _profile(self, model: WalkingModel) -> dict[int, float]:
         """Return complexity by body index along a +x walk (empty for another heading)."""
-        if abs(model.start.yaw) > 1e-12:
+        if abs(model.start.yaw) > 1e-12 or abs(model.terrain.origin.yaw) > 1e-12:
             return {}
-        from hexapod_terrain.complexity import complexity_profile
+        return summed_area_profile(model, ahead=self.ahead, half_width=self.half_width,
+                                   **self._region(model))
 
-        _, values = complexity_profile(model.terrain, step=model.step_size, start=model.start,
-                                       goal_x=model.goal_x, **self._region(model))
-        return {model.origin_index + k: float(v) for k, v in enumerate(values)}
+    def prepare(self, model: WalkingModel) -> None:
+        """Build the profile of a model's walk now (when the terrain loads), not in a decision."""
+        if self._memo.get(model) is None:
+            self._memo[model] = self._profile(model)
 
     def __call__(self, model: WalkingModel, state: WalkState) -> float:
         """Return the complexity ahead of ``state``'s body, 0 to 1."""
@@ -94,7 +154,8 @@ class TerrainComplexity:
             from hexapod_terrain.complexity import terrain_complexity
 
             value = memo[state.body] = terrain_complexity(
-                model.terrain, model.body_pose(state), **self._region(model))
+                model.terrain, model.body_pose(state), ahead=self.ahead,
+                half_width=self.half_width, **self._region(model))
         return value
 
 
@@ -136,6 +197,12 @@ class ComposedPolicy:
                                   complexity_threshold=changes.pop('complexity_threshold'))
         if changes:
             self.learner.configure(**changes)
+
+    def prepare(self, model: WalkingModel) -> None:
+        """Build the terrain's complexity profile now (the terrain has just loaded)."""
+        prepare = getattr(self.complexity, 'prepare', None)
+        if prepare is not None:
+            prepare(model)
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Measure the complexity ahead and let the T-map or the learner decide."""

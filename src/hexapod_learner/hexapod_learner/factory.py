@@ -78,8 +78,10 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
         policy = StochasticQPolicy(s_config)
     elif key == 'composed':
         composed = config.composed
-        learner = (StochasticQPolicy(replace(s_config, depth=composed.exploration_depth,
-                                             alpha0=composed.learner_alpha0))
+        learner = (StochasticQPolicy(replace(
+                       s_config, depth=composed.exploration_depth, alpha0=composed.learner_alpha0,
+                       successor_evaluation=not (composed.fast_explorations
+                                                 and composed.exploration_depth == 1)))
                    if composed.complex_method == 'stochastic'
                    else QLearningPolicy(replace(q_config, alpha0=composed.learner_alpha0)))
         policy = ComposedPolicy(config.composed, tmap=TMapPolicy(t_config), learner=learner)

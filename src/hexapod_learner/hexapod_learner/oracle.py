@@ -114,19 +114,29 @@ def capped_advance(model: WalkingModel, start: WalkState, end: WalkState) -> flo
     return min(walked, goal_distance_left(model, start))
 
 
+def goal_body_index(model: WalkingModel, state: WalkState) -> float:
+    """Return the smallest body index on the goal line for a walk from ``state`` (inf: never)."""
+    if abs(math.cos(model.start.yaw)) < 1e-9:
+        return math.inf
+    left = goal_distance_left(model, state)
+    body = state.body + max(0, int(math.floor(left / model.step_size)) - 1)
+    while not model.is_goal(WalkState(body, state.feet)):
+        body += 1
+    return body
+
+
 def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
                   max_states: int = 200_000, prune_dominated: bool = False) -> OracleResult:
     """Search the largest capped body distance reachable in ``horizon`` steps from ``state``."""
     cache = cache_for(model)
     start = state
-    left = goal_distance_left(model, start)
-    origin = model.distance(start.body)
+    goal_body = goal_body_index(model, start)
 
-    def score(candidate: WalkState, depth: int) -> tuple[float, int, int]:
+    def score(candidate: WalkState, depth: int) -> tuple[int, int, int]:
         # Capped distance first; at the goal fewer steps, elsewhere feet further forward.
-        reached = model.is_goal(candidate)
-        walked = min(model.distance(candidate.body) - origin, left)
-        return (round(walked, 9), -depth if reached else -horizon - 1, sum(candidate.feet))
+        if candidate.body >= goal_body:
+            return (goal_body, -depth, 0)
+        return (candidate.body, -horizon - 1, sum(candidate.feet))
 
     # Each level maps a stance to (parent stance, action) of the first path found to it.
     levels: list[dict[WalkState, tuple[WalkState | None, int | None]]] = [{start: (None, None)}]
@@ -137,7 +147,7 @@ def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
     for depth in range(1, horizon + 1):
         nxt: dict[WalkState, tuple[WalkState | None, int | None]] = {}
         for current in levels[-1]:
-            if model.is_goal(current):
+            if current.body >= goal_body:
                 continue
             expanded += 1
             for transition in cache.moves(current):
@@ -155,10 +165,14 @@ def best_distance(model: WalkingModel, state: WalkState, *, horizon: int = 11,
             keep = sorted(nxt, key=lambda s: (-s.body, -sum(s.feet)))[:max_states]
             nxt = {s: nxt[s] for s in keep}
         levels.append(nxt)
-        for candidate in nxt:
-            value = score(candidate, depth)
-            if value > best_score:
-                best_state, best_level, best_score = candidate, depth, value
+        # Only the furthest stances of a level can beat the best so far.
+        top = max(candidate.body for candidate in nxt)
+        if min(top, goal_body) >= best_score[0]:
+            for candidate in nxt:
+                if candidate.body >= min(top, goal_body):
+                    value = score(candidate, depth)
+                    if value > best_score:
+                        best_state, best_level, best_score = candidate, depth, value
     path = [best_state]
     actions: list[int] = []
     for depth in range(best_level, 0, -1):

@@ -123,6 +123,10 @@ class ModelCache:
             key = self._keys[state] = self.model.key(state)
         return key
 
+    def known(self, state: WalkState) -> bool:
+        """Return whether a stance has been fully evaluated already."""
+        return state in self._infos
+
     def info(self, state: WalkState) -> StanceInfo:
         """Return everything known about a stance (evaluating it on first use)."""
         found = self._infos.get(state)

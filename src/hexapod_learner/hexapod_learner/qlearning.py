@@ -23,10 +23,14 @@ Two options make a learner that cannot fall below where it starts (both off by d
 reproduces the source):
 
 * ``q_init_mode='heuristic'``: an entry never updated is worth its move's one-step reward
-  as a steady return, ``Q0(p, r, t) = c(t) / (1 - g)``.  The greedy choice of an untrained
+  followed by a steady walk at ``q_init_pace`` metres per step,
+  ``Q0(p, r, t) = c(t) + g * pace ** n / (1 - g)``.  The greedy choice of an untrained
   table is then the heuristic's, and a move tried once competes with untried ones on the
   scale of returns instead of beating every untried move with any reward at all (with
-  ``Q0 = 0`` and rewards >= 0 it does).  ``q_init`` set high is the optimistic variant.
+  ``Q0 = 0`` and rewards >= 0 it does).  The pace should be about what the walk makes per
+  step: a larger one makes untried moves look better than they are (the optimistic
+  variant, as is ``q_init`` set high), and a zero-advance move into a stance with one big
+  untried move would then beat a steady walk.
 * ``temperature_schedule='state'``: the temperature decays per visit of the state key,
   ``L = max(Lmin, L0 * b ** n(p, r))`` with ``n(p, r)`` the updates made at the key, so a
   stance met late is still explored (with the source's per-decision clock, it is not).
@@ -63,8 +67,10 @@ class QLearningConfig:
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
     #: How an entry never updated is valued: 'constant' (``q_init``) or 'heuristic'
-    #: (its move's one-step reward as a steady return, ``c / (1 - g)``).
+    #: (its move's one-step reward, then a steady walk: ``c + g * pace ** n / (1 - g)``).
     q_init_mode: str = 'constant'
+    #: The steady pace of ``q_init_mode='heuristic'``, metres per step.
+    q_init_pace: float = 0.1
     #: Clock of the temperature: 'global' (per decision, the source) or 'state' (per visit
     #: of the state key: updates made at the key).
     temperature_schedule: str = 'global'
@@ -96,6 +102,9 @@ def check_q_config(config: Any) -> None:
     decay = getattr(config, 'temperature_decay', 1.0)
     if not 0.0 < decay <= 1.0:
         raise ValueError(f'temperature_decay: expected a number in (0, 1], got {decay!r}')
+    pace = getattr(config, 'q_init_pace', 0.0)
+    if not (math.isfinite(pace) and pace >= 0):
+        raise ValueError(f'q_init_pace: expected a number >= 0, got {pace!r}')
     mode = getattr(config, 'q_init_mode', 'constant')
     if mode not in Q_INIT_MODES:
         raise ValueError(f'q_init_mode: expected one of {", ".join(Q_INIT_MODES)}, got {mode!r}')
@@ -105,11 +114,12 @@ def check_q_config(config: Any) -> None:
 Q_INIT_MODES = ('constant', 'heuristic')
 
 
-def initial_value(config: Any, transition: Transition) -> float:
+def initial_value(config: Any, transition: Transition, reward_exponent: float = 1.0) -> float:
     """Return the value of a never-updated entry for the move ``transition``."""
     if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
-        # A steady return at this step's reward; g = 1 would make it unbounded.
-        return transition.reward / max(1.0 - config.gamma, 0.01)
+        # The step's reward, then a steady walk; g = 1 would make the walk's value unbounded.
+        pace = getattr(config, 'q_init_pace', 0.1) ** reward_exponent
+        return transition.reward + config.gamma * pace / max(1.0 - config.gamma, 0.01)
     return config.q_init
 
 
@@ -177,7 +187,20 @@ class QUpdater:
 
     def next_value(self, model: WalkingModel, next_state: WalkState) -> tuple[float, bool]:
         """Return ``max_t' Q(p', r', t')`` over the moves of a stance, and if it is terminal."""
-        info = cache_for(model).info(next_state)
+        cache = cache_for(model)
+        if not getattr(self.config, 'successor_evaluation', True) and not cache.known(next_state):
+            # Score from the table alone: the successor's key and its stored row, or the
+            # steady walk of an untried stance; no evaluation of the successor's moves.
+            if model.is_goal(next_state):
+                return 0.0, True
+            row = self.table.values.get(cache.key(next_state))
+            if row:
+                return max(row.values()), False
+            if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':
+                pace = self.config.q_init_pace ** model.reward_exponent
+                return pace / max(1.0 - self.config.gamma, 0.01), False
+            return self.table.q_init, False
+        info = cache.info(next_state)
         if info.goal or not info.actions:
             return 0.0, True
         if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':

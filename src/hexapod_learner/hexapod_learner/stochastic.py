@@ -55,8 +55,14 @@ class StochasticConfig:
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
     #: How an entry never updated is valued: 'constant' (``q_init``) or 'heuristic' (its
-    #: move's one-step reward as a steady return, see :mod:`hexapod_learner.qlearning`).
+    #: move's one-step reward then a steady walk, see :mod:`hexapod_learner.qlearning`).
     q_init_mode: str = 'constant'
+    #: The steady pace of ``q_init_mode='heuristic'``, metres per step.
+    q_init_pace: float = 0.1
+    #: Evaluate the stance each exploration reaches in full to take ``max Q`` over its moves;
+    #: off: take it from the stored row of its key (or the initial value), which makes
+    #: one-step explorations cost a key each instead of a full evaluation.
+    successor_evaluation: bool = True
     #: Explore and update; off: greedy decisions, table read-only.
     learning: bool = True
     #: Seed of the exploration's random generator (None: from the operating system).

@@ -4,7 +4,9 @@ A *pass* is one K-step cycle (K = 11, the source's step cycle) from the start po
 learning on.  After each pass the learnt policy walks the same cycle again greedily, with
 learning off (``greedy_distance``), which is what the learning curve and the targets read;
 the oracle's best K-step distance from the same stance is the line it is scored against.
-With ``--family N`` the passes cycle over N seeded terrains of the spec.
+Every distance is capped at the goal line.  With ``--family N`` the passes cycle over N
+seeded terrains of the spec; ``--family FILE_OR_SPEC`` (repeatable) adds a terrain file or
+spec to the family instead.
 
 Writes the table (versioned, atomic: see :mod:`hexapod_learner.tables`), a CSV with one row
 per pass and a PNG learning curve in the style of the source's Figs. 9 to 11.
@@ -43,9 +45,10 @@ class PassResult:
     #: Pass number, from 1.
     index: int
     terrain: str
-    #: Body distance of the learning pass (with exploration), metres.
+    #: Body distance of the learning pass (with exploration), capped at the goal line, metres.
     distance: float
-    #: Body distance of the greedy walk after the pass (learning off), metres; NaN if skipped.
+    #: Capped body distance of the greedy walk after the pass (learning off), metres; NaN if
+    #: skipped.
     greedy_distance: float
     #: Oracle's best distance in the same number of steps from the same stance, metres.
     oracle_distance: float
@@ -96,12 +99,13 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
             try:
                 greedy_distance = run_episode(model, policy, max_steps=horizon, record=False,
                                               check_footholds=False,
-                                              horizon=horizon).summary.distance
+                                              horizon=horizon).summary.distance_in_horizon
             finally:
                 policy.learning = learning
         best = oracles.get(id(model), math.nan)
-        score = greedy_distance if greedy else episode.summary.distance
-        result = PassResult(index + 1, name, episode.summary.distance, greedy_distance, best,
+        walked = episode.summary.distance_in_horizon
+        score = greedy_distance if greedy else walked
+        result = PassResult(index + 1, name, walked, greedy_distance, best,
                             score / best if best and best > 0 else math.nan,
                             episode.summary.steps, table_entries(policy), transitions, seconds)
         results.append(result)
@@ -188,6 +192,22 @@ def parse_overrides(items: Sequence[str]) -> dict[str, object]:
     return values
 
 
+def parse_family(values: Sequence[str] | None) -> tuple[int, list[str]]:
+    """Return ``(N, [])`` for ``--family N`` or ``(0, terrains)`` for files or specs."""
+    if not values:
+        return 1, []
+    if len(values) == 1 and values[0].strip().lstrip('+').isdigit():
+        count = int(values[0])
+        if count < 1:
+            raise ValueError(f'--family: expected N >= 1, got {values[0]!r}')
+        return count, []
+    terrains = [value.strip() for value in values]
+    if any(not item or item.lstrip('+').isdigit() for item in terrains):
+        raise ValueError('--family: give one count N, or terrain files or specs (repeatable), '
+                         f'not a mix: {list(values)!r}')
+    return 0, terrains
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     from hexapod_terrain.generators import add_terrain_arguments
@@ -199,8 +219,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='q3/stochastic (Alg. 3), q/qlearning (Alg. 2) or tmap (Alg. 1)')
     parser.add_argument('--passes', type=int, default=300, help='learning passes')
     parser.add_argument('--horizon', type=int, default=11, help='steps per pass (K)')
-    parser.add_argument('--family', type=int, default=1, metavar='N',
-                        help='train over N terrains of the spec, seeds --seed .. --seed+N-1')
+    parser.add_argument('--family', action='append', default=None, metavar='N|FILE_OR_SPEC',
+                        help='train over N terrains of the spec, seeds --seed .. --seed+N-1; '
+                             'or (repeatable) terrain files or specs to train over')
     parser.add_argument('--config', default=None, metavar='YAML',
                         help='learner parameter file (ROS 2 param file form)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -232,25 +253,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(str(error))
     if method not in TRAINABLE:
         parser.error(f'--method: {args.method!r} cannot be trained; use q3, q or tmap')
-    if args.passes < 1 or args.horizon < 1 or args.family < 1:
-        parser.error('--passes, --horizon and --family must be >= 1')
+    try:
+        count, family_terrains = parse_family(args.family)
+    except ValueError as error:
+        parser.error(str(error))
+    if args.passes < 1 or args.horizon < 1:
+        parser.error('--passes and --horizon must be >= 1')
     try:
         config = load_learner_config(args.config) if args.config else LearnerConfig()
         config = config.updated(parse_overrides(args.set))
     except ValueError as error:
         parser.error(str(error))
     models = []
-    for offset in range(args.family):
-        seed = None if args.seed is None and args.family == 1 else (args.seed or 0) + offset
+    jobs = ([(args.terrain, None if args.seed is None and count == 1 else (args.seed or 0) + k)
+             for k in range(count)] if not family_terrains
+            else [(item, args.seed) for item in family_terrains])
+    for spec, seed in jobs:
+        option = '--terrain' if not family_terrains else '--family'
         try:
-            terrain = load_terrain_arg(args.terrain, start=args.start, goal_x=args.goal_x,
-                                       seed=seed)
+            terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x, seed=seed)
             model = WalkingModel(terrain)
             model.initial_state()
         except ValueError as error:
-            parser.error(f'--terrain {args.terrain!r}: {error}')
-        label = terrain.name if args.family == 1 else f'{terrain.name}#seed={seed}'
+            parser.error(f'{option} {spec!r}: {error}')
+        label = terrain.name if len(jobs) == 1 or seed is None else f'{terrain.name}#seed={seed}'
         models.append((label, model))
+    family = len(models)
     out = Path(args.out)
     table_path = Path(args.table) if args.table else out / f'{method}.table'
     csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
@@ -276,11 +304,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     elapsed = time.perf_counter() - begin
     save_policy_tables(table_path, policy, models[0][1], meta={
         'method': method, 'passes': args.passes, 'terrain': args.terrain,
-        'family': args.family, 'seed': args.seed, 'horizon': args.horizon,
+        'family': family_terrains or family, 'seed': args.seed, 'horizon': args.horizon,
         'config': config.to_parameters()})
     write_csv(csv_path, results)
-    title = f'{method} on {models[0][0]}' + (f' (+{args.family - 1} more)'
-                                             if args.family > 1 else '')
+    title = f'{method} on {models[0][0]}' + (f' (+{family - 1} more)' if family > 1 else '')
     plot_learning_curve(plot_path, results, title=title, horizon=args.horizon)
     transitions = sum(r.transitions for r in results)
     train_seconds = sum(r.seconds for r in results)
