@@ -26,35 +26,18 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_msgs_py.legs import index_to_action
-from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, param_values, run_node, startup_parameter
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
-from hexapod_planner.model_params import model_from_values, MODEL_KEYS, MODEL_PARAMS
+from hexapod_planner.model_params import model_from_values, MODEL_KEYS
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
+from .node_params import NODE_PARAMS, PARAMS
 from .policy import best_by_heuristic, Decision
 from .tables import TableError
-
-#: Parameters of the node itself; the learner's own come from LearnerConfig.
-NODE_PARAMS = (
-    Param('auto_decide', True, 'decide as soon as a new leg state arrives'),
-    *MODEL_PARAMS,
-)
-
-
-def learner_params() -> tuple[Param, ...]:
-    """Return every parameter: the node's and LearnerConfig's (dotted names), typed defaults."""
-    params = list(NODE_PARAMS)
-    for name, default in LearnerConfig().to_parameters().items():
-        params.append(Param(name, default, f'learner configuration {name} '
-                            '(see config/hexapod_learner.yaml)'))
-    return tuple(params)
-
-
-PARAMS = learner_params()
 
 
 class LearnerNode(Node):
@@ -77,6 +60,7 @@ class LearnerNode(Node):
         self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
+        self.get_logger().info(self._startup_line())
         self._load_table()
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
@@ -95,7 +79,8 @@ class LearnerNode(Node):
     def _learner_config(values: dict[str, Any]) -> LearnerConfig:
         own = {p.name for p in NODE_PARAMS}
         config = LearnerConfig().updated({k: v for k, v in values.items() if k not in own})
-        canonical_name(config.method)
+        with startup_parameter('method'):
+            canonical_name(config.method)
         return config
 
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -129,6 +114,24 @@ class LearnerNode(Node):
         self.policy, self.config = policy, config
         self.last = None
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
+
+    def _startup_line(self) -> str:
+        """Return the start-up log line: the method, learning, and where the tables come from."""
+        path = self.config.table
+        tables = hasattr(self.policy, 'tables')
+        if not tables:
+            source = 'no tables (the method needs none)'
+        elif not path:
+            source = 'tables start empty (no table file set, nothing will be saved)'
+        elif Path(path).exists():
+            source = f'tables from {path} (loaded once the terrain is in)'
+        else:
+            source = f'tables start empty ({path} does not exist yet; saved there on shutdown)'
+        return (f'decision method {self.policy.name}, learning '
+                f'{"on" if self.config.learning else "off"}; {source}')
+
+    def _table_entries(self) -> int:
+        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -311,6 +314,9 @@ class LearnerNode(Node):
         reason = self.save()
         if reason:
             self.get_logger().error(reason)
+        else:
+            self.get_logger().info(f'saved {self._table_entries()} table entries to '
+                                   f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:

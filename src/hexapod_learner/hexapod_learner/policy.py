@@ -103,11 +103,21 @@ class ModelCache:
     """
 
     def __init__(self, model: WalkingModel, *, max_states: int = 200_000) -> None:
-        """Bind the memo to one model."""
-        self.model = model
+        """Bind the memo to one model (weakly: the cache lives as long as its model)."""
+        # A strong reference would keep the key of the WeakKeyDictionary below alive for
+        # ever (its value would hold it), so no model and none of its tables were ever freed.
+        self._model = weakref.ref(model)
         self.max_states = max_states
         self._keys: dict[WalkState, int] = {}
         self._infos: dict[WalkState, StanceInfo] = {}
+
+    @property
+    def model(self) -> WalkingModel:
+        """The model this memo belongs to."""
+        model = self._model()
+        if model is None:
+            raise ReferenceError('the walking model of this cache was freed')
+        return model
 
     def clear(self) -> None:
         """Forget every stance."""
@@ -122,6 +132,10 @@ class ModelCache:
                 self._keys.clear()
             key = self._keys[state] = self.model.key(state)
         return key
+
+    def known(self, state: WalkState) -> bool:
+        """Return whether a stance has been fully evaluated already."""
+        return state in self._infos
 
     def info(self, state: WalkState) -> StanceInfo:
         """Return everything known about a stance (evaluating it on first use)."""
@@ -170,6 +184,14 @@ class ModelCache:
 
 
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def clear_caches(model: WalkingModel) -> None:
+    """Forget what the model and the shared memo know, so the next walk is timed from cold."""
+    cache = _CACHES.get(model)
+    if cache is not None:
+        cache.clear()
+    model.clear_cache()
 
 
 def cache_for(model: WalkingModel) -> ModelCache:
