@@ -75,7 +75,38 @@ class Clearance:
         self._mx = np.array([m.x for m in mines], dtype=float)
         self._my = np.array([m.y for m in mines], dtype=float)
         self._mr = np.array([max(m.radius, 0.0) for m in mines], dtype=float)
-        self._mine_tree = cKDTree(np.column_stack([self._mx, self._my])) if mines else None
+        # A disc whose every touched cell is forbidden lies inside those squares, so it is
+        # never nearer than they are: only the other discs need measuring as discs.
+        open_discs = [i for i in range(len(mines)) if not self._covered(i)]
+        self._open = np.array(open_discs, dtype=int)
+        self._mine_tree = (cKDTree(np.column_stack([self._mx[self._open], self._my[self._open]]))
+                           if open_discs else None)
+
+    def _covered(self, index: int) -> bool:
+        """Return whether every cell mine ``index``'s closed disc touches is forbidden.
+
+        Also False when the disc reaches past the grid and the grid's edge does not count.
+        """
+        terrain = self.terrain
+        res = terrain.resolution
+        gc, gr = terrain.world_to_grid(self._mx[index], self._my[index])
+        gc, gr = float(gc), float(gr)
+        reach = self._mr[index] / res + 1e-6
+        c0, c1 = math.floor(gc - reach) - 1, math.floor(gc + reach) + 2
+        r0, r1 = math.floor(gr - reach) - 1, math.floor(gr + reach) + 2
+        if c0 < 0 or r0 < 0 or c1 > terrain.cols or r1 > terrain.rows:
+            if not self.edge:
+                return False
+            c0, r0 = max(c0, 0), max(r0, 0)
+            c1, r1 = min(c1, terrain.cols), min(r1, terrain.rows)
+            if c0 >= c1 or r0 >= r1:
+                return True  # wholly outside the grid: the edge is nearer than any of it
+        rows, cols = np.mgrid[r0:r1, c0:c1]
+        dx = np.maximum(np.maximum(cols - gc, gc - (cols + 1)), 0.0)
+        dy = np.maximum(np.maximum(rows - gr, gr - (rows + 1)), 0.0)
+        # Slightly more than the touched cells (the slack), so covered is never claimed wrongly.
+        touched = np.hypot(dx, dy) <= reach
+        return bool(np.all(self.forbidden[rows[touched], cols[touched]]))
 
     # -- distances ------------------------------------------------------------------------------
     def square_distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -135,9 +166,10 @@ class Clearance:
         return np.minimum(distance.min(axis=1), float(w))
 
     def mine_distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Return the distance (m) from each point to the nearest known mine disc.
+        """Return the distance (m) from each point to the nearest known mine disc that matters.
 
-        Exact below :attr:`horizon`, otherwise the horizon (a lower bound); 0 inside a disc.
+        Discs whose touched cells are all forbidden are left out (the squares are nearer);
+        exact below :attr:`horizon`, otherwise the horizon (a lower bound); 0 inside a disc.
         """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         best = np.full(x.shape, self.horizon)
@@ -145,12 +177,12 @@ class Clearance:
             return best
         points = cKDTree(np.column_stack([x.ravel(), y.ravel()]))
         # A disc can come within the horizon only if its centre is within horizon + radius.
-        pairs = points.sparse_distance_matrix(self._mine_tree,
-                                              self.horizon + float(self._mr.max()),
+        radii = self._mr[self._open]
+        pairs = points.sparse_distance_matrix(self._mine_tree, self.horizon + float(radii.max()),
                                               output_type='ndarray')
         flat = best.ravel()
         if len(pairs):
-            edge = np.maximum(pairs['v'] - self._mr[pairs['j']], 0.0)
+            edge = np.maximum(pairs['v'] - radii[pairs['j']], 0.0)
             np.minimum.at(flat, pairs['i'], edge)
         return flat.reshape(x.shape)
 
@@ -189,11 +221,14 @@ class Clearance:
         if edge < min(square, mine):
             return 'the edge of the map'
         text = 'a forbidden cell'
-        if self._mx.size and mine < self.horizon:
-            m = int(np.argmin(np.hypot(self._mx - x, self._my - y) - self._mr))
-            mine_text = (f'the mine at ({self._mx[m]:.4f}, {self._my[m]:.4f}, '
-                         f'r {self._mr[m]:.3f})')
-            text = mine_text if mine <= square else f'{text} of {mine_text}'
+        if self._mx.size:
+            # Every disc, covered by its cells or not, to name the mine the cells belong to.
+            discs = np.maximum(np.hypot(self._mx - x, self._my - y) - self._mr, 0.0)
+            m = int(np.argmin(discs))
+            if discs[m] < self.horizon:
+                mine_text = (f'the mine at ({self._mx[m]:.4f}, {self._my[m]:.4f}, '
+                             f'r {self._mr[m]:.3f})')
+                text = mine_text if min(mine, discs[m]) <= square else f'{text} of {mine_text}'
         return text
 
     def why_not(self, x: float, y: float) -> str:

@@ -100,7 +100,9 @@ def foothold_mask(terrain: Terrain, *, margin_cells: int = SAFETY_MARGIN_CELLS,
                    max_foot_roughness=max_foot_roughness, border=border)
     metric = Clearance(terrain, foot_radius=foot_radius, safety_margin=safety_margin,
                        edge=border)
-    ok &= metric.points_ok(*cell_centres(terrain))
+    x, y = cell_centres(terrain)
+    # The metric test only where the pre-filter passes: it is the slower of the two.
+    ok[ok] = metric.points_ok(x[ok], y[ok])
     return ok
 
 
