@@ -13,7 +13,11 @@ Checks, in order (the first failure is the reason):
    at least the geometry's stability margin during the whole body shift
    (:func:`hexapod_planner.stability.margin_along_shift`);
 6. reach: every foot is within the leg's reach and joint limits before and after the shift
-   (:class:`hexapod_sim.kinematics.LegKinematics`).
+   (:class:`hexapod_sim.kinematics.LegKinematics`);
+7. the model: the decision is the walking model's own transition for that action from the
+   current stance (same body advance, same swing targets), so a forged decision that the
+   physical checks let through (say, no leg lifted and the body pushed 0.15 m) cannot put the
+   robot in a stance the model cannot represent (:meth:`SafetyInterlock.model_problem`).
 
 Both backends run it; a refused decision leaves the robot exactly as it was.
 """
@@ -26,7 +30,7 @@ import math
 import numpy as np
 
 from hexapod_msgs_py.domain import GaitDecision
-from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
+from hexapod_msgs_py.legs import action_names, action_to_index, LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import margin_along_shift
 from .kinematics import LegKinematics, yaw_matrix
@@ -41,7 +45,8 @@ class InterlockVerdict:
 
     ok: bool
     reason: str = ''
-    #: Which check refused: '', 'malformed', 'support', 'foothold', 'stance', 'stability', 'reach'.
+    #: Which check refused: '', 'malformed', 'support', 'foothold', 'stance', 'stability', 'reach',
+    #: 'model'.
     check: str = ''
     #: Predicted smallest stability margin of the stance feet during the shift, metres.
     margin: float = math.nan
@@ -121,7 +126,48 @@ class SafetyInterlock:
                                    body_end_xy=end, yaw=yaw)
         if reach:
             return InterlockVerdict(False, reach, 'reach', margin)
+        problem = self.model_problem(decision, feet=feet, body_xy=body_xy)
+        if problem:
+            return InterlockVerdict(False, problem, 'model', margin)
         return InterlockVerdict(True, '', '', margin)
+
+    def model_problem(self, decision: GaitDecision, *, feet: np.ndarray,
+                      body_xy: np.ndarray) -> str:
+        """Return why ``decision`` is not the model's transition from this stance, or ''."""
+        model = self.model
+        action = action_to_index(decision.lift)
+        name = action_names(action) or 'no leg'
+        if action not in model.actions:
+            return f"action {name} is not in the walking model's stable action set"
+        # The stance as the planner and the learner see it: the nearest model stance of the
+        # measured feet and body (the one their decisions are made from).
+        try:
+            state = model.state_from_feet((float(body_xy[0]), float(body_xy[1])),
+                                          [tuple(foot) for foot in feet])
+        except ValueError as error:
+            return f'the current stance is no stance of the walking model ({error})'
+        targets = np.array(decision.targets, dtype=float)
+        swing = np.array(decision.lift, dtype=bool)
+        # Within half a sample of the model's advance and one sample of its swing targets:
+        # the model is exact, so a real decision matches to rounding.
+        advance_tolerance = 0.5 * model.step_size + 1e-6
+        target_tolerance = model.step_size + 1e-6
+        if not model.admissible(state, action):
+            return f'action {name} is not admissible in the walking model from this stance'
+        try:
+            transition = model.step(state, action)
+        except ValueError as error:
+            return f'action {name}: {error}'
+        predicted = np.array(model.feet_points(transition.next_state), dtype=float)
+        miss = (float(np.max(np.hypot(*(targets[swing, :2] - predicted[swing, :2]).T)))
+                if swing.any() else 0.0)
+        if abs(decision.body_advance - transition.advance) <= advance_tolerance \
+                and miss <= target_tolerance:
+            return ''
+        expected = (f'the model steps {transition.advance:.3f} m with its swing targets '
+                    f"{miss:.3f} m from the decision's")
+        return (f'decision {name} with body advance {decision.body_advance:.3f} m is not the '
+                f"walking model's step from this stance ({expected})")
 
     def reach_problem(self, *, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray,
                       body_xy: np.ndarray, body_end_xy: np.ndarray, yaw: float) -> str:

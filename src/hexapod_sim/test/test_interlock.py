@@ -118,3 +118,35 @@ def test_refused_decision_moves_nothing_in_either_backend():
             assert backend.joint_positions == joints and backend.sim_time == sim_time
             assert not outcome.forbidden_contact and not outcome.mine_contact
             assert backend.stance_index == 0
+
+
+def test_a_forged_decision_the_model_would_not_make_is_refused_and_moves_nothing():
+    model = WalkingModel(flat_terrain())
+    backend = KinematicBackend(model)
+    # No leg lifts and the body is pushed 0.15 m: reach, support and stability allow it, but
+    # the robot would end in a stance the model cannot represent.
+    forged = GaitDecision(step=0, stamp_ns=0, lift=(False,) * 6, targets=backend.feet,
+                          body_advance=0.15, method='heuristic')
+    feet = backend.feet
+    outcome = backend.execute(forged)
+    assert not outcome.executed and outcome.refused_by == 'model'
+    assert 'walking model' in outcome.reason and backend.feet == feet
+    assert backend.model_state() is not None
+
+
+def test_every_admissible_model_transition_passes_the_model_check_along_a_walk():
+    model = WalkingModel(mined_terrain([(1.2, 0.55, 0.03), (1.5, 0.7, 0.03)]))
+    backend = KinematicBackend(model)
+    state = model.initial_state()
+    for step in range(12):
+        moves = [t for t in model.evaluate_all(state) if t.moved]
+        for transition in moves:
+            verdict = backend.check(decision_from_transition(model, transition, step=step))
+            assert verdict.ok or verdict.check != 'model', verdict.reason
+        best = max(moves, key=lambda t: (t.advance, t.foot_progress))
+        for advance in (best.advance - model.step_size, best.advance + model.step_size):
+            wrong = replace(decision_from_transition(model, best, step=step),
+                            body_advance=max(advance, 0.0))
+            assert not backend.check(wrong).ok
+        assert backend.execute(decision_from_transition(model, best, step=step)).executed
+        state = best.next_state
