@@ -140,6 +140,27 @@ def check_stamp_ns(value: object, field: str = 'stamp_ns') -> int:
     return check_int(field, value, minimum=0, maximum=MAX_STAMP_NS)
 
 
+#: How far a received stamp may lie ahead of the receiver's clock (clock skew between hosts).
+MAX_STAMP_AHEAD_NS: int = 5 * 10 ** 9
+
+
+def check_stamp_not_ahead(stamp_ns: int, now_ns: int, field: str = 'stamp', *,
+                          max_ahead_ns: int = MAX_STAMP_AHEAD_NS) -> int:
+    """Return ``stamp_ns`` unless it lies more than ``max_ahead_ns`` after ``now_ns``.
+
+    A stamp from the future would make every later real message look stale to a consumer
+    that drops older stamps, so it is refused; any accepted stamp is overtaken by the real
+    publisher's clock within ``max_ahead_ns``.
+
+    >>> check_stamp_not_ahead(2 * 10 ** 9, 10 ** 9)
+    2000000000
+    """
+    if stamp_ns - now_ns > max_ahead_ns:
+        raise ValueError(f'{field}: {stamp_ns / 1e9:.3f} s lies {(stamp_ns - now_ns) / 1e9:.3f} s '
+                         f"ahead of this node's clock (at most {max_ahead_ns / 1e9:g} s allowed)")
+    return stamp_ns
+
+
 def check_method(value: object, field: str = 'method') -> str:
     """Return ``value`` if it is one of :data:`hexapod_msgs_py.domain.METHODS`."""
     if not isinstance(value, str) or value not in METHODS:

@@ -165,3 +165,11 @@ def test_leg_state_stance_fields() -> None:
         v.validate_leg_state(_state(feet=FEET[:3]))
     with pytest.raises(ValueError, match='^body.yaw: .*nan'):
         v.validate_leg_state(_state(body=(0.0, 0.0, math.nan)))
+
+
+def test_a_stamp_far_ahead_of_the_receivers_clock_is_refused_with_the_field():
+    from hexapod_msgs_py.validation import check_stamp_not_ahead, MAX_STAMP_AHEAD_NS
+    now = 1_700_000_000 * 10 ** 9
+    assert check_stamp_not_ahead(now + MAX_STAMP_AHEAD_NS, now) == now + MAX_STAMP_AHEAD_NS
+    with pytest.raises(ValueError, match='leg state header.stamp: .* ahead'):
+        check_stamp_not_ahead((2 ** 31 - 1) * 10 ** 9, now, 'leg state header.stamp')

@@ -20,26 +20,35 @@ from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_fr
 from hexapod_msgs_py.domain import LegState
 from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import WalkingModel
 from .model_params import model_from_values, MODEL_PARAMS
-from .stance_sync import Stance, StanceSync
+from .stance_sync import Stance, StanceGate, StanceSync
 
 PARAMS = MODEL_PARAMS
 
 
-def stance_from_outcome(outcome: Any) -> tuple[int, tuple[float, float, float]] | None:
-    """Return ``(next_step, body)`` from a step outcome's extras, or None if it names no stance."""
+#: A stance named by a step outcome: next step, body (x, y, yaw), its stamp, its terrain stamp.
+NamedStance = tuple[int, tuple[float, float, float], int, 'int | None']
+
+
+def stance_from_outcome(outcome: Any) -> NamedStance | None:
+    """Return ``(next_step, body, next_stamp_ns, terrain_stamp_ns)`` from a step outcome's extras.
+
+    None if the outcome names no stance; ``terrain_stamp_ns`` is None when it is not given.
+    """
     extras = outcome.extras
     try:
         step = int(extras['next_step'])
         body = (float(extras['body_x']), float(extras['body_y']), float(extras['body_yaw']))
         stamp = int(extras['next_stamp_ns'])
+        terrain = int(extras['terrain_stamp_ns']) if 'terrain_stamp_ns' in extras else None
     except (KeyError, ValueError):
         return None
-    return step, body, stamp
+    return step, body, stamp, terrain
 
 
 class PlannerNode(Node):
@@ -52,6 +61,7 @@ class PlannerNode(Node):
         self.values = param_values(self, PARAMS)
         self.assembler = TerrainAssembler()
         self.sync = StanceSync()
+        self.gate = StanceGate()
         self.model: WalkingModel | None = None
         self.pending: Stance | None = None
         self.assembler.subscribe(self, self._on_terrain)
@@ -76,6 +86,11 @@ class PlannerNode(Node):
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
+        if self.assembler.new_walk:
+            # A new walk: the stances of the old one are history; the simulator announces the
+            # start stance of this one.
+            self.pending = None
+            self.sync.reset()
         self._rebuild_model()
 
     def _rebuild_model(self) -> None:
@@ -86,24 +101,32 @@ class PlannerNode(Node):
         if self.pending is not None:
             self._publish(self.pending)
 
+    def _fresh(self, stamp_ns: int, field: str) -> int:
+        """Return ``stamp_ns`` unless it lies far ahead of this node's clock (ValueError)."""
+        return check_stamp_not_ahead(stamp_ns, self.get_clock().now().nanoseconds, field)
+
     def _on_footholds(self, msg: PoseArray) -> None:
         try:
+            stamp = self._fresh(stamp_from_msg(msg.header.stamp), 'footholds header.stamp')
             feet = footholds_from_msg(msg)
         except ValueError as error:
             self.get_logger().error(f'dropped footholds: {error}')
             return
-        self._add('feet', stamp_from_msg(msg.header.stamp), feet)
+        self._add('feet', stamp, feet)
 
     def _on_outcome(self, msg: DiagnosticArray) -> None:
         try:
-            outcome = step_outcome_from_msg(msg)
+            stance = stance_from_outcome(step_outcome_from_msg(msg))
+            if stance is not None:
+                self._fresh(stance[2], 'step outcome extras.next_stamp_ns')
         except ValueError as error:
             self.get_logger().error(f'dropped a step outcome: {error}')
             return
-        stance = stance_from_outcome(outcome)
         if stance is None:
             return
-        step, body, stamp = stance
+        step, body, stamp, terrain_stamp = stance
+        if terrain_stamp is not None:
+            self.gate.note(stamp, terrain_stamp)
         self._add('body', stamp, body)
         self._add('step', stamp, step)
 
@@ -114,12 +137,17 @@ class PlannerNode(Node):
             self._publish(stance)
 
     def _publish(self, stance: Stance) -> None:
-        if self.model is None:
-            return  # published once the terrain is in
+        status = self.gate.status(stance.stamp_ns, self.assembler.stamp_ns)
+        if self.model is None or status == 'wait':
+            return  # published once the terrain it was made on is in
         try:
             state = self.model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
-            self.get_logger().error(f'stance {stance.step} does not fit the model: {error}')
+            if status == 'older':
+                self.get_logger().info(f'stance {stance.step} was made on an older terrain; '
+                                       "waiting for the simulator's stance on the new one")
+            else:
+                self.get_logger().error(f'stance {stance.step} does not fit the model: {error}')
             return
         p, r = self.model.leg_state(state)
         self.leg_state_pub.publish(leg_state_to_msg(LegState(

@@ -50,3 +50,47 @@ class StanceSync:
         self.last_stamp_ns = stamp_ns
         return Stance(step=int(parts['step']), stamp_ns=stamp_ns, feet=tuple(parts['feet']),
                       body=tuple(parts['body']))
+
+    def reset(self) -> None:
+        """Forget every part and the last stamp (a new walk epoch began)."""
+        self._parts.clear()
+        self.last_stamp_ns = -1
+
+
+class StanceGate:
+    """Knows which terrain each stance was made on, so a node uses a stance with its terrain.
+
+    The simulator names, in its step outcome's extras, the stamp of the terrain a stance was
+    made on (``terrain_stamp_ns``).  Terrain and stance travel on different topics, so after
+    a LoadMap a node may hear of the new stance before the new terrain: it then waits
+    (:meth:`status` ``'wait'``) instead of fitting the stance to the old terrain.
+    """
+
+    def __init__(self, keep: int = 64) -> None:
+        """Remember the terrain of the ``keep`` newest stances."""
+        self._terrain_of: dict[int, int] = {}
+        self._keep = keep
+
+    def note(self, stance_stamp_ns: int, terrain_stamp_ns: int) -> None:
+        """Record that the stance of ``stance_stamp_ns`` was made on terrain ``terrain_stamp_ns``."""  # noqa: E501 (one-line summary; shortening would reword it)
+        self._terrain_of[stance_stamp_ns] = terrain_stamp_ns
+        while len(self._terrain_of) > self._keep:
+            del self._terrain_of[min(self._terrain_of)]
+
+    def terrain_of(self, stance_stamp_ns: int) -> int | None:
+        """Return the stamp of the terrain the stance was made on, or None if not known."""
+        return self._terrain_of.get(stance_stamp_ns)
+
+    def status(self, stance_stamp_ns: int, terrain_stamp_ns: int | None) -> str:
+        """Return 'wait', 'older' or 'current' for a stance and the node's newest terrain stamp.
+
+        'wait': the stance was made on a terrain this node has not received yet;
+        'older': on an older terrain than the node's (the simulator will announce the stance
+        it stands in on the new one); 'current': on this terrain, or not known.
+        """
+        made_on = self.terrain_of(stance_stamp_ns)
+        if made_on is None:
+            return 'current' if terrain_stamp_ns is not None else 'wait'
+        if terrain_stamp_ns is None or made_on > terrain_stamp_ns:
+            return 'wait'
+        return 'older' if made_on < terrain_stamp_ns else 'current'
