@@ -100,9 +100,10 @@ class PlannerNode(Node):
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
-        if self.assembler.new_walk:
-            # A new walk: the stances of the old one are history; the simulator announces the
-            # start stance of this one.
+        if self.assembler.new_walk and self.model is not None:
+            # A new walk after an old one: the old walk's stances are history; the simulator
+            # announces the start stance of this one.  (The first terrain keeps a stance that
+            # arrived before it: that stance is the walk's start.)
             self.pending = None
             self.sync.reset()
         self._rebuild_model()
