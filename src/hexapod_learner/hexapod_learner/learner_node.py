@@ -37,7 +37,7 @@ from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .policy import best_by_heuristic, Decision
-from .tables import TableError
+from .tables import check_table_file, TableError
 
 #: Parameters of the node itself; the learner's own come from LearnerConfig.
 NODE_PARAMS = (
@@ -106,11 +106,21 @@ class LearnerNode(Node):
             config = self._learner_config(values)
             if any(k in changes for k in MODEL_KEYS):
                 load_geometry(values['geometry_file'])
+            if config.table and config.table != self.config.table:
+                # Checked like at start: an existing file that is not our table is refused.
+                known = self.model is not None
+                check_table_file(config.table,
+                                 discretisation=self.model.discretisation if known else None,
+                                 actions=self.model.actions if known else None)
         except ValueError as error:
             return str(error)
         self.values = values
         if config != self.config:
+            new_table = config.table != self.config.table
             self._apply_config(config)
+            if new_table:
+                self.save_allowed = True
+                self._load_table()
         if any(k in changes for k in MODEL_KEYS):
             self._rebuild_model()
         elif changes.get('auto_decide') and self.last is None and self.state is not None:

@@ -296,9 +296,9 @@ def decode_tables(data: bytes, *, source: str = '<bytes>') -> TableFile:
     first, _, rest = data.partition(b'\n')
     words = first.decode('utf-8', 'replace').split()
     if len(words) != 2 or words[0] != MAGIC:
-        raise TableFormatError(f'{source}: not a hexapod_learner table file (first line '
-                               f'{first[:40].decode("utf-8", "replace")!r}, expected '
-                               f'{MAGIC!r} and a version)')
+        # The file's own text is not quoted: a path set over ROS may name any file.
+        raise TableFormatError(f'{source}: not a hexapod_learner table file (its first line '
+                               f'is not {MAGIC!r} and a version)')
     if words[1] != str(FORMAT_VERSION):
         raise TableVersionError(f'{source}: table format version {words[1]!r}, this '
                                 f'hexapod_learner reads version {FORMAT_VERSION} only')
@@ -361,3 +361,24 @@ def load_tables(path: str | Path, *, discretisation: Discretisation | None = Non
             f'{path}: learnt for the action set {list(loaded.actions)}, the model has '
             f'{list(actions)} (another geometry?)')
     return loaded
+
+
+def check_table_file(path: str | Path, *, discretisation: Discretisation | None = None,
+                     actions: Sequence[int] | None = None) -> None:
+    """Refuse a table path that must not be saved to: a folder, or a file that is not our table.
+
+    A path that does not exist yet is fine (the first save creates it); an existing file must
+    load as a table (of ``discretisation`` and ``actions`` when given), so that a save never
+    writes over a file of something else, or over a table that could not be read.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise TableError(f'{path}: is a folder, expected a table file')
+    if not path.exists():
+        return
+    if not path.is_file():
+        raise TableError(f'{path}: not a regular file, expected a table file')
+    try:
+        load_tables(path, discretisation=discretisation, actions=actions)
+    except TableError as error:
+        raise type(error)(f'{error}; it is not written over') from None

@@ -34,6 +34,7 @@ import os
 from pathlib import Path
 import tempfile
 from typing import Any, Callable, IO
+import urllib.parse
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
@@ -56,6 +57,24 @@ DEFAULT_ELEVATION_SCALE = 0.001
 ELEVATION_LEVELS = 65535
 #: Largest terrain YAML read (its mine list included); the images have their own limit.
 MAX_YAML_BYTES = 16 * 1024 * 1024
+
+
+def path_from_url(text: str) -> str:
+    """Return the local path a ``file://`` URL names (percent-decoded); other text unchanged.
+
+    ``file:///maps/course.yaml`` and ``file://localhost/maps/course.yaml`` name
+    ``/maps/course.yaml``; a URL of another host is a TerrainError (nothing is fetched).
+    """
+    if not text.lower().startswith('file:'):
+        return text
+    parsed = urllib.parse.urlsplit(text)
+    if parsed.netloc not in ('', 'localhost'):
+        raise TerrainError(f'{text}: only local file:// URLs are read, not host '
+                           f'{parsed.netloc!r}')
+    path = urllib.parse.unquote(parsed.path)
+    if not path:
+        raise TerrainError(f'{text}: the URL names no file')
+    return path
 
 
 def default_terrain_path() -> Path:

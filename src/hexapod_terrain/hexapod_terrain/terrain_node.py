@@ -6,8 +6,9 @@ file or a generator spec), its messages from :mod:`hexapod_terrain.messages`.
 Topics (transient-local, so a late subscriber still gets them): ``/terrain/footprint_map``,
 ``/terrain/elevation``, ``/terrain/markers``.  Services: ``/terrain/get_map``
 (``nav_msgs/srv/GetMap``) and ``/terrain/load_map`` (``nav_msgs/srv/LoadMap``: ``map_url`` is a
-YAML path or a generator spec; a bad one is refused, the old terrain stays, and the reason is
-logged and returned in the response map's ``header.frame_id``).
+YAML path, a ``file://`` URL of one, or a generator spec; a bad one is refused, the old
+terrain stays, and the reason is logged and returned in the response map's
+``header.frame_id``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from visualization_msgs.msg import MarkerArray
 from hexapod_msgs_py import names
 from hexapod_msgs_py.node_tools import declare_params, Param, run_node, startup_parameter
 from hexapod_msgs_py.qos import latched_qos
+from .files import path_from_url
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
 from .messages import terrain_to_msgs
@@ -43,6 +45,15 @@ def load_from_values(values: dict[str, Any]) -> Terrain:
     goal = values['goal_x'] if values['goal_x'] != float('inf') else None
     spec = values['terrain'] or str(default_terrain_path())
     return load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed'])
+
+
+def _missing_file(map_url: str) -> bool:
+    """Return whether ``map_url`` (path or file:// URL) names a YAML file that is not there."""
+    try:
+        path = path_from_url(map_url)
+    except ValueError:
+        return False  # load_terrain_arg refuses it with the reason
+    return path.endswith(('.yaml', '.yml')) and not Path(path).exists()
 
 
 class TerrainNode(Node):
@@ -99,7 +110,7 @@ class TerrainNode(Node):
     def _load_map(self, request: Any, response: Any) -> Any:
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
         values['terrain'] = request.map_url
-        if request.map_url.endswith(('.yaml', '.yml')) and not Path(request.map_url).exists():
+        if _missing_file(request.map_url):
             return self._refuse(response, response.RESULT_MAP_DOES_NOT_EXIST,
                                 f'{request.map_url}: no such map file')
         try:
