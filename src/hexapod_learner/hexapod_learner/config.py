@@ -151,5 +151,5 @@ def load_learner_config(path: str | Path, *, node: str = 'learner_node') -> Lear
             break
     try:
         return LearnerConfig.from_mapping(data)
-    except (TypeError, ValueError) as error:
+    except (TypeError, ValueError, AttributeError) as error:
         raise ValueError(f'{path}: {error}') from None

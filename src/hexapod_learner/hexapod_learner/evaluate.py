@@ -25,7 +25,9 @@ from pathlib import Path
 import sys
 from typing import Any, Sequence, TextIO
 
+from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
 from hexapod_planner.model import WalkingModel, WalkState
+from hexapod_terrain.limits import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy
@@ -113,20 +115,13 @@ def _copied(table_file: TableFile) -> dict[str, Any]:
 
 
 def parse_seeds(text: str | None) -> list[int | None]:
-    """Parse ``--seeds`` such as ``'3'``, ``'100-109'`` or ``'1,4,7'``."""
+    """Parse ``--seeds`` such as ``'3'``, ``'100-109'`` or ``'1,4,7'`` (ValueError if bad)."""
     if not text:
         return [None]
-    seeds: list[int | None] = []
-    for part in text.split(','):
-        low, dash, high = part.strip().partition('-')
-        try:
-            if dash:
-                seeds.extend(range(int(low), int(high) + 1))
-            else:
-                seeds.append(int(low))
-        except ValueError:
-            raise ValueError(f'--seeds: expected N, A-B or a comma list, got {text!r}') from None
-    return seeds
+    try:
+        return list(seed_list(text))
+    except argparse.ArgumentTypeError as error:
+        raise ValueError(f'--seeds: {error}') from None
 
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
@@ -187,14 +182,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help='map_server YAML file or generator spec (repeatable; default '
                              'mixed and minefield)')
     parser.add_argument('--seed', type=int, default=None, help='seed of generated terrains')
-    parser.add_argument('--seeds', default=None, metavar='A-B',
+    parser.add_argument('--seeds', type=seed_list, default=None, metavar='A-B',
                         help='evaluate each spec over several seeds, e.g. 100-109')
     parser.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
                         help="start pose in the map frame, overriding the terrain's")
-    parser.add_argument('--goal-x', type=float, default=None, metavar='X',
+    parser.add_argument('--goal-x', type=finite_float, default=None, metavar='X',
                         help="goal line x in the map frame, overriding the terrain's")
-    parser.add_argument('--horizon', type=int, default=11, help='K of the distance in K steps')
-    parser.add_argument('--max-steps', type=int, default=300, help='step budget of a walk')
+    parser.add_argument('--horizon', type=positive_int, default=11,
+                        help='K of the distance in K steps')
+    parser.add_argument('--max-steps', type=positive_int, default=300,
+                        help='step budget of a walk')
     parser.add_argument('--table', action='append', default=[], metavar='FILE',
                         help='table file loaded into the learners (repeatable)')
     parser.add_argument('--config', default=None, metavar='YAML', help='learner parameters')
@@ -205,9 +202,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0, help='seed of random parts')
     parser.add_argument('--cycles', action='store_true',
                         help='also score every K-step cycle of the walk against the oracle')
-    parser.add_argument('--json', default=None, metavar='FILE',
+    parser.add_argument('--json', type=output_file, default=None, metavar='FILE',
                         help="write machine-readable results ('-' for stdout)")
-    parser.add_argument('--log', default=None, metavar='FILE',
+    parser.add_argument('--log', type=output_file, default=None, metavar='FILE',
                         help='write every step as a JSON line')
     return parser
 
@@ -222,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         names = [n.strip() for n in args.policies.split(',') if n.strip()]
         for name in names:
             canonical_name(name)
-        seeds = parse_seeds(args.seeds)
+        seeds = args.seeds or [None]
         config = load_learner_config(args.config) if args.config else LearnerConfig()
         config = config.updated(parse_overrides(args.set))
     except ValueError as error:
@@ -237,9 +234,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             try:
                 terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x,
                                            seed=seed)
+                check_walk(terrain)
                 model = WalkingModel(terrain)
                 model.initial_state()
-            except ValueError as error:
+            except (ValueError, OSError) as error:
                 parser.error(f'--terrain {spec!r}: {error}')
             label = spec if seed is None else f'{spec}#seed={seed}'
             terrains.append((label, model))
@@ -285,7 +283,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     'learn': not args.no_learn, 'tables': args.table, 'results': rows,
                     'summary': summary}
         text = json.dumps(_clean(document), indent=1)
-        if args.json == '-':
+        if str(args.json) == '-':
             print(text)
         else:
             Path(args.json).write_text(text + '\n')

@@ -25,13 +25,16 @@ import sys
 import time
 from typing import Callable, Sequence
 
+from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
+from hexapod_terrain.limits import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .oracle import best_distance
 from .policy import Policy
 from .progress import ProgressBar
+from .tables import check_table_file, TableError
 
 TRAINABLE = ('qlearning', 'stochastic', 'tmap')
 
@@ -197,9 +200,9 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--method', default='q3',
                         help='q3/stochastic (Alg. 3), q/qlearning (Alg. 2) or tmap (Alg. 1)')
-    parser.add_argument('--passes', type=int, default=300, help='learning passes')
-    parser.add_argument('--horizon', type=int, default=11, help='steps per pass (K)')
-    parser.add_argument('--family', type=int, default=1, metavar='N',
+    parser.add_argument('--passes', type=positive_int, default=300, help='learning passes')
+    parser.add_argument('--horizon', type=positive_int, default=11, help='steps per pass (K)')
+    parser.add_argument('--family', type=positive_int, default=1, metavar='N',
                         help='train over N terrains of the spec, seeds --seed .. --seed+N-1')
     parser.add_argument('--config', default=None, metavar='YAML',
                         help='learner parameter file (ROS 2 param file form)')
@@ -208,10 +211,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0,
                         help='seed of the exploration (-1: from the operating system)')
     parser.add_argument('--out', default='train_out', help='folder of the outputs')
-    parser.add_argument('--table', default=None, help='table file (default OUT/METHOD.table)')
+    parser.add_argument('--table', default=None,
+                        help='table file (default OUT/METHOD.table); an existing table is '
+                             'replaced unless --resume, any other existing file is refused')
     parser.add_argument('--csv', default=None, help='CSV file (default OUT/METHOD_passes.csv)')
     parser.add_argument('--plot', default=None, help='PNG file (default OUT/METHOD_curve.png)')
-    parser.add_argument('--resume', action='store_true', help='start from the table file')
+    parser.add_argument('--resume', action='store_true',
+                        help='start from the table file (if it exists)')
     parser.add_argument('--no-greedy', action='store_true',
                         help='skip the greedy walk after each pass')
     parser.add_argument('--no-oracle', action='store_true', help='skip the oracle search')
@@ -232,8 +238,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(str(error))
     if method not in TRAINABLE:
         parser.error(f'--method: {args.method!r} cannot be trained; use q3, q or tmap')
-    if args.passes < 1 or args.horizon < 1 or args.family < 1:
-        parser.error('--passes, --horizon and --family must be >= 1')
     try:
         config = load_learner_config(args.config) if args.config else LearnerConfig()
         config = config.updated(parse_overrides(args.set))
@@ -245,9 +249,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             terrain = load_terrain_arg(args.terrain, start=args.start, goal_x=args.goal_x,
                                        seed=seed)
+            check_walk(terrain)
             model = WalkingModel(terrain)
             model.initial_state()
-        except ValueError as error:
+        except (ValueError, OSError) as error:
             parser.error(f'--terrain {args.terrain!r}: {error}')
         label = terrain.name if args.family == 1 else f'{terrain.name}#seed={seed}'
         models.append((label, model))
@@ -255,6 +260,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     table_path = Path(args.table) if args.table else out / f'{method}.table'
     csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
     plot_path = Path(args.plot) if args.plot else out / f'{method}_curve.png'
+    # Checked before the training, so that a bad output never costs the passes.
+    for option, path in (('--table', table_path), ('--csv', csv_path), ('--plot', plot_path)):
+        problem = output_file_problem(path, create_folder=True)
+        if problem:
+            parser.error(f'{option}: {problem}')
+    try:
+        check_table_file(table_path, discretisation=models[0][1].discretisation,
+                         actions=models[0][1].actions)
+    except TableError as error:
+        print(f'hexapod_train: --table: {error}', file=sys.stderr)
+        return 2
     seed = None if args.learner_seed < 0 else args.learner_seed
     policy = make_policy(method, config, seed=seed, learning=True)
     if args.resume and table_path.exists():

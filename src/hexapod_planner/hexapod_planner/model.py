@@ -124,6 +124,10 @@ class WalkingModel:
         self.discretisation = discretisation or Discretisation()
         self.start = start or terrain.start_pose()
         self.goal_x = float(goal_x if goal_x is not None else terrain.goal_line_x())
+        pose = (self.start.x, self.start.y, self.start.yaw)
+        if not all(math.isfinite(v) for v in (*pose, self.goal_x)):
+            raise TerrainError(f'terrain {terrain.name!r}: start {self.start} and goal x '
+                               f'{self.goal_x!r} must be finite')
         self.step_size = terrain.resolution
         self.footholds = FootholdMap(terrain, self.geometry)
         g, ds = self.geometry, self.step_size
@@ -241,7 +245,9 @@ class WalkingModel:
         feet = []
         for leg, (back, front) in enumerate(self.workspace_cells):
             centre = (back + front) / 2
-            candidates = [body + k for k in range(back, front + 1) if self._valid[leg][body + k]]
+            # A map smaller than the robot ends the track inside the workspace.
+            candidates = [body + k for k in range(back, front + 1)
+                          if 0 <= body + k < self.track_length and self._valid[leg][body + k]]
             if not candidates:
                 raise TerrainError(f'terrain {self.terrain.name!r}: '
                                    'no foothold for the feet of leg '

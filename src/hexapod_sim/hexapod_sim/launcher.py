@@ -25,6 +25,8 @@ import threading
 import time
 from typing import Any, Sequence
 
+from hexapod_msgs_py.arguments import (finite_float, non_negative_float, non_negative_int,
+                                       output_folder_problem, positive_float, positive_int)
 from hexapod_msgs_py.node_tools import default_discovery_environment
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .walk_log import StepLog
@@ -35,6 +37,9 @@ NODES = (
     ('learner', 'hexapod_learner.learner_node'),
     ('sim', 'hexapod_sim.sim_node'),
 )
+
+#: Methods whose Q-table the launcher trains before the walk.
+PRETRAINED = ('composed', 'q', 'q3')
 
 EXIT_GOAL, EXIT_NOT_REACHED, EXIT_USAGE, EXIT_NODE_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -62,22 +67,25 @@ def build_parser() -> argparse.ArgumentParser:
                              "'' = the embedded mixed course")
     parser.add_argument('--seed', type=int, default=7, help='seed of a generated terrain')
     parser.add_argument('--start', default='', help="start pose override 'X,Y,YAW'")
-    parser.add_argument('--goal-x', type=float, default=None, help='goal line override (m)')
+    parser.add_argument('--goal-x', type=finite_float, default=None,
+                        help='goal line override (m)')
     parser.add_argument('--backend', choices=('pybullet', 'kinematic'), default='pybullet')
     parser.add_argument('--method', choices=('composed', 'heuristic', 'tmap', 'q', 'q3'),
                         default='composed', help='gait decision method of the learner')
-    parser.add_argument('--max-steps', type=int, default=200, help='step budget of the walk')
+    parser.add_argument('--max-steps', type=positive_int, default=200,
+                        help='step budget of the walk')
     parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI window')
     parser.add_argument('--report', default='report', help='report folder ("" for none)')
     parser.add_argument('--params', default=None, help='parameter file of the four nodes')
-    parser.add_argument('--pretrain-passes', type=int, default=150,
+    parser.add_argument('--pretrain-passes', type=non_negative_int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
-    parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
-    parser.add_argument('--hold', type=float, default=0.0,
+    parser.add_argument('--timeout', type=positive_float, default=900.0,
+                        help='wall-clock limit (s)')
+    parser.add_argument('--hold', type=non_negative_float, default=0.0,
                         help='keep the nodes up this long after the walk ends (s), e.g. to '
                              'inspect the latched topics with hexapod_echo')
-    parser.add_argument('--startup-timeout', type=float, default=60.0,
+    parser.add_argument('--startup-timeout', type=positive_float, default=60.0,
                         help='how long the graph may take to come up (s)')
     return parser
 
@@ -156,18 +164,24 @@ def run(args: argparse.Namespace) -> int:
 
     env = default_discovery_environment(dict(os.environ))
     report = Path(args.report) if args.report else None
-    if report is not None:
-        report.mkdir(parents=True, exist_ok=True)
+    problem = output_folder_problem(report) if report is not None else ''
+    if problem:
+        print(f'hexapod_launch: --report {problem}', file=sys.stderr)
+        return EXIT_USAGE
     params_file = Path(args.params) if args.params else default_params_file()
-    if not params_file.exists():
+    if not params_file.is_file():
         print(f'hexapod_launch: parameter file {params_file} does not exist', file=sys.stderr)
         return EXIT_USAGE
     from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
     from hexapod_terrain.grid import Pose2D
+    from hexapod_terrain.limits import check_walk
     try:
+        if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
+            pretrain_config(params_file)
         start = Pose2D.parse(args.start) if args.start else None
         terrain = load_terrain_arg(args.terrain or str(default_terrain_path()), start=start,
                                    goal_x=args.goal_x, seed=args.seed)
+        check_walk(terrain)
     except (ValueError, OSError) as error:
         print(f'hexapod_launch: {error}', file=sys.stderr)
         return EXIT_USAGE
@@ -182,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
                 f'gui:={"true" if args.gui else "false"}'],
     }
-    if report is not None and args.pretrain_passes > 0 and args.method in ('composed', 'q', 'q3'):
+    if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
         table = pretrain(terrain, args, report, params_file, _printer())
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
     if report is not None and args.backend == 'pybullet' and not args.no_gif:
@@ -310,6 +324,33 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
             return EXIT_NOT_REACHED
 
 
+def pretrain_config(params_file: Path) -> Any:
+    """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
+    import yaml
+
+    from hexapod_learner.config import LearnerConfig
+    from hexapod_learner.learner_node import NODE_PARAMS
+
+    try:
+        document = yaml.safe_load(params_file.read_text(encoding='utf-8'))
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f'parameter file {params_file}: cannot read it: {error}') from None
+    except yaml.YAMLError as error:
+        mark = getattr(error, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise ValueError(f'parameter file {params_file}: not valid YAML{where}') from None
+    section = document.get('learner_node') if isinstance(document, dict) else None
+    values = section.get('ros__parameters') if isinstance(section, dict) else None
+    if not isinstance(values, dict):
+        raise ValueError(f'parameter file {params_file}: no learner_node: ros__parameters: '
+                         'mapping (the pretraining reads the learner configuration there)')
+    own = {p.name for p in NODE_PARAMS}
+    try:
+        return LearnerConfig.from_mapping({k: v for k, v in values.items() if k not in own})
+    except (TypeError, ValueError) as error:
+        raise ValueError(f'parameter file {params_file}: learner_node: {error}') from None
+
+
 def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
              printer: Any) -> Path | None:
     """Train Q on the terrain model before the walk; write the curve; return the table.
@@ -319,18 +360,12 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     along the course (the table key, ``(p, r)``, does not depend on where the robot is), so
     the Q-table has seen the complex stretches too.
     """
-    import yaml
-
-    from hexapod_learner.config import LearnerConfig
     from hexapod_learner.factory import make_policy, save_policy_tables
-    from hexapod_learner.learner_node import NODE_PARAMS
     from hexapod_learner.train import plot_learning_curve, train, write_csv
     from hexapod_planner.model import WalkingModel
     from hexapod_terrain.grid import Pose2D, TerrainError
 
-    section = yaml.safe_load(params_file.read_text())['learner_node']['ros__parameters']
-    own = {p.name for p in NODE_PARAMS}
-    config = LearnerConfig.from_mapping({k: v for k, v in section.items() if k not in own})
+    config = pretrain_config(params_file)
     trainer = 'qlearning' if args.method == 'q' else 'stochastic'
     policy = make_policy(trainer, config, seed=args.seed)
     start = terrain.start_pose()
@@ -417,9 +452,6 @@ def _printer() -> Any:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``hexapod_launch``."""
     args = build_parser().parse_args(argv)
-    if args.max_steps <= 0:
-        print('hexapod_launch: --max-steps must be positive', file=sys.stderr)
-        return EXIT_USAGE
     catch_stop_signals()
     try:
         return run(args)

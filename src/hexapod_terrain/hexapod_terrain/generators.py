@@ -30,7 +30,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .files import default_terrain_path, load_terrain
+from hexapod_msgs_py.arguments import finite_float
+from .files import default_terrain_path, load_terrain, path_from_url
 from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
@@ -606,9 +607,10 @@ def load_terrain_arg(file_or_spec: str | os.PathLike, *, start: Pose2D | None = 
                      goal_x: float | None = None, seed: int | None = None) -> Terrain:
     """Load a terrain file or generate a spec, then apply ``--start`` / ``--goal-x``.
 
-    An empty string is the shipped default course; ``seed`` only affects specs.
+    An empty string is the shipped default course; ``seed`` only affects specs; a
+    ``file://`` URL names a terrain file.
     """
-    text = os.fspath(file_or_spec).strip()
+    text = path_from_url(os.fspath(file_or_spec).strip())
     if not text:
         terrain = load_terrain(default_terrain_path())
     elif _is_file_argument(text):
@@ -639,7 +641,7 @@ def add_terrain_arguments(parser: argparse.ArgumentParser, *,
                        help='seed of a generated terrain (a seed in the spec wins)')
     group.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
                        help="start pose in the map frame, overriding the terrain's")
-    group.add_argument('--goal-x', type=float, default=None, metavar='X',
+    group.add_argument('--goal-x', type=finite_float, default=None, metavar='X',
                        help="goal line x in the map frame, overriding the terrain's")
     return parser
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from .grid import TerrainError
+from .grid import Terrain, TerrainError
 
 #: Most cells (= map image pixels) a terrain may have.
 MAX_CELLS = 4_000_000
@@ -44,3 +44,30 @@ def check_features(count: float, what: str, where: str) -> None:
     if count > MAX_FEATURES:
         raise TerrainError(f'{where}: {count:,.0f} {what} asked for; at most {MAX_FEATURES:,} '
                            'per terrain')
+
+
+def check_walk(terrain: Terrain) -> None:
+    """Raise TerrainError unless a straight walk from the start can reach the goal line.
+
+    The start must lie on the map, the goal line ahead of it (a finite ``x``) and the start
+    heading must point towards it: the walking model walks straight along its heading, so a
+    heading away from the goal would never get there (or, worse, count as there already).
+    """
+    start, goal = terrain.start_pose(), terrain.goal_line_x()
+    where = f'terrain {terrain.name!r}'
+    if not all(math.isfinite(v) for v in (start.x, start.y, start.yaw)):
+        raise TerrainError(f'{where}: start {start.x}, {start.y}, {start.yaw} is not finite')
+    if not math.isfinite(goal):
+        raise TerrainError(f'{where}: goal x {goal!r} is not finite')
+    if terrain.cell_of(start.x, start.y) is None:
+        width, height = terrain.size_m
+        raise TerrainError(f'{where}: start ({start.x:g}, {start.y:g}) lies outside the map '
+                           f'({width:g} x {height:g} m from ({terrain.origin.x:g}, '
+                           f'{terrain.origin.y:g}))')
+    if goal <= start.x:
+        raise TerrainError(f'{where}: the goal line x = {goal:g} is not ahead of the start '
+                           f'x = {start.x:g}')
+    if math.cos(start.yaw) <= 1e-6:
+        raise TerrainError(f'{where}: the start heading {start.yaw:g} rad points away from the '
+                           f'goal line x = {goal:g} (the robot walks straight along its '
+                           'heading; use a heading between -pi/2 and pi/2)')

@@ -14,9 +14,11 @@ from pathlib import Path
 import sys
 from typing import Sequence
 
+from hexapod_msgs_py.arguments import finite_float
 from ..files import save_terrain, terrain_files
 from ..generators import describe_generators, load_terrain_arg, pose_argument
 from ..grid import Terrain
+from ..limits import check_walk
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--seed', type=int, default=None, help='generator seed')
     parser.add_argument('--start', type=pose_argument, metavar='X,Y[,YAW]', default=None,
                         help='start pose in the map frame (stored in the file)')
-    parser.add_argument('--goal-x', type=float, metavar='X', default=None,
+    parser.add_argument('--goal-x', type=finite_float, metavar='X', default=None,
                         help='goal line x in the map frame (stored in the file)')
     return parser
 
@@ -95,6 +97,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             _check_not_overwriting(parser, picture, [source, args.output])
     try:
         terrain = load_terrain_arg(source, start=args.start, goal_x=args.goal_x, seed=args.seed)
+        if args.start is not None or args.goal_x is not None:
+            check_walk(terrain)  # an override stored in the file must make sense
         if args.render is not None:
             print(_render(terrain, args.output, complexity=args.png is None))
             if args.png is not None:
