@@ -9,6 +9,13 @@ steps, goal reached, deadlock, why the walk ended, forbidden footholds (must be 
 smallest stability margin and the decision time per step.  With ``--cycles`` the walk is also
 cut into K-step cycles and each is scored against the oracle from the cycle's first stance.
 
+By default each terrain is walked along a planned route (:mod:`hexapod_planner.route`:
+straight segments, turns in place between them; one walking model per segment, the policy's
+tables carried over); ``--straight`` walks today's single straight line from the start pose
+instead.  A terrain without a route is reported as such ("no route") and counted as not
+reached.  Route rows add the route's segments, turns, length over the straight-line distance,
+turn steps and the smallest turn margin; the oracle ratio is that of the first segment.
+
 Example::
 
     hexapod_evaluate --policies heuristic,tmap,q,composed,tripod,random,oracle
@@ -101,6 +108,90 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
         row['cycle_ratio_mean'] = sum(ratios) / len(ratios) if ratios else None
         row['cycle_ratio_min'] = min(ratios) if ratios else None
     return row
+
+
+def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str, *,
+                          config: LearnerConfig, tables: Sequence[TableFile],
+                          oracle: OracleCache, max_steps: int, learn: bool, seed: int | None,
+                          log: TextIO | None = None) -> dict[str, Any]:
+    """Walk one policy along a route on one terrain and return its result row."""
+    from .route_episode import run_route_episode
+
+    key = canonical_name(name)
+    policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
+    for table in tables:
+        if hasattr(policy, 'set_tables'):
+            policy.set_tables(_copied(table))
+    straight = route.goal_x - route.segments[0].start.x
+    row: dict[str, Any] = {'policy': name, 'terrain': terrain_name,
+                           'route_segments': len(route.segments),
+                           'route_turns': len(route.turns), 'route_length': route.length,
+                           'route_ratio': route.length / straight if straight > 0 else None}
+
+    def write(segment: int, record: Any) -> None:
+        if log is not None:
+            log.write(json.dumps({'policy': name, 'terrain': terrain_name,
+                                  'segment': segment, **record.to_json()}) + '\n')
+
+    result = run_route_episode(route, policy, terrain=terrain, max_steps=max_steps,
+                               learn=learn, horizon=oracle.horizon, on_step=write,
+                               terrain_name=terrain_name)
+    first = result.segments[0] if result.segments else None
+    summaries = [e.summary for e in result.segments]
+    steps = sum(s.steps for s in summaries)
+    margins = [s.min_margin for s in summaries] + [result.turn_min_margin]
+    row.update({
+        'steps': steps, 'distance': sum(s.distance for s in summaries),
+        'distance_to_goal': max(0.0, route.goal_x - result.final_position[0]),
+        'reached_goal': result.reached_goal, 'end_reason': result.end_reason,
+        'deadlocked': any(s.deadlocked for s in summaries),
+        'forbidden_footholds': result.forbidden_footholds,
+        'min_margin': min(margins) if math.isfinite(min(margins)) else None,
+        'turn_steps': result.turn_steps,
+        'turn_min_margin': (result.turn_min_margin if math.isfinite(result.turn_min_margin)
+                            else None),
+        'decision_time_mean': (sum(s.decision_time_mean * s.steps for s in summaries) / steps
+                               if steps else 0.0),
+        'distance_in_horizon': first.summary.distance_in_horizon if first else 0.0})
+    if first is not None:
+        best, exact = oracle(result.models[0], first.states[0])
+        row['oracle_distance'], row['oracle_exact'] = best, exact
+        row['ratio_to_oracle'] = row['distance_in_horizon'] / best if best > 1e-9 else None
+    else:
+        row['oracle_distance'], row['ratio_to_oracle'] = 0.0, None
+    return row
+
+
+def format_route_summary(rows: Sequence[dict[str, Any]]) -> str:
+    """Return one line per policy on its routes: goal, route length ratio, turns, margins."""
+    lines = []
+    by_policy: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        by_policy.setdefault(row['policy'], []).append(row)
+    for name, items in by_policy.items():
+        routed = [r for r in items if r.get('route_ratio') is not None]
+        ratios = [r['route_ratio'] for r in routed]
+        turn_steps = [n for r in routed for n in r.get('turn_steps', [])]
+        margins = [r['turn_min_margin'] for r in routed if r.get('turn_min_margin') is not None]
+        lines.append(
+            f'{name}: routes {len(routed)}/{len(items)} terrains, goal '
+            f'{sum(r["reached_goal"] for r in items)}/{len(items)}, route length / straight '
+            f'distance mean {_number(sum(ratios) / len(ratios) if ratios else None)}, '
+            f'turns {len(turn_steps)} (at most {max(turn_steps, default=0)} steps), '
+            f'smallest turn margin '
+            f'{"-" if not margins else f"{min(margins) * 1000:.1f} mm"}, forbidden footholds '
+            f'{sum(r["forbidden_footholds"] for r in items)}')
+    return '\n'.join(lines)
+
+
+def no_route_row(name: str, terrain_name: str, reason: str) -> dict[str, Any]:
+    """Return the result row of a terrain that has no route."""
+    return {'policy': name, 'terrain': terrain_name, 'route_segments': 0, 'route_turns': 0,
+            'route_length': None, 'route_ratio': None, 'steps': 0, 'distance': 0.0,
+            'distance_to_goal': math.inf, 'reached_goal': False, 'end_reason': reason,
+            'deadlocked': False, 'forbidden_footholds': 0, 'min_margin': None,
+            'turn_steps': [], 'turn_min_margin': None, 'decision_time_mean': 0.0,
+            'distance_in_horizon': 0.0, 'oracle_distance': 0.0, 'ratio_to_oracle': None}
 
 
 def _copied(table_file: TableFile) -> dict[str, Any]:
@@ -205,6 +296,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0, help='seed of random parts')
     parser.add_argument('--cycles', action='store_true',
                         help='also score every K-step cycle of the walk against the oracle')
+    parser.add_argument('--straight', action='store_true',
+                        help='walk one straight line from the start pose (default: walk a '
+                             'planned route, turning where segments meet)')
     parser.add_argument('--json', default=None, metavar='FILE',
                         help="write machine-readable results ('-' for stdout)")
     parser.add_argument('--log', default=None, metavar='FILE',
@@ -256,17 +350,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         for label, model in terrains:
             oracle = OracleCache(args.horizon)
+            route, no_route = None, ''
+            if not args.straight:
+                from hexapod_planner.route import NoRouteError, plan_route
+                try:
+                    route = plan_route(model.terrain, model.geometry, model.start, model.goal_x,
+                                       footholds=model.footholds)
+                except NoRouteError as error:
+                    no_route = str(error)
+                    print(f'  {label}: {no_route}', file=sys.stderr)
             for name in names:
-                rows.append(evaluate_policy(
-                    name, model, label, config=config, tables=tables, oracle=oracle,
-                    max_steps=args.max_steps, learn=not args.no_learn,
-                    seed=None if args.learner_seed < 0 else args.learner_seed,
-                    cycles=args.cycles, log=log))
+                seed = None if args.learner_seed < 0 else args.learner_seed
+                if args.straight:
+                    rows.append(evaluate_policy(
+                        name, model, label, config=config, tables=tables, oracle=oracle,
+                        max_steps=args.max_steps, learn=not args.no_learn, seed=seed,
+                        cycles=args.cycles, log=log))
+                elif route is None:
+                    rows.append(no_route_row(name, label, no_route))
+                else:
+                    rows.append(evaluate_route_policy(
+                        name, model.terrain, route, label, config=config, tables=tables,
+                        oracle=oracle, max_steps=args.max_steps, learn=not args.no_learn,
+                        seed=seed, log=log))
                 print(f'  {label}: {name} done', file=sys.stderr)
     finally:
         if log is not None:
             log.close()
     print(format_table(rows))
+    if not args.straight:
+        print()
+        print(format_route_summary(rows))
     summary = aggregate(rows)
     if len(terrains) > 1:
         print()

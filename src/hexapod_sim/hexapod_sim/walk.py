@@ -127,10 +127,19 @@ def run_route(backend: Backend, route: Any, *, steps: int, choose: Chooser = gre
     log = WalkLog(footholds=[(x, y, leg) for leg, (x, y, _) in enumerate(backend.feet)],
                   trail=[backend.body_position])
     remaining = steps
+    # Turn where the planned heading changes (the measured yaw of a physics backend wanders
+    # by a fraction of a degree, which is no reason to turn).
+    heading = backend.model.start.yaw
     for index, segment in enumerate(route.segments):
-        if _angle(segment.heading, backend.body_pose.yaw) > 1e-6:
+        turn = _angle(segment.heading, heading) > 1e-6
+        heading = segment.heading
+        if turn:
+            # Plan from the model's stance (measured feet snapped to their footholds): a
+            # physics backend's feet slip by millimetres, which must not void the turn.
+            state = backend.model_state()
+            feet = backend.feet if state is None else backend.model.feet_points(state)
             try:
-                plan = turn_planner(terrain, geometry, backend.body_pose, backend.feet,
+                plan = turn_planner(terrain, geometry, backend.body_pose, feet,
                                     segment.heading, footholds=footholds)
             except ValueError as error:
                 log.stopped, log.detail = 'turn_failed', str(error)

@@ -1,0 +1,60 @@
+"""Policies along a route: per-segment models, tables carried over, turns checked."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from hexapod_learner.config import LearnerConfig
+from hexapod_learner.factory import make_policy
+from hexapod_learner.route_episode import run_route_episode
+from hexapod_planner.geometry import Geometry
+from hexapod_planner.route import plan_route
+from hexapod_terrain.generators import generate
+
+
+@pytest.fixture(scope='module')
+def field():
+    """Return a blocked dense minefield and its route."""
+    terrain = generate('dense_minefield:seed=5')
+    return terrain, plan_route(terrain, Geometry())
+
+
+@pytest.mark.parametrize('name', ['heuristic', 'q'])
+def test_policy_walks_the_route_to_the_goal_safely(field, name):
+    terrain, route = field
+    result = run_route_episode(route, make_policy(name, LearnerConfig(), seed=0), terrain=terrain,
+                               learn=True)
+    assert result.reached_goal and result.end_reason == 'goal'
+    assert len(result.segments) == len(route.segments)
+    assert result.forbidden_footholds == 0
+    assert result.final_position[0] >= terrain.goal_line_x() - 1e-9
+    assert len(result.turn_steps) == sum(abs(t) > 1e-6 for t in route.turns)
+    assert result.turn_min_margin >= Geometry().stability_margin - 1e-9
+
+
+def test_the_q_table_carries_over_between_segments(field):
+    terrain, route = field
+    policy = make_policy('q', LearnerConfig(), seed=0, learning=True)
+    sizes = []
+    run_route_episode(route, policy, terrain=terrain, learn=True,
+                      on_step=lambda index, record: sizes.append((index, len(policy.table))))
+    first = max(size for index, size in sizes if index == 0)
+    later = [size for index, size in sizes if index > 0]
+    assert later and min(later) >= first  # never reset to an empty table between segments
+
+
+@pytest.mark.slow
+def test_evaluate_reports_no_route_and_routes():
+    result = subprocess.run(
+        [sys.executable, '-m', 'hexapod_learner.evaluate', '--policies', 'heuristic',
+         '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
+         '--max-steps', '400', '--json', '-'],
+        capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert 'no route' in result.stderr
+    rows = json.loads(result.stdout[result.stdout.index('{'):])['results']
+    band, field = rows
+    assert not band['reached_goal'] and band['end_reason'].startswith('no route')
+    assert field['reached_goal'] and field['route_turns'] >= 1 and field['route_ratio'] > 1
