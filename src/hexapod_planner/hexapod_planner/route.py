@@ -196,6 +196,80 @@ def segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int
                         footholds=footholds, **options)
 
 
+def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int,
+                       body: Pose2D, *, footholds: FootholdMap | None = None,
+                       **options) -> WalkingModel:
+    """Return segment ``index``'s model started where the body really is (after a turn).
+
+    The start is the body's position with the segment's heading; the stop is the planned
+    segment end projected on that heading (the last segment ends at the goal line), so a
+    body a few millimetres off its planned place still ends where the route says.
+    """
+    segment = route.segments[index]
+    start = Pose2D(body.x, body.y, segment.heading)
+    last = route.is_last(index) and route.goal_x is not None
+    stop = None
+    if not last:
+        end = segment.end
+        along = ((end.x - body.x) * math.cos(segment.heading)
+                 + (end.y - body.y) * math.sin(segment.heading))
+        stop = max(0.0, round(along / terrain.resolution) * terrain.resolution)
+    return WalkingModel(terrain, geometry, start=start, goal_x=route.goal_x, stop_distance=stop,
+                        footholds=footholds, **options)
+
+
+#: Keys of a step outcome's extras that describe the walking model of the current segment.
+SEGMENT_KEYS = ('segment', 'segment_x', 'segment_y', 'segment_yaw', 'segment_stop')
+
+
+def segment_extras(index: int, model: WalkingModel) -> dict[str, str]:
+    """Return the extras that let another node rebuild ``model`` (see segment_model_from)."""
+    stop = '' if model.stop_distance is None else repr(model.stop_distance)
+    return {'segment': str(index), 'segment_x': repr(model.start.x),
+            'segment_y': repr(model.start.y), 'segment_yaw': repr(model.start.yaw),
+            'segment_stop': stop}
+
+
+def segment_from_extras(extras: dict) -> tuple[int, Pose2D, float | None] | None:
+    """Return ``(index, start, stop)`` from step-outcome extras, or None when they name none."""
+    try:
+        index = int(extras['segment'])
+        start = Pose2D(float(extras['segment_x']), float(extras['segment_y']),
+                       float(extras['segment_yaw']))
+        stop = float(extras['segment_stop']) if extras['segment_stop'] else None
+    except (KeyError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in (start.x, start.y, start.yaw)) or index < 0 or (
+            stop is not None and not (math.isfinite(stop) and stop >= 0)):
+        return None
+    return index, start, stop
+
+
+class SegmentModels:
+    """The walking model of each route segment a node is told of, built once per segment."""
+
+    def __init__(self, base: WalkingModel) -> None:
+        """Derive segment models from ``base`` (its terrain, geometry, goal and tables' key)."""
+        self.base = base
+        self._models: dict[tuple, WalkingModel] = {}
+
+    def model(self, segment: tuple[int, Pose2D, float | None] | None) -> WalkingModel:
+        """Return the model of a segment from :func:`segment_from_extras` (None: the base)."""
+        if segment is None:
+            return self.base
+        _, start, stop = segment
+        key = (start, stop)
+        if key not in self._models:
+            if len(self._models) > 64:
+                self._models.clear()
+            base = self.base
+            self._models[key] = WalkingModel(
+                base.terrain, base.geometry, reward_exponent=base.reward_exponent,
+                discretisation=base.discretisation, start=start, goal_x=base.goal_x,
+                stop_distance=stop, footholds=base.footholds)
+        return self._models[key]
+
+
 # -- the corridor lattice --------------------------------------------------------------------
 class _Lattice:
     """Body-position lattice, per-heading track windows and the search graph."""

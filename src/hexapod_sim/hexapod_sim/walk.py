@@ -13,7 +13,6 @@ segment's walking model.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import math
 from typing import Any, Callable
 
 from hexapod_msgs_py.domain import GaitDecision, Point3
@@ -100,73 +99,51 @@ def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
     return log
 
 
-def _angle(a: float, b: float) -> float:
-    """Return the smallest absolute difference of two headings, radians."""
-    return abs(math.atan2(math.sin(a - b), math.cos(a - b)))
-
-
 def run_route(backend: Backend, route: Any, *, steps: int, choose: Chooser = greedy_choice,
-              reset: bool = True, turn_planner: Callable[..., list] | None = None,
-              on_segment: Callable[[int, WalkingModel], None] | None = None) -> WalkLog:
+              reset: bool = True, turn_planner: Callable[..., list] | None = None) -> WalkLog:
     """Walk ``route`` (a :class:`hexapod_planner.route.Route`) on ``backend``.
 
     Each segment is walked by :func:`run_walk` with that segment's walking model (its end at
-    the segment's length, the last one's at the goal line); where the heading changes, the
-    robot turns in place with ``turn_planner`` (default ``plan_turn``) from its measured
-    stance.  ``steps`` bounds the straight-walk steps of the whole route; ``on_segment`` is
-    told each segment index and model as the backend switches to it.
+    the segment's length, the last one's at the goal line); where the heading changes the
+    robot turns in place (:class:`~hexapod_sim.route_follow.RouteFollower`).  ``steps``
+    bounds the straight-walk steps of the whole route.
     """
-    from hexapod_planner.route import segment_model
+    from .route_follow import RouteFollower
 
-    if turn_planner is None:
-        from hexapod_planner.turning import plan_turn as turn_planner  # noqa: N813
-    terrain, geometry = backend.model.terrain, backend.geometry
-    footholds = backend.model.footholds
     if reset:
         backend.reset()
     log = WalkLog(footholds=[(x, y, leg) for leg, (x, y, _) in enumerate(backend.feet)],
                   trail=[backend.body_position])
-    remaining = steps
-    # Turn where the planned heading changes (the measured yaw of a physics backend wanders
-    # by a fraction of a degree, which is no reason to turn).
-    heading = backend.model.start.yaw
-    for index, segment in enumerate(route.segments):
-        turn = _angle(segment.heading, heading) > 1e-6
-        heading = segment.heading
-        if turn:
-            # Plan from the model's stance (measured feet snapped to their footholds): a
-            # physics backend's feet slip by millimetres, which must not void the turn.
-            state = backend.model_state()
-            feet = backend.feet if state is None else backend.model.feet_points(state)
-            try:
-                plan = turn_planner(terrain, geometry, backend.body_pose, feet,
-                                    segment.heading, footholds=footholds)
-            except ValueError as error:
-                log.stopped, log.detail = 'turn_failed', str(error)
-                return log
-            outcomes = []
-            log.turns.append((index, plan, outcomes))
-            for step in plan:
-                outcome = backend.execute_turn_step(step)
-                outcomes.append(outcome)
-                if not outcome.executed:
-                    log.stopped, log.detail = 'turn_refused', outcome.reason
-                    return log
-                log.footholds.extend((x, y, leg) for leg in step.lifted
-                                     for x, y, _ in [step.feet_after[leg]])
-                log.trail.append(outcome.body_position)
-        model = segment_model(terrain, geometry, route, index, footholds=footholds)
-        backend.set_model(model)
-        if on_segment is not None:
-            on_segment(index, model)
+    follower = RouteFollower(backend, route, turn_planner=turn_planner)
+    log.turns = follower.turns
+    remaining, seen = steps, 0
+    entered = follower.begin()
+    while True:
+        for turn in follower.turns[seen:]:
+            _add_turn(log, turn)
+        seen = len(follower.turns)
+        if not entered:
+            log.stopped = 'turn_refused' if 'refused' in follower.failure else 'turn_failed'
+            log.detail = follower.failure
+            return log
         part = run_walk(backend, steps=remaining, choose=choose, reset=False)
         remaining -= len(part.decisions)
         log.decisions += part.decisions
         log.outcomes += part.outcomes
-        log.segments += [index] * len(part.decisions)
+        log.segments += [follower.segment] * len(part.decisions)
         log.footholds += part.footholds[6:]  # run_walk starts with the standing feet
         log.trail += part.trail[1:]
         log.stopped = part.stopped
-        if part.stopped != 'goal':
+        if part.stopped != 'goal' or follower.last:
             return log
-    return log
+        entered = follower.advance()
+
+
+def _add_turn(log: WalkLog, turn: tuple[int, list[Any], list[SimOutcome]]) -> None:
+    """Add the footholds and body positions of a turn's executed steps to the log."""
+    _, plan, outcomes = turn
+    for step, outcome in zip(plan, outcomes):
+        if outcome.executed:
+            log.footholds.extend((x, y, leg) for leg in step.lifted
+                                 for x, y, _ in [step.feet_after[leg]])
+            log.trail.append(outcome.body_position)
