@@ -31,6 +31,7 @@ from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
 from hexapod_planner.model_params import model_from_values, MODEL_KEYS, MODEL_PARAMS
+from hexapod_planner.route import segment_from_extras, SegmentModels
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
@@ -77,6 +78,10 @@ class LearnerNode(Node):
         self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
+        # Routes: the step outcome names each stance's segment model (see the sim node).
+        self.segment_models: SegmentModels | None = None
+        self.segment: Any = None
+        self.decided_model: WalkingModel | None = None
         self._load_table()
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
@@ -158,6 +163,7 @@ class LearnerNode(Node):
         if self.assembler.terrain is None:
             return
         self.model = model_from_values(self.assembler.terrain, self.values)
+        self.segment_models = SegmentModels(self.model)
         self.last = None
         if take_stance and self.stance is not None:
             self._take_stance(self.stance)
@@ -181,6 +187,7 @@ class LearnerNode(Node):
         if len(stance.feet) != 6 or stance.body is None:
             self.get_logger().error(f'leg state {stance.step} carries no stance (feet and body)')
             return
+        self.model = self.segment_models.model(self.segment)
         try:
             self.state = self.model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
@@ -203,7 +210,12 @@ class LearnerNode(Node):
                 or executed != decision.action:
             return
         try:
-            self.policy.learn(self.model, decision.transition, self.state)
+            if self.decided_model is not None and self.decided_model is not self.model:
+                # The step ended a route segment: learn it in the model it was made in.
+                self.policy.learn(self.decided_model, decision.transition,
+                                  decision.transition.next_state)
+            else:
+                self.policy.learn(self.model, decision.transition, self.state)
         except InadmissibleAction as error:
             self.get_logger().warning(f'could not learn from step {previous.step}: {error}')
 
@@ -228,6 +240,7 @@ class LearnerNode(Node):
             targets=self.model.feet_points(t.next_state), body_advance=t.advance,
             method=decision.method, margin=t.margin)))
         self.last = (self.stance, self.state, decision)
+        self.decided_model = self.model
         self.decisions += 1
         return ''
 
@@ -237,6 +250,8 @@ class LearnerNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed step outcome: {error}')
             return
+        if 'next_step' in outcome.extras:
+            self.segment = segment_from_extras(outcome.extras)
         if outcome.executed and self.last is not None \
                 and outcome.stamp_ns == self.last[0].stamp_ns:
             if len(self.executed) > 64:  # confirmations nobody learnt from (learning off)

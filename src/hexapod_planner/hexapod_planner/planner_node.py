@@ -9,7 +9,9 @@ Routes (issue 11): when a terrain arrives the node plans the route from its star
 its goal line (:func:`hexapod_planner.route.plan_route`) and latches it on
 ``/hexapod/route`` (an empty Path and an error log when no route exists, before any walk
 starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
-goal line at the goal pose's x.
+goal line at the goal pose's x.  While the simulator follows a route, each stance's step
+outcome names its segment's walking model (extras ``segment*``); the leg state of that
+stance is computed with that model.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import WalkingModel
 from .model_params import model_from_values, MODEL_PARAMS
-from .route import NoRouteError, plan_route, Route
+from .route import NoRouteError, plan_route, Route, segment_from_extras, SegmentModels
 from .stance_sync import Stance, StanceSync
 
 PARAMS = MODEL_PARAMS
@@ -65,6 +67,9 @@ class PlannerNode(Node):
         self.sync = StanceSync()
         self.model: WalkingModel | None = None
         self.pending: Stance | None = None
+        self.segment_models: SegmentModels | None = None
+        #: Stance stamp -> the route segment its outcome named (None: the straight walk).
+        self.segment_of_stamp: dict[int, Any] = {}
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(PoseArray, names.FOOTHOLDS_TOPIC, self._on_footholds,
                                  qos_for_topic(names.FOOTHOLDS_TOPIC))
@@ -147,6 +152,7 @@ class PlannerNode(Node):
         if self.assembler.terrain is None:
             return
         self.model = model_from_values(self.assembler.terrain, self.values)
+        self.segment_models = SegmentModels(self.model)
         self.get_logger().info(f'walking model ready: {len(self.model.actions)} stable actions')
         if self.pending is not None:
             self._publish(self.pending)
@@ -169,6 +175,9 @@ class PlannerNode(Node):
         if stance is None:
             return
         step, body, stamp = stance
+        if len(self.segment_of_stamp) > 64:
+            self.segment_of_stamp.clear()
+        self.segment_of_stamp[stamp] = segment_from_extras(outcome.extras)
         self._add('body', stamp, body)
         self._add('step', stamp, step)
 
@@ -181,16 +190,17 @@ class PlannerNode(Node):
     def _publish(self, stance: Stance) -> None:
         if self.model is None:
             return  # published once the terrain is in
+        model = self.segment_models.model(self.segment_of_stamp.get(stance.stamp_ns))
         try:
-            state = self.model.state_from_feet(stance.body[:2], stance.feet)
+            state = model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
             self.get_logger().error(f'stance {stance.step} does not fit the model: {error}')
             return
-        p, r = self.model.leg_state(state)
+        p, r = model.leg_state(state)
         self.leg_state_pub.publish(leg_state_to_msg(LegState(
             step=stance.step, stamp_ns=stance.stamp_ns, p=p, r=r, feet=stance.feet,
             body=stance.body)))
-        actions = [(t.action, t.advance) for t in self.model.evaluate_all(state)]
+        actions = [(t.action, t.advance) for t in model.evaluate_all(state)]
         self.actions_pub.publish(admissible_actions_to_msg(stance.step, stance.stamp_ns, actions))
 
 

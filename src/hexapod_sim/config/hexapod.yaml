@@ -83,3 +83,6 @@ sim_node:
     # Camera frames (PNG) of a PyBullet walk go here ('' = none); the launcher makes the GIF.
     frames_dir: ''
     frame_interval: 0.5
+    # Walk the planner's route (/hexapod/route) segment by segment, turning in place where
+    # segments meet; false walks one straight line (hexapod_launch --straight).
+    follow_route: true

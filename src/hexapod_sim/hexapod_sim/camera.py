@@ -148,11 +148,15 @@ def write_topdown(terrain: Terrain, path: str | Path, *,
                   footholds: Sequence[tuple[float, float, int]] = (),
                   trail: Sequence[Sequence[float]] = (),
                   stance: Sequence[Sequence[float]] | None = None, body: Pose2D | None = None,
-                  title: str | None = None) -> Path:
-    """Draw the terrain from above with the walk's footholds ``(x, y, leg)`` and body trail."""
+                  title: str | None = None,
+                  route: Sequence[Sequence[float]] | None = None) -> Path:
+    """Draw the terrain from above with the walk's footholds ``(x, y, leg)`` and body trail.
+
+    ``route``: the planned route's segments ``(x, y, yaw, length)``, drawn with its turns.
+    """
     from hexapod_terrain.render import render_topdown
 
     return render_topdown(terrain, path, footholds=list(footholds) or None,
                           trail=[tuple(p)[:2] for p in trail] or None,
                           stance=[tuple(p)[:2] for p in stance] if stance is not None else None,
-                          body=body, title=title)
+                          body=body, title=title, route=route)

@@ -7,6 +7,11 @@ distance, method, margin), and at the goal, at a deadlock, after ``--max-steps``
 Ctrl-C stops every node.  It then writes the report folder: the step log (JSON lines), a
 summary, a top-down picture of the walk, the learning curve and an animated GIF.
 
+By default the robot walks a planned route (straight segments, turns in place between
+them; the planner node latches it on /hexapod/route and the sim node follows it); the
+launcher plans it first itself and stops before the walk when there is no route.
+``--straight`` walks one straight line from the start pose instead.
+
 Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
 refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
 130 interrupted.
@@ -76,6 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--hold', type=float, default=0.0,
                         help='keep the nodes up this long after the walk ends (s), e.g. to '
                              'inspect the latched topics with hexapod_echo')
+    parser.add_argument('--straight', action='store_true',
+                        help='walk one straight line from the start pose (default: walk the '
+                             'planned route, turning in place where its segments meet)')
     parser.add_argument('--startup-timeout', type=float, default=60.0,
                         help='how long the graph may take to come up (s)')
     return parser
@@ -100,6 +108,7 @@ class WalkMonitor:
         self.ended = threading.Event()
         self.started = threading.Event()
         self.start_client = None
+        self.end_reason = ''
         for topic, callback in ((names.LEG_STATE_TOPIC, self._on_state),
                                 (names.GAIT_DECISION_TOPIC, self._on_decision),
                                 (names.STEP_OUTCOME_TOPIC, self._on_outcome)):
@@ -135,7 +144,8 @@ class WalkMonitor:
         with self.lock:
             self._show(self.log.add_outcome(outcome))
             self.last_event = time.monotonic()
-        if outcome.reached_goal or outcome.deadlock:
+        if outcome.reached_goal or outcome.deadlock or outcome.extras.get('walk_ended'):
+            self.end_reason = outcome.extras.get('walk_ended', '')
             self.ended.set()
 
     def _show(self, records: list[dict[str, Any]]) -> None:
@@ -179,8 +189,14 @@ def run(args: argparse.Namespace) -> int:
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
         'learner': [f'method:={args.method}', 'auto_decide:=false'],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
-                f'gui:={"true" if args.gui else "false"}'],
+                f'gui:={"true" if args.gui else "false"}',
+                f'follow_route:={"false" if args.straight else "true"}'],
     }
+    route = None
+    if not args.straight:
+        route = plan_walk_route(terrain, params_file, _printer())
+        if route is None:
+            return EXIT_NOT_REACHED
     if report is not None and args.pretrain_passes > 0 and args.method in ('composed', 'q', 'q3'):
         table = pretrain(terrain, args, report, params_file, _printer())
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
@@ -234,10 +250,36 @@ def run(args: argparse.Namespace) -> int:
     summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
                     'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
                     'wall_time_s': round(time.monotonic() - started_at, 2)})
+    if route is not None:
+        summary['route'] = [[s.start.x, s.start.y, s.heading, s.length] for s in route.segments]
+        summary['route_length'] = route.length
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)
     return code
+
+
+def plan_walk_route(terrain: Any, params_file: Path, printer: Any) -> Any:
+    """Plan the walk's route with the graph's geometry; print it, or why there is none."""
+    import yaml
+
+    from hexapod_planner.geometry import load_geometry
+    from hexapod_planner.route import NoRouteError, plan_route
+
+    section = yaml.safe_load(params_file.read_text()).get('planner_node', {})
+    geometry = load_geometry((section.get('ros__parameters') or {}).get('geometry_file', ''))
+    try:
+        route = plan_route(terrain, geometry)
+    except NoRouteError as error:
+        printer(f'hexapod_launch: {error}; the walk does not start')
+        return None
+    straight = terrain.goal_line_x() - terrain.start_pose().x
+    turns = ', '.join(f'{math.degrees(t):+.0f} deg at ({s.start.x:.2f}, {s.start.y:.2f})'
+                      for t, s in zip(route.turns, route.segments[1:]))
+    printer(f'hexapod_launch: route of {len(route.segments)} segment(s), {route.length:.2f} m '
+            f'({route.length / straight:.2f} x the straight line), planned in '
+            f'{route.info.get("seconds", 0.0):.2f} s; turns: {turns or "none"}')
+    return route
 
 
 def _spin(executor: Any, context: Any) -> None:
@@ -293,8 +335,11 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
         if summary.reached_goal:
             printer('hexapod_launch: goal reached')
             return EXIT_GOAL
-        if summary.deadlock or monitor.ended.is_set():
+        if summary.deadlock or (monitor.ended.is_set() and not monitor.end_reason):
             printer('hexapod_launch: deadlock, no admissible step moves the robot')
+            return EXIT_NOT_REACHED
+        if monitor.ended.is_set() and steps < args.max_steps:
+            printer(f'hexapod_launch: the walk ended: {monitor.end_reason}')
             return EXIT_NOT_REACHED
         if steps >= args.max_steps:
             printer(f'hexapod_launch: step budget of {args.max_steps} steps used up')
@@ -375,9 +420,12 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
                 if record['decision']['lift'][list(record['decision']['lift'])[leg]]:
                     footholds.append((point[0], point[1], leg))
     try:
+        turns = (f', {summary["turns"]} turns in {summary["turn_steps"]} steps'
+                 if summary.get('turns') else '')
         write_topdown(terrain, report / 'walk.png', footholds=footholds, trail=trail,
-                      title=f'{terrain.name}: {summary["steps"]} steps, '
-                            f'{summary["forbidden_footholds"]} forbidden footholds')
+                      title=f'{terrain.name}: {summary["steps"]} steps{turns}, '
+                            f'{summary["forbidden_footholds"]} forbidden footholds',
+                      route=summary.get('route'))
     except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
         printer(f'hexapod_launch: could not draw the walk: {error}')
     frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []

@@ -8,17 +8,26 @@ stamp and body pose), the footholds, odometry and joint states; the URDF goes ou
 stance (same step and stamp); the safety interlock refuses anything that would put a foot on
 a forbidden cell or lose static stability, and nothing moves.  At the goal, at a deadlock or
 when ``max_steps`` is used up it stops executing and says so.
+
+Routes (``follow_route``, issue 11): the node follows the route the planner latches on
+``/hexapod/route``.  It executes no decision until the route is in; then it walks segment by
+segment (:class:`~hexapod_sim.route_follow.RouteFollower`): when the body reaches a segment's
+end it turns in place itself (turn steps through the interlock) and switches to the next
+segment's walking model; every stance's outcome extras name the segment and its model
+(``segment``, ``segment_x``, ``segment_y``, ``segment_yaw``, ``segment_stop``) so that the
+planner and the learner switch their models with it.  An empty route means no route: the
+walk does not start.
 """
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path as PathMsg
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -26,15 +35,18 @@ from std_msgs.msg import String
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
                                          odometry_to_msg, step_outcome_to_msg)
+from hexapod_msgs_py.conversions import route_from_msg
 from hexapod_msgs_py.domain import GaitDecision, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_terrain.grid import Terrain
+from hexapod_planner.route import Route, Segment
+from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .backends import Backend, make_backend
 from .config import SimConfig
+from .route_follow import RouteFollower
 from .urdf import urdf_string
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -57,6 +69,8 @@ PARAMS = (
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
     Param('frames_dir', '', "write camera frames (PNG) here during a PyBullet walk; '' = none"),
     Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02),
+    Param('follow_route', False, 'walk the route latched on /hexapod/route, turning between '
+          'its segments (false: one straight line from the start pose)'),
 )
 
 
@@ -75,7 +89,11 @@ class SimNode(Node):
         self.stamp_ns = 0
         self.finished = ''
         self.frames = 0
+        self.route_segments: list[tuple[float, float, float, float]] | None = None
+        self.follower: RouteFollower | None = None
         self.assembler.subscribe(self, self._on_terrain)
+        self.create_subscription(PathMsg, names.ROUTE_TOPIC, self._on_route,
+                                 qos_for_topic(names.ROUTE_TOPIC))
         self.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, self._on_decision,
                                  qos_for_topic(names.GAIT_DECISION_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
@@ -133,12 +151,67 @@ class SimNode(Node):
             self.backend = None
             return
         self.step, self.finished = 0, ''
+        self.follower = None
         self.get_logger().info(f'{self.values["backend"]} undercarriage ready on terrain '
                                f'{self.model.terrain.name!r}')
+        if self.values['follow_route'] and self.route_segments is not None:
+            self._start_route()
+            return
         self._publish_stance(StepOutcome(
             step=0, stamp_ns=0, executed=False, reason='reset: initial stance', body_advance=0.0,
             predicted_advance=0.0, margin=self.model.margin(self.model.initial_state()),
             feet=tuple(self.backend.feet)))
+
+    # -- the route ----------------------------------------------------------------------------
+    def _on_route(self, msg: PathMsg) -> None:
+        try:
+            self.route_segments = route_from_msg(msg)
+        except ValueError as error:
+            self.get_logger().error(f'dropped a malformed route: {error}')
+            return
+        if self.values['follow_route'] and self.backend is not None and self.step == 0:
+            self._start_route()
+
+    def _start_route(self) -> None:
+        """Put the robot on segment 0 of the route (turning if needed) and publish the stance."""
+        if not self.route_segments:
+            self.finished = 'no route'
+            self.get_logger().error('no route to the goal line: the walk does not start')
+            return
+        route = Route(tuple(Segment(Pose2D(x, y, yaw), length)
+                            for x, y, yaw, length in self.route_segments),
+                      goal_x=self.model.goal_x)
+        self.backend.reset()
+        self.follower = RouteFollower(self.backend, route)
+        if not self.follower.begin():
+            self.finished = self.follower.failure
+            self.get_logger().error(f'cannot start the route: {self.finished}')
+        self.get_logger().info(f'following a route of {len(route.segments)} segment(s), '
+                               f'{len(route.turns)} turn(s)')
+        self._publish_stance(StepOutcome(
+            step=0, stamp_ns=0, executed=False, reason='reset: route segment 0',
+            body_advance=0.0, predicted_advance=0.0, margin=self.backend._static_margin(),
+            feet=tuple(self.backend.feet)))
+
+    def _next_segment(self, outcome: StepOutcome) -> StepOutcome:
+        """At a segment's end: turn, switch to the next segment; return the updated outcome."""
+        follower = self.follower
+        turns = len(follower.turns)
+        ok = follower.advance()
+        steps = sum(len(t[2]) for t in follower.turns[turns:])
+        margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
+        extras = {**outcome.extras, 'turn_steps': str(steps),
+                  'turn_min_margin': repr(min(margins)) if margins else ''}
+        if not ok:
+            self.finished = follower.failure
+            self.get_logger().error(f'route stopped: {follower.failure}')
+            return replace(outcome, reached_goal=False, feet=tuple(self.backend.feet),
+                           extras=extras)
+        self.get_logger().info(f'segment {follower.segment} of the route: turned in {steps} '
+                               'steps')
+        goal, deadlock, more = self.backend._goal_and_deadlock()
+        return replace(outcome, reached_goal=goal, deadlock=deadlock,
+                       feet=tuple(self.backend.feet), extras={**extras, **more})
 
     def _frame_writer(self) -> Any:
         from .camera import Camera, save_png
@@ -164,6 +237,9 @@ class SimNode(Node):
         if self.backend is None:
             self.get_logger().warning('dropped a gait decision: no terrain yet')
             return
+        if self.values['follow_route'] and self.follower is None and not self.finished:
+            self.get_logger().info('dropped a gait decision: waiting for the route')
+            return
         if (decision.step, decision.stamp_ns) != (self.step, self.stamp_ns):
             self.get_logger().warning(
                 f'dropped a stale gait decision: it answers step {decision.step} '
@@ -178,6 +254,8 @@ class SimNode(Node):
 
     def _execute(self, decision: GaitDecision) -> None:
         outcome = self.backend.execute(decision).to_step_outcome()
+        if outcome.executed and self.follower is not None and self.follower.at_segment_end():
+            outcome = self._next_segment(outcome)
         if outcome.executed:
             self.step += 1
             if outcome.reached_goal:
@@ -203,7 +281,8 @@ class SimNode(Node):
         extras = {**outcome.extras, 'next_step': str(self.step),
                   'next_stamp_ns': str(self.stamp_ns),
                   'body_x': repr(pose.x), 'body_y': repr(pose.y), 'body_yaw': repr(pose.yaw),
-                  'reward': repr(reward), 'walk_ended': self.finished}
+                  'reward': repr(reward), 'walk_ended': self.finished,
+                  **(self.follower.extras() if self.follower is not None else {})}
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,

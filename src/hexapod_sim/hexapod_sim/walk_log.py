@@ -30,11 +30,17 @@ class WalkSummary:
     forbidden_footholds: int = 0
     min_margin: float = math.inf
     methods: dict[str, int] = field(default_factory=dict)
+    #: Routes: turns made, their steps, the smallest margin of a turn step, the last segment.
+    turns: int = 0
+    turn_steps: int = 0
+    turn_min_margin: float = math.inf
+    segment: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """Return the summary as JSON-ready values."""
         out = dict(self.__dict__)
-        out['min_margin'] = None if math.isinf(self.min_margin) else self.min_margin
+        for key in ('min_margin', 'turn_min_margin'):
+            out[key] = None if math.isinf(out[key]) else out[key]
         return out
 
 
@@ -80,6 +86,14 @@ class StepLog:
             s.distance += outcome.body_advance
             s.min_margin = min(s.min_margin, outcome.margin)
             s.forbidden_footholds += int(outcome.forbidden_contact)
+            if outcome.extras.get('turn_steps'):
+                s.turns += 1
+                s.turn_steps += int(outcome.extras['turn_steps'])
+                if outcome.extras.get('turn_min_margin'):
+                    s.turn_min_margin = min(s.turn_min_margin,
+                                            float(outcome.extras['turn_min_margin']))
+            if outcome.extras.get('segment'):
+                s.segment = int(outcome.extras['segment'])
         else:
             s.refused += 1
         self.outcomes.append(outcome)
@@ -127,6 +141,18 @@ class StepLog:
             'reward': float(outcome.extras.get('reward', outcome.body_advance)),
             'margin': outcome.margin,
         }
+        if outcome.extras.get('segment'):
+            # Routes: the segment the step was walked on; a step that ended a segment is
+            # followed by the turn into the next one (its steps in the record).
+            after = int(outcome.extras['segment'])
+            turned = bool(outcome.extras.get('turn_steps')) and outcome.executed
+            record['segment'] = after - 1 if turned and after > 0 else after
+            if turned:
+                record['turn'] = {'into_segment': after,
+                                  'steps': int(outcome.extras['turn_steps']),
+                                  'min_margin': (float(outcome.extras['turn_min_margin'])
+                                                 if outcome.extras.get('turn_min_margin')
+                                                 else None)}
         self.records.append(record)
         if self.stream is not None:
             self.stream.write(json.dumps(record) + '\n')

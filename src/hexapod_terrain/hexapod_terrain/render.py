@@ -144,6 +144,25 @@ def _legend_handles(terrain: Terrain, *, stance: bool, footholds: bool, trail: b
     return handles
 
 
+#: Colour of the planned route and its turns.
+ROUTE_COLOUR = '#e66101'
+
+
+def _route_artists(axes, route: Sequence[Sequence[float]]) -> None:
+    """Draw route segments (x, y, yaw, length) with their numbers and the turns."""
+    for index, (x, y, yaw, length) in enumerate(route):
+        ex, ey = x + math.cos(yaw) * length, y + math.sin(yaw) * length
+        axes.plot([x, ex], [y, ey], color=ROUTE_COLOUR, linestyle='--', linewidth=1.6,
+                  zorder=6)
+        axes.text((x + ex) / 2, (y + ey) / 2 + 0.06, str(index), fontsize=7,
+                  color=ROUTE_COLOUR, ha='center', zorder=8)
+        if index:
+            previous = route[index - 1][2]
+            if abs(math.atan2(math.sin(yaw - previous), math.cos(yaw - previous))) > 1e-6:
+                axes.plot([x], [y], marker='D', color=ROUTE_COLOUR, markersize=6,
+                          linestyle='none', zorder=8)
+
+
 def _draw_sections(axes, terrain: Terrain, top: float) -> None:
     """Label a course's stretches when the generator recorded them."""
     for section in terrain.metadata.get('sections', []) or []:
@@ -161,8 +180,12 @@ def render_topdown(terrain: Terrain, path: str | os.PathLike, *,
                    footholds: Sequence[Point] | None = None,
                    trail: Sequence[Point] | None = None, title: str | None = None,
                    body: Pose2D | None = None, body_size: tuple[float, float] = BODY_SIZE,
-                   show_complexity: bool = False, dpi: int = 120) -> Path:
+                   show_complexity: bool = False, dpi: int = 120,
+                   route: Sequence[Sequence[float]] | None = None) -> Path:
     """Draw the terrain from above into a PNG and return its path.
+
+    ``route`` is the planned route as segments ``(x, y, yaw, length)``: drawn as a dashed
+    polyline with each segment's number and a marker where the robot turns in place.
 
     ``stance`` is six ``(x, y)`` feet in leg order R1, L1, R2, L2, R3, L3, drawn with the
     body box (at ``body``, else centred on the feet); ``footholds`` are ``(x, y, leg)``
@@ -204,6 +227,8 @@ def render_topdown(terrain: Terrain, path: str | os.PathLike, *,
                   linewidth=1.0, zorder=5)
     if footholds is not None and len(footholds):
         _foothold_artists(axes, footholds)
+    if route:
+        _route_artists(axes, route)
     if stance is not None:
         _stance_artists(axes, stance, body, body_size)
     axes.set_aspect('equal')
@@ -213,6 +238,10 @@ def render_topdown(terrain: Terrain, path: str | os.PathLike, *,
     axes.set_title(title if title is not None else terrain.name, fontsize=10, pad=12)
     handles = _legend_handles(terrain, stance=stance is not None,
                               footholds=bool(footholds), trail=bool(trail))
+    if route:
+        handles += [Line2D([], [], color=ROUTE_COLOUR, linestyle='--', label='route'),
+                    Line2D([], [], color=ROUTE_COLOUR, marker='D', linestyle='none',
+                           label='turn in place')]
     figure.legend(handles=handles, loc='outside lower center', ncol=min(len(handles), 9),
                   fontsize=7, frameon=False)
     if profile_axes is not None:
