@@ -154,8 +154,12 @@ class SimNode(Node):
         self.follower = None
         self.get_logger().info(f'{self.values["backend"]} undercarriage ready on terrain '
                                f'{self.model.terrain.name!r}')
-        if self.values['follow_route'] and self.route_segments is not None:
-            self._start_route()
+        if self.values['follow_route']:
+            # The stance goes out once the route of this terrain is in (see _on_route).
+            if self._route_fits():
+                self._start_route()
+            else:
+                self.get_logger().info('waiting for the route on /hexapod/route')
             return
         self._publish_stance(StepOutcome(
             step=0, stamp_ns=0, executed=False, reason='reset: initial stance', body_advance=0.0,
@@ -169,14 +173,28 @@ class SimNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed route: {error}')
             return
-        if self.values['follow_route'] and self.backend is not None and self.step == 0:
+        if (self.values['follow_route'] and self.backend is not None and self.step == 0
+                and self.follower is None and self._route_fits()):
             self._start_route()
+
+    def _route_fits(self) -> bool:
+        """Return whether the route received starts at this terrain's start pose (or is empty)."""
+        if self.route_segments is None or self.model is None:
+            return False
+        if not self.route_segments:
+            return True
+        x, y, _, _ = self.route_segments[0]
+        return abs(x - self.model.start.x) < 1e-6 and abs(y - self.model.start.y) < 1e-6
 
     def _start_route(self) -> None:
         """Put the robot on segment 0 of the route (turning if needed) and publish the stance."""
         if not self.route_segments:
             self.finished = 'no route'
             self.get_logger().error('no route to the goal line: the walk does not start')
+            self._publish_stance(StepOutcome(
+                step=0, stamp_ns=0, executed=False, reason='reset: no route', body_advance=0.0,
+                predicted_advance=0.0, margin=self.backend._static_margin(),
+                feet=tuple(self.backend.feet)))
             return
         route = Route(tuple(Segment(Pose2D(x, y, yaw), length)
                             for x, y, yaw, length in self.route_segments),
