@@ -2,11 +2,15 @@
 
 Each policy walks each terrain from its start stance to the goal line (or a deadlock, a
 failure of the policy, or ``--max-steps``), with a fresh policy per terrain (tables from
-``--table`` loaded anew each time, so results do not depend on the order).  Reported per
-policy and terrain: the distance in the first K steps and the oracle's best K-step distance
-from the same stance (their ratio), the whole walk's distance and distance left to the goal,
-steps, goal reached, deadlock, why the walk ended, forbidden footholds (must be 0), the
-smallest stability margin and the decision time per step.  With ``--cycles`` the walk is also
+``--table`` loaded anew each time, with their exploration schedules, so results do not depend
+on the order) and cold model caches (so decision times compare).  Every distance is capped
+at the goal line.  Reported per policy and terrain: steps to the goal (the whole-walk
+measure), the distance in the first K steps and the oracle's best K-step distance from the
+same stance (their ratio), the whole walk's distance and distance left to the goal, goal
+reached, deadlock, why the walk ended, forbidden footholds (must be 0), the
+smallest stability margin and the decision time per step (mean and median, stance
+evaluation included).  ``horizon_oracle`` (the receding-horizon oracle) is the whole-walk
+limit.  With ``--cycles`` the walk is also
 cut into K-step cycles and each is scored against the oracle from the cycle's first stance.
 
 By default each terrain is walked along a planned route (:mod:`hexapod_planner.route`:
@@ -36,7 +40,8 @@ from hexapod_planner.model import WalkingModel, WalkState
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy
-from .oracle import best_distance
+from .oracle import best_distance, capped_advance
+from .policy import clear_caches
 from .tables import load_tables, TableFile
 from .train import parse_overrides
 
@@ -69,8 +74,7 @@ def cycle_ratios(model: WalkingModel, episode: Episode, oracle: OracleCache) -> 
         end = min(begin + k, len(states) - 1)
         best, _ = oracle(model, states[begin])
         if best > 1e-9:
-            walked = model.distance(states[end].body) - model.distance(states[begin].body)
-            ratios.append(walked / best)
+            ratios.append(capped_advance(model, states[begin], states[end]) / best)
     return ratios
 
 
@@ -82,8 +86,8 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
     key = canonical_name(name)
     policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
     for table in tables:
-        if hasattr(policy, 'set_tables'):
-            policy.set_tables(_copied(table))
+        apply_table(policy, table)
+    clear_caches(model)
 
     def write(record: Any) -> None:
         if log is not None:
@@ -110,6 +114,15 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
     return row
 
 
+def apply_table(policy: Any, table_file: TableFile) -> None:
+    """Load a copy of a table file's tables and its exploration schedule into a policy."""
+    if hasattr(policy, 'set_tables'):
+        policy.set_tables(_copied(table_file))
+    schedule = table_file.meta.get('schedule')
+    if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
+        policy.set_schedule_state(schedule)
+
+
 def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str, *,
                           config: LearnerConfig, tables: Sequence[TableFile],
                           oracle: OracleCache, max_steps: int, learn: bool, seed: int | None,
@@ -120,8 +133,7 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
     key = canonical_name(name)
     policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
     for table in tables:
-        if hasattr(policy, 'set_tables'):
-            policy.set_tables(_copied(table))
+        apply_table(policy, table)
     straight = route.goal_x - route.segments[0].start.x
     row: dict[str, Any] = {'policy': name, 'terrain': terrain_name,
                            'route_segments': len(route.segments),
@@ -152,7 +164,10 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
                             else None),
         'decision_time_mean': (sum(s.decision_time_mean * s.steps for s in summaries) / steps
                                if steps else 0.0),
-        'distance_in_horizon': first.summary.distance_in_horizon if first else 0.0})
+        'distance_in_horizon': first.summary.distance_in_horizon if first else 0.0,
+        'steps_to_goal': steps if result.reached_goal else None,
+        'decision_time_median': (sorted(s.decision_time_median for s in summaries)[
+            len(summaries) // 2] if summaries else 0.0)})
     if first is not None:
         best, exact = oracle(result.models[0], first.states[0])
         row['oracle_distance'], row['oracle_exact'] = best, exact
@@ -191,7 +206,8 @@ def no_route_row(name: str, terrain_name: str, reason: str) -> dict[str, Any]:
             'distance_to_goal': math.inf, 'reached_goal': False, 'end_reason': reason,
             'deadlocked': False, 'forbidden_footholds': 0, 'min_margin': None,
             'turn_steps': [], 'turn_min_margin': None, 'decision_time_mean': 0.0,
-            'distance_in_horizon': 0.0, 'oracle_distance': 0.0, 'ratio_to_oracle': None}
+            'decision_time_median': 0.0, 'steps_to_goal': None, 'distance_in_horizon': 0.0,
+            'oracle_distance': 0.0, 'ratio_to_oracle': None}
 
 
 def _copied(table_file: TableFile) -> dict[str, Any]:
@@ -223,7 +239,7 @@ def parse_seeds(text: str | None) -> list[int | None]:
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """Return the results as an aligned text table."""
     header = ('policy', 'terrain', 'd@K m', 'oracle', 'ratio', 'dist m', 'to goal', 'steps',
-              'goal', 'end', 'forbid', 'margin mm', 'us/step')
+              'goal', 'end', 'forbid', 'margin mm', 'us/step', 'median us')
     lines = [header]
     for r in rows:
         margin = r['min_margin']
@@ -235,7 +251,8 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
             'yes' if r['reached_goal'] else 'no', r['end_reason'][:24],
             str(r['forbidden_footholds']),
             '-' if margin is None else f'{margin * 1000:.1f}',
-            f'{r["decision_time_mean"] * 1e6:.0f}'))
+            f'{r["decision_time_mean"] * 1e6:.0f}',
+            f'{r.get("decision_time_median", 0.0) * 1e6:.0f}'))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
     return '\n'.join('  '.join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip()
                      for line in lines)

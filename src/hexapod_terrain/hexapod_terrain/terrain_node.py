@@ -22,18 +22,21 @@ from sensor_msgs.msg import Image
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.node_tools import declare_params, Param, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, run_node, startup_parameter
 from hexapod_msgs_py.qos import latched_qos
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
 from .messages import terrain_to_msgs
+from .walk_bounds import check_walk
 
 PARAMS = (
     Param('terrain', '', 'map_server YAML file or generator spec (e.g. minefield:seed=3); '
-          "'' is the embedded default course"),
-    Param('seed', 7, 'seed of a generated terrain', minimum=0),
-    Param('start', '', "start pose override 'X,Y,YAW' in the map frame; '' keeps the terrain's"),
-    Param('goal_x', float('inf'), "goal line override x (m); inf keeps the terrain's"),
+          "'' is the embedded default course; LoadMap sets it to the map it loaded"),
+    Param('seed', 7, 'seed of a generated terrain', minimum=0, maximum=2 ** 31 - 1),
+    Param('start', '', "start pose override 'X,Y[,YAW]' (m, rad) inside the map; '' keeps the "
+          "terrain's"),
+    Param('goal_x', float('inf'), 'goal line override x (m), ahead of the start; inf keeps the '
+          "terrain's", minimum=-1e6, maximum=float('inf')),
 )
 
 
@@ -42,7 +45,7 @@ def load_from_values(values: dict[str, Any]) -> Terrain:
     start = Pose2D.parse(values['start']) if values['start'] else None
     goal = values['goal_x'] if values['goal_x'] != float('inf') else None
     spec = values['terrain'] or str(default_terrain_path())
-    return load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed'])
+    return check_walk(load_terrain_arg(spec, start=start, goal_x=goal, seed=values['seed']))
 
 
 class TerrainNode(Node):
@@ -61,7 +64,11 @@ class TerrainNode(Node):
         self.terrain: Terrain | None = None
         self.messages: tuple[Any, Any, Any] | None = None
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
-        self.publish(load_from_values(values))
+        with startup_parameter('start'):
+            Pose2D.parse(values['start']) if values['start'] else None
+        with startup_parameter('terrain'):
+            terrain = load_from_values(values)
+        self.publish(terrain)
 
     def publish(self, terrain: Terrain) -> None:
         """Make ``terrain`` current and publish its three messages with one new stamp."""
