@@ -27,7 +27,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS, swing_legs
-from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
+from hexapod_terrain.grid import CELL_EPS, Pose2D, Terrain, TerrainError
 from .actions import stable_actions
 from .footholds import FootholdMap
 from .geometry import Geometry
@@ -59,8 +59,8 @@ class TurnStep:
 
     @property
     def rotation(self) -> float:
-        """Signed body rotation of the step, radians."""
-        return self.body_after.yaw - self.body_before.yaw
+        """Signed body rotation of the step (the short way round), radians."""
+        return math.remainder(self.body_after.yaw - self.body_before.yaw, math.tau)
 
 
 class TurnError(ValueError):
@@ -91,12 +91,12 @@ def sweep_excess(geometry: Geometry, leg: int, point: Sequence[float], body: Pos
                  yaw_end: float) -> float:
     """Return the largest workspace excess of a fixed map foot while the body turns to ``yaw_end``.
 
-    Exact: in the body frame the foot moves on a circle about the body centre, so each
+    The body turns the short way round (yaws are taken modulo a full turn).  Exact: in the body frame the foot moves on a circle about the body centre, so each
     coordinate is a sinusoid of the rotation; its extremes over the turn lie at the two ends
     or where the foot crosses a body axis, and those poses are all evaluated.
     """  # noqa: E501 (summary line; shortening would reword it)
     qx, qy = to_body(point, body)
-    turn = yaw_end - body.yaw
+    turn = math.remainder(yaw_end - body.yaw, math.tau)
     angles = [0.0, turn]
     phase = math.atan2(qy, qx)
     low, high = min(0.0, turn), max(0.0, turn)
@@ -110,12 +110,16 @@ def sweep_excess(geometry: Geometry, leg: int, point: Sequence[float], body: Pos
 
 
 def turn_poses(start: Pose2D, end: Pose2D) -> list[Pose2D]:
-    """Return poses from ``start`` to ``end`` (both included) at most a degree and 5 mm apart."""  # noqa: E501 (one-line summary; shortening would reword it)
-    count = max(1, math.ceil(abs(end.yaw - start.yaw) / MARGIN_SAMPLE_ANGLE),
-                math.ceil(math.hypot(end.x - start.x, end.y - start.y) / MARGIN_SAMPLE_DISTANCE))
-    dx, dy, turn = end.x - start.x, end.y - start.y, end.yaw - start.yaw
+    """Return poses from ``start`` to ``end`` (both included) at most a degree and 5 mm apart.
+
+    The body turns the short way round; the last pose is ``end`` itself.
+    """
+    dx, dy = end.x - start.x, end.y - start.y
+    turn = math.remainder(end.yaw - start.yaw, math.tau)
+    count = max(1, math.ceil(abs(turn) / MARGIN_SAMPLE_ANGLE),
+                math.ceil(math.hypot(dx, dy) / MARGIN_SAMPLE_DISTANCE))
     return [Pose2D(start.x + dx * k / count, start.y + dy * k / count,
-                   start.yaw + turn * k / count) for k in range(count + 1)]
+                   start.yaw + turn * k / count) for k in range(count)] + [end]
 
 
 def turn_margin(stance: Sequence[Sequence[float]], start: Pose2D, end: Pose2D) -> float:
@@ -144,6 +148,10 @@ class _TurnPlanner:
 
     #: Rotation resolution of the search, radians.
     ANGLE_STEP = math.radians(0.5)
+    #: Further rotation a swing foot is placed for: as much as its workspace allows, or a
+    #: gentle stride that keeps the feet nearer their workspace centres, radians.
+    FULL_STRIDE = math.radians(60.0)
+    GENTLE_STRIDE = math.radians(10.0)
 
     def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
                  feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
@@ -160,6 +168,7 @@ class _TurnPlanner:
         self.budget = budget
         self.expanded = 0
         self.failure = ''
+        self._landings: dict[tuple, Point3 | None] = {}
         self.start = _Node(0.0, feet, ())
         self.final = self._final_feet()
         self.lift_sets = sorted({tuple(swing_legs(a)) for a in stable_actions(geometry)},
@@ -213,10 +222,16 @@ class _TurnPlanner:
         return abs(node.turned - self.amount) <= 1e-12 and node.feet == self.final
 
     def options(self, node: _Node) -> Iterator[tuple[TurnStep, _Node]]:
-        """Yield the steps from a node, the most promising first."""
+        """Yield the steps from a node, the most promising first.
+
+        Per lift set (those that did not just swing and the largest first): the largest
+        rotation the stance allows with the swing feet placed for the most further rotation;
+        then a gentle stride (feet nearer their workspace centres, larger margins); then no
+        rotation, only moving the feet.
+        """
         g = self.geometry
         before = self.pose(node.turned)
-        remaining = self.amount - node.turned
+        limits = [self.leg_rotation(node, leg) for leg in range(NUM_LEGS)]
         sets = sorted(self.lift_sets, key=lambda legs: (bool(set(legs) & set(node.last)),
                                                         -len(legs)))
         for lifted in sets:
@@ -225,18 +240,38 @@ class _TurnPlanner:
             if margin < g.stability_margin - TOLERANCE:
                 self.failure = self.failure or 'lifting any leg set loses static stability'
                 continue
-            rotation = remaining
-            for leg in stance:
-                foot = node.feet[leg]
-                rotation = min(rotation, float(self.allowance(
-                    leg, np.array([foot[0]]), np.array([foot[1]]), node.turned, remaining)[0]))
-            for delta in dict.fromkeys((rotation, rotation / 2, 0.0)):
-                option = self._option(node, lifted, stance, delta)
+            rotation = min(limits[leg] for leg in stance)
+            gentle = min(rotation, self.GENTLE_STRIDE)
+            variants = ((rotation, self.FULL_STRIDE), (gentle, self.GENTLE_STRIDE),
+                        (0.0, self.FULL_STRIDE))
+            for delta, stride in dict.fromkeys(variants):
+                option = self._option(node, lifted, stance, delta, stride)
                 if option is not None:
                     yield option
 
-    def _option(self, node: _Node, lifted: tuple[int, ...], stance: list[int],
-                delta: float) -> tuple[TurnStep, _Node] | None:
+    def stance_holds(self, node: _Node, stance: Sequence[int], turned: float) -> bool:
+        """Return whether every stance foot stays in its workspace while the body turns on."""
+        before, after = self.pose(node.turned), self.pose(turned)
+        return all(sweep_excess(self.geometry, leg, node.feet[leg], before, after.yaw)
+                   <= TOLERANCE for leg in stance)
+
+    def leg_rotation(self, node: _Node, leg: int) -> float:
+        """Return the largest rotation (the rest of the turn, or a multiple of ANGLE_STEP) a stance foot allows."""  # noqa: E501 (one-line summary; shortening would reword it)
+        remaining = self.amount - node.turned
+        if self.stance_holds(node, (leg,), self.amount):
+            return remaining
+        # The excess over the rotation is a maximum over a growing interval: monotone, bisect.
+        low, high = 0, int(math.ceil(remaining / self.ANGLE_STEP))
+        while high - low > 1:
+            middle = (low + high) // 2
+            if self.stance_holds(node, (leg,), node.turned + middle * self.ANGLE_STEP):
+                low = middle
+            else:
+                high = middle
+        return low * self.ANGLE_STEP
+
+    def _option(self, node: _Node, lifted: tuple[int, ...], stance: list[int], delta: float,
+                stride: float) -> tuple[TurnStep, _Node] | None:
         """Return the step lifting ``lifted`` with body rotation ``delta``, or None."""
         g = self.geometry
         before = self.pose(node.turned)
@@ -244,17 +279,12 @@ class _TurnPlanner:
         if self.amount - turned <= 1e-12:
             turned = self.amount
         after = self.pose(turned)
-        # The sampled allowance can overstate an exit between samples: check the arc exactly.
-        while delta > 0 and any(sweep_excess(g, leg, node.feet[leg], before, after.yaw)
-                                > TOLERANCE for leg in stance):
-            delta = max(0.0, delta - self.ANGLE_STEP)
-            turned = node.turned + delta
-            after = self.pose(turned)
-        remaining = self.amount - turned
+        if not self.stance_holds(node, stance, turned):
+            return None
         feet = list(node.feet)
         moved = []
         for leg in lifted:
-            landing = self._landing(leg, node.feet[leg], after, turned, remaining)
+            landing = self._landing(leg, node.feet[leg], turned, stride)
             if landing is None:
                 self.failure = (f'{LEG_NAMES[leg]} has no foothold in its turn workspace '
                                 f'at yaw {after.yaw:.3f} rad')
@@ -268,20 +298,40 @@ class _TurnPlanner:
             return None
         stance_feet = [node.feet[leg] for leg in range(NUM_LEGS) if leg not in moved]
         margin = turn_margin(stance_feet, before, after)
+        if margin < g.stability_margin - TOLERANCE:
+            return None
         step = TurnStep(lifted=tuple(moved), body_before=before, body_after=after,
                         feet_before=node.feet, feet_after=tuple(feet), margin=margin)
         return step, _Node(turned, tuple(feet), tuple(moved))
 
-    def _landing(self, leg: int, foot: Point3, after: Pose2D, turned: float,
-                 remaining: float) -> Point3 | None:
-        """Return where a swing foot lands, or None when no foothold is in its workspace."""
+    def _landing(self, leg: int, foot: Point3, turned: float, stride: float) -> Point3 | None:
+        """Return where a swing foot lands, or None when no foothold is in its workspace.
+
+        Its final foothold when that holds for the rest of the turn; otherwise the foothold
+        that allows the most further rotation up to ``stride``, nearest the place from which
+        the body's next ``stride`` would carry the foot through its workspace centre.
+        """
+        key = (leg, foot[2], turned, stride)
+        if key not in self._landings:
+            self._landings[key] = self._compute_landing(leg, foot, turned, stride)
+        return self._landings[key]
+
+    def _compute_landing(self, leg: int, foot: Point3, turned: float,
+                         stride: float) -> Point3 | None:
         g = self.geometry
+        after = self.pose(turned)
         final = self.final[leg]
-        cap = min(remaining, math.radians(60.0))
+        remaining = self.amount - turned
         if (workspace_excess(g, leg, to_body(final, after)) <= TOLERANCE
                 and abs(final[2] - foot[2]) <= g.max_step_height + 1e-9
                 and sweep_excess(g, leg, final, after, self.target_yaw) <= TOLERANCE):
             return final
+        cap = min(remaining, stride)
+        if cap >= remaining - 1e-12:
+            ideal = final[:2]
+        else:
+            # The nominal foot of the pose half a stride on: the stride centres it.
+            ideal = to_map(self.geometry.nominal_foot(leg), self.pose(turned + cap / 2))
         gx, gy = self.grids[leg]
         cos, sin = math.cos(after.yaw), math.sin(after.yaw)
         x = after.x + cos * gx - sin * gy
@@ -290,15 +340,23 @@ class _TurnPlanner:
         if not ok.any():
             return None
         x, y = x[ok], y[ok]
-        z = np.array([self.terrain.elevation_at(float(a), float(b)) for a, b in zip(x, y)])
+        z = self._elevations(x, y)
         ok = np.abs(z - foot[2]) <= g.max_step_height + 1e-9
         if not ok.any():
             return None
         x, y, z = x[ok], y[ok], z[ok]
         reach = self.allowance(leg, x, y, turned, cap) if cap > 0 else np.zeros(len(x))
-        distance = np.hypot(x - final[0], y - final[1])
+        distance = np.hypot(x - ideal[0], y - ideal[1])
         best = int(np.lexsort((distance, -np.round(reach / self.ANGLE_STEP)))[0])
         return float(x[best]), float(y[best]), float(z[best])
+
+    def _elevations(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return the terrain elevation under map points (vectorised ``elevation_at``)."""
+        t = self.terrain
+        gc, gr = t.world_to_grid(x, y)
+        col = np.clip(np.floor(gc + CELL_EPS).astype(int), 0, t.cols - 1)
+        row = np.clip(np.floor(gr + CELL_EPS).astype(int), 0, t.rows - 1)
+        return t.elevation[row, col].astype(float)
 
     def search(self) -> list[TurnStep]:
         """Return the steps of the turn, or raise TurnError."""
@@ -342,7 +400,7 @@ class _TurnPlanner:
 def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
               feet: Sequence[tuple[float, float, float]], target_yaw: float,
               *, footholds: FootholdMap | None = None, max_steps: int = 48,
-              budget: int = 4000) -> list[TurnStep]:
+              budget: int = 1000) -> list[TurnStep]:
     """Return the steps that turn the robot in place from body.yaw to target_yaw.
 
     The final stance's feet are those of

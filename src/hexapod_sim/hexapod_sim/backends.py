@@ -721,7 +721,7 @@ def _turn_extras(step: TurnStep, yaw_before: float,
                  yaw_after: float | None = None) -> dict[str, str]:
     """Return the outcome extras of a turn step: planned and measured rotation."""
     extras = {'turn': 'true', 'turn_lifted': ','.join(LEG_NAMES[leg] for leg in step.lifted),
-              'predicted_rotation': f'{step.body_after.yaw - step.body_before.yaw:.6f}',
+              'predicted_rotation': f'{step.rotation:.6f}',
               'target_yaw': f'{step.body_after.yaw:.6f}'}
     if yaw_after is not None:
         extras['rotation'] = f'{math.remainder(yaw_after - yaw_before, math.tau):.6f}'

@@ -255,7 +255,7 @@ class SafetyInterlock:
         if math.hypot(step.body_after.x - step.body_before.x,
                       step.body_after.y - step.body_before.y) > 1e-6:
             return 'turn step moves the body centre: a turn rotates about it'
-        turn = abs(step.body_after.yaw - step.body_before.yaw)
+        turn = abs(math.remainder(step.body_after.yaw - step.body_before.yaw, math.tau))
         if turn > self.max_turn + SLACK:
             return (f'turn step rotates {math.degrees(turn):.1f} deg, more than the largest '
                     f'{math.degrees(self.max_turn):.1f} deg of one step')
