@@ -1,0 +1,235 @@
+"""Turning in place in the sim: the 2-D workspace is reachable, turn steps are checked and run.
+
+* The URDF's coxa, femur and tibia joints, with the limits written into the URDF, reach the
+  whole 2-D turn workspace of :meth:`Geometry.turn_workspace` by the IK (the planner
+  package cannot import the simulator, so the claim is tested here).
+* The interlock refuses unsafe turn steps with a reason and both backends then move nothing.
+* A 90 degree turn runs in both backends and ends in the stance the next segment's walking
+  model starts from; PyBullet's feet land within :data:`FOOT_TOLERANCE` of their targets.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+
+from hexapod_planner.actions import TRIPOD_A
+from hexapod_planner.geometry import Geometry
+from hexapod_planner.model import WalkingModel
+from hexapod_planner.turning import plan_turn, to_map, TurnStep
+from hexapod_sim.backends import KinematicBackend, make_backend
+from hexapod_sim.interlock import SafetyInterlock
+from hexapod_sim.kinematics import JointLimit, LegKinematics, LegLimits
+from hexapod_sim.urdf import urdf_string
+from hexapod_sim.walk import decision_from_transition
+from hexapod_terrain.grid import Pose2D
+from sim_terrains import flat_terrain, mined_terrain
+
+#: Largest horizontal distance of a PyBullet foot from its target after a turn step, metres
+#: (stance feet slip by up to about 1 cm while three of them turn the body by 25 degrees).
+FOOT_TOLERANCE = 0.015
+#: Largest heading error of the PyBullet body after a turn step, radians.
+YAW_TOLERANCE = 0.02
+
+
+# -- the 2-D workspace is reachable ---------------------------------------------------------------
+def urdf_limits(geometry: Geometry) -> LegLimits:
+    """Return the joint limits as the URDF of ``geometry`` states them (same for every leg)."""
+    root = ElementTree.fromstring(urdf_string(geometry))
+    found: dict[str, set[tuple[float, float, float, float]]] = {}
+    for joint in root.iter('joint'):
+        if joint.get('type') != 'revolute':
+            continue
+        kind = joint.get('name').split('_')[-1]
+        limit = joint.find('limit')
+        found.setdefault(kind, set()).add(tuple(float(limit.get(key)) for key in
+                                                ('lower', 'upper', 'effort', 'velocity')))
+    assert all(len(values) == 1 for values in found.values()), found
+    return LegLimits(**{kind: JointLimit(*values.pop()) for kind, values in found.items()})
+
+
+def unreachable(geometry: Geometry) -> list[tuple[int, float, float, float]]:
+    """Return the (leg, x, y, dz) samples of the turn workspace the IK cannot reach.
+
+    ``dz`` is the foot's height above the standing ground plane: from the step height below
+    it to the step height plus the lift height above it (the top of a swing).
+    """
+    kinematics = LegKinematics(geometry, limits=urdf_limits(geometry))
+    misses = []
+    for leg in range(6):
+        x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
+        for x in np.linspace(x_min, x_max, 11):
+            for y in np.linspace(y_min, y_max, 9):
+                for dz in np.linspace(-geometry.max_step_height,
+                                      geometry.max_step_height + geometry.lift_height, 8):
+                    feet = kinematics.standing_feet()
+                    feet[leg] = (x, y, feet[leg, 2] + dz)
+                    if not kinematics.solve(feet)[1][leg]:
+                        misses.append((leg, float(x), float(y), float(dz)))
+    return misses
+
+
+def test_the_urdf_joints_reach_the_whole_turn_workspace():
+    assert unreachable(Geometry()) == []
+
+
+def test_a_wider_turn_workspace_is_not_reachable():
+    # The check can fail: 4 cm further out the legs no longer reach the lowered feet.
+    assert unreachable(Geometry(turn_outer_reach=0.12))
+
+
+def test_the_turn_workspace_contains_the_straight_walk_workspace():
+    g = Geometry()
+    for leg in range(6):
+        x_min, x_max, y_min, y_max = g.turn_workspace(leg)
+        back, front = g.workspace(leg)
+        assert (x_min, x_max) == (back, front)
+        nominal = g.side(leg) * g.foot_y
+        assert y_min <= nominal - g.lateral_reach and nominal + g.lateral_reach <= y_max
+
+
+# -- turns in the kinematic backend and the interlock --------------------------------------------
+def quarter_turn(model: WalkingModel) -> tuple[float, list[TurnStep]]:
+    """Return the target yaw and the steps of a 90 degree turn from the model's start stance."""
+    state = model.initial_state()
+    target = model.start.yaw + math.pi / 2
+    return target, plan_turn(model.terrain, model.geometry, model.body_pose(state),
+                             model.feet_points(state), target)
+
+
+def test_a_quarter_turn_in_the_kinematic_backend_starts_the_next_segment(flat_model):
+    target, steps = quarter_turn(flat_model)
+    backend = KinematicBackend(flat_model)
+    for step in steps:
+        outcome = backend.execute_turn_step(step)
+        assert outcome.executed, outcome.reason
+        assert outcome.margin >= flat_model.geometry.stability_margin
+        assert outcome.extras['turn'] == 'true'
+        assert not outcome.forbidden_contact
+    start = flat_model.start
+    following = WalkingModel(flat_model.terrain, flat_model.geometry,
+                             start=Pose2D(start.x, start.y, target))
+    backend.set_model(following)
+    x, y, _ = backend.body_position
+    assert following.state_from_feet((x, y), backend.feet) == following.initial_state()
+    assert backend.model_state() == following.initial_state()
+    assert backend.body_rpy[2] == pytest.approx(target)
+    # The next segment walks on in the new heading, to +y.
+    transition = following.step(following.initial_state(), TRIPOD_A)
+    outcome = backend.execute(decision_from_transition(following, transition, step=0))
+    assert outcome.executed, outcome.reason
+    assert outcome.body_displacement[1] == pytest.approx(transition.advance)
+    assert transition.advance > 0
+
+
+def test_set_model_refuses_another_terrain(flat_model):
+    backend = KinematicBackend(flat_model)
+    with pytest.raises(ValueError, match='terrain'):
+        backend.set_model(WalkingModel(flat_terrain(cols=120)))
+
+
+def rotated_stance(model: WalkingModel, offset: float) -> np.ndarray:
+    """Return the nominal feet, map frame, seen from the start pose turned by ``offset``."""
+    g, start = model.geometry, model.start
+    pose = Pose2D(start.x, start.y, start.yaw + offset)
+    return np.array([(*to_map(g.nominal_foot(leg), pose), 0.0) for leg in range(6)])
+
+
+def test_a_stance_foot_leaving_its_workspace_mid_rotation_is_refused(flat_model):
+    # Every foot 6 degrees ahead of nominal, L2 far out: turning 12 degrees brings each
+    # back to 6 degrees behind; L2 is inside its workspace at both ends, not in between.
+    g, start = flat_model.geometry, flat_model.start
+    feet = rotated_stance(flat_model, math.radians(6.0))
+    feet[3, :2] = to_map((-0.04, g.foot_y + g.turn_outer_reach - 0.001), Pose2D(
+        start.x, start.y, start.yaw))
+    step = TurnStep(lifted=(), body_before=start,
+                    body_after=Pose2D(start.x, start.y, start.yaw + math.radians(12.0)),
+                    feet_before=tuple(map(tuple, feet)), feet_after=tuple(map(tuple, feet)),
+                    margin=0.1)
+    strict = SafetyInterlock(flat_model, workspace_tolerance=0.0)
+    verdict = strict.check_turn(step, feet=feet, body_xy=(start.x, start.y), yaw=start.yaw)
+    assert not verdict.ok and verdict.check == 'workspace'
+    assert 'L2' in verdict.reason and 'during the rotation' in verdict.reason
+    without_l2 = strict.check_turn(dataclasses.replace(step, lifted=(3,)), feet=feet,
+                                   body_xy=(start.x, start.y), yaw=start.yaw)
+    assert without_l2.check != 'workspace', without_l2.reason
+
+
+def unsafe_turn_steps(model: WalkingModel, steps: list[TurnStep]):
+    """Yield (name, step, expected check) of turn steps the interlock must refuse."""
+    first = steps[0]
+    start = first.body_before
+    lifted = first.lifted[0]
+    inward = list(first.feet_after)
+    x, y, z = inward[lifted]
+    inward[lifted] = (x + 0.1 * (start.x - x) / 0.42, y + 0.1 * (start.y - y) / 0.42, z)
+    yield 'target outside the workspace', dataclasses.replace(
+        first, feet_after=tuple(inward)), 'workspace'
+    yield 'four legs lifted', dataclasses.replace(first, lifted=(0, 1, 2, 3)), 'support'
+    yield 'the right legs lifted', dataclasses.replace(
+        first, lifted=(0, 2, 4), body_after=start, feet_after=first.feet_before), 'stability'
+    yield 'stale start heading', dataclasses.replace(
+        first, body_before=Pose2D(start.x, start.y, start.yaw + 0.3)), 'stance'
+    yield 'body centre moves', dataclasses.replace(
+        first, body_after=Pose2D(start.x + 0.05, start.y, first.body_after.yaw)), 'malformed'
+    yield 'stance feet carried out of their workspace', dataclasses.replace(
+        first, lifted=(), feet_after=first.feet_before,
+        body_after=Pose2D(start.x, start.y, start.yaw + math.radians(40))), 'workspace'
+
+
+@pytest.mark.parametrize('name', ['target outside the workspace', 'four legs lifted',
+                                  'the right legs lifted', 'stale start heading',
+                                  'body centre moves',
+                                  'stance feet carried out of their workspace'])
+def test_unsafe_turn_steps_are_refused_and_move_nothing(flat_model, name):
+    _, steps = quarter_turn(flat_model)
+    cases = {case: (step, check) for case, step, check in unsafe_turn_steps(flat_model, steps)}
+    step, check = cases[name]
+    backend = KinematicBackend(flat_model)
+    feet, body = backend.feet, backend.body_pose
+    outcome = backend.execute_turn_step(step)
+    assert not outcome.executed
+    assert outcome.refused_by == check, outcome.reason
+    assert outcome.reason.startswith('interlock: ')
+    assert backend.feet == feet and backend.body_pose == body
+
+
+def test_a_swing_target_near_a_mine_is_refused(flat_model):
+    _, steps = quarter_turn(flat_model)
+    leg = steps[0].lifted[0]
+    x, y, _ = steps[0].feet_after[leg]
+    mined = WalkingModel(mined_terrain([(x + 0.03, y, 0.01)]), flat_model.geometry)
+    assert mined.initial_state() == flat_model.initial_state()
+    backend = KinematicBackend(mined)
+    outcome = backend.execute_turn_step(steps[0])
+    assert not outcome.executed and outcome.refused_by == 'foothold'
+    assert 'safety margin' in outcome.reason or 'forbidden' in outcome.reason
+
+
+# -- PyBullet ------------------------------------------------------------------------------------
+def test_a_quarter_turn_in_pybullet(flat_model):
+    target, steps = quarter_turn(flat_model)
+    assert len(steps) <= 12
+    start = flat_model.start
+    following = WalkingModel(flat_model.terrain, flat_model.geometry,
+                             start=Pose2D(start.x, start.y, target))
+    with make_backend('pybullet', flat_model) as backend:
+        for step in steps:
+            outcome = backend.execute_turn_step(step)
+            assert outcome.executed, outcome.reason
+            assert not outcome.forbidden_contact and not outcome.body_contact
+            assert not outcome.ik_failures, outcome.ik_failures
+            assert max(outcome.foot_errors) <= FOOT_TOLERANCE, outcome.foot_errors
+            assert outcome.margin >= flat_model.geometry.stability_margin
+            assert abs(math.remainder(outcome.body_rpy[2] - step.body_after.yaw,
+                                      math.tau)) <= YAW_TOLERANCE
+        backend.set_model(following)
+        assert backend.model_state() == following.initial_state()
+        transition = following.step(following.initial_state(), TRIPOD_A)
+        outcome = backend.execute(decision_from_transition(following, transition, step=0))
+        assert outcome.executed, outcome.reason
+        assert outcome.body_displacement[1] == pytest.approx(transition.advance, abs=0.01)
