@@ -8,20 +8,30 @@ topic                       type                                qos     frame
 /terrain/footprint_map      nav_msgs/msg/OccupancyGrid          latched map
 /terrain/elevation          sensor_msgs/msg/Image (32FC1)       latched map
 /terrain/markers            visualization_msgs/msg/MarkerArray  latched map
-/hexapod/footholds          geometry_msgs/msg/PoseArray         step    map
-/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray step    base_link
-/hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray step    base_link
+/hexapod/footholds          geometry_msgs/msg/PoseArray         state   map
+/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray state   base_link
+/hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray state   base_link
 /hexapod/gait_decision      diagnostic_msgs/msg/DiagnosticArray step    map
 /hexapod/step_outcome       diagnostic_msgs/msg/DiagnosticArray step    map
 /hexapod/odom               nav_msgs/msg/Odometry               sensor  odom
 /hexapod/joint_states       sensor_msgs/msg/JointState          sensor  (none)
 /robot_description          std_msgs/msg/String                 latched (none)
+/tf                         tf2_msgs/msg/TFMessage              tf      (each)
+/tf_static                  tf2_msgs/msg/TFMessage              latched (each)
+/hexapod/joint_trajectory   trajectory_msgs/msg/JointTrajectory sensor  base_link
+/hexapod/route              nav_msgs/msg/Path                   latched map
 =========================== =================================== ======= =========
+
+``/tf`` and ``/tf_static`` are published where ``tf2_msgs`` is installed (a full ROS
+install; :data:`OPTIONAL_INTERFACE_PACKAGES`) and always written into the recording.
 
 The footprint map holds 0 for a safe cell, 100 for a forbidden one (a mine and its
 safety disc) and -1 for unknown.  The elevation image is aligned cell for cell with the
 grid, row 0 being grid row 0 (the lowest ``y``), the same order as ``OccupancyGrid.data``.
 The footholds are six poses in leg order whose ``header.stamp`` is the stance stamp.
+The route holds two poses per straight segment, its start and its end, both with the
+segment's heading; where two segments meet the robot turns in place (same position, new
+heading).  An empty route means that no route exists.
 
 Services:
 
@@ -34,6 +44,7 @@ service                   type
 /hexapod/save_tables      std_srvs/srv/Trigger
 /hexapod/reset_episode    std_srvs/srv/Trigger
 /hexapod/set_learning     std_srvs/srv/SetBool
+/hexapod/get_route        nav_msgs/srv/GetPlan
 ========================= =====================
 
 Frames: ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin), ``base_link``
@@ -63,6 +74,13 @@ STEP_OUTCOME_TOPIC: str = '/hexapod/step_outcome'
 ODOM_TOPIC: str = '/hexapod/odom'
 JOINT_STATES_TOPIC: str = '/hexapod/joint_states'
 ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
+TF_TOPIC: str = '/tf'
+TF_STATIC_TOPIC: str = '/tf_static'
+JOINT_TRAJECTORY_TOPIC: str = '/hexapod/joint_trajectory'
+ROUTE_TOPIC: str = '/hexapod/route'
+
+#: Interface packages of the table that a pip install may lack (a full ROS install has them).
+OPTIONAL_INTERFACE_PACKAGES: tuple[str, ...] = ('tf2_msgs',)
 
 # Services.
 GET_MAP_SERVICE: str = '/terrain/get_map'
@@ -71,6 +89,7 @@ DECIDE_NOW_SERVICE: str = '/hexapod/decide_now'
 SAVE_TABLES_SERVICE: str = '/hexapod/save_tables'
 RESET_EPISODE_SERVICE: str = '/hexapod/reset_episode'
 SET_LEARNING_SERVICE: str = '/hexapod/set_learning'
+GET_ROUTE_SERVICE: str = '/hexapod/get_route'
 
 # Frames.
 MAP_FRAME: str = 'map'
@@ -98,7 +117,8 @@ class TopicSpec:
     name: str
     #: Interface name as ``ros2 topic list -t`` prints it, ``pkg/msg/Type``.
     type_name: str
-    #: ``'latched'``, ``'step'`` or ``'sensor'``: the QoS function of :mod:`hexapod_msgs_py.qos`.
+    #: ``'latched'``, ``'state'``, ``'step'``, ``'sensor'`` or ``'tf'``: the QoS function of
+    #: :mod:`hexapod_msgs_py.qos`.
     qos: str
     #: Frame of ``header.frame_id`` (empty for a message without a header).
     frame_id: str
@@ -123,11 +143,11 @@ TOPICS: tuple[TopicSpec, ...] = (
               'terrain height per grid cell, 32FC1, rows in OccupancyGrid order'),
     TopicSpec(MARKERS_TOPIC, 'visualization_msgs/msg/MarkerArray', 'latched', MAP_FRAME,
               'mines as red cylinders for RViz'),
-    TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'step', MAP_FRAME,
+    TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'state', MAP_FRAME,
               'six current foot positions in leg order, stamped with the stance'),
-    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', BASE_FRAME,
+    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state', BASE_FRAME,
               'the 12-D state: p and r per leg'),
-    TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step',
+    TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state',
               BASE_FRAME, 'the safe actions of the stance with their predicted advance'),
     TopicSpec(GAIT_DECISION_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', MAP_FRAME,
               'which legs lift, their targets, and which method decided'),
@@ -139,6 +159,14 @@ TOPICS: tuple[TopicSpec, ...] = (
               'joint angles of the 18 leg joints'),
     TopicSpec(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', 'latched', '',
               'URDF of the walker'),
+    TopicSpec(TF_TOPIC, 'tf2_msgs/msg/TFMessage', 'tf', '',
+              'odom -> base_link and the 18 leg joints of each stance'),
+    TopicSpec(TF_STATIC_TOPIC, 'tf2_msgs/msg/TFMessage', 'latched', '',
+              'map -> odom and the fixed foot joints'),
+    TopicSpec(JOINT_TRAJECTORY_TOPIC, 'trajectory_msgs/msg/JointTrajectory', 'sensor',
+              BASE_FRAME, 'the planned motion of the 18 joints for each executed step'),
+    TopicSpec(ROUTE_TOPIC, 'nav_msgs/msg/Path', 'latched', MAP_FRAME,
+              'the planned route: start and end pose of each straight segment'),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (
@@ -148,6 +176,8 @@ SERVICES: tuple[ServiceSpec, ...] = (
     ServiceSpec(SAVE_TABLES_SERVICE, 'std_srvs/srv/Trigger', 'write the learned tables to disk'),
     ServiceSpec(RESET_EPISODE_SERVICE, 'std_srvs/srv/Trigger', 'start a new episode'),
     ServiceSpec(SET_LEARNING_SERVICE, 'std_srvs/srv/SetBool', 'switch learning on or off'),
+    ServiceSpec(GET_ROUTE_SERVICE, 'nav_msgs/srv/GetPlan',
+                'plan a route from a start pose to the goal line x of the goal pose'),
 )
 
 
