@@ -41,6 +41,9 @@ MARGIN_SAMPLE_ANGLE = math.radians(1.0)
 MARGIN_SAMPLE_DISTANCE = 0.005
 #: Numerical slack on the workspace and margin tests, metres.
 TOLERANCE = 1e-9
+#: How far a start foot may lie outside its turn workspace, metres: a measured stance
+#: (physics) is a few millimetres off the model's, as the interlock allows.
+START_TOLERANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -170,6 +173,10 @@ class _TurnPlanner:
         self.failure = ''
         self._landings: dict[tuple, Point3 | None] = {}
         self.start = _Node(0.0, feet, ())
+        # A measured start foot may lie a little outside its workspace; until it lifts it
+        # may ride the rotation as long as it gets no further out.
+        self.slack = [max(TOLERANCE, workspace_excess(geometry, leg, to_body(feet[leg], body)))
+                      for leg in range(NUM_LEGS)]
         self.final = self._final_feet()
         self.lift_sets = sorted({tuple(swing_legs(a)) for a in stable_actions(geometry)},
                                 key=lambda legs: -len(legs))
@@ -187,7 +194,8 @@ class _TurnPlanner:
 
         start = Pose2D(self.body.x, self.body.y, self.target_yaw)
         try:
-            model = WalkingModel(self.terrain, self.geometry, start=start)
+            model = WalkingModel(self.terrain, self.geometry, start=start,
+                                 footholds=self.footholds)
             return model.feet_points(model.initial_state())
         except TerrainError as error:
             raise TurnError(f'turn to yaw {self.target_yaw:.3f} rad: no straight-walk stance '
@@ -253,7 +261,8 @@ class _TurnPlanner:
         """Return whether every stance foot stays in its workspace while the body turns on."""
         before, after = self.pose(node.turned), self.pose(turned)
         return all(sweep_excess(self.geometry, leg, node.feet[leg], before, after.yaw)
-                   <= TOLERANCE for leg in stance)
+                   <= (self.slack[leg] if node.feet[leg] == self.start.feet[leg] else TOLERANCE)
+                   for leg in stance)
 
     def leg_rotation(self, node: _Node, leg: int) -> float:
         """Return the largest rotation (the rest of the turn, or a multiple of ANGLE_STEP) a stance foot allows."""  # noqa: E501 (one-line summary; shortening would reword it)
@@ -407,7 +416,7 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
     so the next straight segment starts from it.  The turn goes the short way round.
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
-    ``body``; ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
+    ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
     Raises :class:`TurnError` when no safe, statically stable turn is found.
     """  # noqa: E501 (the interface's docstring)
     footholds = footholds or FootholdMap(terrain, geometry)
@@ -418,7 +427,7 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
         raise TurnError('plan_turn: body pose and target_yaw must be finite')
     for leg, point in enumerate(points):
         excess = workspace_excess(geometry, leg, to_body(point, body))
-        if excess > 1e-6:
+        if excess > START_TOLERANCE:
             raise TurnError(f'feet[{leg}]: ({point[0]:.3f}, {point[1]:.3f}) lies {excess:.3f} m '
                             f'outside the turn workspace of {LEG_NAMES[leg]}')
     margin = stability_margin([p[:2] for p in points], (body.x, body.y))

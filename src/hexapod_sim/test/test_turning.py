@@ -17,7 +17,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pytest
 
-from hexapod_planner.actions import TRIPOD_A
+from hexapod_planner.actions import TRIPOD_A, TRIPOD_B as TRIPOD_B_ACTION
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.turning import plan_turn, to_map, TurnStep
@@ -211,23 +211,31 @@ def test_a_swing_target_near_a_mine_is_refused(flat_model):
 
 
 # -- PyBullet ------------------------------------------------------------------------------------
-def test_a_quarter_turn_in_pybullet(flat_model):
-    target, steps = quarter_turn(flat_model)
-    assert len(steps) <= 12
-    start = flat_model.start
-    following = WalkingModel(flat_model.terrain, flat_model.geometry,
-                             start=Pose2D(start.x, start.y, target))
+def test_a_quarter_turn_in_pybullet_from_a_measured_stance(flat_model):
+    # As a route walks: straight steps, then a turn planned from the measured stance.
+    g = flat_model.geometry
     with make_backend('pybullet', flat_model) as backend:
+        for step, action in enumerate((TRIPOD_A, TRIPOD_B_ACTION)):
+            transition = flat_model.step(backend.model_state(), action)
+            decision = decision_from_transition(flat_model, transition, step=step)
+            assert backend.execute(decision).executed
+        body = backend.body_pose
+        target = body.yaw + math.pi / 2
+        steps = plan_turn(flat_model.terrain, g, body, backend.feet, target)
+        assert len(steps) <= 12
         for step in steps:
             outcome = backend.execute_turn_step(step)
             assert outcome.executed, outcome.reason
             assert not outcome.forbidden_contact and not outcome.body_contact
             assert not outcome.ik_failures, outcome.ik_failures
             assert max(outcome.foot_errors) <= FOOT_TOLERANCE, outcome.foot_errors
-            assert outcome.margin >= flat_model.geometry.stability_margin
+            assert outcome.margin >= g.stability_margin
             assert abs(math.remainder(outcome.body_rpy[2] - step.body_after.yaw,
                                       math.tau)) <= YAW_TOLERANCE
+        following = WalkingModel(flat_model.terrain, g, start=Pose2D(body.x, body.y, target))
         backend.set_model(following)
+        x, y, _ = backend.body_position
+        assert following.state_from_feet((x, y), backend.feet) == following.initial_state()
         assert backend.model_state() == following.initial_state()
         transition = following.step(following.initial_state(), TRIPOD_A)
         outcome = backend.execute(decision_from_transition(following, transition, step=0))
