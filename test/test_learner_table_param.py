@@ -27,7 +27,8 @@ def learner(ros_domain):
     context = Context()
     rclpy.init(context=context, domain_id=ros_domain,
                signal_handler_options=SignalHandlerOptions.NO)
-    node = LearnerNode(context=context, parameter_overrides=[Parameter('method', value='q3')])
+    node = LearnerNode(context=context,
+                       parameter_overrides=[Parameter('method', value='stochastic')])
     try:
         yield node
     finally:

@@ -14,6 +14,7 @@ from hexapod_msgs_py.node_tools import Param
 from hexapod_planner.model_params import MODEL_PARAMS
 from .config import LearnerConfig
 from .factory import POLICY_NAMES
+from .qlearning import Q_INIT_MODES
 
 #: Largest seed a ROS integer parameter passes to numpy; -1 = from the operating system.
 _SEED = {'minimum': -1, 'maximum': 2 ** 31 - 1}
@@ -44,6 +45,12 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     'oracle.horizon': {'minimum': 1, 'maximum': 64},
     'oracle.max_states': {'minimum': 1, 'maximum': 50_000_000},
     'random.seed': _SEED,
+    'qlearning.q_init_mode': {'choices': Q_INIT_MODES},
+    'stochastic.q_init_mode': {'choices': Q_INIT_MODES},
+    # The steady pace (m per step) a never-updated entry assumes after its first step.
+    'qlearning.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'stochastic.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'qlearning.temperature_schedule': {'choices': ('global', 'state')},
 }
 
 #: Parameters of the node itself.

@@ -199,15 +199,16 @@ def parse_family(values: Sequence[str] | None) -> tuple[int, list[str]]:
     """Return ``(N, [])`` for ``--family N`` or ``(0, terrains)`` for files or specs."""
     if not values:
         return 1, []
-    if len(values) == 1 and values[0].strip().lstrip('+').isdigit():
+    if len(values) == 1 and values[0].strip().lstrip('+-').isdigit():
         count = int(values[0])
         if count < 1:
-            raise ValueError(f'--family: expected N >= 1, got {values[0]!r}')
+            raise ValueError(f'argument --family: expected an integer >= 1 (or terrain files '
+                             f'or specs), got {values[0]!r}')
         return count, []
     terrains = [value.strip() for value in values]
     if any(not item or item.lstrip('+').isdigit() for item in terrains):
-        raise ValueError('--family: give one count N, or terrain files or specs (repeatable), '
-                         f'not a mix: {list(values)!r}')
+        raise ValueError('argument --family: give one count N, or terrain files or specs '
+                         f'(repeatable), not a mix: {list(values)!r}')
     return 0, terrains
 
 

@@ -175,10 +175,10 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
 
     ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
     and returns without starting ROS.  A node that cannot be built from its parameters
-    (ValueError or OSError from its constructor) logs one FATAL line with the reason and
-    returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
-    ``close``, ``destroy_node``, ``try_shutdown``) ignores further signals, and the exit
-    code is 0.
+    (ValueError, OSError or an rclpy parameter exception from its constructor) logs one FATAL
+    line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that
+    follows (the node's ``close``, ``destroy_node``, ``try_shutdown``) ignores further
+    signals, and the exit code is 0.
     """
     import sys
 
@@ -188,6 +188,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         print(node_help(name or 'node', description, params))
         return 0
     import rclpy
+    from rclpy.exceptions import InvalidParameterValueException, ParameterException
     from rclpy.executors import ExternalShutdownException
 
     default_discovery_environment()
@@ -198,9 +199,13 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     try:
         try:
             node = factory()
-        except (ValueError, OSError) as error:
+        except (ValueError, OSError, ParameterException) as error:
             restore = hold_signals()
             reason = ' '.join(str(error).split()) or type(error).__name__
+            if isinstance(error, InvalidParameterValueException):
+                # rclpy's range check names the parameter only at the end of its message.
+                named = error.args[0].rsplit(': ', 1)[-1]
+                reason = f'parameter {named}: {reason}'
             rclpy.logging.get_logger(name or 'node').fatal(f'cannot start: {reason}')
             code = 1
         else:
