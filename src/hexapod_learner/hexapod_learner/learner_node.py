@@ -315,8 +315,10 @@ class LearnerNode(Node):
         if reason:
             self.get_logger().error(reason)
         else:
-            self.get_logger().info(f'saved {self._table_entries()} table entries to '
-                                   f'{self.config.table} on shutdown')
+            # Not the node's logger: after Ctrl-C its /rosout publisher is already gone.
+            from rclpy.logging import get_logger
+            get_logger(self.get_name()).info(f'saved {self._table_entries()} table entries to '
+                                             f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:

@@ -1,0 +1,86 @@
+"""What the learner and the sim tell a user at start-up and shutdown, and what they do not print.
+
+The learner names its method and where its tables come from (or that they start empty) and,
+on shutdown, what it saved; the sim names its terrain by its spec, and pybullet's C-level
+banner (``argv[0]=``, ``pybullet build time``) stays out of the output.
+"""
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import OccupancyGrid
+import pytest
+from sensor_msgs.msg import Image
+from visualization_msgs.msg import MarkerArray
+
+from hexapod_msgs_py import names
+from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_terrain.generators import generate
+from hexapod_terrain.messages import terrain_to_msgs
+from rosenv import node_process, wait_for
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+SPEC = 'minefield:length=2.5,density=4'
+
+
+def _publish_terrain(probe, terrain):
+    publishers = []
+    for msg_type, topic, msg in zip((OccupancyGrid, Image, MarkerArray),
+                                    (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC,
+                                     names.MARKERS_TOPIC), terrain_to_msgs(terrain, stamp_ns=1)):
+        publisher = probe.node.create_publisher(msg_type, topic, qos_for_topic(topic))
+        publisher.publish(msg)
+        publishers.append(publisher)
+    return publishers
+
+
+def _has(proc, text):
+    return any(text in line for line in proc.lines)
+
+
+def test_learner_says_where_its_tables_come_from_and_what_it_saved(ros_probe, ros_domain,
+                                                                   tmp_path):
+    table = tmp_path / 'tables.hexq'
+    terrain = generate(SPEC, seed=4)
+    with node_process('hexapod_learner.learner_node', '-p', 'method:=composed',
+                      '-p', f'table:={table}', domain_id=ros_domain) as first:
+        assert wait_for(lambda: _has(first, 'decision method'), ros_probe), first.lines
+        keep = _publish_terrain(ros_probe, terrain)
+        assert wait_for(lambda: _has(first, 'loaded') or ros_probe.node.count_subscribers(
+            names.MARKERS_TOPIC) > 0, ros_probe)
+        ros_probe.spin_for(1.5)  # the terrain is in: the tables are saved with its model
+    start = [line for line in first.lines if 'decision method' in line][0]
+    assert 'composed' in start and 'tables start empty' in start and str(table) in start
+    saved = [line for line in first.lines if 'table entries to' in line]
+    assert saved and f'to {table}' in saved[0] and 'saved' in saved[0], first.lines
+    assert table.exists()
+    assert not any('Failed to publish' in line for line in first.lines), first.lines
+    del keep
+
+    with node_process('hexapod_learner.learner_node', '-p', 'method:=composed',
+                      '-p', f'table:={table}', domain_id=ros_domain) as second:
+        assert wait_for(lambda: _has(second, 'decision method'), ros_probe), second.lines
+    start = [line for line in second.lines if 'decision method' in line][0]
+    assert f'tables from {table}' in start, second.lines
+
+    with node_process('hexapod_learner.learner_node', '-p', 'method:=heuristic',
+                      domain_id=ros_domain) as plain:
+        assert wait_for(lambda: _has(plain, 'decision method'), ros_probe), plain.lines
+    assert any('heuristic' in line and 'no tables' in line for line in plain.lines), plain.lines
+
+
+def test_sim_names_its_terrain_and_pybullet_prints_no_banner(ros_probe, ros_domain):
+    terrain = generate(SPEC, seed=4)
+    with node_process('hexapod_sim.sim_node', '-p', 'backend:=pybullet',
+                      domain_id=ros_domain) as sim:
+        outcomes = []
+        ros_probe.node.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
+                                           outcomes.append,
+                                           qos_for_topic(names.STEP_OUTCOME_TOPIC))
+        keep = _publish_terrain(ros_probe, terrain)
+        assert wait_for(lambda: _has(sim, 'undercarriage ready'), ros_probe, 40), sim.lines
+        assert wait_for(lambda: outcomes, ros_probe), sim.lines
+    ready = [line for line in sim.lines if 'undercarriage ready' in line][0]
+    assert repr(terrain.name) in ready and 'from-topics' not in ready
+    assert not any('argv[0]' in line or 'pybullet build time' in line
+                   for line in sim.lines), sim.lines
+    del keep
