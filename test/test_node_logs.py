@@ -53,7 +53,7 @@ def test_learner_says_where_its_tables_come_from_and_what_it_saved(ros_probe, ro
     saved = [line for line in first.lines if 'table entries to' in line]
     assert saved and f'to {table}' in saved[0] and 'saved' in saved[0], first.lines
     assert table.exists()
-    assert not any('Failed to publish' in line for line in first.lines), first.lines
+    assert not any('Failed to publish' in line for line in first.lines), '\n'.join(first.lines)
     del keep
 
     with node_process('hexapod_learner.learner_node', '-p', 'method:=composed',

@@ -315,10 +315,11 @@ class LearnerNode(Node):
         if reason:
             self.get_logger().error(reason)
         else:
-            # Not the node's logger: after Ctrl-C its /rosout publisher is already gone.
+            # Not the node's logger (nor one of its name): after Ctrl-C its /rosout publisher is
+            # gone, and rcl would complain in the output.
             from rclpy.logging import get_logger
-            get_logger(self.get_name()).info(f'saved {self._table_entries()} table entries to '
-                                             f'{self.config.table} on shutdown')
+            get_logger('hexapod_learner').info(f'saved {self._table_entries()} table entries to '
+                                               f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:
