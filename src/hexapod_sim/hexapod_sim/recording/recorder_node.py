@@ -1,6 +1,6 @@
 """The recorder node: every topic of the graph into one MCAP file (``hexapod_record``).
 
-A thin adapter over :class:`hexapod_sim.recording.bag.BagWriter`.  It looks at the graph
+A thin adapter over :class:`hexapod_msgs_py.bag.BagWriter`.  It looks at the graph
 every ``discovery_period`` seconds and subscribes to each new topic with a raw subscription
 (the CDR bytes as they came over the wire, nothing re-encoded) and the reliability and
 durability its publishers offer, so the latched maps are recorded even when they were
