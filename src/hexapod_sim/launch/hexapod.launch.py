@@ -1,7 +1,8 @@
 """``ros2 launch hexapod_sim hexapod.launch.py``: the four nodes with one parameter file.
 
 On a full ROS 2 Jazzy install (launch and launch_ros present).  Arguments mirror the plain
-launcher ``hexapod_launch``: terrain, backend, method, max_steps, gui, params_file.
+launcher ``hexapod_launch``: terrain, backend, method, max_steps, gui, params_file; and
+``record:=true`` records every topic into ``record_path`` (MCAP) with ``hexapod_record``.
 """
 
 import os
@@ -9,6 +10,7 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, SetEnvironmentVariable
+from launch.conditions import IfCondition
 from launch.substitutions import EnvironmentVariable, LaunchConfiguration
 from launch_ros.actions import Node
 
@@ -25,11 +27,15 @@ def generate_launch_description() -> LaunchDescription:
                               description='map_server YAML or generator spec; '
                                           "'' = default course"),
         DeclareLaunchArgument('backend', default_value='pybullet',
-                              description='pybullet | kinematic'),
+                              description='pybullet | kinematic | trajectory'),
         DeclareLaunchArgument('method', default_value='composed',
                               description='composed | heuristic | tmap | q | q3'),
         DeclareLaunchArgument('max_steps', default_value='200', description='step budget'),
         DeclareLaunchArgument('gui', default_value='false', description='PyBullet GUI window'),
+        DeclareLaunchArgument('record', default_value='false',
+                              description='record every topic into record_path (MCAP)'),
+        DeclareLaunchArgument('record_path', default_value='walk.mcap',
+                              description='the MCAP file of record:=true'),
     ]
     # Stay on this machine unless the user chose a discovery range.
     discovery = SetEnvironmentVariable(
@@ -46,5 +52,8 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[params, {'backend': LaunchConfiguration('backend'),
                                   'max_steps': LaunchConfiguration('max_steps'),
                                   'gui': LaunchConfiguration('gui')}]),
+        Node(package='hexapod_sim', executable='hexapod_record', output='screen',
+             condition=IfCondition(LaunchConfiguration('record')),
+             parameters=[{'path': LaunchConfiguration('record_path')}]),
     ]
     return LaunchDescription([*arguments, discovery, *nodes])
