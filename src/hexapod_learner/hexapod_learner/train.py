@@ -4,7 +4,9 @@ A *pass* is one K-step cycle (K = 11, the source's step cycle) from the start po
 learning on.  After each pass the learnt policy walks the same cycle again greedily, with
 learning off (``greedy_distance``), which is what the learning curve and the targets read;
 the oracle's best K-step distance from the same stance is the line it is scored against.
-With ``--family N`` the passes cycle over N seeded terrains of the spec.
+Every distance is capped at the goal line.  With ``--family N`` the passes cycle over N
+seeded terrains of the spec; ``--family FILE_OR_SPEC`` (repeatable) adds a terrain file or
+spec to the family instead.
 
 Writes the table (versioned, atomic: see :mod:`hexapod_learner.tables`), a CSV with one row
 per pass and a PNG learning curve in the style of the source's Figs. 9 to 11.
@@ -25,13 +27,16 @@ import sys
 import time
 from typing import Callable, Sequence
 
+from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
+from hexapod_terrain.limits import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .oracle import best_distance
 from .policy import Policy
 from .progress import ProgressBar
+from .tables import check_table_file, TableError
 
 TRAINABLE = ('qlearning', 'stochastic', 'tmap')
 
@@ -43,9 +48,10 @@ class PassResult:
     #: Pass number, from 1.
     index: int
     terrain: str
-    #: Body distance of the learning pass (with exploration), metres.
+    #: Body distance of the learning pass (with exploration), capped at the goal line, metres.
     distance: float
-    #: Body distance of the greedy walk after the pass (learning off), metres; NaN if skipped.
+    #: Capped body distance of the greedy walk after the pass (learning off), metres; NaN if
+    #: skipped.
     greedy_distance: float
     #: Oracle's best distance in the same number of steps from the same stance, metres.
     oracle_distance: float
@@ -96,12 +102,13 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
             try:
                 greedy_distance = run_episode(model, policy, max_steps=horizon, record=False,
                                               check_footholds=False,
-                                              horizon=horizon).summary.distance
+                                              horizon=horizon).summary.distance_in_horizon
             finally:
                 policy.learning = learning
         best = oracles.get(id(model), math.nan)
-        score = greedy_distance if greedy else episode.summary.distance
-        result = PassResult(index + 1, name, episode.summary.distance, greedy_distance, best,
+        walked = episode.summary.distance_in_horizon
+        score = greedy_distance if greedy else walked
+        result = PassResult(index + 1, name, walked, greedy_distance, best,
                             score / best if best and best > 0 else math.nan,
                             episode.summary.steps, table_entries(policy), transitions, seconds)
         results.append(result)
@@ -188,6 +195,22 @@ def parse_overrides(items: Sequence[str]) -> dict[str, object]:
     return values
 
 
+def parse_family(values: Sequence[str] | None) -> tuple[int, list[str]]:
+    """Return ``(N, [])`` for ``--family N`` or ``(0, terrains)`` for files or specs."""
+    if not values:
+        return 1, []
+    if len(values) == 1 and values[0].strip().lstrip('+').isdigit():
+        count = int(values[0])
+        if count < 1:
+            raise ValueError(f'--family: expected N >= 1, got {values[0]!r}')
+        return count, []
+    terrains = [value.strip() for value in values]
+    if any(not item or item.lstrip('+').isdigit() for item in terrains):
+        raise ValueError('--family: give one count N, or terrain files or specs (repeatable), '
+                         f'not a mix: {list(values)!r}')
+    return 0, terrains
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     from hexapod_terrain.generators import add_terrain_arguments
@@ -197,10 +220,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--method', default='q3',
                         help='q3/stochastic (Alg. 3), q/qlearning (Alg. 2) or tmap (Alg. 1)')
-    parser.add_argument('--passes', type=int, default=300, help='learning passes')
-    parser.add_argument('--horizon', type=int, default=11, help='steps per pass (K)')
-    parser.add_argument('--family', type=int, default=1, metavar='N',
-                        help='train over N terrains of the spec, seeds --seed .. --seed+N-1')
+    parser.add_argument('--passes', type=positive_int, default=300, help='learning passes')
+    parser.add_argument('--horizon', type=positive_int, default=11, help='steps per pass (K)')
+    parser.add_argument('--family', action='append', default=None, metavar='N|FILE_OR_SPEC',
+                        help='train over N terrains of the spec, seeds --seed .. --seed+N-1; '
+                             'or (repeatable) terrain files or specs to train over')
     parser.add_argument('--config', default=None, metavar='YAML',
                         help='learner parameter file (ROS 2 param file form)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -208,10 +232,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0,
                         help='seed of the exploration (-1: from the operating system)')
     parser.add_argument('--out', default='train_out', help='folder of the outputs')
-    parser.add_argument('--table', default=None, help='table file (default OUT/METHOD.table)')
+    parser.add_argument('--table', default=None,
+                        help='table file (default OUT/METHOD.table); an existing table is '
+                             'replaced unless --resume, any other existing file is refused')
     parser.add_argument('--csv', default=None, help='CSV file (default OUT/METHOD_passes.csv)')
     parser.add_argument('--plot', default=None, help='PNG file (default OUT/METHOD_curve.png)')
-    parser.add_argument('--resume', action='store_true', help='start from the table file')
+    parser.add_argument('--resume', action='store_true',
+                        help='start from the table file (if it exists)')
     parser.add_argument('--no-greedy', action='store_true',
                         help='skip the greedy walk after each pass')
     parser.add_argument('--no-oracle', action='store_true', help='skip the oracle search')
@@ -232,29 +259,46 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(str(error))
     if method not in TRAINABLE:
         parser.error(f'--method: {args.method!r} cannot be trained; use q3, q or tmap')
-    if args.passes < 1 or args.horizon < 1 or args.family < 1:
-        parser.error('--passes, --horizon and --family must be >= 1')
+    try:
+        count, family_terrains = parse_family(args.family)
+    except ValueError as error:
+        parser.error(str(error))
     try:
         config = load_learner_config(args.config) if args.config else LearnerConfig()
         config = config.updated(parse_overrides(args.set))
     except ValueError as error:
         parser.error(str(error))
     models = []
-    for offset in range(args.family):
-        seed = None if args.seed is None and args.family == 1 else (args.seed or 0) + offset
+    jobs = ([(args.terrain, None if args.seed is None and count == 1 else (args.seed or 0) + k)
+             for k in range(count)] if not family_terrains
+            else [(item, args.seed) for item in family_terrains])
+    for spec, seed in jobs:
+        option = '--terrain' if not family_terrains else '--family'
         try:
-            terrain = load_terrain_arg(args.terrain, start=args.start, goal_x=args.goal_x,
-                                       seed=seed)
+            terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x, seed=seed)
+            check_walk(terrain)
             model = WalkingModel(terrain)
             model.initial_state()
-        except ValueError as error:
-            parser.error(f'--terrain {args.terrain!r}: {error}')
-        label = terrain.name if args.family == 1 else f'{terrain.name}#seed={seed}'
+        except (ValueError, OSError) as error:
+            parser.error(f'{option} {spec!r}: {error}')
+        label = terrain.name if len(jobs) == 1 or seed is None else f'{terrain.name}#seed={seed}'
         models.append((label, model))
+    family = len(models)
     out = Path(args.out)
     table_path = Path(args.table) if args.table else out / f'{method}.table'
     csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
     plot_path = Path(args.plot) if args.plot else out / f'{method}_curve.png'
+    # Checked before the training, so that a bad output never costs the passes.
+    for option, path in (('--table', table_path), ('--csv', csv_path), ('--plot', plot_path)):
+        problem = output_file_problem(path, create_folder=True)
+        if problem:
+            parser.error(f'{option}: {problem}')
+    try:
+        check_table_file(table_path, discretisation=models[0][1].discretisation,
+                         actions=models[0][1].actions)
+    except TableError as error:
+        print(f'hexapod_train: --table: {error}', file=sys.stderr)
+        return 2
     seed = None if args.learner_seed < 0 else args.learner_seed
     policy = make_policy(method, config, seed=seed, learning=True)
     if args.resume and table_path.exists():
@@ -276,11 +320,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     elapsed = time.perf_counter() - begin
     save_policy_tables(table_path, policy, models[0][1], meta={
         'method': method, 'passes': args.passes, 'terrain': args.terrain,
-        'family': args.family, 'seed': args.seed, 'horizon': args.horizon,
+        'family': family_terrains or family, 'seed': args.seed, 'horizon': args.horizon,
         'config': config.to_parameters()})
     write_csv(csv_path, results)
-    title = f'{method} on {models[0][0]}' + (f' (+{args.family - 1} more)'
-                                             if args.family > 1 else '')
+    title = f'{method} on {models[0][0]}' + (f' (+{family - 1} more)' if family > 1 else '')
     plot_learning_curve(plot_path, results, title=title, horizon=args.horizon)
     transitions = sum(r.transitions for r in results)
     train_seconds = sum(r.seconds for r in results)
