@@ -6,6 +6,9 @@ of its type (:func:`hexapod_msgs_py.schemas.message_definition`), and each messa
 as the CDR bytes a subscription received (``rclpy`` raw subscriptions, or
 ``rclpy.serialization.serialize_message``) or as a dict that ``mcap_ros2`` encodes with the
 schema (for a type whose Python package is not installed, e.g. ``tf2_msgs/msg/TFMessage``).
+``mcap_ros2.writer.Writer`` has no way to take bytes that are already CDR (it encodes every
+message itself, from a dict or an object), so the channels, schemas and messages go through
+``mcap.writer.Writer`` and only dict messages through ``mcap_ros2``'s encoder.
 Channels carry the ``offered_qos_profiles`` metadata rosbag2 reads, so ``ros2 bag play``
 re-publishes a latched topic latched.  The file is written under a temporary name and
 renamed on :meth:`BagWriter.close`, so a reader never sees half a bag.

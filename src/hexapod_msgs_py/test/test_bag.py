@@ -5,6 +5,7 @@ import math
 from nav_msgs.msg import OccupancyGrid
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+import yaml
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.bag import bag_topics, BagWriter, ChannelQos, read_bag
@@ -67,6 +68,12 @@ def test_recorded_messages_decode_to_what_was_written(tmp_path):
     assert bag_topics(path) == {names.FOOTPRINT_MAP_TOPIC: ('nav_msgs/msg/OccupancyGrid', 1),
                                 names.ODOM_TOPIC: ('nav_msgs/msg/Odometry', 2),
                                 names.TF_TOPIC: (TF_MESSAGE_TYPE, 1)}
+    from mcap.reader import make_reader
+    with open(path, 'rb') as stream:
+        channels = {c.topic: c for c in make_reader(stream).get_summary().channels.values()}
+    profiles = yaml.safe_load(channels[names.FOOTPRINT_MAP_TOPIC].metadata['offered_qos_profiles'])
+    assert profiles[0]['durability'] == 'transient_local' and profiles[0]['depth'] == 1
+    assert channels[names.ODOM_TOPIC].message_encoding == 'cdr'
     records = list(read_bag(path))
     assert [r.log_time_ns for r in records] == [10, 20, 30, 40]
     assert deserialize_message(records[0].data, OccupancyGrid) == grid
