@@ -59,3 +59,19 @@ def test_conversions_need_message_packages_but_no_rclpy() -> None:
         """)
     assert result.returncode == 0, result.stderr
     assert 'messages ok' in result.stdout
+
+
+def test_schemas_and_bag_writing_need_no_rclpy(tmp_path) -> None:
+    result = _run(f"""
+        from hexapod_msgs_py.bag import BagWriter, bag_topics
+        from hexapod_msgs_py.schemas import message_definition
+        assert 'MSG: geometry_msgs/Transform' in message_definition('tf2_msgs/msg/TFMessage')
+        with BagWriter({str(tmp_path / 'x.mcap')!r}) as bag:
+            bag.add_topic('/tf', 'tf2_msgs/msg/TFMessage')
+            bag.write_dict('/tf', {{'transforms': []}}, log_time_ns=1)
+        assert bag_topics({str(tmp_path / 'x.mcap')!r}) == {{'/tf': ('tf2_msgs/msg/TFMessage', 1)}}
+        assert not [m for m in sys.modules if m.endswith('_msgs') and sys.modules[m]]
+        print('bag ok')
+        """)
+    assert result.returncode == 0, result.stderr
+    assert 'bag ok' in result.stdout

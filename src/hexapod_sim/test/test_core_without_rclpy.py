@@ -6,7 +6,8 @@ import subprocess
 import sys
 
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
-                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config')
+                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config', 'frames',
+                'joint_trajectory', 'bullet', 'recording.render')
 
 
 def test_core_modules_import_without_rclpy():
@@ -32,8 +33,9 @@ def test_bench_prints_figures_on_a_tiny_budget():
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    # PyBullet's C side prints its build time and 'argv[0]=' on standard output.
-    lines = [line for line in done.stdout.splitlines()
-             if line.strip() and not line.startswith(('argv[0]', 'pybullet build time'))]
+    # PyBullet's C side would print its build time and 'argv[0]='; hexapod_sim.bullet hides it.
+    assert 'argv[0]' not in done.stdout + done.stderr
+    assert 'pybullet build time' not in done.stdout + done.stderr
+    lines = [line for line in done.stdout.splitlines() if line.strip()]
     assert 'sim/wall' in lines[1] and lines[2].startswith('flat')
     assert lines[2].split()[1] == '2'
