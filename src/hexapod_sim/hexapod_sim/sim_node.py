@@ -335,7 +335,8 @@ class SimNode(Node):
     def _plan_trajectory(self, decision: GaitDecision) -> JointTrajectoryPlan:
         """Return the joint trajectory of a decision from the current stance."""
         lift_height = self.values['lift_height']
-        plan = step_plan(self.model, decision, feet=self.backend.feet,
+        # The backend's model: on a route, the current segment's.
+        plan = step_plan(self.backend.model, decision, feet=self.backend.feet,
                          body=self.backend.body_position, yaw=self.backend.body_rpy[2],
                          lift_height=None if lift_height < 0 else lift_height,
                          lift_fraction=self.values['lift_fraction'])
