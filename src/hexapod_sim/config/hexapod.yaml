@@ -69,7 +69,8 @@ learner_node:
       seed: -1
 sim_node:
   ros__parameters:
-    # pybullet (physics, headless unless gui) or kinematic (the walking model, no physics).
+    # pybullet (physics, headless unless gui), kinematic (the walking model, no physics) or
+    # trajectory (send /hexapod/joint_trajectory to a controller, wait for its joint states).
     backend: pybullet
     gui: false
     # Steps executed before the node stops executing.
@@ -86,3 +87,5 @@ sim_node:
     # Walk the planner's route (/hexapod/route) segment by segment, turning in place where
     # segments meet; false walks one straight line (hexapod_launch --straight).
     follow_route: true
+    # trajectory backend: seconds the controller's joint states may take to reach a step's end.
+    feedback_timeout: 5.0

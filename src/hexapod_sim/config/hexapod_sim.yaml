@@ -3,7 +3,8 @@
 # declares the same names with the same defaults.  Units: metres, seconds, radians.
 sim_node:
   ros__parameters:
-    # 'pybullet' (physics, DIRECT unless gui) or 'kinematic' (the walking model, no physics).
+    # 'pybullet' (physics, DIRECT unless gui) or 'kinematic' (the walking model, no physics);
+    # the sim node also takes 'trajectory' (kinematic bookkeeping, joints by a controller).
     backend: pybullet
     # Open PyBullet's GUI window; false keeps it headless (tests, CI).
     gui: false
