@@ -4,10 +4,12 @@ rclpy is imported inside each function, so this module imports where rclpy does 
 
 * :func:`latched_qos` -- maps, markers, ``/robot_description``: reliable, transient local,
   keep last 1, so that a node started late still receives the one current value.
-* :func:`state_qos` -- the state of the current stance (leg state, footholds, admissible
-  actions): reliable, transient local, keep last 1.  A late or restarted subscriber (a
-  learner restarted mid-walk, ``ros2 topic echo --once``) receives the current stance and
-  nothing older: what the restart needs, and what a user expects to see.
+* :func:`state_qos` -- the publishers of the state of the current stance (leg state,
+  footholds, admissible actions): reliable, transient local, keep last 1.  A late or
+  restarted subscriber (a learner restarted mid-walk, ``ros2 topic echo --once``) receives
+  the current stance and nothing older: what the restart needs, and what a user expects to
+  see.  Their subscribers keep 10 (:func:`qos_for_topic`), so that a burst of stances is
+  queued, not cut; the replay to a late one is bounded by the publisher's 1.
 * :func:`step_qos` -- the events of the step loop (decisions, outcomes): reliable, transient
   local, keep last 10.  The latest outcome names the stance to resume from; the short
   history lets a monitor or recorder that joins a little late log the steps it missed.
@@ -47,6 +49,15 @@ def state_qos() -> QoSProfile:
     return latched_qos()
 
 
+def publisher_qos(topic: str) -> QoSProfile:
+    """Return the profile the publishers of ``topic`` use (ValueError if unknown).
+
+    The same as :func:`qos_for_topic` except for the state topics, whose publishers keep
+    only the current stance (:func:`state_qos`).
+    """
+    return state_qos() if topic_spec(topic).qos == 'state' else qos_for_topic(topic)
+
+
 def step_qos() -> QoSProfile:
     """Return reliable, transient-local, keep-last-10: the messages of the step loop."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -71,10 +82,14 @@ def tf_qos() -> QoSProfile:
         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
-_BY_KIND = {'latched': latched_qos, 'state': state_qos, 'step': step_qos, 'sensor': sensor_qos,
+#: The subscription profile of each kind (a state topic's subscribers queue like the step loop).
+_BY_KIND = {'latched': latched_qos, 'state': step_qos, 'step': step_qos, 'sensor': sensor_qos,
             'tf': tf_qos}
 
 
 def qos_for_topic(topic: str) -> QoSProfile:
-    """Return the QoS profile the wire table prescribes for ``topic`` (ValueError if unknown)."""
+    """Return the QoS profile to subscribe to ``topic`` with (ValueError if unknown).
+
+    Publishers use :func:`publisher_qos`, the same profile but for the state topics.
+    """
     return _BY_KIND[topic_spec(topic).qos]()

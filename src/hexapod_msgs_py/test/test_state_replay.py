@@ -16,7 +16,7 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, leg_state_from_msg,
                                          leg_state_to_msg)
 from hexapod_msgs_py.domain import LegState
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 import rosenv
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -30,9 +30,9 @@ def _leg_state(step: int) -> DiagnosticArray:
 def test_late_subscribers_get_only_the_latest_stance(ros_domain, ros_probe):
     node = ros_probe.node
     states = node.create_publisher(DiagnosticArray, names.LEG_STATE_TOPIC,
-                                   qos_for_topic(names.LEG_STATE_TOPIC))
+                                   publisher_qos(names.LEG_STATE_TOPIC))
     feet = node.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
-                                 qos_for_topic(names.FOOTHOLDS_TOPIC))
+                                 publisher_qos(names.FOOTHOLDS_TOPIC))
     for step in range(12):
         states.publish(_leg_state(step))
         feet.publish(footholds_to_msg(((0.1 * step, 0.0, 0.0),) * 6, stamp_ns=1000 + step))

@@ -31,7 +31,7 @@ from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_fr
 from hexapod_msgs_py.conversions import quaternion_to_yaw, route_to_msg
 from hexapod_msgs_py.domain import LegState
 from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
@@ -86,9 +86,9 @@ class PlannerNode(Node):
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.leg_state_pub = self.create_publisher(DiagnosticArray, names.LEG_STATE_TOPIC,
-                                                   qos_for_topic(names.LEG_STATE_TOPIC))
+                                                   publisher_qos(names.LEG_STATE_TOPIC))
         self.actions_pub = self.create_publisher(DiagnosticArray, names.ADMISSIBLE_ACTIONS_TOPIC,
-                                                 qos_for_topic(names.ADMISSIBLE_ACTIONS_TOPIC))
+                                                 publisher_qos(names.ADMISSIBLE_ACTIONS_TOPIC))
         self.route_pub = self.create_publisher(Path, names.ROUTE_TOPIC,
                                                qos_for_topic(names.ROUTE_TOPIC))
         self.create_service(GetPlan, names.GET_ROUTE_SERVICE, self._get_route)

@@ -49,7 +49,7 @@ from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
 from hexapod_msgs_py.domain import GaitDecision, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import Route, Segment
@@ -123,7 +123,7 @@ class SimNode(Node):
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
                                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
-                                                   qos_for_topic(names.FOOTHOLDS_TOPIC))
+                                                   publisher_qos(names.FOOTHOLDS_TOPIC))
         self.odom_pub = self.create_publisher(Odometry, names.ODOM_TOPIC,
                                               qos_for_topic(names.ODOM_TOPIC))
         self.joints_pub = self.create_publisher(JointState, names.JOINT_STATES_TOPIC,
