@@ -184,6 +184,7 @@ def test_launcher_walks_the_kinematic_graph_to_the_goal(ros_probe, ros_domain, t
     assert executed[-1]['outcome']['reached_goal']
     assert summary['body_x'] >= summary['goal_x']
     assert sum(summary['methods'].values()) == len(executed)
+    assert summary['heuristic_only_steps'] is not None
 
     # Zero forbidden footholds, by the sim's account and checked against the terrain here.
     assert summary['forbidden_footholds'] == 0

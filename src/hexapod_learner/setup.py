@@ -31,6 +31,7 @@ setup(
             'hexapod_train = hexapod_learner.train:main',
             'hexapod_evaluate = hexapod_learner.evaluate:main',
             'hexapod_bench = hexapod_learner.bench:main',
+            'hexapod_eval_suite = hexapod_learner.suite:main',
         ],
     },
 )

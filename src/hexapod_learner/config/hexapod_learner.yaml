@@ -20,6 +20,9 @@ learner_node:
       temperature_min: 0.001  # Lmin
       temperature_decay: 0.9997  # b: L_k = max(Lmin, L0 b^k) after k decisions
       q_init: 0.0            # value of an entry never updated
+      q_init_mode: constant  # constant (q_init) or heuristic (one-step reward, then a steady pace)
+      q_init_pace: 0.1       # that steady pace, m per step
+      temperature_schedule: global  # global (per decision, the source) or state (per visit of the key)
       learning: true
       seed: -1
     stochastic:              # Alg. 3: Q-learning with stochastic model explorations
@@ -31,6 +34,9 @@ learner_node:
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
       q_init: 0.0
+      q_init_mode: constant  # constant or heuristic, as for qlearning
+      q_init_pace: 0.1
+      successor_evaluation: true  # evaluate each explored successor in full for max Q
       learning: true
       seed: -1
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
@@ -38,6 +44,7 @@ learner_node:
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
       exploration_depth: 1   # depth of the Alg. 3 learner's explorations here (overrides stochastic.depth)
       learner_alpha0: 1.0    # a0 of the learner here (overrides its alpha0)
+      fast_explorations: true  # one-step explorations scored from the table, no successor evaluation
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:

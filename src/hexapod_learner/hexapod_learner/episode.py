@@ -252,3 +252,13 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
         summary.decision_time_median = (ordered[middle] if len(ordered) % 2 else
                                         (ordered[middle - 1] + ordered[middle]) / 2)
     return Episode(records, summary, states)
+
+
+def heuristic_steps(terrain: Any, *, max_steps: int = 400) -> int | None:
+    """Return the steps a heuristic-only walk of a terrain's model takes to the goal (None: never)."""  # noqa: E501 (one-line summary; shortening would reword it)
+    from .heuristic import HeuristicPolicy
+
+    model = WalkingModel(terrain)
+    episode = run_episode(model, HeuristicPolicy(), max_steps=max_steps, record=False,
+                          check_footholds=False)
+    return episode.summary.steps_to_goal

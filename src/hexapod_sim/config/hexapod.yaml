@@ -39,8 +39,12 @@ learner_node:
       gamma: 0.9             # g: discount of the next stance's value
       temperature0: 0.3      # L0: initial Boltzmann temperature (reward units, metres)
       temperature_min: 0.001  # Lmin
-      temperature_decay: 0.9997  # b: L_k = max(Lmin, L0 b^k) after k decisions
+      temperature_decay: 0.95  # b: L = max(Lmin, L0 b^n) after n visits of the state key (below)
       q_init: 0.0            # value of an entry never updated
+      # The main job's learners start from the heuristic's one-step value and Alg. 2
+      # explores per state (issue 10); constant / global reproduce the source.
+      q_init_mode: heuristic
+      temperature_schedule: state
       learning: true
       seed: -1
     stochastic:              # Alg. 3: Q-learning with stochastic model explorations
@@ -52,11 +56,15 @@ learner_node:
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
       q_init: 0.0
+      q_init_mode: heuristic
       learning: true
       seed: -1
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
+      # Explorations a K-step cycle deep on complex ground: from the heuristic's one-step
+      # values they look ahead where the one-step heuristic is myopic (the ditches).
+      exploration_depth: 11
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:

@@ -234,6 +234,7 @@ def run(args: argparse.Namespace) -> int:
     summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
                     'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
                     'wall_time_s': round(time.monotonic() - started_at, 2)})
+    summary['heuristic_only_steps'] = _heuristic_only_steps(terrain, args.max_steps)
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)
@@ -387,6 +388,15 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
         write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
 
 
+def _heuristic_only_steps(terrain: Any, max_steps: int) -> int | None:
+    """Return the steps of a heuristic-only walk of the course on the walking model."""
+    from hexapod_learner.episode import heuristic_steps
+    try:
+        return heuristic_steps(terrain, max_steps=max_steps)
+    except ValueError:  # a start the model cannot stand on: nothing to compare with
+        return None
+
+
 def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
     """Print the short summary of the walk."""
     outcome = ('reached the goal' if summary['reached_goal'] else
@@ -396,6 +406,9 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'{summary["forbidden_footholds"]} forbidden footholds, {summary["refused"]} refused '
             f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
             f'methods {summary["methods"]}')
+    if summary.get('heuristic_only_steps') is not None:
+        printer(f'steps: this walk {summary["steps"]}, a heuristic-only walk of the same course '
+                f'{summary["heuristic_only_steps"]} (walking model)')
     if report is not None:
         made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
                                   'walk.gif', 'tables.hexq') if (report / name).exists()]

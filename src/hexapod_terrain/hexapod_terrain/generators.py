@@ -460,6 +460,8 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
 
 #: Where the mixed course's stretches end, as fractions of its length (6 m: 2.0, 2.8, 4.4 m).
 MIXED_SECTION_ENDS = (1 / 3, 7 / 15, 11 / 15)
+#: Length of the staggered-ditch stretch after the rubble of the default course, metres.
+MIXED_DITCH_STRETCH = 1.2
 
 
 @_register('mixed')
@@ -469,8 +471,13 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
                  radius_min: float = 0.04, radius_max: float = 0.08, depth: float = 0.10,
                  rubble: float = 0.5, height: float = 0.05, passable: bool = True,
                  length: float = 6.0, width: float = DEFAULT_WIDTH,
-                 resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+                 resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED,
+                 ditch_stretch: float = MIXED_DITCH_STRETCH) -> Terrain:
     """Return the default course, basic to complex: flat, rough, denser and denser mines, rubble.
+
+    After the rubble comes a stretch of staggered ditches ``ditch_stretch`` metres long
+    (see :func:`_insert_ditch_stretch`; 0 leaves it out), which makes the course that much
+    longer than ``length``.
 
     Stretches (6 m course): flat 0-2.0 m (start at 0.45 m); rough ground from 2.0 m on
     (``amplitude`` faded in over 0.3 m); mines 2.8-4.4 m with density rising linearly from
@@ -515,9 +522,62 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
     sections = [('flat', 0.0, flat_end), ('rough', flat_end, rough_end),
                 ('minefield', rough_end, mines_end), ('rubble_and_holes', mines_end, goal),
                 ('finish', goal, terrain.size_m[0])]
-    return _finish(canvas, mines=mines, features=placer.summary(),
-                   sections=[{'name': name, 'x': [round(a, 6), round(b, 6)]}
-                             for name, a, b in sections])
+    terrain = _finish(canvas, mines=mines, features=placer.summary(),
+                      sections=[{'name': name, 'x': [round(a, 6), round(b, 6)]}
+                                for name, a, b in sections])
+    return _insert_ditch_stretch(terrain, ditch_stretch, seed=seed)
+
+
+# -- the mixed course's complex stretch (issue 10) ----------------------------------------------
+def _insert_ditch_stretch(terrain: Terrain, stretch: float, *, seed: int) -> Terrain:
+    """Insert ``stretch`` metres of staggered ditches at the goal line; the goal moves on.
+
+    The course before the goal line is kept cell for cell and the finish after it is moved
+    along; the new stretch carries the ground of the goal line's column (so the elevation
+    joins on both sides) and the ditches of :func:`staggered_ditches` drawn from ``seed``,
+    a ``GOAL_BAND`` clear of both ends.
+    """
+    _non_negative(ditch_stretch=stretch)
+    res = terrain.resolution
+    cells = int(round(stretch / res))
+    if cells == 0:
+        return terrain
+    goal = terrain.goal_line_x()
+    cut = int(round(goal / res))
+    # Long enough that its stripes run from its start area to the end of the stretch.
+    clear = FOOTPRINT_HALF_EXTENT[0] + START_CLEARANCE
+    ditches = staggered_ditches(length=2 * EDGE_INSET + clear + stretch, width=terrain.size_m[1],
+                                resolution=res, seed=seed)
+    # The ditch generator's stretch between its start area and its goal band, aligned so that
+    # its first stripes begin GOAL_BAND after the old goal line.
+    begin = int(round(ditches.start.x / res)) + int(round(clear / res))
+    piece_classes = np.zeros((terrain.rows, cells), dtype=np.uint8)
+    piece_elevation = np.repeat(terrain.elevation[:, cut:cut + 1], cells, axis=1)
+    band = int(math.ceil(GOAL_BAND / res))
+    usable = min(cells - 2 * band, ditches.cols - begin)
+    source = ditches.classes[:, begin:begin + usable]
+    hole = source == CellClass.HOLE
+    piece_classes[:, band:band + usable][hole] = CellClass.HOLE
+    sunk = ditches.elevation[:, begin:begin + usable][hole]
+    piece_elevation[:, band:band + usable][hole] += sunk
+    classes = np.concatenate([terrain.classes[:, :cut], piece_classes, terrain.classes[:, cut:]],
+                             axis=1)
+    elevation = np.concatenate([terrain.elevation[:, :cut], piece_elevation,
+                                terrain.elevation[:, cut:]], axis=1)
+    moved = stretch if cells * res == stretch else cells * res
+    sections = []
+    for section in terrain.metadata.get('sections', []):
+        a, b = section['x']
+        if a >= goal - 1e-9:
+            a, b = a + moved, b + moved
+        sections.append({'name': section['name'], 'x': [round(a, 6), round(b, 6)]})
+    sections.insert(len(sections) - 1 if sections else 0,
+                    {'name': 'ditches', 'x': [round(goal, 6), round(goal + moved, 6)]})
+    metadata = dict(terrain.metadata, sections=sections,
+                    ditches={'shift': ditches.metadata['shift'], 'length': round(moved, 6)})
+    return Terrain(resolution=res, origin=terrain.origin, classes=classes, elevation=elevation,
+                   mines=terrain.mines, start=terrain.start, goal_x=goal + moved,
+                   name=terrain.name, metadata=metadata)
 
 
 # -- complex families (issue 10): terrain where the one-step heuristic is myopic ---------------

@@ -78,7 +78,7 @@ def test_mixed_course_profile_rises_from_basic_to_complex():
     assert xs[0] == pytest.approx(terrain.start_pose().x)
     assert xs[-1] == pytest.approx(terrain.goal_line_x())
     basic = values[xs < 1.2]
-    complex_part = values[(xs > 2.8) & (xs < 5.0)]
+    complex_part = values[xs > 2.8]
     assert np.all(basic == 0.0)
     assert complex_part.mean() > 0.1
     assert values.max() == complex_part.max()

@@ -31,8 +31,9 @@ def _same(a: Terrain, b: Terrain) -> bool:
             and a.mines == b.mines)
 
 
-def test_the_generators_are_the_six_names():
-    assert NAMES == ['flat', 'rough', 'minefield', 'holes', 'stones', 'mixed']
+def test_the_generators_are_the_eight_names():
+    assert NAMES == ['flat', 'rough', 'minefield', 'holes', 'stones', 'mixed', 'ditches',
+                     'clusters']
 
 
 @pytest.mark.parametrize('name', NAMES)
@@ -48,7 +49,7 @@ def test_different_seeds_give_different_terrains(terrains, name):
 @pytest.mark.parametrize('name', NAMES)
 def test_terrain_has_name_start_goal_and_default_size(terrains, name):
     terrain = terrains[name]
-    length = {'stones': 3.0, 'mixed': 6.0}.get(name, 5.0)
+    length = {'stones': 3.0, 'mixed': 7.2}.get(name, 5.0)
     assert terrain.size_m == pytest.approx((length, 1.2))
     assert terrain.resolution == 0.02
     assert terrain.name.startswith(f'{name}:') and 'seed=3' in terrain.name
@@ -90,8 +91,17 @@ def test_generated_terrain_round_trips_through_files(tmp_path, terrains, name):
 
 @pytest.mark.parametrize('name', NAMES)
 def test_both_foot_tracks_stay_passable(terrains, name):
-    for report in track_reports(terrains[name]):
-        assert report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9, (name, report.offset)
+    terrain = terrains[name]
+    # The ditches cross each track with bands up to a leg workspace (0.20 m) wide by design,
+    # beyond the generators' usual spacing limit; the mixed course ends with such a stretch.
+    limit = 0.20 if name == 'ditches' else MAX_FOOTHOLD_SPACING
+    if name == 'mixed':
+        ditches = next(s for s in terrain.metadata['sections'] if s['name'] == 'ditches')
+        for report in track_reports(terrain, goal_x=ditches['x'][0] - 0.4):
+            assert report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9, (name, report.offset)
+        limit = 0.20
+    for report in track_reports(terrain):
+        assert report.longest_gap <= limit + 1e-9, (name, report.offset)
 
 
 @pytest.mark.parametrize('name', ['minefield', 'mixed'])
@@ -174,7 +184,8 @@ def test_stepping_stones_are_mostly_holes_and_need_foot_sized_stones():
 def test_mixed_course_goes_from_basic_to_complex(terrains):
     terrain = terrains['mixed']
     sections = {s['name']: s['x'] for s in terrain.metadata['sections']}
-    assert list(sections) == ['flat', 'rough', 'minefield', 'rubble_and_holes', 'finish']
+    assert list(sections) == ['flat', 'rough', 'minefield', 'rubble_and_holes', 'ditches',
+                              'finish']
     assert sections['flat'] == [0.0, 2.0] and sections['minefield'] == [2.8, 4.4]
     cols = (np.arange(terrain.cols) + 0.5) * 0.02
     flat = cols < 2.0
@@ -183,6 +194,47 @@ def test_mixed_course_goes_from_basic_to_complex(terrains):
     assert all(2.8 <= mine.x <= 4.4 for mine in terrain.mines)
     rubble = (terrain.classes == CellClass.HOLE) | (terrain.classes == CellClass.OBSTACLE)
     assert rubble.any() and cols[rubble.any(axis=0)].min() >= 4.4
+
+
+def test_mixed_course_ditch_stretch_is_inserted_at_the_old_goal_line():
+    base = mixed_course(seed=3, ditch_stretch=0.0)
+    course = mixed_course(seed=3)
+    cut = int(round(base.goal_line_x() / 0.02))
+    # Everything before the old goal line is kept cell for cell; the goal moves on.
+    np.testing.assert_array_equal(course.classes[:, :cut], base.classes[:, :cut])
+    np.testing.assert_array_equal(course.elevation[:, :cut], base.elevation[:, :cut])
+    assert course.goal_line_x() == pytest.approx(base.goal_line_x() + 1.2)
+    stretch = course.classes[:, cut:cut + 60]
+    assert np.any(stretch == CellClass.HOLE)
+    # Both sides are crossed by ditches, staggered: the left side's start elsewhere.
+    mid = course.rows // 2
+    right_cols = np.flatnonzero((stretch[:mid] == CellClass.HOLE).any(axis=0))
+    left_cols = np.flatnonzero((stretch[mid:] == CellClass.HOLE).any(axis=0))
+    assert right_cols.size and left_cols.size and right_cols[0] != left_cols[0]
+    assert course.metadata['sections'][-2]['name'] == 'ditches'
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_complex_families_are_walkable_and_seeded(seed):
+    from hexapod_terrain.footholds import longest_track_gap
+
+    for name in ('ditches', 'clusters'):
+        terrain = generate(name, seed=seed)
+        assert _same(terrain, generate(name, seed=seed))
+        assert longest_track_gap(terrain) <= 0.20 + 1e-9  # the leg workspace length
+    ditches = generate('ditches', seed=seed)
+    shift = ditches.metadata['shift']
+    assert 0.08 <= shift <= 0.16 or 0.24 <= shift <= 0.32
+    assert all(0.08 - 1e-9 <= s['x'][1] - s['x'][0] <= 0.10 + 1e-9
+               for s in ditches.metadata['stripes'])
+
+
+def test_ditch_spec_ranges_are_checked():
+    generate('ditches:near_shift=0.1:0.1,far_shift=0.1:0.1', seed=1)
+    with pytest.raises(ValueError, match='near_shift'):
+        generate('ditches:near_shift=0.2:0.1', seed=1)
+    with pytest.raises(ValueError, match='width_max'):
+        generate('ditches:width_max=0.5', seed=1)
 
 
 def test_mixed_course_mines_get_denser_along_the_minefield():

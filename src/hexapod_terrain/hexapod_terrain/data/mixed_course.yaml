@@ -24,12 +24,12 @@ mines:
 - [3.851, 0.813, 0.04]
 name: mixed:seed=7
 start: [0.45, 0.61, 0.0]
-goal_x: 5.55
+goal_x: 6.75
 metadata:
   generator: mixed
   params: {amplitude: 0.02, correlation: 0.15, mine_density_min: 2.0, mine_density_max: 8.0, mine_radius: 0.04,
     feature_density: 6.0, radius_min: 0.04, radius_max: 0.08, depth: 0.1, rubble: 0.5, height: 0.05,
-    passable: true, length: 6.0, width: 1.2, resolution: 0.02, seed: 7}
+    passable: true, length: 6.0, width: 1.2, resolution: 0.02, seed: 7, ditch_stretch: 1.2}
   mines: {placed: 10, redrawn: 4, dropped: 0}
   features: {placed: 8, redrawn: 2, dropped: 0}
   sections:
@@ -41,5 +41,8 @@ metadata:
     x: [2.8, 4.4]
   - name: rubble_and_holes
     x: [4.4, 5.55]
+  - name: ditches
+    x: [5.55, 6.75]
   - name: finish
-    x: [5.55, 6.0]
+    x: [6.75, 7.2]
+  ditches: {shift: 0.3118, length: 1.2}
