@@ -80,3 +80,41 @@ def test_bench_prints_figures():
     result = run('hexapod_learner.bench', '--terrain', 'flat:length=2', '--states', '30',
                  '--repeats', '1', '--passes', '2')
     assert 'T-map hit' in result.stdout and 'transitions' in result.stdout
+
+
+def test_train_family_takes_terrain_files(tmp_path):
+    files = []
+    for seed in (1, 2):
+        path = tmp_path / f'mf{seed}.yaml'
+        run('hexapod_terrain.tools.terrain_gen', TERRAIN, '--seed', str(seed), '-o', str(path))
+        files += ['--family', str(path)]
+    out = tmp_path / 'out'
+    run('hexapod_learner.train', '--method', 'tmap', '--passes', '4', *files, '--out',
+        str(out), '--quiet')
+    rows = list(csv.DictReader(open(out / 'tmap_passes.csv')))
+    assert [row['terrain'] for row in rows[:2]] != [rows[0]['terrain']] * 2  # both terrains
+    assert len({row['terrain'] for row in rows}) == 2
+
+
+def test_eval_suite_writes_json_markdown_and_picture(tmp_path):
+    out = tmp_path / 'suite'
+    result = run('hexapod_learner.suite', '--families', 'flat:length=2', '--train-seeds', '1',
+                 '--basic-test-seeds', '5', '--learners', 'tmap,q3', '--modes', 'frozen,fresh',
+                 '--formulations', 'source,rich', '--timing-map', '', '--quiet',
+                 '--cycle-policies', 'heuristic,q3', '--set', 'stochastic.depth=2',
+                 '--set', 'oracle.horizon=3', '--horizon', '3', '--out', str(out))
+    document = json.loads((out / 'suite.json').read_text())
+    lines = document['summary']
+    assert {(r['policy'], r['mode']) for r in lines} == {
+        ('heuristic', '-'), ('horizon_oracle', '-'), ('tmap', 'frozen'), ('tmap', 'fresh'),
+        ('stochastic', 'frozen'), ('stochastic', 'fresh')}
+    assert {r['formulation'] for r in lines} == {'source', 'rich'}
+    for line in lines:
+        assert line['goals'] == line['terrains'] == 1
+        assert line['beats'] + line['ties'] + line['loses'] == pytest.approx(1.0)
+        assert line['forbidden_footholds'] == 0
+    assert '| flat:length=2 | source | tmap | frozen |' in result.stdout
+    assert (out / 'suite.png').read_bytes().startswith(b'\x89PNG')
+    combined = tmp_path / 'combined'
+    run('hexapod_learner.suite', '--combine', str(out / 'suite.json'), '--out', str(combined))
+    assert json.loads((combined / 'suite.json').read_text())['summary'] == lines
