@@ -194,6 +194,44 @@ def timing(config: LearnerConfig, policies: Sequence[str], *, spec: str, seed: i
     return result
 
 
+#: The learning curves of ``--curves``: (file stem, method, family, seed, passes, settings).
+CURVES = (
+    ('learning_curve_alg2_ditches_source', 'qlearning', 'ditches', 0, 3000, 'source'),
+    ('learning_curve_alg2_ditches', 'qlearning', 'ditches', 0, 3000, 'suite'),
+    ('learning_curve_alg3_ditches', 'stochastic', 'ditches', 0, 300, 'suite'),
+    ('learning_curve_alg2_clusters', 'qlearning', 'clusters', 0, 3000, 'suite'),
+    ('learning_curve_alg3_clusters', 'stochastic', 'clusters', 0, 300, 'suite'),
+)
+
+
+def curves(out: Path, *, horizon: int, quiet: bool) -> list[dict[str, Any]]:
+    """Train Alg. 2 and Alg. 3 on single complex terrains (training seeds); write the curves."""
+    from .train import first_pass_reaching, plot_learning_curve, train, write_csv
+
+    found = []
+    for stem, method, family, seed, passes, settings in CURVES:
+        config = LearnerConfig().updated(LEARNER_SETTINGS if settings == 'suite' else {})
+        model = make_model(generate(family, seed=seed), 'source')
+        policy = make_policy(method, config, seed=0, learning=True)
+        bar = ProgressBar(passes, label=f'{stem} ', enabled=not quiet)
+        results = train(policy, [(f'{family}#seed={seed}', model)], passes=passes,
+                        horizon=horizon, on_pass=lambda r: bar.update(r.index))
+        bar.close()
+        write_csv(out / f'{stem}.csv', results)
+        name = {'qlearning': 'Alg. 2', 'stochastic': 'Alg. 3'}[method]
+        plot_learning_curve(out / f'{stem}.png', results, horizon=horizon,
+                            title=f'{name} ({settings} settings) on {family}, seed {seed}')
+        ratios = [r.ratio for r in results]
+        found.append({'curve': stem, 'method': method, 'family': family, 'seed': seed,
+                      'settings': settings, 'passes': passes,
+                      'oracle': results[0].oracle_distance,
+                      'heuristic': results[0].heuristic_distance,
+                      'first_pass_95': first_pass_reaching(results, 0.95),
+                      'best_ratio': max(ratios), 'final_ratio': ratios[-1]})
+    (out / 'curves.json').write_text(json.dumps(_clean(found), indent=1) + '\n')
+    return found
+
+
 def _number(value: Any, digits: int = 3) -> str:
     """Format a number for the Markdown table ('-' for None)."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -282,6 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
                                                              + LEARNERS),
                         help='policies whose walks are also scored per K-step cycle against '
                              'the oracle (a K-step search per cycle; "" for none)')
+    parser.add_argument('--curves', action='store_true',
+                        help='only train the learning curves of Alg. 2 and Alg. 3 on single '
+                             'complex terrains into --out (PNG, CSV, curves.json)')
     parser.add_argument('--combine', nargs='+', default=None, metavar='SUITE_JSON',
                         help='only combine the suite.json files of earlier runs into --out')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -321,6 +362,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(str(error))
     if args.combine:
         return combine(args.combine, Path(args.out))
+    if args.curves:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        for found in curves(Path(args.out), horizon=args.horizon, quiet=args.quiet):
+            print(f'{found["curve"]}: heuristic {found["heuristic"]:.2f} m, oracle '
+                  f'{found["oracle"]:.2f} m; first pass >= 95%: {found["first_pass_95"]}; '
+                  f'best {found["best_ratio"]:.3f}, final {found["final_ratio"]:.3f}')
+        return 0
     if args.epochs < 1:
         parser.error('--epochs must be >= 1')
     out = Path(args.out)

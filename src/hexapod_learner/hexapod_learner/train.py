@@ -62,6 +62,8 @@ class PassResult:
     transitions: int
     #: Wall time of the pass (learning pass only), seconds.
     seconds: float
+    #: The exact heuristic's capped distance in the same steps from the same stance, metres.
+    heuristic_distance: float = math.nan
 
 
 def learner_transitions(policy: Policy) -> int:
@@ -80,12 +82,19 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
           on_pass: Callable[[PassResult], None] | None = None) -> list[PassResult]:
     """Run ``passes`` learning passes over the models in turn; return one result per pass."""
     oracles: dict[int, float] = {}
+    heuristics: dict[int, float] = {}
     results = []
     for index in range(passes):
         name, model = models[index % len(models)]
         if oracle and id(model) not in oracles:
             oracles[id(model)] = best_distance(model, model.initial_state(),
                                                horizon=horizon).distance
+        if id(model) not in heuristics:
+            from .heuristic import HeuristicPolicy
+
+            heuristics[id(model)] = run_episode(
+                model, HeuristicPolicy(), max_steps=horizon, record=False,
+                check_footholds=False, horizon=horizon).summary.distance_in_horizon
         before = learner_transitions(policy)
         begin = time.perf_counter()
         episode = run_episode(model, policy, max_steps=horizon, learn=True, record=False,
@@ -107,7 +116,8 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
         score = greedy_distance if greedy else walked
         result = PassResult(index + 1, name, walked, greedy_distance, best,
                             score / best if best and best > 0 else math.nan,
-                            episode.summary.steps, table_entries(policy), transitions, seconds)
+                            episode.summary.steps, table_entries(policy), transitions, seconds,
+                            heuristics[id(model)])
         results.append(result)
         if on_pass is not None:
             on_pass(result)
@@ -154,7 +164,11 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
         best = oracles.pop()
         ax.axhline(best, color='tab:red', ls='--', lw=1.2, label=f'oracle ({best:.2f} m)')
         ax.axhline(0.95 * best, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
-        ax.set_ylabel(f'distance in the {horizon}-step cycle (m)')
+        heuristic = results[0].heuristic_distance
+        if math.isfinite(heuristic):
+            ax.axhline(heuristic, color='tab:green', ls='-.', lw=1.0,
+                       label=f'exact heuristic ({heuristic:.2f} m)')
+        ax.set_ylabel(f'capped distance in the {horizon}-step cycle (m)')
     else:
         ax.plot(passes, [r.distance / r.oracle_distance if r.oracle_distance else math.nan
                          for r in results], color='0.7', lw=0.8, label='learning pass')
@@ -162,7 +176,12 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
                 label='greedy walk after the pass')
         ax.axhline(1.0, color='tab:red', ls='--', lw=1.2, label='oracle')
         ax.axhline(0.95, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
-        ax.set_ylabel(f'{horizon}-step distance / oracle')
+        ratios = [r.heuristic_distance / r.oracle_distance for r in results
+                  if r.oracle_distance and math.isfinite(r.heuristic_distance)]
+        if ratios:
+            ax.axhline(sum(ratios) / len(ratios), color='tab:green', ls='-.', lw=1.0,
+                       label='exact heuristic (mean)')
+        ax.set_ylabel(f'capped {horizon}-step distance / oracle')
     if len(passes) > 300:
         # Most of the learning happens in the first passes: show them on a log axis.
         ax.set_xscale('log')
