@@ -26,35 +26,19 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_msgs_py.legs import index_to_action
-from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, param_values, run_node, startup_parameter
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
-from hexapod_planner.model_params import model_from_values, MODEL_KEYS, MODEL_PARAMS
+from hexapod_planner.model_params import model_from_values, MODEL_KEYS
+from hexapod_planner.route import segment_from_extras, SegmentModels
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
+from .node_params import NODE_PARAMS, PARAMS
 from .policy import best_by_heuristic, Decision
-from .tables import TableError
-
-#: Parameters of the node itself; the learner's own come from LearnerConfig.
-NODE_PARAMS = (
-    Param('auto_decide', True, 'decide as soon as a new leg state arrives'),
-    *MODEL_PARAMS,
-)
-
-
-def learner_params() -> tuple[Param, ...]:
-    """Return every parameter: the node's and LearnerConfig's (dotted names), typed defaults."""
-    params = list(NODE_PARAMS)
-    for name, default in LearnerConfig().to_parameters().items():
-        params.append(Param(name, default, f'learner configuration {name} '
-                            '(see config/hexapod_learner.yaml)'))
-    return tuple(params)
-
-
-PARAMS = learner_params()
+from .tables import check_table_file, TableError
 
 
 class LearnerNode(Node):
@@ -77,6 +61,11 @@ class LearnerNode(Node):
         self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
+        self.get_logger().info(self._startup_line())
+        # Routes: the step outcome names each stance's segment model (see the sim node).
+        self.segment_models: SegmentModels | None = None
+        self.segment: Any = None
+        self.decided_model: WalkingModel | None = None
         self._load_table()
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
@@ -95,7 +84,8 @@ class LearnerNode(Node):
     def _learner_config(values: dict[str, Any]) -> LearnerConfig:
         own = {p.name for p in NODE_PARAMS}
         config = LearnerConfig().updated({k: v for k, v in values.items() if k not in own})
-        canonical_name(config.method)
+        with startup_parameter('method'):
+            canonical_name(config.method)
         return config
 
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -104,11 +94,21 @@ class LearnerNode(Node):
             config = self._learner_config(values)
             if any(k in changes for k in MODEL_KEYS):
                 load_geometry(values['geometry_file'])
+            if config.table and config.table != self.config.table:
+                # Checked like at start: an existing file that is not our table is refused.
+                known = self.model is not None
+                check_table_file(config.table,
+                                 discretisation=self.model.discretisation if known else None,
+                                 actions=self.model.actions if known else None)
         except ValueError as error:
             return str(error)
         self.values = values
         if config != self.config:
+            new_table = config.table != self.config.table
             self._apply_config(config)
+            if new_table:
+                self.save_allowed = True
+                self._load_table()
         if any(k in changes for k in MODEL_KEYS):
             self._rebuild_model()
         elif changes.get('auto_decide') and self.last is None and self.state is not None:
@@ -129,6 +129,24 @@ class LearnerNode(Node):
         self.policy, self.config = policy, config
         self.last = None
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
+
+    def _startup_line(self) -> str:
+        """Return the start-up log line: the method, learning, and where the tables come from."""
+        path = self.config.table
+        tables = hasattr(self.policy, 'tables')
+        if not tables:
+            source = 'no tables (the method needs none)'
+        elif not path:
+            source = 'tables start empty (no table file set, nothing will be saved)'
+        elif Path(path).exists():
+            source = f'tables from {path} (loaded once the terrain is in)'
+        else:
+            source = f'tables start empty ({path} does not exist yet; saved there on shutdown)'
+        return (f'decision method {self.policy.name}, learning '
+                f'{"on" if self.config.learning else "off"}; {source}')
+
+    def _table_entries(self) -> int:
+        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -158,6 +176,7 @@ class LearnerNode(Node):
         if self.assembler.terrain is None:
             return
         self.model = model_from_values(self.assembler.terrain, self.values)
+        self.segment_models = SegmentModels(self.model)
         self.last = None
         if take_stance and self.stance is not None:
             self._take_stance(self.stance)
@@ -181,6 +200,7 @@ class LearnerNode(Node):
         if len(stance.feet) != 6 or stance.body is None:
             self.get_logger().error(f'leg state {stance.step} carries no stance (feet and body)')
             return
+        self.model = self.segment_models.model(self.segment)
         try:
             self.state = self.model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
@@ -203,7 +223,12 @@ class LearnerNode(Node):
                 or executed != decision.action:
             return
         try:
-            self.policy.learn(self.model, decision.transition, self.state)
+            if self.decided_model is not None and self.decided_model is not self.model:
+                # The step ended a route segment: learn it in the model it was made in.
+                self.policy.learn(self.decided_model, decision.transition,
+                                  decision.transition.next_state)
+            else:
+                self.policy.learn(self.model, decision.transition, self.state)
         except InadmissibleAction as error:
             self.get_logger().warning(f'could not learn from step {previous.step}: {error}')
 
@@ -228,6 +253,7 @@ class LearnerNode(Node):
             targets=self.model.feet_points(t.next_state), body_advance=t.advance,
             method=decision.method, margin=t.margin)))
         self.last = (self.stance, self.state, decision)
+        self.decided_model = self.model
         self.decisions += 1
         return ''
 
@@ -237,6 +263,8 @@ class LearnerNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed step outcome: {error}')
             return
+        if 'next_step' in outcome.extras:
+            self.segment = segment_from_extras(outcome.extras)
         if outcome.executed and self.last is not None \
                 and outcome.stamp_ns == self.last[0].stamp_ns:
             if len(self.executed) > 64:  # confirmations nobody learnt from (learning off)
@@ -311,6 +339,9 @@ class LearnerNode(Node):
         reason = self.save()
         if reason:
             self.get_logger().error(reason)
+        else:
+            self.get_logger().info(f'saved {self._table_entries()} table entries to '
+                                   f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:

@@ -4,13 +4,16 @@ The sim node receives :class:`~hexapod_msgs_py.domain.GaitDecision` values from 
 planner; tests, the benchmark and the picture tools need the same without a ROS graph, so
 :func:`decision_from_transition` makes one from a model transition and :func:`run_walk`
 closes the loop: snap the measured stance to the model, let a chooser pick a transition,
-execute it, repeat.
+execute it, repeat.  :func:`run_route` walks a planned route the same way, segment by
+segment, turning in place between segments (:func:`hexapod_planner.turning.plan_turn`
+executed step by step through the backend's interlock) and switching the backend to each
+segment's walking model.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 from hexapod_msgs_py.domain import GaitDecision, Point3
 from hexapod_msgs_py.legs import index_to_action
@@ -49,8 +52,15 @@ class WalkLog:
     footholds: list[tuple[float, float, int]] = field(default_factory=list)
     #: Body positions after reset and after every executed step.
     trail: list[Point3] = field(default_factory=list)
-    #: Why the run stopped: 'steps', 'goal', 'deadlock', 'refused' or 'unrepresentable'.
+    #: Why the run stopped: 'steps', 'goal', 'deadlock', 'refused' or 'unrepresentable'
+    #: (routes also 'turn_failed' and 'turn_refused').
     stopped: str = ''
+    #: Routes: the segment index of each decision (same length as ``decisions``).
+    segments: list[int] = field(default_factory=list)
+    #: Routes: each turn as ``(segment index it leads into, turn steps, outcomes)``.
+    turns: list[tuple[int, list[Any], list[SimOutcome]]] = field(default_factory=list)
+    #: Routes: why a turn could not be planned (empty otherwise).
+    detail: str = ''
 
 
 def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
@@ -87,3 +97,53 @@ def run_walk(backend: Backend, *, steps: int, choose: Chooser = greedy_choice,
         log.trail.append(outcome.body_position)
     log.stopped = 'steps'
     return log
+
+
+def run_route(backend: Backend, route: Any, *, steps: int, choose: Chooser = greedy_choice,
+              reset: bool = True, turn_planner: Callable[..., list] | None = None) -> WalkLog:
+    """Walk ``route`` (a :class:`hexapod_planner.route.Route`) on ``backend``.
+
+    Each segment is walked by :func:`run_walk` with that segment's walking model (its end at
+    the segment's length, the last one's at the goal line); where the heading changes the
+    robot turns in place (:class:`~hexapod_sim.route_follow.RouteFollower`).  ``steps``
+    bounds the straight-walk steps of the whole route.
+    """
+    from .route_follow import RouteFollower
+
+    if reset:
+        backend.reset()
+    log = WalkLog(footholds=[(x, y, leg) for leg, (x, y, _) in enumerate(backend.feet)],
+                  trail=[backend.body_position])
+    follower = RouteFollower(backend, route, turn_planner=turn_planner)
+    log.turns = follower.turns
+    remaining, seen = steps, 0
+    entered = follower.begin()
+    while True:
+        for turn in follower.turns[seen:]:
+            _add_turn(log, turn)
+        seen = len(follower.turns)
+        if not entered:
+            log.stopped = 'turn_refused' if 'refused' in follower.failure else 'turn_failed'
+            log.detail = follower.failure
+            return log
+        part = run_walk(backend, steps=remaining, choose=choose, reset=False)
+        remaining -= len(part.decisions)
+        log.decisions += part.decisions
+        log.outcomes += part.outcomes
+        log.segments += [follower.segment] * len(part.decisions)
+        log.footholds += part.footholds[6:]  # run_walk starts with the standing feet
+        log.trail += part.trail[1:]
+        log.stopped = part.stopped
+        if part.stopped != 'goal' or follower.last:
+            return log
+        entered = follower.advance()
+
+
+def _add_turn(log: WalkLog, turn: tuple[int, list[Any], list[SimOutcome]]) -> None:
+    """Add the footholds and body positions of a turn's executed steps to the log."""
+    _, plan, outcomes = turn
+    for step, outcome in zip(plan, outcomes):
+        if outcome.executed:
+            log.footholds.extend((x, y, leg) for leg in step.lifted
+                                 for x, y, _ in [step.feet_after[leg]])
+            log.trail.append(outcome.body_position)

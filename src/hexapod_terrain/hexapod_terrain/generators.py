@@ -30,10 +30,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .files import default_terrain_path, load_terrain
-from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
+from hexapod_msgs_py.arguments import finite_float
+from .files import default_terrain_path, load_terrain, path_from_url
+from .footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
+from .limits import check_cells, check_features, check_resolution
 from .noise import smooth_field
 
 DEFAULT_SEED = 7
@@ -141,6 +143,9 @@ class _Canvas:
 def _canvas(*, length: float, width: float, resolution: float, seed: int) -> _Canvas:
     """Return an all-SAFE, flat terrain with start and goal, and the seeded generator."""
     _positive(length=length, width=width, resolution=resolution)
+    # Checked before numpy allocates the grid: length=1e6 must not be a MemoryError.
+    check_resolution(resolution, 'resolution')
+    check_cells(round(length / resolution), round(width / resolution), 'length x width')
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f'seed: expected an integer >= 0, got {seed!r}')
     need_width = 2 * (FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE)
@@ -213,7 +218,7 @@ class _Placer:
     def gap_ok(self) -> bool:
         """Return whether both foot tracks still have footholds close enough together."""
         terrain = self.canvas.terrain
-        reports = track_reports(terrain, mask=foothold_mask(terrain))
+        reports = track_reports(terrain)
         return all(report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9 for report in reports)
 
     def place(self, draw: Callable[[], tuple[float, float, float] | None],
@@ -278,6 +283,7 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
                  x_range: tuple[float, float], accept: Callable[[float], float] | None = None,
                  ) -> None:
     """Place ``count`` mines of ``radius`` over ``x_range`` (density thinned by ``accept``)."""
+    check_features(count, 'mines', 'density')
     base = _uniform_draw(canvas, x_range, lambda: radius, accept)
     spacing = canvas.terrain.resolution
     terrain = canvas.terrain
@@ -295,10 +301,30 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
         placer.place(draw, _add_mine(canvas))
 
 
+def _rectangle_touches(canvas: _Canvas, x: float, y: float, angle: float, half_x: float,
+                       half_y: float) -> np.ndarray:
+    """Return the cells whose closed square touches a rotated rectangle (conservative).
+
+    Two convex shapes are disjoint exactly when their projections on some edge normal of
+    one of them are (separating axes): here the grid's x and y and the rectangle's two axes.
+    """
+    half = canvas.terrain.resolution / 2
+    cos, sin = abs(math.cos(angle)), abs(math.sin(angle))
+    dx, dy = canvas.x - x, canvas.y - y
+    along = math.cos(angle) * dx + math.sin(angle) * dy
+    across = -math.sin(angle) * dx + math.cos(angle) * dy
+    slack = 1e-9
+    return ((np.abs(along) <= half_x + half * (cos + sin) + slack)
+            & (np.abs(across) <= half_y + half * (cos + sin) + slack)
+            & (np.abs(dx) <= half + half_x * cos + half_y * sin + slack)
+            & (np.abs(dy) <= half + half_x * sin + half_y * cos + slack))
+
+
 def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
                             x_range: tuple[float, float], radius_min: float, radius_max: float,
                             depth: float, rubble: float, height: float) -> None:
     """Place ``count`` features: discs of HOLE sunk by ``depth``, or raised OBSTACLE blocks."""
+    check_features(count, 'holes and rubble blocks', 'density')
     rng, terrain = canvas.rng, canvas.terrain
     ground = terrain.elevation.copy() if canvas.ground is None else canvas.ground
     draw = _uniform_draw(canvas, x_range, lambda: float(rng.uniform(radius_min, radius_max)))
@@ -314,10 +340,7 @@ def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
         # A rotated rectangle whose half-diagonal is the drawn radius.
         angle, aspect = rng.uniform(0, math.pi), rng.uniform(0.4, 1.0)
         half_x, half_y = radius / math.hypot(1, aspect), radius * aspect / math.hypot(1, aspect)
-        dx, dy = canvas.x - x, canvas.y - y
-        along = np.cos(angle) * dx + np.sin(angle) * dy
-        across = -np.sin(angle) * dx + np.cos(angle) * dy
-        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        inside = _rectangle_touches(canvas, x, y, angle, half_x, half_y)
         # Like a mine's disc, a block always covers the cell of its centre.
         inside |= disc_mask(terrain, x, y, 0.0)
         terrain.classes[inside] = CellClass.OBSTACLE
@@ -433,6 +456,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
     top_row = canvas.start.y + FOOT_Y
     steps = np.arange(math.ceil(-top_row / pitch_y), math.floor((width - top_row) / pitch_y) + 1)
     ys = top_row + steps * pitch_y
+    check_features(len(xs) * len(ys), 'stones', 'stone_size and gap')
     stones = 0
     for y in ys:
         for x in xs:
@@ -443,7 +467,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
             stones += 1
     added = 0
     for _ in range(int(length / resolution) * 2 if passable else 0):
-        worst = max(track_reports(terrain, mask=foothold_mask(terrain)),
+        worst = max(track_reports(terrain),
                     key=lambda report: report.longest_gap)
         if worst.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9:
             break
@@ -578,6 +602,81 @@ def _insert_ditch_stretch(terrain: Terrain, stretch: float, *, seed: int) -> Ter
     return Terrain(resolution=res, origin=terrain.origin, classes=classes, elevation=elevation,
                    mines=terrain.mines, start=terrain.start, goal_x=goal + moved,
                    name=terrain.name, metadata=metadata)
+
+
+# -- route families (issue 11): fields a straight walk cannot cross -----------------------------
+def _scatter_mines(canvas: _Canvas, *, cover: float, radius_min: float, radius_max: float,
+                   x_range: tuple[float, float]) -> int:
+    """Drop mines of uniform random radius over ``x_range`` until ``cover`` of it is MINE."""
+    terrain, rng = canvas.terrain, canvas.rng
+    width = terrain.size_m[1]
+    apply = _add_mine(canvas)
+    mean_area = math.pi * (radius_min ** 2 + radius_min * radius_max + radius_max ** 2) / 3
+    count = int(round(cover * max(x_range[1] - x_range[0], 0.0) * width / mean_area))
+    placed = 0
+    for _ in range(count):
+        radius = float(rng.uniform(radius_min, radius_max))
+        x = float(rng.uniform(x_range[0] + radius, x_range[1] - radius))
+        y = float(rng.uniform(radius, width - radius))
+        if canvas.clear_of_start_and_goal(x, y, radius):
+            apply(x, y, radius)
+            placed += 1
+    return placed
+
+
+#: Families made for the route planner: a straight walk from the start pose cannot cross them,
+#: and they are wider than the others (6 m x 3 m), so the straight-walk checks skip them.
+ROUTE_FAMILIES = ('dense_minefield', 'mine_band')
+
+
+@_register('dense_minefield')
+def dense_minefield(*, cover: float = 0.08, radius_min: float = 0.02, radius_max: float = 0.06,
+                    clear: float = 2.0, block_length: float = 0.5, block_width: float = 0.9,
+                    length: float = 6.0, width: float = 3.0,
+                    resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return a wide field of random mines that blocks the straight line: a route must turn.
+
+    Clean ground up to ``clear`` metres from the left edge, then mines of radius
+    ``radius_min``..``radius_max`` covering about ``cover`` of the ground (not kept passable:
+    some seeds have no route at all), and a solid patch of mines ``block_length`` long and
+    ``block_width`` wide centred on the start line, at a random place in the field, that no
+    straight walk from the start pose crosses.
+    """
+    _non_negative(cover=cover, clear=clear, block_length=block_length, block_width=block_width)
+    _positive(radius_min=radius_min, radius_max=radius_max)
+    if radius_max < radius_min:
+        raise ValueError(f'radius_max ({radius_max}) must be >= radius_min ({radius_min})')
+    if cover >= 1:
+        raise ValueError(f'cover: expected a fraction below 1, got {cover!r}')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    terrain = canvas.terrain
+    x_range = _feature_range(canvas, clear, terrain.goal_line_x() - GOAL_BAND)
+    placed = _scatter_mines(canvas, cover=cover, radius_min=radius_min, radius_max=radius_max,
+                            x_range=x_range)
+    block = None
+    if block_length > 0 and block_width > 0 and x_range[1] - x_range[0] > block_length:
+        x0 = float(canvas.rng.uniform(x_range[0], x_range[1] - block_length))
+        y0 = canvas.start.y - block_width / 2
+        inside = ((canvas.x >= x0) & (canvas.x <= x0 + block_length)
+                  & (canvas.y >= y0) & (canvas.y <= y0 + block_width))
+        terrain.classes[inside] = CellClass.MINE
+        block = [round(x0, 4), round(y0, 4), block_length, block_width]
+    return _finish(canvas, mines={'placed': placed}, blocked_patch=block)
+
+
+@_register('mine_band')
+def mine_band(*, band_x: float = 3.0, band_length: float = 0.4, length: float = 6.0,
+              width: float = 3.0, resolution: float = DEFAULT_RESOLUTION,
+              seed: int = DEFAULT_SEED) -> Terrain:
+    """Return flat ground with a solid band of mines across the whole width: no route exists."""
+    _positive(band_length=band_length)
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    inside = (canvas.x >= band_x) & (canvas.x <= band_x + band_length)
+    if not canvas.clear_of_start_and_goal(band_x, canvas.start.y, 0.0) or not inside.any():
+        raise ValueError(f'band_x: the band must lie between the start area and the goal, '
+                         f'got {band_x!r}')
+    canvas.terrain.classes[inside] = CellClass.MINE
+    return _finish(canvas, band=[band_x, band_length])
 
 
 # -- complex families (issue 10): terrain where the one-step heuristic is myopic ---------------
@@ -777,9 +876,10 @@ def load_terrain_arg(file_or_spec: str | os.PathLike, *, start: Pose2D | None = 
                      goal_x: float | None = None, seed: int | None = None) -> Terrain:
     """Load a terrain file or generate a spec, then apply ``--start`` / ``--goal-x``.
 
-    An empty string is the shipped default course; ``seed`` only affects specs.
+    An empty string is the shipped default course; ``seed`` only affects specs; a
+    ``file://`` URL names a terrain file.
     """
-    text = os.fspath(file_or_spec).strip()
+    text = path_from_url(os.fspath(file_or_spec).strip())
     if not text:
         terrain = load_terrain(default_terrain_path())
     elif _is_file_argument(text):
@@ -810,7 +910,7 @@ def add_terrain_arguments(parser: argparse.ArgumentParser, *,
                        help='seed of a generated terrain (a seed in the spec wins)')
     group.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
                        help="start pose in the map frame, overriding the terrain's")
-    group.add_argument('--goal-x', type=float, default=None, metavar='X',
+    group.add_argument('--goal-x', type=finite_float, default=None, metavar='X',
                        help="goal line x in the map frame, overriding the terrain's")
     return parser
 
