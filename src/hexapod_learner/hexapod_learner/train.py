@@ -27,13 +27,16 @@ import sys
 import time
 from typing import Callable, Sequence
 
+from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
+from hexapod_terrain.limits import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .oracle import best_distance
 from .policy import Policy
 from .progress import ProgressBar
+from .tables import check_table_file, TableError
 
 TRAINABLE = ('qlearning', 'stochastic', 'tmap')
 
@@ -62,6 +65,8 @@ class PassResult:
     transitions: int
     #: Wall time of the pass (learning pass only), seconds.
     seconds: float
+    #: The exact heuristic's capped distance in the same steps from the same stance, metres.
+    heuristic_distance: float = math.nan
 
 
 def learner_transitions(policy: Policy) -> int:
@@ -80,12 +85,19 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
           on_pass: Callable[[PassResult], None] | None = None) -> list[PassResult]:
     """Run ``passes`` learning passes over the models in turn; return one result per pass."""
     oracles: dict[int, float] = {}
+    heuristics: dict[int, float] = {}
     results = []
     for index in range(passes):
         name, model = models[index % len(models)]
         if oracle and id(model) not in oracles:
             oracles[id(model)] = best_distance(model, model.initial_state(),
                                                horizon=horizon).distance
+        if id(model) not in heuristics:
+            from .heuristic import HeuristicPolicy
+
+            heuristics[id(model)] = run_episode(
+                model, HeuristicPolicy(), max_steps=horizon, record=False,
+                check_footholds=False, horizon=horizon).summary.distance_in_horizon
         before = learner_transitions(policy)
         begin = time.perf_counter()
         episode = run_episode(model, policy, max_steps=horizon, learn=True, record=False,
@@ -107,7 +119,8 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
         score = greedy_distance if greedy else walked
         result = PassResult(index + 1, name, walked, greedy_distance, best,
                             score / best if best and best > 0 else math.nan,
-                            episode.summary.steps, table_entries(policy), transitions, seconds)
+                            episode.summary.steps, table_entries(policy), transitions, seconds,
+                            heuristics[id(model)])
         results.append(result)
         if on_pass is not None:
             on_pass(result)
@@ -154,7 +167,11 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
         best = oracles.pop()
         ax.axhline(best, color='tab:red', ls='--', lw=1.2, label=f'oracle ({best:.2f} m)')
         ax.axhline(0.95 * best, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
-        ax.set_ylabel(f'distance in the {horizon}-step cycle (m)')
+        heuristic = results[0].heuristic_distance
+        if math.isfinite(heuristic):
+            ax.axhline(heuristic, color='tab:green', ls='-.', lw=1.0,
+                       label=f'exact heuristic ({heuristic:.2f} m)')
+        ax.set_ylabel(f'capped distance in the {horizon}-step cycle (m)')
     else:
         ax.plot(passes, [r.distance / r.oracle_distance if r.oracle_distance else math.nan
                          for r in results], color='0.7', lw=0.8, label='learning pass')
@@ -162,7 +179,12 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
                 label='greedy walk after the pass')
         ax.axhline(1.0, color='tab:red', ls='--', lw=1.2, label='oracle')
         ax.axhline(0.95, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
-        ax.set_ylabel(f'{horizon}-step distance / oracle')
+        ratios = [r.heuristic_distance / r.oracle_distance for r in results
+                  if r.oracle_distance and math.isfinite(r.heuristic_distance)]
+        if ratios:
+            ax.axhline(sum(ratios) / len(ratios), color='tab:green', ls='-.', lw=1.0,
+                       label='exact heuristic (mean)')
+        ax.set_ylabel(f'capped {horizon}-step distance / oracle')
     if len(passes) > 300:
         # Most of the learning happens in the first passes: show them on a log axis.
         ax.set_xscale('log')
@@ -196,15 +218,16 @@ def parse_family(values: Sequence[str] | None) -> tuple[int, list[str]]:
     """Return ``(N, [])`` for ``--family N`` or ``(0, terrains)`` for files or specs."""
     if not values:
         return 1, []
-    if len(values) == 1 and values[0].strip().lstrip('+').isdigit():
+    if len(values) == 1 and values[0].strip().lstrip('+-').isdigit():
         count = int(values[0])
         if count < 1:
-            raise ValueError(f'--family: expected N >= 1, got {values[0]!r}')
+            raise ValueError(f'argument --family: expected an integer >= 1 (or terrain files '
+                             f'or specs), got {values[0]!r}')
         return count, []
     terrains = [value.strip() for value in values]
     if any(not item or item.lstrip('+').isdigit() for item in terrains):
-        raise ValueError('--family: give one count N, or terrain files or specs (repeatable), '
-                         f'not a mix: {list(values)!r}')
+        raise ValueError('argument --family: give one count N, or terrain files or specs '
+                         f'(repeatable), not a mix: {list(values)!r}')
     return 0, terrains
 
 
@@ -217,8 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--method', default='q3',
                         help='q3/stochastic (Alg. 3), q/qlearning (Alg. 2) or tmap (Alg. 1)')
-    parser.add_argument('--passes', type=int, default=300, help='learning passes')
-    parser.add_argument('--horizon', type=int, default=11, help='steps per pass (K)')
+    parser.add_argument('--passes', type=positive_int, default=300, help='learning passes')
+    parser.add_argument('--horizon', type=positive_int, default=11, help='steps per pass (K)')
     parser.add_argument('--family', action='append', default=None, metavar='N|FILE_OR_SPEC',
                         help='train over N terrains of the spec, seeds --seed .. --seed+N-1; '
                              'or (repeatable) terrain files or specs to train over')
@@ -229,10 +252,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0,
                         help='seed of the exploration (-1: from the operating system)')
     parser.add_argument('--out', default='train_out', help='folder of the outputs')
-    parser.add_argument('--table', default=None, help='table file (default OUT/METHOD.table)')
+    parser.add_argument('--table', default=None,
+                        help='table file (default OUT/METHOD.table); an existing table is '
+                             'replaced unless --resume, any other existing file is refused')
     parser.add_argument('--csv', default=None, help='CSV file (default OUT/METHOD_passes.csv)')
     parser.add_argument('--plot', default=None, help='PNG file (default OUT/METHOD_curve.png)')
-    parser.add_argument('--resume', action='store_true', help='start from the table file')
+    parser.add_argument('--resume', action='store_true',
+                        help='start from the table file (if it exists)')
     parser.add_argument('--no-greedy', action='store_true',
                         help='skip the greedy walk after each pass')
     parser.add_argument('--no-oracle', action='store_true', help='skip the oracle search')
@@ -257,8 +283,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         count, family_terrains = parse_family(args.family)
     except ValueError as error:
         parser.error(str(error))
-    if args.passes < 1 or args.horizon < 1:
-        parser.error('--passes and --horizon must be >= 1')
     try:
         config = load_learner_config(args.config) if args.config else LearnerConfig()
         config = config.updated(parse_overrides(args.set))
@@ -272,9 +296,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         option = '--terrain' if not family_terrains else '--family'
         try:
             terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x, seed=seed)
+            check_walk(terrain)
             model = WalkingModel(terrain)
             model.initial_state()
-        except ValueError as error:
+        except (ValueError, OSError) as error:
             parser.error(f'{option} {spec!r}: {error}')
         label = terrain.name if len(jobs) == 1 or seed is None else f'{terrain.name}#seed={seed}'
         models.append((label, model))
@@ -283,6 +308,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     table_path = Path(args.table) if args.table else out / f'{method}.table'
     csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
     plot_path = Path(args.plot) if args.plot else out / f'{method}_curve.png'
+    # Checked before the training, so that a bad output never costs the passes.
+    for option, path in (('--table', table_path), ('--csv', csv_path), ('--plot', plot_path)):
+        problem = output_file_problem(path, create_folder=True)
+        if problem:
+            parser.error(f'{option}: {problem}')
+    try:
+        check_table_file(table_path, discretisation=models[0][1].discretisation,
+                         actions=models[0][1].actions)
+    except TableError as error:
+        print(f'hexapod_train: --table: {error}', file=sys.stderr)
+        return 2
     seed = None if args.learner_seed < 0 else args.learner_seed
     policy = make_policy(method, config, seed=seed, learning=True)
     if args.resume and table_path.exists():
