@@ -100,3 +100,17 @@ def test_bad_arguments_exit_with_2(argv, capsys):
         safety_audit.main(argv)
     assert exit_info.value.code == 2
     assert 'hexapod_safety_audit' in capsys.readouterr().err
+
+
+def test_an_interrupted_audit_still_prints_and_writes_its_figures(tmp_path, monkeypatch, capsys):
+    def interrupted(sweep, *, progress=None, result=None):
+        result.steps, result.min_gap = 7, 0.025
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(safety_audit, 'run_sweep', interrupted)
+    path = tmp_path / 'audit.json'
+    assert safety_audit.main(['--json', str(path), '--quiet']) == 130
+    data = json.loads(path.read_text())
+    assert data['steps'] == 7 and data['finished'] is False
+    captured = capsys.readouterr()
+    assert 'steps checked: 7' in captured.out and 'interrupted' in captured.err
