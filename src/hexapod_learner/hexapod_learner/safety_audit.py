@@ -607,6 +607,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             start = args.start or terrain.start_pose()
             goal = terrain.goal_line_x() if args.goal_x is None else args.goal_x
             result.terrains = 1
+            result.generators.add(args.terrain.split(':')[0].strip().lower())
+            result.resolutions.add(terrain.resolution)
             began = time.perf_counter()
             audit_walk(terrain, WalkSpec(args.terrain, start, goal, policy, args.learner_seed),
                        result, max_steps=args.max_steps)
