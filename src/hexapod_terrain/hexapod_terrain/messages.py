@@ -132,11 +132,13 @@ class TerrainAssembler:
         """Whether the last adopted map began a new walk epoch."""
         return self.verdict is not None and self.verdict.new_walk
 
-    def subscribe(self, node: Any, on_terrain: Callable[[Terrain], None]) -> None:
+    def subscribe(self, node: Any, on_terrain: Callable[[Terrain], None],
+                  on_refused: Callable[[], None] | None = None) -> None:
         """Subscribe ``node`` to the terrain topics; call ``on_terrain`` with each new terrain.
 
         A malformed message is logged on the node and dropped; the previous terrain stays.
-        A map refused by the monotonic rule is logged as an error.
+        A map refused by the monotonic rule is logged as an error, then ``on_refused`` is
+        called (:attr:`stamp_ns` is the refused map's: stances may name it).
         """
         from nav_msgs.msg import OccupancyGrid
         from sensor_msgs.msg import Image
@@ -156,6 +158,8 @@ class TerrainAssembler:
                 node.get_logger().error(f'refused a new map: {self.refusal}')
             if terrain is not None:
                 on_terrain(terrain)
+            elif self.refusal and on_refused is not None:
+                on_refused()
 
         for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
                                       (names.ELEVATION_TOPIC, 'elevation', Image),

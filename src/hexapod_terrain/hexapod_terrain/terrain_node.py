@@ -5,9 +5,16 @@ file or a generator spec), its messages from :mod:`hexapod_terrain.messages`.
 
 Topics (transient-local, so a late subscriber still gets them): ``/terrain/footprint_map``,
 ``/terrain/elevation``, ``/terrain/markers``.  Services: ``/terrain/get_map``
-(``nav_msgs/srv/GetMap``) and ``/terrain/load_map`` (``nav_msgs/srv/LoadMap``: ``map_url`` is a
+(``nav_msgs/srv/GetMap``), ``/terrain/load_map`` (``nav_msgs/srv/LoadMap``: ``map_url`` is a
 YAML path or a generator spec; a bad one is refused, the old terrain stays, and the reason is
-logged and returned in the response map's ``header.frame_id``).
+logged and returned in the response map's ``header.frame_id``; a good one also becomes the
+``terrain`` parameter) and ``/hexapod/reset_episode`` (``std_srvs/srv/Trigger``: the walk
+starts again).
+
+Every map this node publishes on purpose (at start, on LoadMap, on a change of its
+parameters, on reset_episode) begins a new walk epoch: the footprint map's
+``info.map_load_time`` is set to the new stamp, and every node that sees it restarts the walk
+from the start pose (see :mod:`hexapod_terrain.map_guard` and docs/wire.md).
 """
 
 from __future__ import annotations
@@ -18,7 +25,9 @@ from typing import Any, Sequence
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, LoadMap
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
@@ -61,15 +70,20 @@ class TerrainNode(Node):
         self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS_TOPIC, qos)
         self.create_service(GetMap, names.GET_MAP_SERVICE, self._get_map)
         self.create_service(LoadMap, names.LOAD_MAP_SERVICE, self._load_map)
+        self.create_service(Trigger, names.RESET_EPISODE_SERVICE, self._reset_episode)
         self.terrain: Terrain | None = None
         self.messages: tuple[Any, Any, Any] | None = None
+        self.stamp_ns: int | None = None
+        #: The terrain already loaded for a parameter change in progress (LoadMap's own).
+        self._loaded: Terrain | None = None
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
         self.publish(load_from_values(values))
 
     def publish(self, terrain: Terrain) -> None:
-        """Make ``terrain`` current and publish its three messages with one new stamp."""
-        stamp = self.get_clock().now().nanoseconds
-        self.messages = terrain_to_msgs(terrain, stamp_ns=stamp)
+        """Make ``terrain`` current and publish its messages: one new stamp, a new walk epoch."""
+        stamp = max(self.get_clock().now().nanoseconds, (self.stamp_ns or 0) + 1)
+        self.stamp_ns = stamp
+        self.messages = terrain_to_msgs(terrain, stamp_ns=stamp, epoch_ns=stamp)
         self.terrain = terrain
         grid, elevation, markers = self.messages
         self.grid_pub.publish(grid)
@@ -82,6 +96,8 @@ class TerrainNode(Node):
             f'goal x={terrain.goal_line_x():.2f}')
 
     def _on_params(self, changes: dict[str, Any]) -> str:
+        if self._loaded is not None:
+            return ''  # LoadMap records the terrain it has just published
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
         values.update(changes)
         try:
@@ -90,6 +106,15 @@ class TerrainNode(Node):
             return str(error)
         self.publish(terrain)
         return ''
+
+    def _reset_episode(self, request: Any, response: Any) -> Any:
+        self.publish(self.terrain)
+        response.success = True
+        response.message = (f'walk reset: terrain {self.terrain.name!r} republished as a new walk '
+                            'epoch; the sim puts the robot at the start pose, the planner and '
+                            'the learner start the walk again (tables kept)')
+        self.get_logger().info(response.message)
+        return response
 
     def _get_map(self, request: Any, response: Any) -> Any:
         response.map = self.messages[0]
@@ -108,6 +133,13 @@ class TerrainNode(Node):
         except (ValueError, OSError) as error:
             return self._refuse(response, response.RESULT_INVALID_MAP_DATA, str(error))
         self.publish(terrain)
+        # Keep the parameter equal to what is loaded, so that a later change of seed or
+        # start reloads this map, not the old one.
+        self._loaded = terrain
+        try:
+            self.set_parameters([Parameter('terrain', value=request.map_url)])
+        finally:
+            self._loaded = None
         response.map = self.messages[0]
         response.result = response.RESULT_SUCCESS
         return response
