@@ -64,7 +64,7 @@ class PlannerNode(Node):
         self.gate = StanceGate()
         self.model: WalkingModel | None = None
         self.pending: Stance | None = None
-        self.assembler.subscribe(self, self._on_terrain)
+        self.assembler.subscribe(self, self._on_terrain, self._on_refused_map)
         self.create_subscription(PoseArray, names.FOOTHOLDS_TOPIC, self._on_footholds,
                                  qos_for_topic(names.FOOTHOLDS_TOPIC))
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
@@ -86,12 +86,16 @@ class PlannerNode(Node):
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
-        if self.assembler.new_walk:
+        if self.assembler.new_walk and self.pending is not None and self.gate.is_before_walk(
+                self.pending.stamp_ns, self.assembler.stamp_ns):
             # A new walk: the stances of the old one are history; the simulator announces the
-            # start stance of this one.
+            # start stance of this one (it may have done so already: that one is kept).
             self.pending = None
-            self.sync.reset()
         self._rebuild_model()
+
+    def _on_refused_map(self) -> None:
+        if self.pending is not None:
+            self._publish(self.pending)  # it may have waited for this map's stamp
 
     def _rebuild_model(self) -> None:
         if self.assembler.terrain is None:

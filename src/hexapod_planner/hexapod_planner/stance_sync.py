@@ -81,6 +81,14 @@ class StanceGate:
         """Return the stamp of the terrain the stance was made on, or None if not known."""
         return self._terrain_of.get(stance_stamp_ns)
 
+    def is_before_walk(self, stance_stamp_ns: int, terrain_stamp_ns: int | None) -> bool:
+        """Return whether a stance was made on a terrain older than ``terrain_stamp_ns``.
+
+        False when the stance's terrain is not known (a stance that names none is kept).
+        """
+        made_on = self.terrain_of(stance_stamp_ns)
+        return made_on is not None and terrain_stamp_ns is not None and made_on < terrain_stamp_ns
+
     def status(self, stance_stamp_ns: int, terrain_stamp_ns: int | None) -> str:
         """Return 'wait', 'older' or 'current' for a stance and the node's newest terrain stamp.
 
