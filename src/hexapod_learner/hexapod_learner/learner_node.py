@@ -1,15 +1,18 @@
 """The learner node: the gait decision service (heuristic, T-map, Q-learning, composed).
 
-A thin adapter over :mod:`hexapod_learner.factory`.  It builds the walking model from the
+A thin adapter over :mod:`hexapod_learner.factory` and
+:class:`~hexapod_learner.decision_loop.DecisionLoop`.  It builds the walking model from the
 terrain topics, and for every new leg state (which carries the stance: feet and body) it
 learns from the step that led there (when learning is on) and, with ``auto_decide``,
 publishes the decision for it on ``/hexapod/gait_decision``, stamped with the stance's stamp
-and step and naming the method that decided.  Services: ``/hexapod/decide_now``,
-``/hexapod/save_tables``, ``/hexapod/reset_episode`` (std_srvs/Trigger) and
-``/hexapod/set_learning`` (std_srvs/SetBool).  The table file (parameter ``table``) is loaded
-at start and saved on request and on shutdown, atomically; a corrupt one is refused with the
-reason, left untouched, and not overwritten on shutdown.  Parameters (method, exploration,
-learning rates, ...) take effect at run time; the tables are kept across a change of method.
+and step and naming the method that decided.  A terrain of a new walk epoch (LoadMap or
+``/hexapod/reset_episode`` on the terrain node) resets the policy's per-walk state; the
+tables stay.  Services: ``/hexapod/decide_now``, ``/hexapod/save_tables`` (std_srvs/Trigger)
+and ``/hexapod/set_learning`` (std_srvs/SetBool).  The table file (parameter ``table``) is
+loaded at start and saved on request and on shutdown, atomically; a corrupt one is refused
+with the reason, left untouched, and not overwritten on shutdown.  Parameters (method,
+exploration, learning rates, ...) take effect at run time; the tables are kept across a
+change of method.
 """
 
 from __future__ import annotations
@@ -24,19 +27,18 @@ from std_srvs.srv import SetBool, Trigger
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_msg,
                                          step_outcome_from_msg)
-from hexapod_msgs_py.domain import GaitDecision, LegState
-from hexapod_msgs_py.legs import index_to_action
+from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
-from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
 from hexapod_planner.model_params import model_from_values, MODEL_KEYS
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
+from .decision_loop import DecisionLoop
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .node_params import NODE_PARAMS, PARAMS
-from .policy import best_by_heuristic, Decision
 from .tables import TableError
 
 
@@ -49,19 +51,14 @@ class LearnerNode(Node):
         declare_params(self, PARAMS, self._on_params)
         self.values = param_values(self, PARAMS)
         self.config = self._learner_config(self.values)
-        self.policy = make_policy(self.config.method, self.config, learning=self.config.learning)
+        self.loop = DecisionLoop(
+            make_policy(self.config.method, self.config, learning=self.config.learning),
+            learning=self.config.learning, auto_decide=self.values['auto_decide'],
+            log=self._log)
         self.assembler = TerrainAssembler()
-        self.model: WalkingModel | None = None
-        self.stance: LegState | None = None
-        self.state: WalkState | None = None
-        self.last: tuple[LegState, WalkState, Decision] | None = None
-        self.refused: set[int] = set()
-        #: Stance stamp -> action, for the decisions the undercarriage reported as executed.
-        self.executed: dict[int, int] = {}
         self.save_allowed = True
-        self.decisions = 0
         self._load_table()
-        self.assembler.subscribe(self, self._on_terrain)
+        self.assembler.subscribe(self, self._on_terrain, self._on_refused_map)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
                                  qos_for_topic(names.LEG_STATE_TOPIC))
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
@@ -70,8 +67,24 @@ class LearnerNode(Node):
                                                   qos_for_topic(names.GAIT_DECISION_TOPIC))
         self.create_service(Trigger, names.DECIDE_NOW_SERVICE, self._decide_now)
         self.create_service(Trigger, names.SAVE_TABLES_SERVICE, self._save_tables)
-        self.create_service(Trigger, names.RESET_EPISODE_SERVICE, self._reset_episode)
         self.create_service(SetBool, names.SET_LEARNING_SERVICE, self._set_learning)
+
+    @property
+    def policy(self) -> Any:
+        """The decision method in use."""
+        return self.loop.policy
+
+    @property
+    def model(self) -> Any:
+        """The walking model of the current terrain, or None."""
+        return self.loop.model
+
+    def _log(self, level: str, text: str) -> None:
+        getattr(self.get_logger(), level)(text)
+
+    def _publish(self, decisions: list[GaitDecision]) -> None:
+        for decision in decisions:
+            self.decision_pub.publish(gait_decision_to_msg(decision))
 
     # -- configuration ------------------------------------------------------------------------
     @staticmethod
@@ -90,14 +103,16 @@ class LearnerNode(Node):
         except ValueError as error:
             return str(error)
         self.values = values
+        self.loop.auto_decide = values['auto_decide']
         if config != self.config:
             self._apply_config(config)
         if any(k in changes for k in MODEL_KEYS):
             self._rebuild_model()
-        elif changes.get('auto_decide') and self.last is None and self.state is not None:
+        elif changes.get('auto_decide') and self.loop.last is None \
+                and self.loop.state is not None:
             # Switching auto_decide on answers the stance that is waiting (how a launcher
             # starts the walk once everything listens).
-            self._decide()
+            self._publish([d for d in (self.loop.decide()[0],) if d is not None])
         return ''
 
     def _apply_config(self, config: LearnerConfig) -> None:
@@ -109,8 +124,8 @@ class LearnerNode(Node):
             policy.set_tables(dict(tables))
         if hasattr(old, 'schedule_state') and hasattr(policy, 'set_schedule_state'):
             policy.set_schedule_state(old.schedule_state())
-        self.policy, self.config = policy, config
-        self.last = None
+        self.loop.set_policy(policy, learning=config.learning)
+        self.config = config
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
 
     def _load_table(self) -> None:
@@ -134,114 +149,51 @@ class LearnerNode(Node):
         self._rebuild_model(take_stance=not first)
         if first:
             self._load_table()
-            if self.stance is not None:
-                self._take_stance(self.stance)
+            if self.loop.stance is not None:
+                self._publish(self.loop.take_stance(self.loop.stance))
+
+    def _on_refused_map(self) -> None:
+        self._publish(self.loop.note_terrain(self.assembler.stamp_ns))
 
     def _rebuild_model(self, *, take_stance: bool = True) -> None:
         if self.assembler.terrain is None:
             return
-        self.model = model_from_values(self.assembler.terrain, self.values)
-        self.last = None
-        if take_stance and self.stance is not None:
-            self._take_stance(self.stance)
+        self._publish(self.loop.set_model(
+            model_from_values(self.assembler.terrain, self.values), self.assembler.stamp_ns,
+            new_walk=self.assembler.new_walk, take_stance=take_stance))
 
     # -- the step loop ------------------------------------------------------------------------
+    def _fresh(self, stamp_ns: int, field: str) -> None:
+        check_stamp_not_ahead(stamp_ns, self.get_clock().now().nanoseconds, field)
+
     def _on_leg_state(self, msg: DiagnosticArray) -> None:
         try:
             stance = leg_state_from_msg(msg)
+            self._fresh(stance.stamp_ns, 'leg state header.stamp')
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed leg state: {error}')
             return
-        if self.stance is not None and stance.stamp_ns <= self.stance.stamp_ns:
+        current = self.loop.stance
+        if current is not None and stance.stamp_ns <= current.stamp_ns:
             return  # an old stance (e.g. the history replayed to a restarted learner)
-        self._take_stance(stance)
-
-    def _take_stance(self, stance: LegState) -> None:
-        self.stance = stance
-        self.refused = set()
-        if self.model is None:
-            return  # decided once the terrain is in
-        if len(stance.feet) != 6 or stance.body is None:
-            self.get_logger().error(f'leg state {stance.step} carries no stance (feet and body)')
-            return
-        try:
-            self.state = self.model.state_from_feet(stance.body[:2], stance.feet)
-        except ValueError as error:
-            self.state = None
-            self.get_logger().error(f'stance {stance.step} does not fit the model: {error}')
-            return
-        self._learn_from_last(stance)
-        if self.values['auto_decide']:
-            self._decide()
-
-    def _learn_from_last(self, stance: LegState) -> None:
-        if self.last is None or not self.config.learning:
-            return
-        previous, state, decision = self.last
-        self.last = None
-        # Learn only from a step the undercarriage confirmed it executed: a restarted learner
-        # also answers the replayed history of stances, and those decisions were never made.
-        executed = self.executed.pop(previous.stamp_ns, None)
-        if stance.step != previous.step + 1 or decision.transition is None or executed is None \
-                or executed != decision.action:
-            return
-        try:
-            self.policy.learn(self.model, decision.transition, self.state)
-        except InadmissibleAction as error:
-            self.get_logger().warning(f'could not learn from step {previous.step}: {error}')
-
-    def _decide(self, exclude: set[int] | None = None) -> str:
-        """Decide for the current stance and publish; return '' or why nothing was published."""
-        if self.model is None or self.state is None or self.stance is None:
-            return 'no stance to decide for yet'
-        if exclude:
-            moves = [t for t in self.model.evaluate_all(self.state)
-                     if t.moved and t.action not in exclude]
-            decision = (Decision(best_by_heuristic(tuple(moves)).action, 'heuristic',
-                                 best_by_heuristic(tuple(moves))) if moves else None)
-        else:
-            decision = self.policy.decide(self.model, self.state)
-        if decision is None or decision.transition is None:
-            reason = f'stance {self.stance.step}: no admissible step moves the robot (deadlock)'
-            self.get_logger().warning(reason)
-            return reason
-        t = decision.transition
-        self.decision_pub.publish(gait_decision_to_msg(GaitDecision(
-            step=self.stance.step, stamp_ns=self.stance.stamp_ns, lift=index_to_action(t.action),
-            targets=self.model.feet_points(t.next_state), body_advance=t.advance,
-            method=decision.method, margin=t.margin)))
-        self.last = (self.stance, self.state, decision)
-        self.decisions += 1
-        return ''
+        self._publish(self.loop.take_stance(stance))
 
     def _on_outcome(self, msg: DiagnosticArray) -> None:
         try:
             outcome = step_outcome_from_msg(msg)
+            self._fresh(outcome.stamp_ns, 'step outcome header.stamp')
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed step outcome: {error}')
             return
-        if outcome.executed and self.last is not None \
-                and outcome.stamp_ns == self.last[0].stamp_ns:
-            if len(self.executed) > 64:  # confirmations nobody learnt from (learning off)
-                self.executed.clear()
-            self.executed[outcome.stamp_ns] = self.last[2].action
-        if (outcome.executed or self.stance is None or self.last is None
-                or (outcome.step, outcome.stamp_ns) != (self.stance.step, self.stance.stamp_ns)
-                or outcome.reason.startswith('reset')):
-            return
-        # The undercarriage refused our decision: try the best other move, once per action.
-        action = self.last[2].action
-        self.refused.add(action)
-        self.get_logger().warning(f'decision for step {outcome.step} refused ({outcome.reason}); '
-                                  'deciding again without that action')
-        self.last = None
-        self._decide(exclude=set(self.refused))
+        self._publish(self.loop.on_outcome(outcome))
 
     # -- services -----------------------------------------------------------------------------
     def _decide_now(self, request: Any, response: Any) -> Any:
-        reason = self._decide()
+        decision, reason = self.loop.decide()
+        if decision is not None:
+            self._publish([decision])
         response.success = not reason
-        response.message = reason or f'decided for stance {self.stance.step}'
+        response.message = reason or f'decided for stance {self.loop.stance.step}'
         return response
 
     def save(self) -> str:
@@ -266,13 +218,6 @@ class LearnerNode(Node):
         response.message = reason or f'tables saved to {self.config.table}'
         if reason:
             self.get_logger().error(reason)
-        return response
-
-    def _reset_episode(self, request: Any, response: Any) -> Any:
-        self.policy.reset()
-        self.last = None
-        response.success = True
-        response.message = 'episode reset; tables kept'
         return response
 
     def _set_learning(self, request: Any, response: Any) -> Any:
