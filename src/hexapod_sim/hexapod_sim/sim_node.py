@@ -8,6 +8,13 @@ stamp and body pose), the footholds, odometry and joint states; the URDF goes ou
 stance (same step and stamp); the safety interlock refuses anything that would put a foot on
 a forbidden cell or lose static stability, and nothing moves.  At the goal, at a deadlock or
 when ``max_steps`` is used up it stops executing and says so.
+
+Only a new walk epoch (LoadMap or ``/hexapod/reset_episode`` on the terrain node) puts the
+robot back at the start.  A parameter change that needs a new backend, or a terrain update
+that adds forbidden cells, rebuilds it in the current stance where the terrain allows
+(:mod:`hexapod_sim.stance_keeper`); a change to an equal value does nothing; a restarted sim
+resumes from the planner's latched leg state of the current walk.  The interlock keeps the
+union of every forbidden cell it has seen during a walk.
 """
 
 from __future__ import annotations
@@ -25,16 +32,18 @@ from std_msgs.msg import String
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
-                                         odometry_to_msg, step_outcome_to_msg)
-from hexapod_msgs_py.domain import GaitDecision, StepOutcome
+                                         leg_state_from_msg, odometry_to_msg, step_outcome_to_msg)
+from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .backends import Backend, make_backend
 from .config import SimConfig
+from .stance_keeper import changed_values, keep_stance, KeptStance, needs_rebuild, resume_stance
 from .urdf import urdf_string
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -54,6 +63,8 @@ _SIM_LIMITS: dict[str, dict[str, Any]] = {
     # A stance foot that may move more than this is no stance foot (10 cm at most).
     'stance_tolerance': {'minimum': 0.0, 'maximum': 0.1},
 }
+#: How long a starting sim waits for the planner's latched leg state (a restart resumes it).
+RESUME_GRACE_S = 1.0
 #: Every SimConfig field is a parameter (see config/hexapod_sim.yaml for each one's meaning).
 SIM_KEYS = tuple(f.name for f in fields(SimConfig))
 PARAMS = (
@@ -76,16 +87,23 @@ class SimNode(Node):
         super().__init__('sim_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
         self.values = param_values(self, PARAMS)
-        self.assembler = TerrainAssembler()
+        self.assembler = TerrainAssembler(union=True)
         self.model: WalkingModel | None = None
         self.backend: Backend | None = None
         self.step = 0
         self.stamp_ns = 0
         self.finished = ''
         self.frames = 0
+        #: The planner's latest leg state (a restarted sim resumes from it).
+        self.heard: LegState | None = None
+        #: The latest decision that came before the undercarriage was up.
+        self.early: GaitDecision | None = None
+        self._grace: Any = None
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, self._on_decision,
                                  qos_for_topic(names.GAIT_DECISION_TOPIC))
+        self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
+                                 qos_for_topic(names.LEG_STATE_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
                                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
@@ -110,22 +128,50 @@ class SimNode(Node):
             SimConfig(**{name: values[name] for name in SIM_KEYS})
         except ValueError as error:
             return str(error)
-        rebuild = any(k in changes for k in (*SIM_KEYS, 'geometry_file'))
+        changed = changed_values(self.values, changes)
         self.values = values
-        if rebuild and self.assembler.terrain is not None:
-            self._build()
+        if changed and needs_rebuild(changed) and self.backend is not None:
+            self._build(keep=True, why=f'parameters {", ".join(sorted(changed))} changed')
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
-        self._build()
+        if self.backend is not None and not self.assembler.new_walk:
+            self._build(keep=True, why='the terrain gained forbidden cells', new_terrain=True)
+        elif self.backend is None and self._grace is None \
+                and self.count_publishers(names.LEG_STATE_TOPIC) > 0:
+            # A planner is up: if this sim was restarted mid-walk, its latched leg state
+            # is on the way; wait a moment for it, then resume or start.
+            self._grace = self.create_timer(RESUME_GRACE_S, self._end_grace)
+        elif self._grace is None:
+            self._build(keep=False, why='')
+
+    def _end_grace(self) -> None:
+        if self._grace is not None:
+            self.destroy_timer(self._grace)
+            self._grace = None
+            self._build(keep=False, why='')
+
+    def _on_leg_state(self, msg: DiagnosticArray) -> None:
+        try:
+            state = leg_state_from_msg(msg)
+            check_stamp_not_ahead(state.stamp_ns, self.get_clock().now().nanoseconds,
+                                  'leg state header.stamp')
+        except ValueError as error:
+            self.get_logger().error(f'dropped a malformed leg state: {error}')
+            return
+        # The replayed history arrives oldest first: the grace period takes the newest.
+        if self.heard is None or state.stamp_ns > self.heard.stamp_ns:
+            self.heard = state
 
     def _config(self) -> SimConfig:
         return SimConfig(**{name: self.values[name] for name in SIM_KEYS})
 
-    def _build(self) -> None:
-        """(Re)create the model and backend for the current terrain and reset the walk."""
-        if self.backend is not None:
-            self.backend.close()
+    def _build(self, *, keep: bool, why: str, new_terrain: bool = False) -> None:
+        """(Re)create the model and backend; keep the stance (``keep``) or resume or start."""
+        old = self.backend
+        was = (old.body_position, old.feet) if keep and old is not None else None
+        if old is not None:
+            old.close()
             self.backend = None
         geometry = load_geometry(self.values['geometry_file'])
         self.model = WalkingModel(self.assembler.terrain, geometry)
@@ -133,20 +179,47 @@ class SimNode(Node):
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
             options.update(on_frame=self._frame_writer(),
                            frame_interval=self.values['frame_interval'])
+        if was is not None:
+            kept = keep_stance(self.model, was[0][:2], was[1])
+        elif old is None:
+            kept = resume_stance(self.model, self.heard, self.assembler.epoch_ns)
+        else:
+            kept = KeptStance(None)
         try:
             self.backend = make_backend(self.values['backend'], self.model, **options)
-            self.backend.reset()
+            self.backend.interlock.stance_tolerance = self.values['stance_tolerance']
+            self.backend.reset(kept.state)
         except Exception as error:  # noqa: BLE001 - report, keep the node alive for a new terrain
             self.get_logger().error(f'cannot set the robot up on this terrain: {error}')
             self.backend = None
             return
-        self.step, self.finished = 0, ''
         self.get_logger().info(f'{self.values["backend"]} undercarriage ready on terrain '
                                f'{self.model.terrain.name!r}')
+        margin = self.model.margin(kept.state or self.model.initial_state())
+        if kept.state is not None and was is not None:
+            self.get_logger().info(f'{why}: rebuilt in the current stance {self.step}')
+            if new_terrain:  # the planner and learner must see the stance on the new terrain
+                self._announce(f'reset: stance {self.step} kept on the updated terrain', margin)
+        elif kept.state is not None:
+            self.step, self.stamp_ns = self.heard.step, self.heard.stamp_ns
+            self.get_logger().info(f'resumed the walk at stance {self.step}')
+            self._announce(f'reset: resumed stance {self.step}', margin, keep_stamp=True)
+        else:
+            if was is not None:
+                self.get_logger().warning(f'{why}; the current stance cannot be kept '
+                                          f'({kept.reason}): the walk starts again')
+            self.step, self.finished = 0, ''
+            self._announce('reset: initial stance', margin)
+        early, self.early = self.early, None
+        if early is not None and (early.step, early.stamp_ns) == (self.step, self.stamp_ns):
+            self._execute(early)
+
+    def _announce(self, reason: str, margin: float, *, keep_stamp: bool = False) -> None:
+        """Publish the stance the robot stands in, answering no decision."""
         self._publish_stance(StepOutcome(
-            step=0, stamp_ns=0, executed=False, reason='reset: initial stance', body_advance=0.0,
-            predicted_advance=0.0, margin=self.model.margin(self.model.initial_state()),
-            feet=tuple(self.backend.feet)))
+            step=self.step, stamp_ns=0, executed=False, reason=reason, body_advance=0.0,
+            predicted_advance=0.0, margin=margin, feet=tuple(self.backend.feet)),
+            keep_stamp=keep_stamp)
 
     def _frame_writer(self) -> Any:
         from .camera import Camera, save_png
@@ -170,10 +243,15 @@ class SimNode(Node):
             self.get_logger().error(f'dropped a malformed gait decision: {error}')
             return
         if self.backend is None:
-            self.get_logger().warning('dropped a gait decision: no terrain yet')
+            # The normal order at start-up (the learner's latched decisions come first); the
+            # latest is executed once the undercarriage is up, if it answers its stance.
+            self.get_logger().debug('kept a gait decision until the terrain is in')
+            self.early = decision
             return
         if (decision.step, decision.stamp_ns) != (self.step, self.stamp_ns):
-            self.get_logger().warning(
+            # A decision still in flight when a new walk began is no surprise.
+            earlier_walk = decision.stamp_ns < (self.assembler.epoch_ns or 0)
+            (self.get_logger().info if earlier_walk else self.get_logger().warning)(
                 f'dropped a stale gait decision: it answers step {decision.step} '
                 f'(stamp {decision.stamp_ns}), the current stance is step {self.step} '
                 f'(stamp {self.stamp_ns})')
@@ -201,17 +279,19 @@ class SimNode(Node):
                                       f'{outcome.reason}')
         self._publish_stance(outcome)
 
-    def _publish_stance(self, outcome: StepOutcome) -> None:
+    def _publish_stance(self, outcome: StepOutcome, *, keep_stamp: bool = False) -> None:
         """Publish the outcome (naming the new stance), then the stance's footholds, odom, joints."""  # noqa: E501 (one-line summary; shortening would reword it)
         executed_or_reset = outcome.executed or outcome.reason.startswith('reset')
-        if executed_or_reset:
+        if executed_or_reset and not keep_stamp:
             self.stamp_ns = max(self.get_clock().now().nanoseconds, self.stamp_ns + 1)
         pose = self.backend.body_pose
         reward = max(outcome.body_advance, 0.0) ** self.model.reward_exponent
         extras = {**outcome.extras, 'next_step': str(self.step),
                   'next_stamp_ns': str(self.stamp_ns),
                   'body_x': repr(pose.x), 'body_y': repr(pose.y), 'body_yaw': repr(pose.yaw),
-                  'reward': repr(reward), 'walk_ended': self.finished}
+                  'reward': repr(reward), 'walk_ended': self.finished,
+                  'terrain_stamp_ns': str(self.assembler.stamp_ns),
+                  'walk_epoch_ns': str(self.assembler.epoch_ns)}
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,

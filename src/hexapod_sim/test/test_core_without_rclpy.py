@@ -6,7 +6,8 @@ import subprocess
 import sys
 
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
-                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config')
+                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config',
+                'stance_keeper')
 
 
 def test_core_modules_import_without_rclpy():
