@@ -136,3 +136,35 @@ def test_planner_survives_a_negative_stamp_and_a_far_future_stance(ros_domain, m
         assert graph.spin_until(lambda: any(s.stamp_ns == second for s in _leg_states(graph)))
         assert all(s.stamp_ns != FAR_FUTURE_NS for s in _leg_states(graph))
         planner.destroy_node()
+
+
+def test_a_far_future_leg_state_or_outcome_does_not_stall_the_learner(ros_domain, model, terrain):
+    from hexapod_learner.learner_node import LearnerNode
+    from hexapod_msgs_py.conversions import gait_decision_from_msg, leg_state_to_msg
+    from hexapod_msgs_py.domain import LegState
+
+    def leg_state(state, step, stamp):
+        p, r = model.leg_state(state)
+        pose = model.body_pose(state)
+        return leg_state_to_msg(LegState(step=step, stamp_ns=stamp, p=p, r=r,
+                                         feet=model.feet_points(state),
+                                         body=(pose.x, pose.y, pose.yaw)))
+
+    with private_node('probe', domain_id=ros_domain) as probe:
+        graph = Graph(probe)
+        learner = graph.add(LearnerNode, method='heuristic', learning=False)
+        graph.publish_terrain(terrain, 1_000)
+        assert graph.spin_until(lambda: learner.model is not None)
+        state = model.initial_state()
+        graph.leg_pub.publish(leg_state(state, 0, FAR_FUTURE_NS))
+        graph.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
+            step=0, stamp_ns=FAR_FUTURE_NS, executed=True, reason='', body_advance=0.0,
+            predicted_advance=0.0, margin=0.05, feet=model.feet_points(state))))
+        probe.spin_for(0.5)
+        decisions = graph.received[names.GAIT_DECISION_TOPIC]
+        assert not decisions and learner.loop.stance is None
+        now = _now_ns()
+        graph.leg_pub.publish(leg_state(state, 0, now))
+        assert graph.spin_until(lambda: decisions)
+        assert gait_decision_from_msg(decisions[-1]).stamp_ns == now
+        learner.destroy_node()
