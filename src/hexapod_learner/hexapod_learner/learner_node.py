@@ -28,7 +28,7 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_msg,
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision
-from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, param_values, run_node, startup_parameter
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
@@ -57,6 +57,7 @@ class LearnerNode(Node):
             log=self._log)
         self.assembler = TerrainAssembler()
         self.save_allowed = True
+        self.get_logger().info(self._startup_line())
         self._load_table()
         self.assembler.subscribe(self, self._on_terrain, self._on_refused_map)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
@@ -91,7 +92,8 @@ class LearnerNode(Node):
     def _learner_config(values: dict[str, Any]) -> LearnerConfig:
         own = {p.name for p in NODE_PARAMS}
         config = LearnerConfig().updated({k: v for k, v in values.items() if k not in own})
-        canonical_name(config.method)
+        with startup_parameter('method'):
+            canonical_name(config.method)
         return config
 
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -127,6 +129,24 @@ class LearnerNode(Node):
         self.loop.set_policy(policy, learning=config.learning)
         self.config = config
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
+
+    def _startup_line(self) -> str:
+        """Return the start-up log line: the method, learning, and where the tables come from."""
+        path = self.config.table
+        tables = hasattr(self.policy, 'tables')
+        if not tables:
+            source = 'no tables (the method needs none)'
+        elif not path:
+            source = 'tables start empty (no table file set, nothing will be saved)'
+        elif Path(path).exists():
+            source = f'tables from {path} (loaded once the terrain is in)'
+        else:
+            source = f'tables start empty ({path} does not exist yet; saved there on shutdown)'
+        return (f'decision method {self.policy.name}, learning '
+                f'{"on" if self.config.learning else "off"}; {source}')
+
+    def _table_entries(self) -> int:
+        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -239,6 +259,9 @@ class LearnerNode(Node):
         reason = self.save()
         if reason:
             self.get_logger().error(reason)
+        else:
+            self.get_logger().info(f'saved {self._table_entries()} table entries to '
+                                   f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:

@@ -14,6 +14,7 @@ from hexapod_msgs_py.node_tools import Param
 from hexapod_planner.model_params import MODEL_PARAMS
 from .config import LearnerConfig
 from .factory import POLICY_NAMES
+from .qlearning import Q_INIT_MODES
 
 #: Largest seed a ROS integer parameter passes to numpy; -1 = from the operating system.
 _SEED = {'minimum': -1, 'maximum': 2 ** 31 - 1}
@@ -29,6 +30,11 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     'qlearning.alpha0': _RATE, 'qlearning.n0': _DECAY_CONSTANT, 'qlearning.gamma': _UNIT,
     'qlearning.temperature0': _TEMPERATURE, 'qlearning.temperature_min': _TEMPERATURE,
     'qlearning.temperature_decay': _RATE, 'qlearning.q_init': _Q_INIT, 'qlearning.seed': _SEED,
+    'qlearning.q_init_mode': {'choices': Q_INIT_MODES},
+    'qlearning.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'qlearning.temperature_schedule': {'choices': ('global', 'state')},
+    'stochastic.q_init_mode': {'choices': Q_INIT_MODES},
+    'stochastic.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
     'stochastic.alpha0': _RATE, 'stochastic.n0': _DECAY_CONSTANT, 'stochastic.gamma': _UNIT,
     # Explorations per stance: at least one, a few hundred at most (each costs a model walk).
     'stochastic.explorations': {'minimum': 1, 'maximum': 512},

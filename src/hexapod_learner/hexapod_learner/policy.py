@@ -133,6 +133,10 @@ class ModelCache:
             key = self._keys[state] = self.model.key(state)
         return key
 
+    def known(self, state: WalkState) -> bool:
+        """Return whether a stance has been fully evaluated already."""
+        return state in self._infos
+
     def info(self, state: WalkState) -> StanceInfo:
         """Return everything known about a stance (evaluating it on first use)."""
         found = self._infos.get(state)
@@ -180,6 +184,14 @@ class ModelCache:
 
 
 _CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def clear_caches(model: WalkingModel) -> None:
+    """Forget what the model and the shared memo know, so the next walk is timed from cold."""
+    cache = _CACHES.get(model)
+    if cache is not None:
+        cache.clear()
+    model.clear_cache()
 
 
 def cache_for(model: WalkingModel) -> ModelCache:

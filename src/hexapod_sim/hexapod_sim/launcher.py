@@ -9,7 +9,8 @@ summary, a top-down picture of the walk, the learning curve and an animated GIF.
 
 Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
 refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
-130 interrupted.
+130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM, 129 by SIGHUP: each stops the nodes
+and writes the report (during the pretraining it just stops).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import time
 from typing import Any, Sequence
 
 from hexapod_msgs_py.node_tools import default_discovery_environment
-from .processes import NodeProcess, stop_all
+from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .walk_log import StepLog
 
 NODES = (
@@ -72,6 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--pretrain-passes', type=int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
+    parser.add_argument('--no-record', action='store_true',
+                        help='do not record the topics into <report>/walk.mcap')
     parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
     parser.add_argument('--hold', type=float, default=0.0,
                         help='keep the nodes up this long after the walk ends (s), e.g. to '
@@ -202,11 +205,14 @@ def run(args: argparse.Namespace) -> int:
     rclpy.init(context=context)
     code = EXIT_NOT_REACHED
     started_at = time.monotonic()
-    monitor = None
+    monitor = recorder = None
     try:
         monitor = WalkMonitor(log, printer, context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(monitor.node)
+        if report is not None and not args.no_record:
+            from .recording.recorder_node import attach_recorder
+            recorder = attach_recorder(executor, context, str(report / 'walk.mcap'))
         spinner = threading.Thread(target=_spin, args=(executor, context), daemon=True)
         spinner.start()
         for proc in processes:
@@ -218,11 +224,15 @@ def run(args: argparse.Namespace) -> int:
         if args.hold > 0:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
-    except KeyboardInterrupt:
-        printer('hexapod_launch: interrupted, stopping the nodes')
-        code = EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:
+        code = getattr(stop, 'code', EXIT_INTERRUPTED)
+        printer(f'hexapod_launch: interrupted ({getattr(stop, "signal_name", "SIGINT")}), '
+                'stopping the nodes')
     finally:
+        hold_stop_signals()
         exits = stop_all(processes)
+        if recorder is not None:
+            printer(f'hexapod_launch: {recorder.close()}')
         if monitor is not None:
             with monitor.lock:
                 monitor._show(log.close())
@@ -398,7 +408,8 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'methods {summary["methods"]}')
     if report is not None:
         made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
-                                  'walk.gif', 'tables.hexq') if (report / name).exists()]
+                                  'walk.gif', 'tables.hexq', 'walk.mcap')
+                if (report / name).exists()]
         printer(f'report: {report}/ ({", ".join(made)})')
 
 
@@ -417,7 +428,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.max_steps <= 0:
         print('hexapod_launch: --max-steps must be positive', file=sys.stderr)
         return EXIT_USAGE
-    return run(args)
+    catch_stop_signals()
+    try:
+        return run(args)
+    except Interrupted as stop:
+        # Before the nodes started (the pretraining): nothing to stop, no walk to report.
+        print(f'hexapod_launch: interrupted ({stop.signal_name}) before the walk started',
+              file=sys.stderr)
+        return stop.code
 
 
 if __name__ == '__main__':

@@ -34,6 +34,7 @@ from .files import default_terrain_path, load_terrain
 from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
+from .limits import check_cells, check_features, check_resolution
 from .noise import smooth_field
 
 DEFAULT_SEED = 7
@@ -141,6 +142,9 @@ class _Canvas:
 def _canvas(*, length: float, width: float, resolution: float, seed: int) -> _Canvas:
     """Return an all-SAFE, flat terrain with start and goal, and the seeded generator."""
     _positive(length=length, width=width, resolution=resolution)
+    # Checked before numpy allocates the grid: length=1e6 must not be a MemoryError.
+    check_resolution(resolution, 'resolution')
+    check_cells(round(length / resolution), round(width / resolution), 'length x width')
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f'seed: expected an integer >= 0, got {seed!r}')
     need_width = 2 * (FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE)
@@ -278,6 +282,7 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
                  x_range: tuple[float, float], accept: Callable[[float], float] | None = None,
                  ) -> None:
     """Place ``count`` mines of ``radius`` over ``x_range`` (density thinned by ``accept``)."""
+    check_features(count, 'mines', 'density')
     base = _uniform_draw(canvas, x_range, lambda: radius, accept)
     spacing = canvas.terrain.resolution
     terrain = canvas.terrain
@@ -299,6 +304,7 @@ def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
                             x_range: tuple[float, float], radius_min: float, radius_max: float,
                             depth: float, rubble: float, height: float) -> None:
     """Place ``count`` features: discs of HOLE sunk by ``depth``, or raised OBSTACLE blocks."""
+    check_features(count, 'holes and rubble blocks', 'density')
     rng, terrain = canvas.rng, canvas.terrain
     ground = terrain.elevation.copy() if canvas.ground is None else canvas.ground
     draw = _uniform_draw(canvas, x_range, lambda: float(rng.uniform(radius_min, radius_max)))
@@ -433,6 +439,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
     top_row = canvas.start.y + FOOT_Y
     steps = np.arange(math.ceil(-top_row / pitch_y), math.floor((width - top_row) / pitch_y) + 1)
     ys = top_row + steps * pitch_y
+    check_features(len(xs) * len(ys), 'stones', 'stone_size and gap')
     stones = 0
     for y in ys:
         for x in xs:
@@ -520,6 +527,196 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
                              for name, a, b in sections])
 
 
+# -- route families (issue 11): fields a straight walk cannot cross -----------------------------
+def _scatter_mines(canvas: _Canvas, *, cover: float, radius_min: float, radius_max: float,
+                   x_range: tuple[float, float]) -> int:
+    """Drop mines of uniform random radius over ``x_range`` until ``cover`` of it is MINE."""
+    terrain, rng = canvas.terrain, canvas.rng
+    width = terrain.size_m[1]
+    apply = _add_mine(canvas)
+    mean_area = math.pi * (radius_min ** 2 + radius_min * radius_max + radius_max ** 2) / 3
+    count = int(round(cover * max(x_range[1] - x_range[0], 0.0) * width / mean_area))
+    placed = 0
+    for _ in range(count):
+        radius = float(rng.uniform(radius_min, radius_max))
+        x = float(rng.uniform(x_range[0] + radius, x_range[1] - radius))
+        y = float(rng.uniform(radius, width - radius))
+        if canvas.clear_of_start_and_goal(x, y, radius):
+            apply(x, y, radius)
+            placed += 1
+    return placed
+
+
+#: Families made for the route planner: a straight walk from the start pose cannot cross them,
+#: and they are wider than the others (6 m x 3 m), so the straight-walk checks skip them.
+ROUTE_FAMILIES = ('dense_minefield', 'mine_band')
+
+
+@_register('dense_minefield')
+def dense_minefield(*, cover: float = 0.08, radius_min: float = 0.02, radius_max: float = 0.06,
+                    clear: float = 2.0, block_length: float = 0.5, block_width: float = 0.9,
+                    length: float = 6.0, width: float = 3.0,
+                    resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
+    """Return a wide field of random mines that blocks the straight line: a route must turn.
+
+    Clean ground up to ``clear`` metres from the left edge, then mines of radius
+    ``radius_min``..``radius_max`` covering about ``cover`` of the ground (not kept passable:
+    some seeds have no route at all), and a solid patch of mines ``block_length`` long and
+    ``block_width`` wide centred on the start line, at a random place in the field, that no
+    straight walk from the start pose crosses.
+    """
+    _non_negative(cover=cover, clear=clear, block_length=block_length, block_width=block_width)
+    _positive(radius_min=radius_min, radius_max=radius_max)
+    if radius_max < radius_min:
+        raise ValueError(f'radius_max ({radius_max}) must be >= radius_min ({radius_min})')
+    if cover >= 1:
+        raise ValueError(f'cover: expected a fraction below 1, got {cover!r}')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    terrain = canvas.terrain
+    x_range = _feature_range(canvas, clear, terrain.goal_line_x() - GOAL_BAND)
+    placed = _scatter_mines(canvas, cover=cover, radius_min=radius_min, radius_max=radius_max,
+                            x_range=x_range)
+    block = None
+    if block_length > 0 and block_width > 0 and x_range[1] - x_range[0] > block_length:
+        x0 = float(canvas.rng.uniform(x_range[0], x_range[1] - block_length))
+        y0 = canvas.start.y - block_width / 2
+        inside = ((canvas.x >= x0) & (canvas.x <= x0 + block_length)
+                  & (canvas.y >= y0) & (canvas.y <= y0 + block_width))
+        terrain.classes[inside] = CellClass.MINE
+        block = [round(x0, 4), round(y0, 4), block_length, block_width]
+    return _finish(canvas, mines={'placed': placed}, blocked_patch=block)
+
+
+@_register('mine_band')
+def mine_band(*, band_x: float = 3.0, band_length: float = 0.4, length: float = 6.0,
+              width: float = 3.0, resolution: float = DEFAULT_RESOLUTION,
+              seed: int = DEFAULT_SEED) -> Terrain:
+    """Return flat ground with a solid band of mines across the whole width: no route exists."""
+    _positive(band_length=band_length)
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    inside = (canvas.x >= band_x) & (canvas.x <= band_x + band_length)
+    if not canvas.clear_of_start_and_goal(band_x, canvas.start.y, 0.0) or not inside.any():
+        raise ValueError(f'band_x: the band must lie between the start area and the goal, '
+                         f'got {band_x!r}')
+    canvas.terrain.classes[inside] = CellClass.MINE
+    return _finish(canvas, band=[band_x, band_length])
+
+
+# -- complex families (issue 10): terrain where the one-step heuristic is myopic ---------------
+def _stripe(canvas: _Canvas, x0: float, x1: float, y0: float, y1: float, depth: float) -> None:
+    """Sink every cell whose centre lies in ``[x0, x1) x [y0, y1)`` into a HOLE ``depth`` deep."""
+    terrain = canvas.terrain
+    inside = (canvas.x >= x0) & (canvas.x < x1) & (canvas.y >= y0) & (canvas.y < y1)
+    terrain.classes[inside] = CellClass.HOLE
+    terrain.elevation[inside] = np.minimum(terrain.elevation[inside], np.float32(-depth))
+
+
+@_register('ditches')
+def staggered_ditches(*, pitch: float = 0.40, width_min: float = 0.08, width_max: float = 0.10,
+                      near_shift: str = '0.08:0.16', far_shift: str = '0.24:0.32',
+                      jitter: float = 0.0, depth: float = 0.10, length: float = DEFAULT_LENGTH,
+                      width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
+                      seed: int = DEFAULT_SEED) -> Terrain:
+    """Return staggered transverse ditches at the tripod stride: no tripod timing clears all feet.
+
+    Each side of the course (the right legs' half, ``y`` below the start, and the left legs'
+    half) is crossed by HOLE stripes ``depth`` deep, one every ``pitch`` metres along ``x``,
+    each ``width_min`` to ``width_max`` wide (drawn per stripe).  The left side's stripes are
+    shifted forward against the right side's by one shift per terrain, drawn uniformly from
+    ``near_shift`` or (with equal chance) ``far_shift`` (metres; give a spec value as
+    ``lo:hi``, e.g. ``near_shift=0.08:0.16``).  ``jitter`` moves each stripe by up to that
+    much.  Stripes keep off the start area and the goal band.  With the defaults (0.40 m
+    pitch = two tripod strides of 0.20 m) the forward-most landing of the exact heuristic
+    settles into a slow cycle that a planner looking a few steps ahead avoids.
+    """
+    near, far = _shift_range('near_shift', near_shift), _shift_range('far_shift', far_shift)
+    _positive(pitch=pitch, width_min=width_min, width_max=width_max, depth=depth)
+    _non_negative(jitter=jitter)
+    if width_max < width_min:
+        raise ValueError(f'width_max ({width_max}) must be >= width_min ({width_min})')
+    if width_max >= pitch:
+        raise ValueError(f'width_max ({width_max}) must be below pitch ({pitch})')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    rng, terrain = canvas.rng, canvas.terrain
+    low, high = near if rng.uniform() < 0.5 else far
+    shift = float(rng.uniform(low, high))
+    first = canvas.start_area()[1] + resolution
+    last = terrain.goal_line_x() - GOAL_BAND - resolution
+    mid = canvas.start.y
+    stripes = []
+    for side, (y0, y1), offset in ((-1, (0.0, mid), 0.0), (1, (mid, width), shift)):
+        x = first + offset
+        while True:
+            x_here = x + float(rng.uniform(-jitter, jitter))
+            w = float(rng.uniform(width_min, width_max))
+            if x_here + w > last:
+                break
+            if x_here >= first:
+                _stripe(canvas, x_here, x_here + w, y0, y1, depth)
+                stripes.append({'side': 'left' if side > 0 else 'right',
+                                'x': [round(x_here, 4), round(x_here + w, 4)]})
+            x += pitch
+    return _finish(canvas, shift=round(shift, 4), stripes=stripes)
+
+
+def _shift_range(name: str, value: Any) -> tuple[float, float]:
+    """Return a ``(low, high)`` shift range from a pair or a ``'lo:hi'`` string."""
+    if isinstance(value, str):
+        parts = value.split(':')
+    else:
+        parts = list(value) if isinstance(value, (tuple, list)) else [value]
+    try:
+        low, high = (float(parts[0]), float(parts[-1]))
+    except (TypeError, ValueError, IndexError):
+        raise ValueError(f'{name}: expected lo:hi metres, got {value!r}') from None
+    if not (math.isfinite(low) and math.isfinite(high) and 0 <= low <= high):
+        raise ValueError(f'{name}: expected 0 <= lo <= hi, got {value!r}')
+    return low, high
+
+
+@_register('clusters')
+def track_mine_clusters(*, clusters: float = 3.0, size_min: int = 2, size_max: int = 4,
+                        radius: float = 0.03, spacing: float = 0.16, lateral: float = 0.03,
+                        passable: bool = True, length: float = DEFAULT_LENGTH,
+                        width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
+                        seed: int = DEFAULT_SEED) -> Terrain:
+    """Return clusters of mines laid along the foot tracks: runs of short gaps one after another.
+
+    ``clusters`` per metre of course, each on the right or the left foot track (chosen at
+    random), ``size_min`` to ``size_max`` mines of ``radius`` in a row along ``x``,
+    ``spacing`` metres apart (centre to centre), each up to ``lateral`` metres off the
+    track.  A foot landing on the forward-most foothold often lands just before the next mine
+    of the run and then has to make a short step; a better landing earlier or later crosses
+    two gaps in one stride.  With ``passable`` no stretch of a track loses its footholds for
+    more than the generators' spacing limit.
+    """
+    _non_negative(clusters=clusters, lateral=lateral)
+    _positive(radius=radius, spacing=spacing)
+    for key, value in (('size_min', size_min), ('size_max', size_max)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f'{key}: expected an integer >= 1, got {value!r}')
+    if size_max < size_min:
+        raise ValueError(f'size_max ({size_max}) must be >= size_min ({size_min})')
+    canvas = _canvas(length=length, width=width, resolution=resolution, seed=seed)
+    rng = canvas.rng
+    x_range = _feature_range(canvas, 0.0, canvas.terrain.goal_line_x() - GOAL_BAND)
+    count = int(round(clusters * max(x_range[1] - x_range[0], 0.0)))
+    placer = _Placer(canvas, passable=passable)
+    add = _add_mine(canvas)
+    for _ in range(count):
+        size = int(rng.integers(size_min, size_max + 1))
+        low = x_range[0] + radius
+        first = float(rng.uniform(low, max(low, x_range[1] - radius)))
+        track = canvas.start.y + FOOT_Y * (1 if rng.uniform() < 0.5 else -1)
+        for index in range(size):
+            x = first + index * spacing
+            y = track + float(rng.uniform(-lateral, lateral))
+            if x > x_range[1] - radius:
+                break
+            placer.place(lambda x=x, y=y: (x, y, radius), add)
+    return _finish(canvas, mines=placer.summary())
+
+
 # -- specs --------------------------------------------------------------------------------------
 def generator_parameters(name: str) -> dict[str, Any]:
     """Return the parameters of a generator and their defaults."""
@@ -541,6 +738,9 @@ def _convert(text: str, default: Any, where: str) -> Any:
         if lowered in ('0', 'false', 'no', 'off'):
             return False
         raise ValueError(f'{where}: expected true or false, got {text!r}')
+    if isinstance(default, str):
+        # A range such as 'lo:hi'; the generator checks it.
+        return text
     if isinstance(default, int):
         try:
             return int(text)

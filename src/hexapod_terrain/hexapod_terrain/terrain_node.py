@@ -31,7 +31,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.node_tools import declare_params, Param, run_node
+from hexapod_msgs_py.node_tools import declare_params, Param, run_node, startup_parameter
 from hexapod_msgs_py.qos import latched_qos
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
@@ -77,7 +77,11 @@ class TerrainNode(Node):
         #: The terrain already loaded for a parameter change in progress (LoadMap's own).
         self._loaded: Terrain | None = None
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
-        self.publish(load_from_values(values))
+        with startup_parameter('start'):
+            Pose2D.parse(values['start']) if values['start'] else None
+        with startup_parameter('terrain'):
+            terrain = load_from_values(values)
+        self.publish(terrain)
 
     def publish(self, terrain: Terrain) -> None:
         """Make ``terrain`` current and publish its messages: one new stamp, a new walk epoch."""
