@@ -45,9 +45,10 @@ class StepLoopListener:
                                        gait_decision_from_msg),
                                       (names.STEP_OUTCOME_TOPIC, self.outcomes,
                                        step_outcome_from_msg)):
+            qos = qos_for_topic(topic)
+            qos.depth = max(qos.depth, 100)  # keep every stance, not only the latest
             probe.node.create_subscription(
-                DiagnosticArray, topic, lambda msg, s=store, c=convert: s.append(c(msg)),
-                qos_for_topic(topic))
+                DiagnosticArray, topic, lambda msg, s=store, c=convert: s.append(c(msg)), qos)
 
     def executed(self):
         """Return the executed outcomes, each once (a restarted node may replay history)."""

@@ -135,6 +135,9 @@ def test_learner_decides_drops_bad_input_and_obeys_services(ros_probe, ros_domai
         nan_msg = _with_value(leg_state_to_msg(_leg_state(model, state, step=3, stamp_ns=4_000)),
                               'R2', 'p', 'nan')
         states.publish(nan_msg)
+        # The state topics keep only the latest value: let the first arrive before the next.
+        assert wait_for(lambda: any('dropped a malformed leg state' in line
+                                    for line in learner.lines), ros_probe), learner.lines
         five_legs = leg_state_to_msg(_leg_state(model, state, step=3, stamp_ns=4_500))
         five_legs.status = [s for s in five_legs.status if s.name != 'L3']
         states.publish(five_legs)

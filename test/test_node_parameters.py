@@ -84,3 +84,11 @@ def test_terrain_refuses_a_start_off_the_map_and_a_goal_behind_the_start_or_nan(
             assert node.describe_parameter('seed').integer_range
         finally:
             node.destroy_node()
+
+
+def test_a_start_up_value_outside_the_range_names_the_parameter_and_the_reason(ros_domain):
+    from hexapod_msgs_py.node_tools import StartupError
+    from hexapod_sim.sim_node import SimNode
+    with private_node('probe', domain_id=ros_domain) as probe:
+        with pytest.raises(StartupError, match='stance_tolerance: 1000000000.0 is above the max'):
+            _node(probe, SimNode, backend='kinematic', stance_tolerance=1e9)

@@ -71,6 +71,7 @@ def declare_params(node: Any, params: Sequence[Param],
     """
     from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                     SetParametersResult)
+    from rclpy.exceptions import InvalidParameterValueException
 
     by_name = {p.name: p for p in params}
     for p in params:
@@ -86,7 +87,13 @@ def declare_params(node: Any, params: Sequence[Param],
             descriptor.integer_range = [IntegerRange(
                 from_value=int(p.minimum if p.minimum is not None else -2**62),
                 to_value=int(p.maximum if p.maximum is not None else 2**62), step=0)]
-        node.declare_parameter(p.name, p.default, descriptor)
+        try:
+            node.declare_parameter(p.name, p.default, descriptor)
+        except InvalidParameterValueException as error:
+            # rclpy checks the declared range itself: say why in this module's words.
+            override = getattr(node, '_parameter_overrides', {}).get(p.name)
+            reason = p.check(override.value) if override is not None else ''
+            raise StartupError(f'parameter {reason or f"{p.name}: {error}"}') from None
         reason = p.check(node.get_parameter(p.name).value)
         if reason:
             raise ValueError(f'parameter {reason}')

@@ -106,7 +106,11 @@ class WalkMonitor:
         for topic, callback in ((names.LEG_STATE_TOPIC, self._on_state),
                                 (names.GAIT_DECISION_TOPIC, self._on_decision),
                                 (names.STEP_OUTCOME_TOPIC, self._on_outcome)):
-            self.node.create_subscription(DiagnosticArray, topic, callback, qos_for_topic(topic))
+            # The publishers keep only the latest stance; the monitor logs every one, so its
+            # own queue must hold what arrives between two spins.
+            qos = qos_for_topic(topic)
+            qos.depth = max(qos.depth, 100)
+            self.node.create_subscription(DiagnosticArray, topic, callback, qos)
 
     def _convert(self, fn: Any, msg: Any) -> Any:
         try:
