@@ -20,6 +20,7 @@ from typing import Any, Callable
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
+from hexapod_planner.route import segment_from_extras, SegmentModels
 from hexapod_planner.stance_sync import StanceGate
 from .policy import best_by_heuristic, Decision
 
@@ -41,7 +42,13 @@ class DecisionLoop:
         self.learning = learning
         self.auto_decide = auto_decide
         self.log = log
+        #: The model of the current route segment (the straight walk's without a route).
         self.model: WalkingModel | None = None
+        # Routes: the step outcome names each stance's segment model (see the sim node).
+        self.segment_models: SegmentModels | None = None
+        self.segment: Any = None
+        #: The model the last decision was made in (a step may end a route segment).
+        self.decided_model: WalkingModel | None = None
         #: Stamp of the newest terrain received (the model's, or a refused one's).
         self.terrain_stamp_ns: int | None = None
         self.stance: LegState | None = None
@@ -68,7 +75,8 @@ class DecisionLoop:
         ``new_walk``: the terrain began a new walk epoch: the policy's per-walk state and the
         old walk's stance are dropped (the tables stay).
         """
-        self.model = model
+        self.segment_models = SegmentModels(model)
+        self.model = self.segment_models.model(self.segment)
         self.terrain_stamp_ns = terrain_stamp_ns
         self.last = None
         if new_walk:
@@ -101,6 +109,7 @@ class DecisionLoop:
         if len(stance.feet) != 6 or stance.body is None:
             self.log('error', f'leg state {stance.step} carries no stance (feet and body)')
             return []
+        self.model = self.segment_models.model(self.segment)
         try:
             self.state = self.model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
@@ -128,7 +137,12 @@ class DecisionLoop:
                 or executed != decision.action:
             return
         try:
-            self.policy.learn(self.model, decision.transition, self.state)
+            if self.decided_model is not None and self.decided_model is not self.model:
+                # The step ended a route segment: learn it in the model it was made in.
+                self.policy.learn(self.decided_model, decision.transition,
+                                  decision.transition.next_state)
+            else:
+                self.policy.learn(self.model, decision.transition, self.state)
         except InadmissibleAction as error:
             self.log('warning', f'could not learn from step {previous.step}: {error}')
 
@@ -153,11 +167,14 @@ class DecisionLoop:
             targets=self.model.feet_points(t.next_state), body_advance=t.advance,
             method=decision.method, margin=t.margin)
         self.last = (self.stance, self.state, decision)
+        self.decided_model = self.model
         self.decisions += 1
         return message, ''
 
     def on_outcome(self, outcome: StepOutcome) -> list[GaitDecision]:
         """Take note of what the undercarriage did; on a refusal decide again without that action."""  # noqa: E501 (one-line summary; shortening would reword it)
+        if 'next_step' in outcome.extras:
+            self.segment = segment_from_extras(outcome.extras)
         try:
             next_stamp = int(outcome.extras['next_stamp_ns'])
             terrain = int(outcome.extras['terrain_stamp_ns'])
