@@ -177,3 +177,41 @@ def test_sim_parameters_reloaded_or_changed_keep_the_stance_and_a_restart_resume
     assert walk.until(lambda: walk.ended(6)), walk.outcomes[-3:]
     assert [o for o in walk.outcomes if o.reason.startswith('reset: resumed stance 4')]
     assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
+
+
+def test_a_new_stamp_of_the_same_map_changes_nothing_and_an_added_mine_keeps_the_stance(walk):
+    from hexapod_terrain.grid import Mine
+    from hexapod_terrain.messages import terrain_to_msgs
+    assert walk.until(lambda: walk.ended(4))
+    topics = (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC, names.MARKERS_TOPIC)
+    publishers = [None, None, None]
+
+    def publish(terrain, stamp):
+        msgs = terrain_to_msgs(terrain, stamp_ns=stamp, epoch_ns=walk.terrain.stamp_ns)
+        for i, (msg, topic) in enumerate(zip(msgs, topics)):
+            if publishers[i] is None:
+                publishers[i] = walk.probe.node.create_publisher(type(msg), topic,
+                                                                 qos_for_topic(topic))
+            publishers[i].publish(msg)
+
+    real = walk.terrain.terrain
+    backend = walk.sim.backend
+    stamp = walk.terrain.stamp_ns + 10 ** 9
+    publish(real, stamp)
+    assert walk.until(lambda: walk.sim.assembler.stamp_ns == stamp)
+    walk.probe.spin_for(0.3)
+    assert walk.sim.backend is backend and walk.sim.step == 4
+    # A mine far ahead of the robot: more forbidden cells, the same walk, the same stance.
+    more = real.with_overrides()
+    more.mines = (*real.mines, Mine(real.goal_line_x() - 0.1, 0.1, 0.03))
+    more.mark_mines()
+    assert more.forbidden().sum() > real.forbidden().sum()
+    publish(more, stamp + 1)
+    assert walk.until(lambda: walk.sim.backend is not backend)
+    assert walk.until(lambda: any(o.reason == 'reset: stance 4 kept on the updated terrain'
+                                  for o in walk.outcomes))
+    assert walk.sim.step == 4
+    assert np.array_equal(walk.sim.model.terrain.forbidden(), more.forbidden())
+    assert walk.until(lambda: walk.planner.assembler.terrain.forbidden().sum()
+                      == more.forbidden().sum())
+    assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
