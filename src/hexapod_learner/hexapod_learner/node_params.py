@@ -13,7 +13,7 @@ from typing import Any
 from hexapod_msgs_py.node_tools import Param
 from hexapod_planner.model_params import MODEL_PARAMS
 from .config import LearnerConfig
-from .factory import POLICY_NAMES
+from .factory import ALIASES, POLICY_NAMES
 from .qlearning import Q_INIT_MODES
 
 #: Largest seed a ROS integer parameter passes to numpy; -1 = from the operating system.
@@ -26,7 +26,8 @@ _TEMPERATURE = {'minimum': 0.0, 'maximum': 1e3}
 
 #: Range or choices of every LearnerConfig parameter, by its dotted ROS name.
 LEARNER_LIMITS: dict[str, dict[str, Any]] = {
-    'method': {'choices': POLICY_NAMES},
+    # The canonical names, then their aliases (q3 = stochastic, ...).
+    'method': {'choices': (*POLICY_NAMES, *sorted(ALIASES))},
     'qlearning.alpha0': _RATE, 'qlearning.n0': _DECAY_CONSTANT, 'qlearning.gamma': _UNIT,
     'qlearning.temperature0': _TEMPERATURE, 'qlearning.temperature_min': _TEMPERATURE,
     'qlearning.temperature_decay': _RATE, 'qlearning.q_init': _Q_INIT, 'qlearning.seed': _SEED,
