@@ -69,7 +69,7 @@ from .frames import body_transform, stance_transforms, UrdfTree
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
-from .stance_keeper import changed_values, keep_stance, KeptStance, needs_rebuild, resume_stance
+from .stance_keeper import changed_values, choose_stance, needs_rebuild
 from .urdf import urdf_string
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -247,15 +247,9 @@ class SimNode(Node):
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
             options.update(on_frame=self._frame_writer(),
                            frame_interval=self.values['frame_interval'])
-        if was is not None:
-            kept = keep_stance(self.model, was[0][:2], was[1])
-        elif old is None:
-            kept = resume_stance(self.model, self.heard, self.assembler.epoch_ns)
-        else:
-            kept = KeptStance(None)
-        if self.values['follow_route'] and kept.state is not None:
-            # The route follower's segment models belong to the old backend.
-            kept = KeptStance(None, 'a walk along a route starts its route again')
+        kept = choose_stance(self.model, was=was, first_build=old is None, heard=self.heard,
+                             epoch_ns=self.assembler.epoch_ns,
+                             follow_route=self.values['follow_route'])
         try:
             self.backend = make_backend(self._backend_name, self.model, **options)
             self.backend.interlock.stance_tolerance = self.values['stance_tolerance']

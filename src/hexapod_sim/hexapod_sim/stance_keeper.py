@@ -72,3 +72,25 @@ def resume_stance(model: WalkingModel, leg_state: LegState | None,
     if epoch_ns is not None and leg_state.stamp_ns < epoch_ns:
         return KeptStance(None, 'the last stance heard belongs to an earlier walk')
     return keep_stance(model, leg_state.body[:2], leg_state.feet)
+
+
+def choose_stance(model: WalkingModel, *, was: tuple[Sequence[float], Sequence[Sequence[float]]]
+                  | None, first_build: bool, heard: LegState | None, epoch_ns: int | None,
+                  follow_route: bool = False) -> KeptStance:
+    """Return the stance a (re)built undercarriage starts in.
+
+    ``was``: the body position and feet of the backend being replaced when its stance is to be
+    kept (a parameter change, a map with more forbidden cells), else None.  ``first_build``:
+    the node has had no backend yet (it may be a restart: resume from ``heard``).  A walk
+    along a route always starts its route again (its segment models belong to the old
+    backend).
+    """
+    if was is not None:
+        kept = keep_stance(model, was[0][:2], was[1])
+    elif first_build:
+        kept = resume_stance(model, heard, epoch_ns)
+    else:
+        kept = KeptStance(None)
+    if follow_route and kept.state is not None:
+        return KeptStance(None, 'a walk along a route starts its route again')
+    return kept

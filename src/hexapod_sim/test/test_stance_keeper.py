@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from hexapod_msgs_py.domain import LegState
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.stance_keeper import changed_values, keep_stance, needs_rebuild, resume_stance
+from hexapod_sim.stance_keeper import (changed_values, choose_stance, keep_stance,
+                                       needs_rebuild, resume_stance)
 from sim_terrains import flat_terrain, mined_terrain
 
 
@@ -45,3 +46,17 @@ def test_a_restart_resumes_only_a_stance_of_the_current_walk():
     assert resume_stance(model, heard, 4_000).state == state
     assert resume_stance(model, heard, 6_000).state is None
     assert resume_stance(model, None, 4_000).state is None
+
+
+def test_choose_stance_keeps_resumes_or_starts_and_a_route_walk_starts_again():
+    model = WalkingModel(flat_terrain())
+    state = _walked(model, 2)
+    feet, pose = model.feet_points(state), model.body_pose(state)
+    was = ((pose.x, pose.y, 0.2), feet)
+    assert choose_stance(model, was=was, first_build=False, heard=None,
+                         epoch_ns=None).state == state
+    assert choose_stance(model, was=None, first_build=False, heard=None,
+                         epoch_ns=None).state is None
+    routed = choose_stance(model, was=was, first_build=False, heard=None, epoch_ns=None,
+                           follow_route=True)
+    assert routed.state is None and 'route' in routed.reason
