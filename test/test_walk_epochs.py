@@ -60,7 +60,7 @@ class Walk:
     def start_sim(self, **overrides):
         """Start a (new) sim node with the kinematic backend."""
         from hexapod_sim.sim_node import SimNode
-        return self.add(SimNode, backend='kinematic', **overrides)
+        return self.add(SimNode, **{'backend': 'kinematic', **overrides})
 
     def stop(self, node):
         """Remove a node from the graph."""

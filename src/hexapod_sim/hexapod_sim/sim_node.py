@@ -37,6 +37,7 @@ walk does not start.
 from __future__ import annotations
 
 from dataclasses import fields, replace
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -504,11 +505,17 @@ class SimNode(Node):
                   'terrain_stamp_ns': str(self.assembler.stamp_ns),
                   'walk_epoch_ns': str(self.assembler.epoch_ns),
                   **(self.follower.extras() if self.follower is not None else {})}
+        margin = outcome.margin
+        if not math.isfinite(margin):
+            # No support polygon (fewer than three feet in contact): the wire carries finite
+            # numbers only, so say it with the most negative margin the robot can have.
+            margin = -self.model.geometry.workspace_length
+            extras['margin_note'] = 'fewer than three feet in contact'
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,
             body_advance=outcome.body_advance, predicted_advance=outcome.predicted_advance,
-            margin=outcome.margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
+            margin=margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
             reached_goal=outcome.reached_goal, deadlock=outcome.deadlock, extras=extras)))
         if not executed_or_reset:
             return
