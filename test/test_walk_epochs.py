@@ -20,7 +20,7 @@ from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.grid import CellClass
 from rosenv import private_node
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 SPEC = 'minefield:length=3.0,density=4'
 
