@@ -31,11 +31,6 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     'qlearning.alpha0': _RATE, 'qlearning.n0': _DECAY_CONSTANT, 'qlearning.gamma': _UNIT,
     'qlearning.temperature0': _TEMPERATURE, 'qlearning.temperature_min': _TEMPERATURE,
     'qlearning.temperature_decay': _RATE, 'qlearning.q_init': _Q_INIT, 'qlearning.seed': _SEED,
-    'qlearning.q_init_mode': {'choices': Q_INIT_MODES},
-    'qlearning.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
-    'qlearning.temperature_schedule': {'choices': ('global', 'state')},
-    'stochastic.q_init_mode': {'choices': Q_INIT_MODES},
-    'stochastic.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
     'stochastic.alpha0': _RATE, 'stochastic.n0': _DECAY_CONSTANT, 'stochastic.gamma': _UNIT,
     # Explorations per stance: at least one, a few hundred at most (each costs a model walk).
     'stochastic.explorations': {'minimum': 1, 'maximum': 512},
@@ -51,6 +46,12 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     'oracle.horizon': {'minimum': 1, 'maximum': 64},
     'oracle.max_states': {'minimum': 1, 'maximum': 50_000_000},
     'random.seed': _SEED,
+    'qlearning.q_init_mode': {'choices': Q_INIT_MODES},
+    'stochastic.q_init_mode': {'choices': Q_INIT_MODES},
+    # The steady pace (m per step) a never-updated entry assumes after its first step.
+    'qlearning.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'stochastic.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'qlearning.temperature_schedule': {'choices': ('global', 'state')},
 }
 
 #: Parameters of the node itself.

@@ -281,6 +281,7 @@ def run(args: argparse.Namespace) -> int:
     if route is not None:
         summary['route'] = [[s.start.x, s.start.y, s.heading, s.length] for s in route.segments]
         summary['route_length'] = route.length
+    summary['heuristic_only_steps'] = _heuristic_only_steps(terrain, args.max_steps, route)
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)
@@ -484,6 +485,21 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
         write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
 
 
+def _heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None) -> int | None:
+    """Return the straight steps of a heuristic-only walk of the course (the walking model)."""
+    from hexapod_learner.episode import heuristic_steps
+    try:
+        if route is not None and len(route.segments) > 1:
+            from hexapod_learner.heuristic import HeuristicPolicy
+            from hexapod_learner.route_episode import run_route_episode
+            walked = run_route_episode(route, HeuristicPolicy(), terrain=terrain,
+                                       max_steps=max_steps)
+            return walked.steps if walked.reached_goal else None
+        return heuristic_steps(terrain, max_steps=max_steps)
+    except ValueError:  # a start the model cannot stand on: nothing to compare with
+        return None
+
+
 def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
     """Print the short summary of the walk."""
     outcome = ('reached the goal' if summary['reached_goal'] else
@@ -493,6 +509,9 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'{summary["forbidden_footholds"]} forbidden footholds, {summary["refused"]} refused '
             f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
             f'methods {summary["methods"]}')
+    if summary.get('heuristic_only_steps') is not None:
+        printer(f'steps: this walk {summary["steps"]}, a heuristic-only walk of the same course '
+                f'{summary["heuristic_only_steps"]} (walking model)')
     if report is not None:
         made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
                                   'walk.gif', 'tables.hexq', 'walk.mcap')
