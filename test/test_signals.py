@@ -47,7 +47,7 @@ def _alive(pid):
 def _start_launcher(tmp_path, domain, *args):
     log = open(tmp_path / 'launcher.log', 'w')
     command = [str(VENV_BIN / 'hexapod_launch'), '--backend', 'kinematic', '--terrain', TERRAIN,
-               '--report', str(tmp_path / 'report'), *args]
+               '--report', str(tmp_path / 'report'), '--no-record', *args]
     proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
                             stdin=subprocess.DEVNULL, env=ros_environment(domain))
     log.close()
@@ -162,7 +162,8 @@ def test_a_second_signal_does_not_cut_a_nodes_shutdown_short(tmp_path, ros_domai
 def test_a_bad_start_up_parameter_is_one_fatal_line_and_a_nonzero_exit(ros_domain):
     cases = [('hexapod_learner.learner_node', 'method:=bogus', 'parameter method'),
              ('hexapod_terrain.terrain_node', 'terrain:=/missing.yaml', 'parameter terrain'),
-             ('hexapod_terrain.terrain_node', 'goal_x:=nan', 'parameter goal_x'),
+             ('hexapod_terrain.terrain_node', 'goal_x:=nan', 'goal_x'),
+             ('hexapod_sim.sim_node', 'max_steps:=many', 'max_steps'),
              ('hexapod_sim.sim_node', 'backend:=warp', 'parameter backend')]
     for module, value, named in cases:
         done = subprocess.run([str(VENV_PYTHON), '-m', module, '--ros-args', '-p', value],

@@ -16,7 +16,7 @@ from hexapod_msgs_py import arguments
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
-from hexapod_terrain.limits import check_walk
+from hexapod_terrain.walk_bounds import check_walk
 from rosenv import VENV_BIN
 
 TERRAIN = 'flat:length=2'
@@ -68,10 +68,10 @@ EVALUATE = [
     (['--start', 'nan,0.6,0'], 'argument --start'),
     (['--start', '9,9,0'], 'lies outside the map'),
     (['--terrain', 'minefield:density=4', '--start', '1.0,0.6,2.0'],
-     'start heading 2 rad points away from the goal line'),
+     'lies behind or beside the start'),
     (['--terrain', 'flat:resolution=1e-5'], 'outside the accepted'),
     (['--terrain', 'minefield:density=1e7'], 'mines asked for'),
-    (['--goal-x', '0.1'], 'is not ahead of the start'),
+    (['--goal-x', '0.1'], 'lies behind or beside the start'),
 ]
 
 
@@ -91,7 +91,7 @@ TRAIN = [
     (['--goal-x', 'nan'], 'argument --goal-x: expected a finite number'),
     (['--out', '/proc/x'], 'cannot create the folder /proc/x'),
     (['--terrain', 'flat:length=1e6'], 'more than the 4,000,000'),
-    (['--start', '0.5,0.6,3.0'], 'points away from the goal line'),
+    (['--start', '0.5,0.6,3.0'], 'lies behind or beside the start'),
 ]
 
 
@@ -140,7 +140,7 @@ def test_launcher_refuses_bad_arguments(capsys, monkeypatch, tmp_path):
         (['--timeout', '-1'], 'argument --timeout: expected a number > 0'),
         (['--startup-timeout', '0'], 'argument --startup-timeout'),
         (['--hold', '-2'], 'argument --hold'),
-        (['--start', '1.0,0.6,2.0', '--terrain', 'minefield:density=4'], 'points away'),
+        (['--start', '1.0,0.6,2.0', '--terrain', 'minefield:density=4'], 'behind or beside'),
         (['--start', '9,9'], 'lies outside the map'),
     ]
     for argv, problem in cases:
@@ -185,10 +185,10 @@ def test_argument_types_accept_good_and_refuse_bad_values(tmp_path):
 @pytest.mark.parametrize('start,goal,problem', [
     (Pose2D(9.0, 9.0, 0.0), None, 'lies outside the map'),
     (Pose2D(-0.5, 0.6, 0.0), None, 'lies outside the map'),
-    (Pose2D(1.0, 0.6, 2.0), None, 'points away'),
-    (Pose2D(1.0, 0.6, -1.6), None, 'points away'),
-    (Pose2D(1.0, 0.6, 0.0), 0.5, 'not ahead of the start'),
-    (Pose2D(1.0, 0.6, 0.0), float('inf'), 'not finite'),
+    (Pose2D(1.0, 0.6, 2.0), None, 'behind or beside'),
+    (Pose2D(1.0, 0.6, -1.6), None, 'behind or beside'),
+    (Pose2D(1.0, 0.6, 0.0), 0.5, 'behind or beside'),
+    (Pose2D(1.0, 0.6, 0.0), float('inf'), 'not a finite x'),
     (Pose2D(float('nan'), 0.6, 0.0), None, 'not finite'),
 ])
 def test_check_walk_refuses_a_walk_that_cannot_reach_the_goal(start, goal, problem):

@@ -17,9 +17,14 @@ from typing import Any, Callable, Iterator, Sequence
 
 
 def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str, str]:
-    """Return ``env`` (default: os.environ) with localhost-only discovery unless already chosen."""
+    """Return ``env`` (default: os.environ) with localhost-only discovery unless already chosen.
+
+    An empty ``ROS_AUTOMATIC_DISCOVERY_RANGE`` counts as unset, as in ``hexapod_echo`` (rmw
+    itself treats an empty value as the default, which is not localhost-only).
+    """
     target = os.environ if env is None else env
-    target.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if not target.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip():
+        target['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     return target
 
 
@@ -170,8 +175,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
 
     ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
     and returns without starting ROS.  A node that cannot be built from its parameters
-    (ValueError or OSError from its constructor) logs one FATAL line with the reason and
-    returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
+    (ValueError, OSError or rclpy's ParameterException from its constructor) logs one FATAL
+    line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
     ``close``, ``destroy_node``, ``try_shutdown``) ignores further signals, and the exit
     code is 0.
     """
@@ -183,6 +188,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         print(node_help(name or 'node', description, params))
         return 0
     import rclpy
+    from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException
 
     default_discovery_environment()
@@ -193,7 +199,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     try:
         try:
             node = factory()
-        except (ValueError, OSError) as error:
+        except (ValueError, OSError, ParameterException) as error:
+            # ParameterException: rclpy refused a value outside the declared range or type.
             restore = hold_signals()
             reason = ' '.join(str(error).split()) or type(error).__name__
             rclpy.logging.get_logger(name or 'node').fatal(f'cannot start: {reason}')

@@ -80,6 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--pretrain-passes', type=non_negative_int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
+    parser.add_argument('--no-record', action='store_true',
+                        help='do not record the topics into <report>/walk.mcap')
     parser.add_argument('--timeout', type=positive_float, default=900.0,
                         help='wall-clock limit (s)')
     parser.add_argument('--hold', type=non_negative_float, default=0.0,
@@ -174,7 +176,8 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
     from hexapod_terrain.grid import Pose2D
-    from hexapod_terrain.limits import check_walk
+    from hexapod_learner.factory import canonical_name
+    from hexapod_terrain.walk_bounds import check_walk
     try:
         if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
             pretrain_config(params_file)
@@ -192,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
                     + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else [])),
         'planner': [],
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
-        'learner': [f'method:={args.method}', 'auto_decide:=false'],
+        'learner': [f'method:={canonical_name(args.method)}', 'auto_decide:=false'],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
                 f'gui:={"true" if args.gui else "false"}'],
     }
@@ -217,11 +220,14 @@ def run(args: argparse.Namespace) -> int:
     rclpy.init(context=context)
     code = EXIT_NOT_REACHED
     started_at = time.monotonic()
-    monitor = None
+    monitor = recorder = None
     try:
         monitor = WalkMonitor(log, printer, context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(monitor.node)
+        if report is not None and not args.no_record:
+            from .recording.recorder_node import attach_recorder
+            recorder = attach_recorder(executor, context, str(report / 'walk.mcap'))
         spinner = threading.Thread(target=_spin, args=(executor, context), daemon=True)
         spinner.start()
         for proc in processes:
@@ -240,6 +246,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         hold_stop_signals()
         exits = stop_all(processes)
+        if recorder is not None:
+            printer(f'hexapod_launch: {recorder.close()}')
         if monitor is not None:
             with monitor.lock:
                 monitor._show(log.close())
@@ -436,7 +444,8 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
             f'methods {summary["methods"]}')
     if report is not None:
         made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
-                                  'walk.gif', 'tables.hexq') if (report / name).exists()]
+                                  'walk.gif', 'tables.hexq', 'walk.mcap')
+                if (report / name).exists()]
         printer(f'report: {report}/ ({", ".join(made)})')
 
 
