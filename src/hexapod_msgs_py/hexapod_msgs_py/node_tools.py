@@ -176,9 +176,9 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
     and returns without starting ROS.  A node that cannot be built from its parameters
     (ValueError, OSError or rclpy's ParameterException from its constructor) logs one FATAL
-    line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
-    ``close``, ``destroy_node``, ``try_shutdown``) ignores further signals, and the exit
-    code is 0.
+    line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that
+    follows (the node's ``close``, ``destroy_node``, ``try_shutdown``) ignores further
+    signals, and the exit code is 0.
     """
     import sys
 
