@@ -104,6 +104,15 @@ def test_train_refuses_bad_arguments(capsys, argv, problem):
     assert problem in _one_error_line(stderr)
 
 
+def test_a_malformed_learner_config_is_one_line(capsys, tmp_path):
+    config = tmp_path / 'learner.yaml'
+    config.write_text('learner_node:\n  ros__parameters: [\n')
+    for main in (_train(), _evaluate()):
+        code, stderr = _run_main(main, ['--terrain', TERRAIN, '--config', str(config)], capsys)
+        assert code == 2
+        assert 'learner.yaml: not valid YAML at line 3' in _one_error_line(stderr)
+
+
 def test_train_refuses_a_table_that_is_a_folder_or_not_a_table(capsys, tmp_path):
     notes = tmp_path / 'corrupt.table'
     notes.write_text('my notes\n')

@@ -140,8 +140,13 @@ def load_learner_config(path: str | Path, *, node: str = 'learner_node') -> Lear
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text()) or {}
-    except (OSError, yaml.YAMLError) as error:
+    except (OSError, UnicodeDecodeError) as error:
         raise ValueError(f'{path}: cannot read learner parameters: {error}') from None
+    except yaml.YAMLError as error:
+        # PyYAML's message spans lines and quotes the file: one line, saying where.
+        mark = getattr(error, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise ValueError(f'{path}: not valid YAML{where}') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: expected a mapping')
     for name in (node, '/**'):
