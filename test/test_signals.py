@@ -83,9 +83,12 @@ def test_sigterm_of_the_launcher_stops_the_nodes_and_writes_the_report(tmp_path,
     children = _wait_for_line(proc, tmp_path, 'holding the graph up')
     assert len(children) == 4
     proc.send_signal(signal.SIGTERM)
+    _wait_for_line(proc, tmp_path, 'interrupted (SIGTERM), stopping the nodes')
+    # A second signal (a Ctrl-C after the kill) must not cut the shutdown short.
+    proc.send_signal(signal.SIGINT)
     assert proc.wait(40) == 143
     output = (tmp_path / 'launcher.log').read_text()
-    assert 'interrupted (SIGTERM), stopping the nodes' in output
+    assert 'SIGINT ignored, already stopping the nodes' in output
     assert 'Traceback' not in output
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
     assert summary['exit_code'] == 143 and summary['reached_goal']

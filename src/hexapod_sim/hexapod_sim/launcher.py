@@ -240,6 +240,7 @@ def run(args: argparse.Namespace) -> int:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
     except KeyboardInterrupt as stop:
+        hold_stop_signals()  # at once: a second signal must not cut the shutdown short
         code = getattr(stop, 'code', EXIT_INTERRUPTED)
         printer(f'hexapod_launch: interrupted ({getattr(stop, "signal_name", "SIGINT")}), '
                 'stopping the nodes')
