@@ -37,7 +37,7 @@ from typing import Any, Callable, Sequence
 
 from hexapod_msgs_py.node_tools import default_discovery_environment
 from .launcher import default_params_file, NODES
-from .processes import NodeProcess, stop_all
+from .processes import die_with_parent, NodeProcess, stop_all
 
 #: Topics of the baseline echo (not part of the workspace's wire table).
 PING_TOPIC = '/graph_bench/ping'
@@ -253,7 +253,7 @@ def _start_with_args(proc: NodeProcess, args: Sequence[str]) -> None:
     proc.process = subprocess.Popen(
         [sys.executable, '-u', '-m', proc.module, *args], stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=proc.env,
-        start_new_session=True)
+        start_new_session=True, preexec_fn=die_with_parent())
 
 
 def bench_decisions(probe: Probe, env: dict[str, str], *, terrain_spec: str, seed: int,
