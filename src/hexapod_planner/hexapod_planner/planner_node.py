@@ -9,7 +9,9 @@ Routes (issue 11): when a terrain arrives the node plans the route from its star
 its goal line (:func:`hexapod_planner.route.plan_route`) and latches it on
 ``/hexapod/route`` (an empty Path and an error log when no route exists, before any walk
 starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
-goal line at the goal pose's x.
+goal line at the goal pose's x.  While the simulator follows a route, each stance's step
+outcome names its segment's walking model (extras ``segment*``); the leg state of that
+stance is computed with that model.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import WalkingModel
 from .model_params import model_from_values, MODEL_PARAMS
-from .route import NoRouteError, plan_route, Route
+from .route import NoRouteError, plan_route, Route, segment_from_extras, SegmentModels
 from .stance_sync import Stance, StanceGate, StanceSync
 
 PARAMS = MODEL_PARAMS
@@ -75,6 +77,9 @@ class PlannerNode(Node):
         self.gate = StanceGate()
         self.model: WalkingModel | None = None
         self.pending: Stance | None = None
+        self.segment_models: SegmentModels | None = None
+        #: Stance stamp -> the route segment its outcome named (None: the straight walk).
+        self.segment_of_stamp: dict[int, Any] = {}
         self.assembler.subscribe(self, self._on_terrain)
         self.create_subscription(PoseArray, names.FOOTHOLDS_TOPIC, self._on_footholds,
                                  qos_for_topic(names.FOOTHOLDS_TOPIC))
@@ -163,6 +168,7 @@ class PlannerNode(Node):
         if self.assembler.terrain is None:
             return
         self.model = model_from_values(self.assembler.terrain, self.values)
+        self.segment_models = SegmentModels(self.model)
         self.get_logger().info(f'walking model ready: {len(self.model.actions)} stable actions')
         if self.pending is not None:
             self._publish(self.pending)
@@ -182,7 +188,8 @@ class PlannerNode(Node):
 
     def _on_outcome(self, msg: DiagnosticArray) -> None:
         try:
-            stance = stance_from_outcome(step_outcome_from_msg(msg))
+            outcome = step_outcome_from_msg(msg)
+            stance = stance_from_outcome(outcome)
             if stance is not None:
                 self._fresh(stance[2], 'step outcome extras.next_stamp_ns')
         except ValueError as error:
@@ -193,6 +200,9 @@ class PlannerNode(Node):
         step, body, stamp, terrain_stamp = stance
         if terrain_stamp is not None:
             self.gate.note(stamp, terrain_stamp)
+        if len(self.segment_of_stamp) > 64:
+            self.segment_of_stamp.clear()
+        self.segment_of_stamp[stamp] = segment_from_extras(outcome.extras)
         self._add('body', stamp, body)
         self._add('step', stamp, step)
 
@@ -206,8 +216,9 @@ class PlannerNode(Node):
         status = self.gate.status(stance.stamp_ns, self.assembler.stamp_ns)
         if self.model is None or status == 'wait':
             return  # published once the terrain it was made on is in
+        model = self.segment_models.model(self.segment_of_stamp.get(stance.stamp_ns))
         try:
-            state = self.model.state_from_feet(stance.body[:2], stance.feet)
+            state = model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
             if status == 'older':
                 self.get_logger().info(f'stance {stance.step} was made on an older terrain; '
@@ -215,11 +226,11 @@ class PlannerNode(Node):
             else:
                 self.get_logger().error(f'stance {stance.step} does not fit the model: {error}')
             return
-        p, r = self.model.leg_state(state)
+        p, r = model.leg_state(state)
         self.leg_state_pub.publish(leg_state_to_msg(LegState(
             step=stance.step, stamp_ns=stance.stamp_ns, p=p, r=r, feet=stance.feet,
             body=stance.body)))
-        actions = [(t.action, t.advance) for t in self.model.evaluate_all(state)]
+        actions = [(t.action, t.advance) for t in model.evaluate_all(state)]
         self.actions_pub.publish(admissible_actions_to_msg(stance.step, stance.stamp_ns, actions))
 
 
