@@ -190,7 +190,8 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
     from hexapod_terrain.grid import Pose2D
-    from hexapod_terrain.limits import check_walk
+    from hexapod_learner.factory import canonical_name
+    from hexapod_terrain.walk_bounds import check_walk
     try:
         if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
             pretrain_config(params_file)
@@ -208,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
                     + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else [])),
         'planner': [],
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
-        'learner': [f'method:={args.method}', 'auto_decide:=false'],
+        'learner': [f'method:={canonical_name(args.method)}', 'auto_decide:=false'],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
                 f'gui:={"true" if args.gui else "false"}',
                 f'follow_route:={"false" if args.straight else "true"}'],
@@ -259,6 +260,7 @@ def run(args: argparse.Namespace) -> int:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
     except KeyboardInterrupt as stop:
+        hold_stop_signals()  # at once: a second signal must not cut the shutdown short
         code = getattr(stop, 'code', EXIT_INTERRUPTED)
         printer(f'hexapod_launch: interrupted ({getattr(stop, "signal_name", "SIGINT")}), '
                 'stopping the nodes')
