@@ -121,7 +121,7 @@ class RouteConfig:
     directions: tuple[tuple[int, int], ...] = ((1, 0), (3, 1), (2, 1), (1, 1), (1, 2), (0, 1),
                                                (3, -1), (2, -1), (1, -1), (1, -2), (0, -1))
     #: Longest distance between two footholds along a foot track that a step may bridge.
-    max_gap: float = 0.16
+    max_gap: float = 0.30
     #: Cost of one turn, in metres of walking.
     turn_cost: float = 0.4
     #: Cost of each radian turned, in metres of walking.
@@ -135,6 +135,10 @@ class RouteConfig:
     time_limit: float = 5.0
     #: Most greedy steps per metre of segment (a guard; a step advances a few centimetres).
     steps_per_metre: int = 200
+    #: Search budget handed to the turn planner (``budget`` of ``plan_turn``): a turn the
+    #: planner does not find within it counts as impossible here, which keeps a hopeless
+    #: turn from eating the planning time (the walk itself plans turns with the default).
+    turn_budget: int = 300
 
     def __post_init__(self) -> None:
         """Reject values that cannot plan anything."""
@@ -531,7 +535,7 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
             body = Pose2D(pose.x, pose.y, pose.yaw)
             try:
                 turn_planner(terrain, geometry, body, model.feet_points(state), heading,
-                             footholds=footholds)
+                             footholds=footholds, budget=lattice.config.turn_budget)
             except ValueError as error:
                 previous = runs[index - 1][-1][0] if index else 0
                 lattice.removed_turns.add((previous, h, i, j))

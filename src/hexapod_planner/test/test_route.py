@@ -18,12 +18,12 @@ from hexapod_terrain.grid import CellClass, Pose2D, Terrain
 GEOMETRY = Geometry()
 
 
-def accept_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None):
+def accept_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None, **options):
     """Stand in for plan_turn: every turn is possible (the turn planner is tested apart)."""
     return []
 
 
-def refuse_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None):
+def refuse_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None, **options):
     """Stand in for plan_turn: no turn is possible."""
     raise ValueError('test double: no turn')
 

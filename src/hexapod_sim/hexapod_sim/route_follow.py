@@ -15,7 +15,6 @@ import math
 from typing import Any, Callable
 
 from hexapod_planner.route import next_segment_model, Route, segment_extras
-from hexapod_terrain.grid import Pose2D
 from .backends import Backend
 from .outcome import SimOutcome
 
@@ -93,8 +92,7 @@ class RouteFollower:
         state = backend.model_state()
         body, feet = backend.body_pose, backend.feet
         if state is not None:
-            snapped = model.body_pose(state)
-            body, feet = Pose2D(snapped.x, snapped.y, body.yaw), model.feet_points(state)
+            body, feet = model.body_pose(state), model.feet_points(state)
         try:
             plan = self.turn_planner(model.terrain, model.geometry, body, feet, heading,
                                      footholds=model.footholds)

@@ -467,6 +467,8 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
 
 #: Where the mixed course's stretches end, as fractions of its length (6 m: 2.0, 2.8, 4.4 m).
 MIXED_SECTION_ENDS = (1 / 3, 7 / 15, 11 / 15)
+#: Where the mixed course's blocked patch starts, as a fraction of its length (6 m: 4.8 m).
+MIXED_BLOCK_AT = 0.8
 
 
 @_register('mixed')
@@ -475,6 +477,7 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
                  mine_radius: float = 0.04, feature_density: float = 6.0,
                  radius_min: float = 0.04, radius_max: float = 0.08, depth: float = 0.10,
                  rubble: float = 0.5, height: float = 0.05, passable: bool = True,
+                 block_length: float = 0.5, block_offset: float = 0.2,
                  length: float = 6.0, width: float = DEFAULT_WIDTH,
                  resolution: float = DEFAULT_RESOLUTION, seed: int = DEFAULT_SEED) -> Terrain:
     """Return the default course, basic to complex: flat, rough, denser and denser mines, rubble.
@@ -482,10 +485,15 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
     Stretches (6 m course): flat 0-2.0 m (start at 0.45 m); rough ground from 2.0 m on
     (``amplitude`` faded in over 0.3 m); mines 2.8-4.4 m with density rising linearly from
     ``mine_density_min`` to ``mine_density_max`` per m^2; holes and rubble from 4.4 m to the
-    goal band (``feature_density`` per m^2); the goal line 0.45 m before the end.
+    goal band (``feature_density`` per m^2); the goal line 0.45 m before the end.  Late in the
+    rubble stretch (from :data:`MIXED_BLOCK_AT` of the length) a solid patch of mines
+    ``block_length`` long covers the width from ``block_offset`` left of the start line: the
+    left feet cannot pass it on the straight line, so the robot must turn and walk round it
+    (a route; ``block_length=0`` leaves the course straight-passable).
     """
     _non_negative(mine_density_min=mine_density_min, mine_density_max=mine_density_max,
-                  feature_density=feature_density, depth=depth, height=height)
+                  feature_density=feature_density, depth=depth, height=height,
+                  block_length=block_length, block_offset=block_offset)
     _positive(mine_radius=mine_radius, radius_min=radius_min, radius_max=radius_max)
     if radius_max < radius_min:
         raise ValueError(f'radius_max ({radius_max}) must be >= radius_min ({radius_min})')
@@ -519,10 +527,21 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
     _place_holes_and_rubble(canvas, placer, count=count, x_range=rubble_range,
                             radius_min=radius_min, radius_max=radius_max, depth=depth,
                             rubble=rubble, height=height)
+    features = placer.summary()
+    blocked = None
+    if block_length > 0:
+        # Last, so that no feature placed after it is judged by the straight tracks it blocks.
+        x0 = round(MIXED_BLOCK_AT * length / resolution) * resolution
+        x1 = min(x0 + block_length, goal - GOAL_BAND - resolution)
+        inside = ((canvas.x >= x0) & (canvas.x <= x1)
+                  & (canvas.y >= canvas.start.y + block_offset))
+        terrain.classes[inside] = CellClass.MINE
+        terrain.elevation[inside] = canvas.ground[inside] if canvas.ground is not None else 0.0
+        blocked = [round(x0, 6), round(x1, 6), round(canvas.start.y + block_offset, 6)]
     sections = [('flat', 0.0, flat_end), ('rough', flat_end, rough_end),
                 ('minefield', rough_end, mines_end), ('rubble_and_holes', mines_end, goal),
                 ('finish', goal, terrain.size_m[0])]
-    return _finish(canvas, mines=mines, features=placer.summary(),
+    return _finish(canvas, mines=mines, features=features, blocked_stretch=blocked,
                    sections=[{'name': name, 'x': [round(a, 6), round(b, 6)]}
                              for name, a, b in sections])
 
