@@ -159,3 +159,13 @@ def test_segment_geometry():
     assert route.segment_of(1.0, 2.4) == 1 and route.segment_of(0.3, 0.0) == 0
     with pytest.raises(ValueError, match='at least one segment'):
         Route(())
+
+
+def test_the_default_course_needs_a_turn():
+    from hexapod_terrain.files import default_terrain_path, load_terrain
+    terrain = load_terrain(default_terrain_path())
+    _, reached = greedy_walk(WalkingModel(terrain, GEOMETRY))
+    assert not reached  # the blocked stretch stops the straight walk
+    route = plan_route(terrain, GEOMETRY, turn_planner=accept_turn)
+    assert route.turns
+    assert_valid_route(terrain, route, terrain.start_pose())

@@ -8,7 +8,7 @@ negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196
 elevation_image: mixed_course_elevation.png
-elevation_scale: 2.4767920682966332e-06
+elevation_scale: 2.7563423770983995e-06
 elevation_offset: -0.11460240185260773
 class_image: mixed_course_classes.png
 mines:
@@ -29,9 +29,11 @@ metadata:
   generator: mixed
   params: {amplitude: 0.02, correlation: 0.15, mine_density_min: 2.0, mine_density_max: 8.0, mine_radius: 0.04,
     feature_density: 6.0, radius_min: 0.04, radius_max: 0.08, depth: 0.1, rubble: 0.5, height: 0.05,
-    passable: true, length: 6.0, width: 1.2, resolution: 0.02, seed: 7}
+    passable: true, block_length: 0.5, block_offset: 0.2, length: 6.0, width: 1.2, resolution: 0.02,
+    seed: 7}
   mines: {placed: 10, redrawn: 4, dropped: 0}
   features: {placed: 8, redrawn: 2, dropped: 0}
+  blocked_stretch: [4.8, 5.3, 0.81]
   sections:
   - name: flat
     x: [0.0, 2.0]
