@@ -28,6 +28,7 @@ setup(
         'console_scripts': [
             'planner_node = hexapod_planner.planner_node:main',
             'hexapod_model_bench = hexapod_planner.bench:main',
+            'hexapod_route_bench = hexapod_planner.route_bench:main',
         ],
     },
 )
