@@ -85,10 +85,22 @@ class TerrainComplexity:
         return {model.origin_index + k: float(v) for k, v in enumerate(values)}
 
     def __call__(self, model: WalkingModel, state: WalkState) -> float:
-        """Return the complexity ahead of ``state``'s body, 0 to 1."""
+        """Return the complexity ahead of ``state``'s body, 0 to 1.
+
+        On a route segment (a model with a stop and a ``continuation``) the region ahead
+        follows the route: within ``ahead`` of the segment's end it is the stretch left of
+        the segment plus the next segment's start, and the harder of the two counts.
+        """
         memo = self._memo.get(model)
         if memo is None:
             memo = self._memo[model] = self._profile(model)
+        if getattr(model, 'continuation', None) is not None and model.stop_index is not None:
+            left = (model.stop_index - state.body) * model.step_size
+            if left < self.ahead:
+                key = ('route', state.body)
+                if key not in memo:
+                    memo[key] = self._along_route(model, state, left)
+                return memo[key]
         value = memo.get(state.body)
         if value is None:
             from hexapod_terrain.complexity import terrain_complexity
@@ -96,6 +108,18 @@ class TerrainComplexity:
             value = memo[state.body] = terrain_complexity(
                 model.terrain, model.body_pose(state), **self._region(model))
         return value
+
+    def _along_route(self, model: WalkingModel, state: WalkState, left: float) -> float:
+        """Return the complexity of the rest of a segment and of the start of the next."""
+        from hexapod_terrain.complexity import terrain_complexity
+
+        region = self._region(model)
+        resolution = model.step_size
+        here = terrain_complexity(model.terrain, model.body_pose(state),
+                                  **{**region, 'ahead': max(left, resolution)})
+        there = terrain_complexity(model.terrain, model.continuation,
+                                   **{**region, 'ahead': max(self.ahead - left, resolution)})
+        return max(here, there)
 
 
 class ComposedPolicy:

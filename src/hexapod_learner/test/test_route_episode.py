@@ -58,3 +58,28 @@ def test_evaluate_reports_no_route_and_routes():
     band, field = rows
     assert not band['reached_goal'] and band['end_reason'].startswith('no route')
     assert field['reached_goal'] and field['route_turns'] >= 1 and field['route_ratio'] > 1
+
+
+def test_complexity_looks_ahead_along_the_route():
+    import math
+
+    from hexapod_learner.composed import TerrainComplexity
+    from hexapod_planner.route import Route, segment_model, Segment
+    from hexapod_terrain.grid import CellClass, mark_disc, Pose2D
+
+    terrain = generate('flat:length=4,width=3')
+    start = terrain.start_pose()
+    end_x = start.x + 1.0
+    # Rubble only where the route turns to: ahead-left of the first segment's end.
+    for k in range(1, 8):
+        mark_disc(terrain, end_x + 0.08 * k, start.y + 0.08 * k + 0.3, 0.05, CellClass.OBSTACLE)
+    route = Route((Segment(start, 1.0), Segment(Pose2D(end_x, start.y, math.pi / 4), 1.0)),
+                  goal_x=terrain.goal_line_x())
+    on_route = segment_model(terrain, Geometry(), route, 0)
+    straight = segment_model(terrain, Geometry(), Route((Segment(start, 1.0),)), 0)
+    near_end = on_route.initial_state()
+    near_end = type(near_end)(on_route.stop_index - 10, near_end.feet)
+    measure = TerrainComplexity()
+    assert measure(on_route, near_end) > measure(straight, near_end)
+    far = type(near_end)(on_route.origin_index, near_end.feet)
+    assert measure(on_route, far) == measure(straight, far)

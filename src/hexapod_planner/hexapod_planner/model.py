@@ -115,13 +115,16 @@ class WalkingModel:
                  reward_exponent: float = 1.0, discretisation: Discretisation | None = None,
                  start: Pose2D | None = None, goal_x: float | None = None,
                  cache_size: int = 500_000, stop_distance: float | None = None,
-                 footholds: FootholdMap | None = None) -> None:
+                 footholds: FootholdMap | None = None,
+                 continuation: Pose2D | None = None) -> None:
         """Sample every leg's footholds along its track from the start pose.
 
         ``stop_distance`` (m along the heading, default None: walk to the goal line) makes the
         model end at that distance from the start pose: the goal is the body reaching it and
         no step shifts the body past it (one straight segment of a route).  ``footholds``
         shares a foothold map of the same terrain and geometry between models.
+        ``continuation`` is where a route goes on after the stop (the next segment's start
+        pose), for measures that look ahead along the route; the model itself ignores it.
         """
         self.terrain = terrain
         self.geometry = geometry or Geometry()
@@ -142,6 +145,7 @@ class WalkingModel:
                                       or footholds.geometry != self.geometry):
             raise ValueError('footholds: built for another terrain or geometry')
         self.footholds = footholds or FootholdMap(terrain, self.geometry)
+        self.continuation = continuation
         g, ds = self.geometry, self.step_size
         self.actions: tuple[int, ...] = stable_actions(self.geometry)
         self._swing = {a: swing_legs(a) for a in self.actions}

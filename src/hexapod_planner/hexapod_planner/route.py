@@ -197,7 +197,16 @@ def segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int
     return WalkingModel(terrain, geometry, start=segment.start,
                         goal_x=route.goal_x if route.goal_x is not None else None,
                         stop_distance=None if last else segment.length,
-                        footholds=footholds, **options)
+                        footholds=footholds, continuation=_continuation(route, index),
+                        **options)
+
+
+def _continuation(route: Route, index: int) -> Pose2D | None:
+    """Return where the route goes on after segment ``index``: its end, the next heading."""
+    if route.is_last(index):
+        return None
+    end = route.segments[index].end
+    return Pose2D(end.x, end.y, route.segments[index + 1].heading)
 
 
 def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int,
@@ -219,34 +228,44 @@ def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index
                  + (end.y - body.y) * math.sin(segment.heading))
         stop = max(0.0, round(along / terrain.resolution) * terrain.resolution)
     return WalkingModel(terrain, geometry, start=start, goal_x=route.goal_x, stop_distance=stop,
-                        footholds=footholds, **options)
+                        footholds=footholds, continuation=_continuation(route, index),
+                        **options)
 
 
-#: Keys of a step outcome's extras that describe the walking model of the current segment.
-SEGMENT_KEYS = ('segment', 'segment_x', 'segment_y', 'segment_yaw', 'segment_stop')
+#: Keys of a step outcome's extras that describe the walking model of the current segment
+#: (``segment_next_yaw``: the heading after the segment's end, '' on the last segment).
+SEGMENT_KEYS = ('segment', 'segment_x', 'segment_y', 'segment_yaw', 'segment_stop',
+                'segment_next_yaw')
+
+#: A segment named by step-outcome extras: (index, start pose, stop distance, next heading).
+SegmentInfo = tuple[int, Pose2D, 'float | None', 'float | None']
 
 
 def segment_extras(index: int, model: WalkingModel) -> dict[str, str]:
-    """Return the extras that let another node rebuild ``model`` (see segment_model_from)."""
+    """Return the extras that let another node rebuild ``model`` (segment_from_extras)."""
     stop = '' if model.stop_distance is None else repr(model.stop_distance)
+    following = '' if model.continuation is None else repr(model.continuation.yaw)
     return {'segment': str(index), 'segment_x': repr(model.start.x),
             'segment_y': repr(model.start.y), 'segment_yaw': repr(model.start.yaw),
-            'segment_stop': stop}
+            'segment_stop': stop, 'segment_next_yaw': following}
 
 
-def segment_from_extras(extras: dict) -> tuple[int, Pose2D, float | None] | None:
-    """Return ``(index, start, stop)`` from step-outcome extras, or None when they name none."""
+def segment_from_extras(extras: dict) -> SegmentInfo | None:
+    """Return the segment step-outcome extras name, or None when they name none."""
     try:
         index = int(extras['segment'])
         start = Pose2D(float(extras['segment_x']), float(extras['segment_y']),
                        float(extras['segment_yaw']))
         stop = float(extras['segment_stop']) if extras['segment_stop'] else None
+        following = (float(extras['segment_next_yaw']) if extras.get('segment_next_yaw')
+                     else None)
     except (KeyError, ValueError):
         return None
-    if not all(math.isfinite(v) for v in (start.x, start.y, start.yaw)) or index < 0 or (
+    numbers = [start.x, start.y, start.yaw] + ([] if following is None else [following])
+    if not all(math.isfinite(v) for v in numbers) or index < 0 or (
             stop is not None and not (math.isfinite(stop) and stop >= 0)):
         return None
-    return index, start, stop
+    return index, start, stop, following
 
 
 class SegmentModels:
@@ -257,20 +276,24 @@ class SegmentModels:
         self.base = base
         self._models: dict[tuple, WalkingModel] = {}
 
-    def model(self, segment: tuple[int, Pose2D, float | None] | None) -> WalkingModel:
+    def model(self, segment: SegmentInfo | None) -> WalkingModel:
         """Return the model of a segment from :func:`segment_from_extras` (None: the base)."""
         if segment is None:
             return self.base
-        _, start, stop = segment
-        key = (start, stop)
+        _, start, stop, following = segment
+        key = (start, stop, following)
         if key not in self._models:
             if len(self._models) > 64:
                 self._models.clear()
             base = self.base
+            continuation = None
+            if stop is not None and following is not None:
+                continuation = Pose2D(start.x + math.cos(start.yaw) * stop,
+                                      start.y + math.sin(start.yaw) * stop, following)
             self._models[key] = WalkingModel(
                 base.terrain, base.geometry, reward_exponent=base.reward_exponent,
                 discretisation=base.discretisation, start=start, goal_x=base.goal_x,
-                stop_distance=stop, footholds=base.footholds)
+                stop_distance=stop, footholds=base.footholds, continuation=continuation)
         return self._models[key]
 
 
