@@ -38,7 +38,7 @@ from .config import LearnerConfig
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .node_params import NODE_PARAMS, PARAMS
 from .policy import best_by_heuristic, Decision
-from .tables import TableError
+from .tables import check_table_file, TableError
 
 
 class LearnerNode(Node):
@@ -61,6 +61,7 @@ class LearnerNode(Node):
         self.executed: dict[int, int] = {}
         self.save_allowed = True
         self.decisions = 0
+        self.get_logger().info(self._startup_line())
         # Routes: the step outcome names each stance's segment model (see the sim node).
         self.segment_models: SegmentModels | None = None
         self.segment: Any = None
@@ -93,11 +94,21 @@ class LearnerNode(Node):
             config = self._learner_config(values)
             if any(k in changes for k in MODEL_KEYS):
                 load_geometry(values['geometry_file'])
+            if config.table and config.table != self.config.table:
+                # Checked like at start: an existing file that is not our table is refused.
+                known = self.model is not None
+                check_table_file(config.table,
+                                 discretisation=self.model.discretisation if known else None,
+                                 actions=self.model.actions if known else None)
         except ValueError as error:
             return str(error)
         self.values = values
         if config != self.config:
+            new_table = config.table != self.config.table
             self._apply_config(config)
+            if new_table:
+                self.save_allowed = True
+                self._load_table()
         if any(k in changes for k in MODEL_KEYS):
             self._rebuild_model()
         elif changes.get('auto_decide') and self.last is None and self.state is not None:
@@ -118,6 +129,24 @@ class LearnerNode(Node):
         self.policy, self.config = policy, config
         self.last = None
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
+
+    def _startup_line(self) -> str:
+        """Return the start-up log line: the method, learning, and where the tables come from."""
+        path = self.config.table
+        tables = hasattr(self.policy, 'tables')
+        if not tables:
+            source = 'no tables (the method needs none)'
+        elif not path:
+            source = 'tables start empty (no table file set, nothing will be saved)'
+        elif Path(path).exists():
+            source = f'tables from {path} (loaded once the terrain is in)'
+        else:
+            source = f'tables start empty ({path} does not exist yet; saved there on shutdown)'
+        return (f'decision method {self.policy.name}, learning '
+                f'{"on" if self.config.learning else "off"}; {source}')
+
+    def _table_entries(self) -> int:
+        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -310,6 +339,9 @@ class LearnerNode(Node):
         reason = self.save()
         if reason:
             self.get_logger().error(reason)
+        else:
+            self.get_logger().info(f'saved {self._table_entries()} table entries to '
+                                   f'{self.config.table} on shutdown')
 
 
 def main(args: Sequence[str] | None = None) -> int:
