@@ -362,7 +362,7 @@ class _Lattice:
         u = np.arange(u_lo, u_hi + 1) * res
         px = self.start.x + e[0] * s[None, :] + n[0] * u[:, None]
         py = self.start.y + e[1] * s[None, :] + n[1] * u[:, None]
-        valid = self.footholds.points_ok(px, py)
+        valid = self._cell_ok(px, py)
         if self.lateral_cells:
             # A foot may land up to lateral_reach beside its nominal line.
             valid = ndimage.maximum_filter1d(valid.astype(np.uint8), 2 * self.lateral_cells + 1,
@@ -387,6 +387,20 @@ class _Lattice:
             stance_worst = np.maximum(stance_worst, runs[..., :stance_len].max(axis=-1))
             empty += (runs > 0).mean(axis=-1) / 2
         return worst <= self.max_run, stance_worst <= self.max_run, empty
+
+    def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return the foothold test of the cell under each point (centre-of-cell answer).
+
+        The corridor is a pre-filter; the walking-model check that follows uses the exact
+        test at each foot, so the cheaper per-cell answer (computed once per map) does here.
+        """
+        terrain = self.terrain
+        gc, gr = terrain.world_to_grid(x, y)
+        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
+        inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+        result = np.zeros(np.shape(x), dtype=bool)
+        result[inside] = self.footholds.ok[row[inside], col[inside]]
+        return result
 
     # -- the graph ------------------------------------------------------------------------
     def node(self, h: int, i: int, j: int) -> int:
