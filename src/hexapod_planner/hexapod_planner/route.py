@@ -243,11 +243,12 @@ SegmentInfo = tuple[int, Pose2D, 'float | None', 'float | None']
 
 def segment_extras(index: int, model: WalkingModel) -> dict[str, str]:
     """Return the extras that let another node rebuild ``model`` (segment_from_extras)."""
-    stop = '' if model.stop_distance is None else repr(model.stop_distance)
-    following = '' if model.continuation is None else repr(model.continuation.yaw)
-    return {'segment': str(index), 'segment_x': repr(model.start.x),
-            'segment_y': repr(model.start.y), 'segment_yaw': repr(model.start.yaw),
-            'segment_stop': stop, 'segment_next_yaw': following}
+    stop = '' if model.stop_distance is None else repr(float(model.stop_distance))
+    following = '' if model.continuation is None else repr(float(model.continuation.yaw))
+    return {'segment': str(index), 'segment_x': repr(float(model.start.x)),
+            'segment_y': repr(float(model.start.y)),
+            'segment_yaw': repr(float(model.start.yaw)), 'segment_stop': stop,
+            'segment_next_yaw': following}
 
 
 def segment_from_extras(extras: dict) -> SegmentInfo | None:

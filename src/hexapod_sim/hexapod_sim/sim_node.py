@@ -277,7 +277,7 @@ class SimNode(Node):
         steps = sum(len(t[2]) for t in follower.turns[turns:])
         margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
         extras = {**outcome.extras, 'turn_steps': str(steps),
-                  'turn_min_margin': repr(min(margins)) if margins else ''}
+                  'turn_min_margin': repr(float(min(margins))) if margins else ''}
         if not ok:
             self.finished = follower.failure
             self.get_logger().error(f'route stopped: {follower.failure}')

@@ -86,14 +86,15 @@ class StepLog:
             s.distance += outcome.body_advance
             s.min_margin = min(s.min_margin, outcome.margin)
             s.forbidden_footholds += int(outcome.forbidden_contact)
-            if outcome.extras.get('turn_steps'):
+            turn = _turn_of(outcome)
+            if turn is not None:
                 s.turns += 1
-                s.turn_steps += int(outcome.extras['turn_steps'])
-                if outcome.extras.get('turn_min_margin'):
-                    s.turn_min_margin = min(s.turn_min_margin,
-                                            float(outcome.extras['turn_min_margin']))
-            if outcome.extras.get('segment'):
-                s.segment = int(outcome.extras['segment'])
+                s.turn_steps += turn['steps']
+                if turn['min_margin'] is not None:
+                    s.turn_min_margin = min(s.turn_min_margin, turn['min_margin'])
+            segment = _number(outcome.extras.get('segment'), int)
+            if segment is not None:
+                s.segment = segment
         else:
             s.refused += 1
         self.outcomes.append(outcome)
@@ -141,23 +142,35 @@ class StepLog:
             'reward': float(outcome.extras.get('reward', outcome.body_advance)),
             'margin': outcome.margin,
         }
-        if outcome.extras.get('segment'):
+        after = _number(outcome.extras.get('segment'), int)
+        if after is not None:
             # Routes: the segment the step was walked on; a step that ended a segment is
             # followed by the turn into the next one (its steps in the record).
-            after = int(outcome.extras['segment'])
-            turned = bool(outcome.extras.get('turn_steps')) and outcome.executed
-            record['segment'] = after - 1 if turned and after > 0 else after
-            if turned:
-                record['turn'] = {'into_segment': after,
-                                  'steps': int(outcome.extras['turn_steps']),
-                                  'min_margin': (float(outcome.extras['turn_min_margin'])
-                                                 if outcome.extras.get('turn_min_margin')
-                                                 else None)}
+            turn = _turn_of(outcome) if outcome.executed else None
+            record['segment'] = after - 1 if turn is not None and after > 0 else after
+            if turn is not None:
+                record['turn'] = {'into_segment': after, **turn}
         self.records.append(record)
         if self.stream is not None:
             self.stream.write(json.dumps(record) + '\n')
             self.stream.flush()
         return record
+
+
+def _number(text: Any, kind: type) -> Any:
+    """Return ``text`` as a number of ``kind``, or None when it is missing or not one."""
+    try:
+        return kind(text) if text not in (None, '') else None
+    except (TypeError, ValueError):
+        return None
+
+
+def _turn_of(outcome: StepOutcome) -> dict[str, Any] | None:
+    """Return the turn a step outcome reports (steps, smallest margin), or None."""
+    steps = _number(outcome.extras.get('turn_steps'), int)
+    if steps is None:
+        return None
+    return {'steps': steps, 'min_margin': _number(outcome.extras.get('turn_min_margin'), float)}
 
 
 def read_log(path: str | Path) -> list[dict[str, Any]]:
