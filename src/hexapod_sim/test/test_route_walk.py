@@ -49,3 +49,29 @@ def test_the_route_crosses_the_blocked_field_safely(field):
         for _, steps, turn in log.turns:
             assert steps and len(turn) == len(steps)
             assert min(o.margin for o in turn) >= geometry.stability_margin - 1e-9
+
+
+def test_step_log_gives_each_step_its_segment_and_turn():
+    from hexapod_msgs_py.domain import GaitDecision, StepOutcome
+    from hexapod_sim.walk_log import StepLog
+
+    feet = tuple((0.1 * leg, 0.0, 0.0) for leg in range(6))
+    log = StepLog()
+    records = []
+    for step, extras in enumerate(({'segment': '0'},
+                                   {'segment': '1', 'turn_steps': '4',
+                                    'turn_min_margin': '0.041'},
+                                   {'segment': '1', 'turn_steps': 'garbage'})):
+        log.add_decision(GaitDecision(step=step, stamp_ns=step, lift=(True, False) * 3,
+                                      targets=feet, body_advance=0.1, method='heuristic',
+                                      margin=0.04))
+        records += log.add_outcome(StepOutcome(
+            step=step, stamp_ns=step, executed=True, reason='', body_advance=0.1,
+            predicted_advance=0.1, margin=0.04, feet=feet, extras=extras))
+    records += log.close()
+    assert [r['segment'] for r in records] == [0, 0, 1]
+    assert 'turn' not in records[0] and 'turn' not in records[2]
+    assert records[1]['turn'] == {'into_segment': 1, 'steps': 4, 'min_margin': 0.041}
+    summary = log.summary.as_dict()
+    assert (summary['turns'], summary['turn_steps'], summary['segment']) == (1, 4, 1)
+    assert summary['turn_min_margin'] == pytest.approx(0.041)
