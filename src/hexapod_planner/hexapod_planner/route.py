@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 import time
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 from scipy import ndimage
@@ -337,6 +337,13 @@ class _Lattice:
         self.reach_cells = int(math.ceil(reach / res))
         self.max_run = max(0, int(math.floor(config.max_gap / res + 1e-9)) - 1)
         self.lateral_cells = int(math.floor(geometry.lateral_reach / res + 1e-9))
+        # Each leg's workspace along the track in samples, right legs then left legs.
+        sides: dict[bool, list[tuple[int, int]]] = {False: [], True: []}
+        for leg in range(NUM_LEGS):
+            back, front = geometry.workspace(leg)
+            sides[geometry.side(leg) > 0].append((int(math.ceil(back / res - 1e-9)),
+                                                  int(math.floor(front / res + 1e-9))))
+        self.workspace_cells = sides
         self.track_cells = geometry.foot_y / res
         self.footholds = footholds
         self.removed_steps: set[tuple[int, int, int]] = set()
@@ -376,18 +383,21 @@ class _Lattice:
         s0 = np.rint(s_node).astype(int) - self.reach_cells - s_lo
         cols = s0[..., None] + offsets  # (ni, nj, window)
         worst = np.zeros(s_node.shape, dtype=int)
-        stance_worst = np.zeros(s_node.shape, dtype=int)
+        stance = np.ones(s_node.shape, dtype=bool)
         empty = np.zeros(s_node.shape)
-        stance_len = 2 * self.reach_cells + 1
+        centre = np.rint(s_node).astype(int) - s_lo
         for side in (-1.0, 1.0):
             rows = np.rint(u_node + side * self.track_cells).astype(int) - u_lo
             runs = run[rows[..., None], cols]
             # A run that began before the window counts only from the window's start.
             runs = np.minimum(runs, offsets + 1)
             worst = np.maximum(worst, runs.max(axis=-1))
-            stance_worst = np.maximum(stance_worst, runs[..., :stance_len].max(axis=-1))
             empty += (runs > 0).mean(axis=-1) / 2
-        return worst <= self.max_run, stance_worst <= self.max_run, empty
+            # A stance here: every leg of this side has a foothold in its workspace (the
+            # interval [back, front] is not one run of non-footholds).
+            for back, front in self.workspace_cells[side > 0]:
+                stance &= run[rows, centre + front] < front - back + 1
+        return worst <= self.max_run, stance, empty
 
     def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return the foothold test of the cell under each point (centre-of-cell answer).
@@ -445,7 +455,11 @@ class _Lattice:
             for g in range(hs):
                 if g == h:
                     continue
+                # The feet stand on footholds at every heading the body sweeps through: the
+                # straight-walk stance of each lattice heading between the two must exist.
                 both = self._windows[h][1] & self._windows[g][1]
+                for k in self._between(h, g):
+                    both = both & self._windows[k][1]
                 for (rh, rg, ri, rj) in self.removed_turns:
                     if (rh, rg) == (h, g):
                         both[ri - self.i_range[0], rj - self.j_range[0]] = False
@@ -478,6 +492,16 @@ class _Lattice:
             path.append(self.unpack(k))
             k = pred[k]
         return path[::-1], float(dist[sink])
+
+    def _between(self, h: int, g: int) -> list[int]:
+        """Return the lattice headings strictly between h and g, the short way round."""
+        turn = _wrap(self.headings[g] - self.headings[h])
+        inside = []
+        for k, heading in enumerate(self.headings):
+            part = _wrap(heading - self.headings[h])
+            if k not in (h, g) and (0 < part < turn or turn < part < 0):
+                inside.append(k)
+        return inside
 
     def farthest_reached(self) -> float:
         """Return the largest body x the last search reached."""
@@ -597,9 +621,14 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
             return None, f'segment {index}: {error}'
         max_steps = int(lattice.config.steps_per_metre * (length + 1.0))
         state, reached = greedy_walk(model, state, max_steps=max_steps)
+        walked = model.body_distance(state)
+        step = lattice.step_lengths[h]
+        if not reached and not last and walked > 0 and length - walked < step / 2:
+            # Stuck just short of a turn point: end the segment where the walk stands (the
+            # next segment and its turn start from there).
+            segment = Segment(segment.start, walked)
+            reached = True
         if not reached:
-            walked = model.body_distance(state)
-            step = lattice.step_lengths[h]
             # Remove the lattice steps around where the walk stuck (steps leave run[0..-2]).
             if len(run) < 2:
                 lattice.removed_turns.add((runs[index - 1][-1][0] if index else 0, h, i, j))
@@ -613,9 +642,3 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
         end_pose = model.body_pose(state)
         pose = Pose2D(end_pose.x, end_pose.y, heading)
     return Route(tuple(segments), goal_x=goal_x), ''
-
-
-def route_feet_problems(terrain: Terrain, route: Route, footholds: FootholdMap,
-                        points: Sequence[tuple[float, float]]) -> list[str]:
-    """Return why any of ``points`` is not a foothold ('' entries dropped), for reports."""
-    return [why for why in (footholds.why_not(x, y) for x, y in points) if why]
