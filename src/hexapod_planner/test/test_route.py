@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -168,4 +169,17 @@ def test_the_default_course_needs_a_turn():
     assert not reached  # the blocked stretch stops the straight walk
     route = plan_route(terrain, GEOMETRY, turn_planner=accept_turn)
     assert route.turns
+    assert_valid_route(terrain, route, terrain.start_pose())
+
+
+@pytest.mark.slow
+@settings(max_examples=6, deadline=None)
+@given(seed=st.integers(min_value=0, max_value=10_000))
+def test_any_planned_route_is_valid_against_the_map(seed):
+    terrain = generate(f'dense_minefield:seed={seed}')
+    try:
+        route = plan_route(terrain, GEOMETRY, turn_planner=accept_turn)
+    except NoRouteError as error:
+        assert str(error).startswith('no route')
+        return
     assert_valid_route(terrain, route, terrain.start_pose())
