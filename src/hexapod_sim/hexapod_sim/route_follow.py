@@ -41,6 +41,7 @@ class RouteFollower:
         #: Why following stopped ('' while it goes on).
         self.failure = ''
         self._heading = backend.model.start.yaw
+        self._pivot = backend.body_pose
 
     @property
     def last(self) -> bool:
@@ -73,26 +74,38 @@ class RouteFollower:
         backend = self.backend
         # Turn where the planned heading changes (the measured yaw of a physics backend
         # wanders by a fraction of a degree, which is no reason to turn).
-        if _angle(segment.heading, self._heading) > 1e-6 and not self._turn(index):
-            return False
-        self._heading = segment.heading
         model = backend.model
+        # The next model starts where the model says the body is: after a turn, the centre
+        # the turn was planned about (its final feet are that model's initial stance); at
+        # the start, the start pose; else the body snapped to the current model.
+        origin = model.start if index == 0 else self._snapped()[0]
+        if _angle(segment.heading, self._heading) > 1e-6:
+            if not self._turn(index):
+                return False
+            origin = self._pivot
+        self._heading = segment.heading
         backend.set_model(next_segment_model(model.terrain, model.geometry, self.route, index,
-                                             backend.body_pose, footholds=model.footholds,
+                                             origin, footholds=model.footholds,
                                              reward_exponent=model.reward_exponent,
                                              discretisation=model.discretisation))
         self.segment = index
         return True
+
+    def _snapped(self) -> tuple[Any, Any]:
+        """Return the body pose and feet of the current stance snapped to the model."""
+        backend, model = self.backend, self.backend.model
+        state = backend.model_state()
+        if state is None:
+            return backend.body_pose, backend.feet
+        return model.body_pose(state), model.feet_points(state)
 
     def _turn(self, index: int) -> bool:
         backend, model = self.backend, self.backend.model
         heading = self.route.segments[index].heading
         # Plan from the model's stance (measured feet snapped to their footholds): a physics
         # backend's feet slip by millimetres, which must not void the turn.
-        state = backend.model_state()
-        body, feet = backend.body_pose, backend.feet
-        if state is not None:
-            body, feet = model.body_pose(state), model.feet_points(state)
+        body, feet = self._snapped()
+        self._pivot = body
         try:
             plan = self.turn_planner(model.terrain, model.geometry, body, feet, heading,
                                      footholds=model.footholds)
