@@ -30,6 +30,7 @@ walk does not start.
 from __future__ import annotations
 
 from dataclasses import fields, replace
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -286,7 +287,12 @@ class SimNode(Node):
         self.get_logger().info(f'segment {follower.segment} of the route: turned in {steps} '
                                'steps')
         goal, deadlock, more = self.backend._goal_and_deadlock()
-        return replace(outcome, reached_goal=goal, deadlock=deadlock,
+        # The outcome now describes the stance after the turn: its margin is the smaller of
+        # the step's (when physics measured one) and the turned stance's static margin.
+        margin = self.backend._static_margin()
+        if math.isfinite(outcome.margin):
+            margin = min(margin, outcome.margin)
+        return replace(outcome, reached_goal=goal, deadlock=deadlock, margin=margin,
                        feet=tuple(self.backend.feet), extras={**extras, **more})
 
     def _frame_writer(self) -> Any:
