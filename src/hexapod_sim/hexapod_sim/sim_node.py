@@ -429,10 +429,14 @@ class SimNode(Node):
                   'reward': repr(reward), 'walk_ended': self.finished,
                   **(self.follower.extras() if self.follower is not None else {})}
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
+        # Physics reports -inf when fewer than three feet touch: say so with the static margin
+        # of the feet (a finite number the wire accepts), never crash on it.
+        margin = outcome.margin if math.isfinite(outcome.margin) else min(
+            self.backend._static_margin(), 0.0)
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,
             body_advance=outcome.body_advance, predicted_advance=outcome.predicted_advance,
-            margin=outcome.margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
+            margin=margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
             reached_goal=outcome.reached_goal, deadlock=outcome.deadlock, extras=extras)))
         if not executed_or_reset:
             return

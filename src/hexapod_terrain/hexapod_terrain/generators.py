@@ -503,8 +503,8 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
     (``amplitude`` faded in over 0.3 m); mines 2.8-4.4 m with density rising linearly from
     ``mine_density_min`` to ``mine_density_max`` per m^2; holes and rubble from 4.4 m to the
     goal band (``feature_density`` per m^2); the goal line 0.45 m before the end.  Late in the
-    rubble stretch (from :data:`MIXED_BLOCK_AT` of the length) a solid obstacle ``height``
-    high and ``block_length`` long covers the width from ``block_offset`` left of the start
+    rubble stretch (from :data:`MIXED_BLOCK_AT` of the length) an unsurveyed strip (UNKNOWN,
+    forbidden) ``block_length`` long covers the width from ``block_offset`` left of the start
     line: the left feet cannot pass it on the straight line, so the robot must turn and walk
     round it (a route; ``block_length=0`` leaves the course straight-passable).
     """
@@ -552,9 +552,8 @@ def mixed_course(*, amplitude: float = 0.02, correlation: float = 0.15,
         x1 = min(x0 + block_length, goal - GOAL_BAND - resolution)
         inside = ((canvas.x >= x0) & (canvas.x <= x1)
                   & (canvas.y >= canvas.start.y + block_offset))
-        ground = terrain.elevation.copy() if canvas.ground is None else canvas.ground
-        terrain.classes[inside] = CellClass.OBSTACLE
-        terrain.elevation[inside] = ground[inside] + np.float32(height)
+        # Unsurveyed ground: forbidden like a mine, flat, so no swing path can clip it.
+        terrain.classes[inside] = CellClass.UNKNOWN
         blocked = [round(x0, 6), round(x1, 6), round(canvas.start.y + block_offset, 6)]
     sections = [('flat', 0.0, flat_end), ('rough', flat_end, rough_end),
                 ('minefield', rough_end, mines_end), ('rubble_and_holes', mines_end, goal),

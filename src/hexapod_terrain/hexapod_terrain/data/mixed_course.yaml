@@ -8,7 +8,7 @@ negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196
 elevation_image: mixed_course_elevation.png
-elevation_scale: 2.2820243302840994e-06
+elevation_scale: 2.120788240902046e-06
 elevation_offset: -0.08351796865463257
 class_image: mixed_course_classes.png
 mines:
