@@ -50,7 +50,7 @@ from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
 from hexapod_msgs_py.domain import GaitDecision, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import Route, Segment
@@ -124,7 +124,7 @@ class SimNode(Node):
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
                                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
-                                                   qos_for_topic(names.FOOTHOLDS_TOPIC))
+                                                   publisher_qos(names.FOOTHOLDS_TOPIC))
         self.odom_pub = self.create_publisher(Odometry, names.ODOM_TOPIC,
                                               qos_for_topic(names.ODOM_TOPIC))
         self.joints_pub = self.create_publisher(JointState, names.JOINT_STATES_TOPIC,
@@ -341,7 +341,8 @@ class SimNode(Node):
     def _plan_trajectory(self, decision: GaitDecision) -> JointTrajectoryPlan:
         """Return the joint trajectory of a decision from the current stance."""
         lift_height = self.values['lift_height']
-        plan = step_plan(self.model, decision, feet=self.backend.feet,
+        # The backend's model: on a route, the current segment's.
+        plan = step_plan(self.backend.model, decision, feet=self.backend.feet,
                          body=self.backend.body_position, yaw=self.backend.body_rpy[2],
                          lift_height=None if lift_height < 0 else lift_height,
                          lift_fraction=self.values['lift_fraction'])
