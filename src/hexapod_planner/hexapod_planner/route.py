@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 import time
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 from scipy import ndimage
@@ -121,7 +121,7 @@ class RouteConfig:
     directions: tuple[tuple[int, int], ...] = ((1, 0), (3, 1), (2, 1), (1, 1), (1, 2), (0, 1),
                                                (3, -1), (2, -1), (1, -1), (1, -2), (0, -1))
     #: Longest distance between two footholds along a foot track that a step may bridge.
-    max_gap: float = 0.16
+    max_gap: float = 0.30
     #: Cost of one turn, in metres of walking.
     turn_cost: float = 0.4
     #: Cost of each radian turned, in metres of walking.
@@ -135,6 +135,10 @@ class RouteConfig:
     time_limit: float = 5.0
     #: Most greedy steps per metre of segment (a guard; a step advances a few centimetres).
     steps_per_metre: int = 200
+    #: Search budget handed to the turn planner (``budget`` of ``plan_turn``): a turn the
+    #: planner does not find within it counts as impossible here, which keeps a hopeless
+    #: turn from eating the planning time (the walk itself plans turns with the default).
+    turn_budget: int = 300
 
     def __post_init__(self) -> None:
         """Reject values that cannot plan anything."""
@@ -193,7 +197,16 @@ def segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int
     return WalkingModel(terrain, geometry, start=segment.start,
                         goal_x=route.goal_x if route.goal_x is not None else None,
                         stop_distance=None if last else segment.length,
-                        footholds=footholds, **options)
+                        footholds=footholds, continuation=_continuation(route, index),
+                        **options)
+
+
+def _continuation(route: Route, index: int) -> Pose2D | None:
+    """Return where the route goes on after segment ``index``: its end, the next heading."""
+    if route.is_last(index):
+        return None
+    end = route.segments[index].end
+    return Pose2D(end.x, end.y, route.segments[index + 1].heading)
 
 
 def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int,
@@ -215,34 +228,45 @@ def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index
                  + (end.y - body.y) * math.sin(segment.heading))
         stop = max(0.0, round(along / terrain.resolution) * terrain.resolution)
     return WalkingModel(terrain, geometry, start=start, goal_x=route.goal_x, stop_distance=stop,
-                        footholds=footholds, **options)
+                        footholds=footholds, continuation=_continuation(route, index),
+                        **options)
 
 
-#: Keys of a step outcome's extras that describe the walking model of the current segment.
-SEGMENT_KEYS = ('segment', 'segment_x', 'segment_y', 'segment_yaw', 'segment_stop')
+#: Keys of a step outcome's extras that describe the walking model of the current segment
+#: (``segment_next_yaw``: the heading after the segment's end, '' on the last segment).
+SEGMENT_KEYS = ('segment', 'segment_x', 'segment_y', 'segment_yaw', 'segment_stop',
+                'segment_next_yaw')
+
+#: A segment named by step-outcome extras: (index, start pose, stop distance, next heading).
+SegmentInfo = tuple[int, Pose2D, 'float | None', 'float | None']
 
 
 def segment_extras(index: int, model: WalkingModel) -> dict[str, str]:
-    """Return the extras that let another node rebuild ``model`` (see segment_model_from)."""
-    stop = '' if model.stop_distance is None else repr(model.stop_distance)
-    return {'segment': str(index), 'segment_x': repr(model.start.x),
-            'segment_y': repr(model.start.y), 'segment_yaw': repr(model.start.yaw),
-            'segment_stop': stop}
+    """Return the extras that let another node rebuild ``model`` (segment_from_extras)."""
+    stop = '' if model.stop_distance is None else repr(float(model.stop_distance))
+    following = '' if model.continuation is None else repr(float(model.continuation.yaw))
+    return {'segment': str(index), 'segment_x': repr(float(model.start.x)),
+            'segment_y': repr(float(model.start.y)),
+            'segment_yaw': repr(float(model.start.yaw)), 'segment_stop': stop,
+            'segment_next_yaw': following}
 
 
-def segment_from_extras(extras: dict) -> tuple[int, Pose2D, float | None] | None:
-    """Return ``(index, start, stop)`` from step-outcome extras, or None when they name none."""
+def segment_from_extras(extras: dict) -> SegmentInfo | None:
+    """Return the segment step-outcome extras name, or None when they name none."""
     try:
         index = int(extras['segment'])
         start = Pose2D(float(extras['segment_x']), float(extras['segment_y']),
                        float(extras['segment_yaw']))
         stop = float(extras['segment_stop']) if extras['segment_stop'] else None
+        following = (float(extras['segment_next_yaw']) if extras.get('segment_next_yaw')
+                     else None)
     except (KeyError, ValueError):
         return None
-    if not all(math.isfinite(v) for v in (start.x, start.y, start.yaw)) or index < 0 or (
+    numbers = [start.x, start.y, start.yaw] + ([] if following is None else [following])
+    if not all(math.isfinite(v) for v in numbers) or index < 0 or (
             stop is not None and not (math.isfinite(stop) and stop >= 0)):
         return None
-    return index, start, stop
+    return index, start, stop, following
 
 
 class SegmentModels:
@@ -253,20 +277,24 @@ class SegmentModels:
         self.base = base
         self._models: dict[tuple, WalkingModel] = {}
 
-    def model(self, segment: tuple[int, Pose2D, float | None] | None) -> WalkingModel:
+    def model(self, segment: SegmentInfo | None) -> WalkingModel:
         """Return the model of a segment from :func:`segment_from_extras` (None: the base)."""
         if segment is None:
             return self.base
-        _, start, stop = segment
-        key = (start, stop)
+        _, start, stop, following = segment
+        key = (start, stop, following)
         if key not in self._models:
             if len(self._models) > 64:
                 self._models.clear()
             base = self.base
+            continuation = None
+            if stop is not None and following is not None:
+                continuation = Pose2D(start.x + math.cos(start.yaw) * stop,
+                                      start.y + math.sin(start.yaw) * stop, following)
             self._models[key] = WalkingModel(
                 base.terrain, base.geometry, reward_exponent=base.reward_exponent,
                 discretisation=base.discretisation, start=start, goal_x=base.goal_x,
-                stop_distance=stop, footholds=base.footholds)
+                stop_distance=stop, footholds=base.footholds, continuation=continuation)
         return self._models[key]
 
 
@@ -309,6 +337,13 @@ class _Lattice:
         self.reach_cells = int(math.ceil(reach / res))
         self.max_run = max(0, int(math.floor(config.max_gap / res + 1e-9)) - 1)
         self.lateral_cells = int(math.floor(geometry.lateral_reach / res + 1e-9))
+        # Each leg's workspace along the track in samples, right legs then left legs.
+        sides: dict[bool, list[tuple[int, int]]] = {False: [], True: []}
+        for leg in range(NUM_LEGS):
+            back, front = geometry.workspace(leg)
+            sides[geometry.side(leg) > 0].append((int(math.ceil(back / res - 1e-9)),
+                                                  int(math.floor(front / res + 1e-9))))
+        self.workspace_cells = sides
         self.track_cells = geometry.foot_y / res
         self.footholds = footholds
         self.removed_steps: set[tuple[int, int, int]] = set()
@@ -335,7 +370,7 @@ class _Lattice:
         u = np.arange(u_lo, u_hi + 1) * res
         px = self.start.x + e[0] * s[None, :] + n[0] * u[:, None]
         py = self.start.y + e[1] * s[None, :] + n[1] * u[:, None]
-        valid = self.footholds.points_ok(px, py)
+        valid = self._cell_ok(px, py)
         if self.lateral_cells:
             # A foot may land up to lateral_reach beside its nominal line.
             valid = ndimage.maximum_filter1d(valid.astype(np.uint8), 2 * self.lateral_cells + 1,
@@ -348,18 +383,35 @@ class _Lattice:
         s0 = np.rint(s_node).astype(int) - self.reach_cells - s_lo
         cols = s0[..., None] + offsets  # (ni, nj, window)
         worst = np.zeros(s_node.shape, dtype=int)
-        stance_worst = np.zeros(s_node.shape, dtype=int)
+        stance = np.ones(s_node.shape, dtype=bool)
         empty = np.zeros(s_node.shape)
-        stance_len = 2 * self.reach_cells + 1
+        centre = np.rint(s_node).astype(int) - s_lo
         for side in (-1.0, 1.0):
             rows = np.rint(u_node + side * self.track_cells).astype(int) - u_lo
             runs = run[rows[..., None], cols]
             # A run that began before the window counts only from the window's start.
             runs = np.minimum(runs, offsets + 1)
             worst = np.maximum(worst, runs.max(axis=-1))
-            stance_worst = np.maximum(stance_worst, runs[..., :stance_len].max(axis=-1))
             empty += (runs > 0).mean(axis=-1) / 2
-        return worst <= self.max_run, stance_worst <= self.max_run, empty
+            # A stance here: every leg of this side has a foothold in its workspace (the
+            # interval [back, front] is not one run of non-footholds).
+            for back, front in self.workspace_cells[side > 0]:
+                stance &= run[rows, centre + front] < front - back + 1
+        return worst <= self.max_run, stance, empty
+
+    def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return the foothold test of the cell under each point (centre-of-cell answer).
+
+        The corridor is a pre-filter; the walking-model check that follows uses the exact
+        test at each foot, so the cheaper per-cell answer (computed once per map) does here.
+        """
+        terrain = self.terrain
+        gc, gr = terrain.world_to_grid(x, y)
+        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
+        inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+        result = np.zeros(np.shape(x), dtype=bool)
+        result[inside] = self.footholds.ok[row[inside], col[inside]]
+        return result
 
     # -- the graph ------------------------------------------------------------------------
     def node(self, h: int, i: int, j: int) -> int:
@@ -403,7 +455,11 @@ class _Lattice:
             for g in range(hs):
                 if g == h:
                     continue
+                # The feet stand on footholds at every heading the body sweeps through: the
+                # straight-walk stance of each lattice heading between the two must exist.
                 both = self._windows[h][1] & self._windows[g][1]
+                for k in self._between(h, g):
+                    both = both & self._windows[k][1]
                 for (rh, rg, ri, rj) in self.removed_turns:
                     if (rh, rg) == (h, g):
                         both[ri - self.i_range[0], rj - self.j_range[0]] = False
@@ -436,6 +492,16 @@ class _Lattice:
             path.append(self.unpack(k))
             k = pred[k]
         return path[::-1], float(dist[sink])
+
+    def _between(self, h: int, g: int) -> list[int]:
+        """Return the lattice headings strictly between h and g, the short way round."""
+        turn = _wrap(self.headings[g] - self.headings[h])
+        inside = []
+        for k, heading in enumerate(self.headings):
+            part = _wrap(heading - self.headings[h])
+            if k not in (h, g) and (0 < part < turn or turn < part < 0):
+                inside.append(k)
+        return inside
 
     def farthest_reached(self) -> float:
         """Return the largest body x the last search reached."""
@@ -531,7 +597,7 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
             body = Pose2D(pose.x, pose.y, pose.yaw)
             try:
                 turn_planner(terrain, geometry, body, model.feet_points(state), heading,
-                             footholds=footholds)
+                             footholds=footholds, budget=lattice.config.turn_budget)
             except ValueError as error:
                 previous = runs[index - 1][-1][0] if index else 0
                 lattice.removed_turns.add((previous, h, i, j))
@@ -555,9 +621,14 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
             return None, f'segment {index}: {error}'
         max_steps = int(lattice.config.steps_per_metre * (length + 1.0))
         state, reached = greedy_walk(model, state, max_steps=max_steps)
+        walked = model.body_distance(state)
+        step = lattice.step_lengths[h]
+        if not reached and not last and walked > 0 and length - walked < step / 2:
+            # Stuck just short of a turn point: end the segment where the walk stands (the
+            # next segment and its turn start from there).
+            segment = Segment(segment.start, walked)
+            reached = True
         if not reached:
-            walked = model.body_distance(state)
-            step = lattice.step_lengths[h]
             # Remove the lattice steps around where the walk stuck (steps leave run[0..-2]).
             if len(run) < 2:
                 lattice.removed_turns.add((runs[index - 1][-1][0] if index else 0, h, i, j))
@@ -571,9 +642,3 @@ def _check(terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
         end_pose = model.body_pose(state)
         pose = Pose2D(end_pose.x, end_pose.y, heading)
     return Route(tuple(segments), goal_x=goal_x), ''
-
-
-def route_feet_problems(terrain: Terrain, route: Route, footholds: FootholdMap,
-                        points: Sequence[tuple[float, float]]) -> list[str]:
-    """Return why any of ``points`` is not a foothold ('' entries dropped), for reports."""
-    return [why for why in (footholds.why_not(x, y) for x, y in points) if why]
