@@ -32,6 +32,7 @@ setup(
             'hexapod_sim_bench = hexapod_sim.bench:main',
             'hexapod_launch = hexapod_sim.launcher:main',
             'hexapod_graph_bench = hexapod_sim.graph_bench:main',
+            'hexapod_turn_bench = hexapod_sim.turn_bench:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',
             'hexapod_bag_render = hexapod_sim.recording.render:main',
         ],

@@ -41,6 +41,10 @@ MARGIN_SAMPLE_ANGLE = math.radians(1.0)
 MARGIN_SAMPLE_DISTANCE = 0.005
 #: Numerical slack on the workspace and margin tests, metres.
 TOLERANCE = 1e-9
+#: Default largest body rotation of one turn step, radians.  The 2-D workspace allows about
+#: 25 degrees; in PyBullet the stance feet slip by about 9 mm over such a step and 7 mm
+#: over 20 degrees (turn_bench), for no more steps in a quarter turn.
+MAX_ROTATION = math.radians(20.0)
 #: How far a start foot may lie outside its turn workspace, metres: a measured stance
 #: (physics) is a few millimetres off the model's, as the interlock allows.
 START_TOLERANCE = 0.01
@@ -158,7 +162,7 @@ class _TurnPlanner:
 
     def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
                  feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
-                 max_steps: int, budget: int) -> None:
+                 max_steps: int, budget: int, max_rotation: float) -> None:
         self.terrain = terrain
         self.geometry = geometry
         self.body = body
@@ -169,6 +173,7 @@ class _TurnPlanner:
         self.amount = abs(self.total)
         self.max_steps = max_steps
         self.budget = budget
+        self.max_rotation = max_rotation
         self.expanded = 0
         self.failure = ''
         self._landings: dict[tuple, Point3 | None] = {}
@@ -248,7 +253,7 @@ class _TurnPlanner:
             if margin < g.stability_margin - TOLERANCE:
                 self.failure = self.failure or 'lifting any leg set loses static stability'
                 continue
-            rotation = min(limits[leg] for leg in stance)
+            rotation = min([self.max_rotation] + [limits[leg] for leg in stance])
             gentle = min(rotation, self.GENTLE_STRIDE)
             variants = ((rotation, self.FULL_STRIDE), (gentle, self.GENTLE_STRIDE),
                         (0.0, self.FULL_STRIDE))
@@ -409,14 +414,15 @@ class _TurnPlanner:
 def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
               feet: Sequence[tuple[float, float, float]], target_yaw: float,
               *, footholds: FootholdMap | None = None, max_steps: int = 48,
-              budget: int = 1000) -> list[TurnStep]:
+              budget: int = 1000, max_rotation: float = MAX_ROTATION) -> list[TurnStep]:
     """Return the steps that turn the robot in place from body.yaw to target_yaw.
 
     The final stance's feet are those of
     ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
     so the next straight segment starts from it.  The turn goes the short way round.
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
-    ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
+    ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside);
+    ``max_rotation`` bounds the body rotation of one step (radians); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
     Raises :class:`TurnError` when no safe, statically stable turn is found.
     """  # noqa: E501 (the interface's docstring)
     footholds = footholds or FootholdMap(terrain, geometry)
@@ -435,7 +441,7 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
         raise TurnError(f'the start stance has stability margin {margin:.4f} m, below '
                         f'{geometry.stability_margin:.4f} m')
     planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
-                           max_steps=max_steps, budget=budget)
+                           max_steps=max_steps, budget=budget, max_rotation=max_rotation)
     return planner.search()
 
 
