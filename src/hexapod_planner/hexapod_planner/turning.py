@@ -162,13 +162,16 @@ class _TurnPlanner:
 
     def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
                  feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
-                 max_steps: int, budget: int, max_rotation: float) -> None:
+                 max_steps: int, budget: int, max_rotation: float, long_way: bool = False,
+                 final: tuple[Point3, ...] | None = None) -> None:
         self.terrain = terrain
         self.geometry = geometry
         self.body = body
         self.footholds = footholds
         self.target_yaw = float(target_yaw)
         self.total = math.remainder(self.target_yaw - body.yaw, math.tau)
+        if long_way:
+            self.total -= math.copysign(math.tau, self.total)
         self.sign = 1.0 if self.total >= 0 else -1.0
         self.amount = abs(self.total)
         self.max_steps = max_steps
@@ -182,7 +185,7 @@ class _TurnPlanner:
         # may ride the rotation as long as it gets no further out.
         self.slack = [max(TOLERANCE, workspace_excess(geometry, leg, to_body(feet[leg], body)))
                       for leg in range(NUM_LEGS)]
-        self.final = self._final_feet()
+        self.final = final if final is not None else self._final_feet()
         self.lift_sets = sorted({tuple(swing_legs(a)) for a in stable_actions(geometry)},
                                 key=lambda legs: -len(legs))
         spacing = min(terrain.resolution, 0.01)
@@ -419,7 +422,8 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
 
     The final stance's feet are those of
     ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
-    so the next straight segment starts from it.  The turn goes the short way round.
+    so the next straight segment starts from it.  The turn goes the short way round, or the
+    long way when the short way finds no footholds.
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
     ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside);
     ``max_rotation`` bounds the body rotation of one step (radians); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
@@ -440,9 +444,19 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     if margin < geometry.stability_margin - TOLERANCE:
         raise TurnError(f'the start stance has stability margin {margin:.4f} m, below '
                         f'{geometry.stability_margin:.4f} m')
-    planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
-                           max_steps=max_steps, budget=budget, max_rotation=max_rotation)
-    return planner.search()
+    options = {'max_steps': max_steps, 'budget': budget, 'max_rotation': max_rotation}
+    planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds, **options)
+    try:
+        return planner.search()
+    except TurnError as short:
+        if planner.amount < 1e-9:
+            raise
+        other = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds, **options,
+                             long_way=True, final=planner.final)
+        try:
+            return other.search()
+        except TurnError:
+            raise TurnError(f'{short} (the long way round fails too)') from None
 
 
 __all__ = ['TurnError', 'TurnStep', 'plan_turn', 'sweep_excess', 'to_body', 'to_map',
