@@ -6,7 +6,8 @@ import subprocess
 import sys
 
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
-                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config')
+                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config',
+                'turn_bench')
 
 
 def test_core_modules_import_without_rclpy():
@@ -37,3 +38,16 @@ def test_bench_prints_figures_on_a_tiny_budget():
              if line.strip() and not line.startswith(('argv[0]', 'pybullet build time'))]
     assert 'sim/wall' in lines[1] and lines[2].startswith('flat')
     assert lines[2].split()[1] == '2'
+
+
+def test_turn_bench_prints_figures_on_a_tiny_budget():
+    code = ('import sys\n'
+            'sys.modules["rclpy"] = None\n'
+            'from hexapod_sim.turn_bench import main\n'
+            'sys.exit(main(["--seeds", "1", "--poses", "1", "--no-pybullet"]))\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert [line.split()[1] for line in lines[1:4]] == ['45', '90', '180']
+    assert 'dense minefields, seeds 100..100' in lines[4]
