@@ -7,6 +7,11 @@ distance, method, margin), and at the goal, at a deadlock, after ``--max-steps``
 Ctrl-C stops every node.  It then writes the report folder: the step log (JSON lines), a
 summary, a top-down picture of the walk, the learning curve and an animated GIF.
 
+By default the robot walks a planned route (straight segments, turns in place between
+them; the planner node latches it on /hexapod/route and the sim node follows it); the
+launcher plans it first itself and stops before the walk when there is no route.
+``--straight`` walks one straight line from the start pose instead.
+
 Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
 refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM, 129 by SIGHUP: each stops the nodes
@@ -25,6 +30,8 @@ import threading
 import time
 from typing import Any, Sequence
 
+from hexapod_msgs_py.arguments import (finite_float, non_negative_float, non_negative_int,
+                                       output_folder_problem, positive_float, positive_int)
 from hexapod_msgs_py.node_tools import default_discovery_environment
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .walk_log import StepLog
@@ -35,6 +42,9 @@ NODES = (
     ('learner', 'hexapod_learner.learner_node'),
     ('sim', 'hexapod_sim.sim_node'),
 )
+
+#: Methods whose Q-table the launcher trains before the walk.
+PRETRAINED = ('composed', 'q', 'q3')
 
 EXIT_GOAL, EXIT_NOT_REACHED, EXIT_USAGE, EXIT_NODE_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -62,24 +72,30 @@ def build_parser() -> argparse.ArgumentParser:
                              "'' = the embedded mixed course")
     parser.add_argument('--seed', type=int, default=7, help='seed of a generated terrain')
     parser.add_argument('--start', default='', help="start pose override 'X,Y,YAW'")
-    parser.add_argument('--goal-x', type=float, default=None, help='goal line override (m)')
+    parser.add_argument('--goal-x', type=finite_float, default=None,
+                        help='goal line override (m)')
     parser.add_argument('--backend', choices=('pybullet', 'kinematic'), default='pybullet')
     parser.add_argument('--method', choices=('composed', 'heuristic', 'tmap', 'q', 'q3'),
                         default='composed', help='gait decision method of the learner')
-    parser.add_argument('--max-steps', type=int, default=200, help='step budget of the walk')
+    parser.add_argument('--max-steps', type=positive_int, default=200,
+                        help='step budget of the walk')
     parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI window')
     parser.add_argument('--report', default='report', help='report folder ("" for none)')
     parser.add_argument('--params', default=None, help='parameter file of the four nodes')
-    parser.add_argument('--pretrain-passes', type=int, default=150,
+    parser.add_argument('--pretrain-passes', type=non_negative_int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
     parser.add_argument('--no-record', action='store_true',
                         help='do not record the topics into <report>/walk.mcap')
-    parser.add_argument('--timeout', type=float, default=900.0, help='wall-clock limit (s)')
-    parser.add_argument('--hold', type=float, default=0.0,
+    parser.add_argument('--timeout', type=positive_float, default=900.0,
+                        help='wall-clock limit (s)')
+    parser.add_argument('--hold', type=non_negative_float, default=0.0,
                         help='keep the nodes up this long after the walk ends (s), e.g. to '
                              'inspect the latched topics with hexapod_echo')
-    parser.add_argument('--startup-timeout', type=float, default=60.0,
+    parser.add_argument('--straight', action='store_true',
+                        help='walk one straight line from the start pose (default: walk the '
+                             'planned route, turning in place where its segments meet)')
+    parser.add_argument('--startup-timeout', type=positive_float, default=60.0,
                         help='how long the graph may take to come up (s)')
     return parser
 
@@ -103,6 +119,7 @@ class WalkMonitor:
         self.ended = threading.Event()
         self.started = threading.Event()
         self.start_client = None
+        self.end_reason = ''
         for topic, callback in ((names.LEG_STATE_TOPIC, self._on_state),
                                 (names.GAIT_DECISION_TOPIC, self._on_decision),
                                 (names.STEP_OUTCOME_TOPIC, self._on_outcome)):
@@ -138,7 +155,8 @@ class WalkMonitor:
         with self.lock:
             self._show(self.log.add_outcome(outcome))
             self.last_event = time.monotonic()
-        if outcome.reached_goal or outcome.deadlock:
+        if outcome.reached_goal or outcome.deadlock or outcome.extras.get('walk_ended'):
+            self.end_reason = outcome.extras.get('walk_ended', '')
             self.ended.set()
 
     def _show(self, records: list[dict[str, Any]]) -> None:
@@ -158,18 +176,24 @@ def run(args: argparse.Namespace) -> int:
 
     env = default_discovery_environment(dict(os.environ))
     report = Path(args.report) if args.report else None
-    if report is not None:
-        report.mkdir(parents=True, exist_ok=True)
+    problem = output_folder_problem(report) if report is not None else ''
+    if problem:
+        print(f'hexapod_launch: --report {problem}', file=sys.stderr)
+        return EXIT_USAGE
     params_file = Path(args.params) if args.params else default_params_file()
-    if not params_file.exists():
+    if not params_file.is_file():
         print(f'hexapod_launch: parameter file {params_file} does not exist', file=sys.stderr)
         return EXIT_USAGE
     from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
     from hexapod_terrain.grid import Pose2D
+    from hexapod_terrain.limits import check_walk
     try:
+        if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
+            pretrain_config(params_file)
         start = Pose2D.parse(args.start) if args.start else None
         terrain = load_terrain_arg(args.terrain or str(default_terrain_path()), start=start,
                                    goal_x=args.goal_x, seed=args.seed)
+        check_walk(terrain)
     except (ValueError, OSError) as error:
         print(f'hexapod_launch: {error}', file=sys.stderr)
         return EXIT_USAGE
@@ -182,9 +206,15 @@ def run(args: argparse.Namespace) -> int:
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
         'learner': [f'method:={args.method}', 'auto_decide:=false'],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
-                f'gui:={"true" if args.gui else "false"}'],
+                f'gui:={"true" if args.gui else "false"}',
+                f'follow_route:={"false" if args.straight else "true"}'],
     }
-    if report is not None and args.pretrain_passes > 0 and args.method in ('composed', 'q', 'q3'):
+    route = None
+    if not args.straight:
+        route = plan_walk_route(terrain, params_file, _printer())
+        if route is None:
+            return EXIT_NOT_REACHED
+    if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
         table = pretrain(terrain, args, report, params_file, _printer())
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
     if report is not None and args.backend == 'pybullet' and not args.no_gif:
@@ -244,10 +274,36 @@ def run(args: argparse.Namespace) -> int:
     summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
                     'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
                     'wall_time_s': round(time.monotonic() - started_at, 2)})
+    if route is not None:
+        summary['route'] = [[s.start.x, s.start.y, s.heading, s.length] for s in route.segments]
+        summary['route_length'] = route.length
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)
     return code
+
+
+def plan_walk_route(terrain: Any, params_file: Path, printer: Any) -> Any:
+    """Plan the walk's route with the graph's geometry; print it, or why there is none."""
+    import yaml
+
+    from hexapod_planner.geometry import load_geometry
+    from hexapod_planner.route import NoRouteError, plan_route
+
+    section = yaml.safe_load(params_file.read_text()).get('planner_node', {})
+    geometry = load_geometry((section.get('ros__parameters') or {}).get('geometry_file', ''))
+    try:
+        route = plan_route(terrain, geometry)
+    except NoRouteError as error:
+        printer(f'hexapod_launch: {error}; the walk does not start')
+        return None
+    straight = terrain.goal_line_x() - terrain.start_pose().x
+    turns = ', '.join(f'{math.degrees(t):+.0f} deg at ({s.start.x:.2f}, {s.start.y:.2f})'
+                      for t, s in zip(route.turns, route.segments[1:]))
+    printer(f'hexapod_launch: route of {len(route.segments)} segment(s), {route.length:.2f} m '
+            f'({route.length / straight:.2f} x the straight line), planned in '
+            f'{route.info.get("seconds", 0.0):.2f} s; turns: {turns or "none"}')
+    return route
 
 
 def _spin(executor: Any, context: Any) -> None:
@@ -303,8 +359,11 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
         if summary.reached_goal:
             printer('hexapod_launch: goal reached')
             return EXIT_GOAL
-        if summary.deadlock or monitor.ended.is_set():
+        if summary.deadlock or (monitor.ended.is_set() and not monitor.end_reason):
             printer('hexapod_launch: deadlock, no admissible step moves the robot')
+            return EXIT_NOT_REACHED
+        if monitor.ended.is_set() and steps < args.max_steps:
+            printer(f'hexapod_launch: the walk ended: {monitor.end_reason}')
             return EXIT_NOT_REACHED
         if steps >= args.max_steps:
             printer(f'hexapod_launch: step budget of {args.max_steps} steps used up')
@@ -317,6 +376,33 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
             return EXIT_NOT_REACHED
 
 
+def pretrain_config(params_file: Path) -> Any:
+    """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
+    import yaml
+
+    from hexapod_learner.config import LearnerConfig
+    from hexapod_learner.learner_node import NODE_PARAMS
+
+    try:
+        document = yaml.safe_load(params_file.read_text(encoding='utf-8'))
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f'parameter file {params_file}: cannot read it: {error}') from None
+    except yaml.YAMLError as error:
+        mark = getattr(error, 'problem_mark', None)
+        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
+        raise ValueError(f'parameter file {params_file}: not valid YAML{where}') from None
+    section = document.get('learner_node') if isinstance(document, dict) else None
+    values = section.get('ros__parameters') if isinstance(section, dict) else None
+    if not isinstance(values, dict):
+        raise ValueError(f'parameter file {params_file}: no learner_node: ros__parameters: '
+                         'mapping (the pretraining reads the learner configuration there)')
+    own = {p.name for p in NODE_PARAMS}
+    try:
+        return LearnerConfig.from_mapping({k: v for k, v in values.items() if k not in own})
+    except (TypeError, ValueError) as error:
+        raise ValueError(f'parameter file {params_file}: learner_node: {error}') from None
+
+
 def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
              printer: Any) -> Path | None:
     """Train Q on the terrain model before the walk; write the curve; return the table.
@@ -326,18 +412,12 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     along the course (the table key, ``(p, r)``, does not depend on where the robot is), so
     the Q-table has seen the complex stretches too.
     """
-    import yaml
-
-    from hexapod_learner.config import LearnerConfig
     from hexapod_learner.factory import make_policy, save_policy_tables
-    from hexapod_learner.learner_node import NODE_PARAMS
     from hexapod_learner.train import plot_learning_curve, train, write_csv
     from hexapod_planner.model import WalkingModel
     from hexapod_terrain.grid import Pose2D, TerrainError
 
-    section = yaml.safe_load(params_file.read_text())['learner_node']['ros__parameters']
-    own = {p.name for p in NODE_PARAMS}
-    config = LearnerConfig.from_mapping({k: v for k, v in section.items() if k not in own})
+    config = pretrain_config(params_file)
     trainer = 'qlearning' if args.method == 'q' else 'stochastic'
     policy = make_policy(trainer, config, seed=args.seed)
     start = terrain.start_pose()
@@ -385,9 +465,12 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
                 if record['decision']['lift'][list(record['decision']['lift'])[leg]]:
                     footholds.append((point[0], point[1], leg))
     try:
+        turns = (f', {summary["turns"]} turns in {summary["turn_steps"]} steps'
+                 if summary.get('turns') else '')
         write_topdown(terrain, report / 'walk.png', footholds=footholds, trail=trail,
-                      title=f'{terrain.name}: {summary["steps"]} steps, '
-                            f'{summary["forbidden_footholds"]} forbidden footholds')
+                      title=f'{terrain.name}: {summary["steps"]} steps{turns}, '
+                            f'{summary["forbidden_footholds"]} forbidden footholds',
+                      route=summary.get('route'))
     except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
         printer(f'hexapod_launch: could not draw the walk: {error}')
     frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []
@@ -425,9 +508,6 @@ def _printer() -> Any:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``hexapod_launch``."""
     args = build_parser().parse_args(argv)
-    if args.max_steps <= 0:
-        print('hexapod_launch: --max-steps must be positive', file=sys.stderr)
-        return EXIT_USAGE
     catch_stop_signals()
     try:
         return run(args)

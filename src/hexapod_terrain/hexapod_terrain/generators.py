@@ -30,8 +30,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .files import default_terrain_path, load_terrain
-from .footholds import FOOT_Y, foothold_mask, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
+from hexapod_msgs_py.arguments import finite_float
+from .files import default_terrain_path, load_terrain, path_from_url
+from .footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from .footholds import pad_cells, SAFETY_MARGIN_CELLS, track_reports
 from .grid import CellClass, disc_mask, Mine, Pose2D, Terrain
 from .limits import check_cells, check_features, check_resolution
@@ -217,7 +218,7 @@ class _Placer:
     def gap_ok(self) -> bool:
         """Return whether both foot tracks still have footholds close enough together."""
         terrain = self.canvas.terrain
-        reports = track_reports(terrain, mask=foothold_mask(terrain))
+        reports = track_reports(terrain)
         return all(report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9 for report in reports)
 
     def place(self, draw: Callable[[], tuple[float, float, float] | None],
@@ -300,6 +301,25 @@ def _place_mines(canvas: _Canvas, placer: _Placer, *, count: int, radius: float,
         placer.place(draw, _add_mine(canvas))
 
 
+def _rectangle_touches(canvas: _Canvas, x: float, y: float, angle: float, half_x: float,
+                       half_y: float) -> np.ndarray:
+    """Return the cells whose closed square touches a rotated rectangle (conservative).
+
+    Two convex shapes are disjoint exactly when their projections on some edge normal of
+    one of them are (separating axes): here the grid's x and y and the rectangle's two axes.
+    """
+    half = canvas.terrain.resolution / 2
+    cos, sin = abs(math.cos(angle)), abs(math.sin(angle))
+    dx, dy = canvas.x - x, canvas.y - y
+    along = math.cos(angle) * dx + math.sin(angle) * dy
+    across = -math.sin(angle) * dx + math.cos(angle) * dy
+    slack = 1e-9
+    return ((np.abs(along) <= half_x + half * (cos + sin) + slack)
+            & (np.abs(across) <= half_y + half * (cos + sin) + slack)
+            & (np.abs(dx) <= half + half_x * cos + half_y * sin + slack)
+            & (np.abs(dy) <= half + half_x * sin + half_y * cos + slack))
+
+
 def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
                             x_range: tuple[float, float], radius_min: float, radius_max: float,
                             depth: float, rubble: float, height: float) -> None:
@@ -320,10 +340,7 @@ def _place_holes_and_rubble(canvas: _Canvas, placer: _Placer, *, count: int,
         # A rotated rectangle whose half-diagonal is the drawn radius.
         angle, aspect = rng.uniform(0, math.pi), rng.uniform(0.4, 1.0)
         half_x, half_y = radius / math.hypot(1, aspect), radius * aspect / math.hypot(1, aspect)
-        dx, dy = canvas.x - x, canvas.y - y
-        along = np.cos(angle) * dx + np.sin(angle) * dy
-        across = -np.sin(angle) * dx + np.cos(angle) * dy
-        inside = (np.abs(along) <= half_x) & (np.abs(across) <= half_y)
+        inside = _rectangle_touches(canvas, x, y, angle, half_x, half_y)
         # Like a mine's disc, a block always covers the cell of its centre.
         inside |= disc_mask(terrain, x, y, 0.0)
         terrain.classes[inside] = CellClass.OBSTACLE
@@ -450,7 +467,7 @@ def stepping_stones(*, stone_size: float = 0.10, gap: float = 0.04, jitter: floa
             stones += 1
     added = 0
     for _ in range(int(length / resolution) * 2 if passable else 0):
-        worst = max(track_reports(terrain, mask=foothold_mask(terrain)),
+        worst = max(track_reports(terrain),
                     key=lambda report: report.longest_gap)
         if worst.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9:
             break
@@ -799,9 +816,10 @@ def load_terrain_arg(file_or_spec: str | os.PathLike, *, start: Pose2D | None = 
                      goal_x: float | None = None, seed: int | None = None) -> Terrain:
     """Load a terrain file or generate a spec, then apply ``--start`` / ``--goal-x``.
 
-    An empty string is the shipped default course; ``seed`` only affects specs.
+    An empty string is the shipped default course; ``seed`` only affects specs; a
+    ``file://`` URL names a terrain file.
     """
-    text = os.fspath(file_or_spec).strip()
+    text = path_from_url(os.fspath(file_or_spec).strip())
     if not text:
         terrain = load_terrain(default_terrain_path())
     elif _is_file_argument(text):
@@ -832,7 +850,7 @@ def add_terrain_arguments(parser: argparse.ArgumentParser, *,
                        help='seed of a generated terrain (a seed in the spec wins)')
     group.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',
                        help="start pose in the map frame, overriding the terrain's")
-    group.add_argument('--goal-x', type=float, default=None, metavar='X',
+    group.add_argument('--goal-x', type=finite_float, default=None, metavar='X',
                        help="goal line x in the map frame, overriding the terrain's")
     return parser
 
