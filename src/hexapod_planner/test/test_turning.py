@@ -1,10 +1,11 @@
 """Turning in place: the turn steps are stable and safe, and end where the next segment starts.
 
 The invariants are checked by :func:`turn_violations` with plain geometry, independently of
-the planner's own machinery: distances from each swing foot to the forbidden cells' squares,
-a brute-force support polygon, the feet's body-frame coordinates at densely sampled
-intermediate poses.  ``test_a_seeded_bug_fails_the_property`` shows that the check catches
-a planner that skips one of its tests.
+the planner's own machinery: the metric gap from each swing foot's pad to the forbidden
+cells' squares, the mines' discs and the map edge (:mod:`metric_geometry`), a brute-force
+support polygon, the feet's body-frame coordinates at densely sampled intermediate poses.
+``test_a_seeded_bug_fails_the_property`` shows that the check catches a planner that skips
+one of its tests.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.turning import plan_turn, TurnError, TurnStep
 from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain, TerrainError
+from metric_geometry import foot_gaps
 from planner_terrains import flat
 
 EPS = 1e-9
@@ -29,26 +31,6 @@ SAMPLE = math.radians(0.05)
 
 
 # -- the independent check ------------------------------------------------------------------------
-def required_clearance(terrain: Terrain, geometry: Geometry) -> float:
-    """Return how far a foot centre must stay from every forbidden cell, metres."""
-    return geometry.foot_radius + geometry.safety_margin_cells * terrain.resolution
-
-
-def clearance(terrain: Terrain, x: float, y: float) -> float:
-    """Return the distance from a map point to the nearest non-SAFE cell or the grid border."""
-    ox, oy, yaw = terrain.origin.x, terrain.origin.y, terrain.origin.yaw
-    # Into grid units by hand: rotate by minus the origin's yaw, divide by the resolution.
-    gx = (math.cos(yaw) * (x - ox) + math.sin(yaw) * (y - oy)) / terrain.resolution
-    gy = (-math.sin(yaw) * (x - ox) + math.cos(yaw) * (y - oy)) / terrain.resolution
-    border = min(gx, gy, terrain.cols - gx, terrain.rows - gy)
-    rows, cols = np.nonzero(terrain.classes != CellClass.SAFE)
-    if len(rows) == 0:
-        return border * terrain.resolution
-    dx = np.maximum(np.maximum(cols - gx, gx - (cols + 1)), 0.0)
-    dy = np.maximum(np.maximum(rows - gy, gy - (rows + 1)), 0.0)
-    return float(min(border, np.hypot(dx, dy).min())) * terrain.resolution
-
-
 def brute_margin(points: list[tuple[float, float]], com: tuple[float, float]) -> float:
     """Return the margin of ``com`` in the convex hull of ``points`` by trying every edge."""
     points = list(dict.fromkeys(points))
@@ -89,7 +71,6 @@ def turn_violations(terrain: Terrain, geometry: Geometry, body: Pose2D, feet, ta
                     steps: list[TurnStep]) -> list[str]:
     """Return every broken invariant of a planned turn (empty when it is stable and safe)."""
     problems = []
-    need = required_clearance(terrain, geometry)
     current = tuple(tuple(p) for p in feet)
     pose = body
     for index, step in enumerate(steps):
@@ -107,9 +88,10 @@ def turn_violations(terrain: Terrain, geometry: Geometry, body: Pose2D, feet, ta
                 problems.append(f'{where}: stance leg {leg} moved')
         for leg in step.lifted:
             x, y, z = step.feet_after[leg]
-            if clearance(terrain, x, y) < need - EPS:
-                problems.append(f'{where}: leg {leg} lands {clearance(terrain, x, y):.4f} m '
-                                f'from a forbidden cell (needs {need:.4f} m)')
+            gap = float(foot_gaps(terrain, [(x, y)], geometry.foot_radius)[0])
+            if gap < geometry.safety_margin - EPS:
+                problems.append(f'{where}: leg {leg} lands with its pad {gap:.4f} m from '
+                                f'forbidden ground (needs {geometry.safety_margin:.4f} m)')
             if abs(z - step.feet_before[leg][2]) > geometry.max_step_height + EPS:
                 problems.append(f'{where}: leg {leg} steps too high')
             if outside(geometry, leg, body_frame((x, y), step.body_after)) > EPS:
