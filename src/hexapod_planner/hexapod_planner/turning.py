@@ -45,6 +45,8 @@ TOLERANCE = 1e-9
 #: 25 degrees; in PyBullet the stance feet slip by about 9 mm over such a step and 7 mm
 #: over 20 degrees (turn_bench), for no more steps in a quarter turn.
 MAX_ROTATION = math.radians(20.0)
+#: Step rotation of the fall-back search: more than the workspace ever allows.
+FULL_ROTATION = math.radians(45.0)
 #: How far a start foot may lie outside its turn workspace, metres: a measured stance
 #: (physics) is a few millimetres off the model's, as the interlock allows.
 START_TOLERANCE = 0.01
@@ -375,6 +377,31 @@ class _TurnPlanner:
         row = np.clip(np.floor(gr + CELL_EPS).astype(int), 0, t.rows - 1)
         return t.elevation[row, col].astype(float)
 
+    def blocked_band(self) -> str:
+        """Return why a leg cannot get across the turn, or '' (a quick test before the search).
+
+        A leg whose workspace holds no candidate foothold over a band of headings wider than
+        one step may rotate must stand in it or be lifted across it in one step: neither.
+        """
+        count = int(math.ceil(self.amount / self.ANGLE_STEP))
+        turned = np.minimum(np.arange(count + 1) * self.ANGLE_STEP, self.amount)
+        yaws = self.body.yaw + self.sign * turned
+        cos, sin = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+        for leg in range(NUM_LEGS):
+            gx, gy = self.grids[leg]
+            x = self.body.x + cos * gx[None, :] - sin * gy[None, :]
+            y = self.body.y + sin * gx[None, :] + cos * gy[None, :]
+            empty = ~self.footholds.points_ok(x.ravel(), y.ravel()).reshape(x.shape).any(axis=1)
+            run = 0
+            for k, none in enumerate(empty):
+                run = run + 1 if none else 0
+                # run samples without a foothold span at least (run - 1) angle steps.
+                if (run - 1) * self.ANGLE_STEP >= self.max_rotation:
+                    return (f'{LEG_NAMES[leg]} has no foothold in its turn workspace from yaw '
+                            f'{yaws[k - run + 1]:.3f} to {yaws[k]:.3f} rad, more than one step '
+                            f'of at most {math.degrees(self.max_rotation):.0f} deg can cross')
+        return ''
+
     def search(self) -> list[TurnStep]:
         """Return the steps of the turn, or raise TurnError."""
         if self.done(self.start):
@@ -444,19 +471,29 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     if margin < geometry.stability_margin - TOLERANCE:
         raise TurnError(f'the start stance has stability margin {margin:.4f} m, below '
                         f'{geometry.stability_margin:.4f} m')
-    options = {'max_steps': max_steps, 'budget': budget, 'max_rotation': max_rotation}
-    planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds, **options)
-    try:
-        return planner.search()
-    except TurnError as short:
-        if planner.amount < 1e-9:
-            raise
-        other = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds, **options,
-                             long_way=True, final=planner.final)
-        try:
-            return other.search()
-        except TurnError:
-            raise TurnError(f'{short} (the long way round fails too)') from None
+    first: TurnError | None = None
+    final = None
+    # The short way, then the long way; each with steps of at most max_rotation first, then
+    # as large as the workspace allows (a leg may have to cross, in the air, a band of
+    # headings at which its workspace holds no foothold).
+    for long_way in (False, True):
+        for rotation in dict.fromkeys((max_rotation, max(max_rotation, FULL_ROTATION))):
+            planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
+                                   max_steps=max_steps, budget=budget, max_rotation=rotation,
+                                   long_way=long_way, final=final)
+            final = planner.final
+            if planner.amount < 1e-9:
+                return planner.search()
+            try:
+                blocked = planner.blocked_band()
+                if blocked:
+                    raise TurnError(f'no statically stable turn from yaw {body.yaw:.3f} to '
+                                    f'{target_yaw:.3f} rad at ({body.x:.3f}, {body.y:.3f}): '
+                                    f'{blocked}')
+                return planner.search()
+            except TurnError as error:
+                first = first or error
+    raise TurnError(f'{first} (nor the long way round, nor with larger steps)')
 
 
 __all__ = ['TurnError', 'TurnStep', 'plan_turn', 'sweep_excess', 'to_body', 'to_map',
