@@ -382,7 +382,11 @@ class _TurnPlanner:
 
         A leg whose workspace holds no candidate foothold over a band of headings wider than
         one step may rotate must stand in it or be lifted across it in one step: neither.
+        Only the foothold map's cell pre-filter is asked (cheap, and never stricter than the
+        whole test), so a band found here is one the search cannot cross.
         """
+        terrain = self.terrain
+        allowed = self.footholds.grid_ok
         count = int(math.ceil(self.amount / self.ANGLE_STEP))
         turned = np.minimum(np.arange(count + 1) * self.ANGLE_STEP, self.amount)
         yaws = self.body.yaw + self.sign * turned
@@ -391,7 +395,13 @@ class _TurnPlanner:
             gx, gy = self.grids[leg]
             x = self.body.x + cos * gx[None, :] - sin * gy[None, :]
             y = self.body.y + sin * gx[None, :] + cos * gy[None, :]
-            empty = ~self.footholds.points_ok(x.ravel(), y.ravel()).reshape(x.shape).any(axis=1)
+            gc, gr = terrain.world_to_grid(x, y)
+            col = np.floor(gc + CELL_EPS).astype(int)
+            row = np.floor(gr + CELL_EPS).astype(int)
+            inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+            ok = np.zeros(x.shape, dtype=bool)
+            ok[inside] = allowed[row[inside], col[inside]]
+            empty = ~ok.any(axis=1)
             run = 0
             for k, none in enumerate(empty):
                 run = run + 1 if none else 0
