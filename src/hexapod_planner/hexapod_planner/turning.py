@@ -463,7 +463,9 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     long way when the short way finds no footholds.
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
     ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside);
-    ``max_rotation`` bounds the body rotation of one step (radians); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
+    ``max_rotation`` bounds the body rotation of one step (radians) in the first search
+    (the fall-backs, with a quarter of the ``budget`` each, let steps rotate as far as the
+    workspace allows); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
     Raises :class:`TurnError` when no safe, statically stable turn is found.
     """  # noqa: E501 (the interface's docstring)
     footholds = footholds or FootholdMap(terrain, geometry)
@@ -488,8 +490,10 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     # headings at which its workspace holds no foothold).
     for long_way in (False, True):
         for rotation in dict.fromkeys((max_rotation, max(max_rotation, FULL_ROTATION))):
+            # The fall-backs rarely need a long search: a quarter of the budget each.
+            share = budget if first is None else max(1, budget // 4)
             planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
-                                   max_steps=max_steps, budget=budget, max_rotation=rotation,
+                                   max_steps=max_steps, budget=share, max_rotation=rotation,
                                    long_way=long_way, final=final)
             final = planner.final
             if planner.amount < 1e-9:

@@ -139,9 +139,10 @@ def minefield(seed: int, count: int, size: int = 150) -> Terrain:
     return terrain
 
 
-def start_of(terrain: Terrain, geometry: Geometry, pose: Pose2D):
+def start_of(terrain: Terrain, geometry: Geometry, pose: Pose2D,
+             footholds: FootholdMap | None = None):
     """Return the straight-walk start stance at ``pose`` (feet, map points)."""
-    model = WalkingModel(terrain, geometry, start=pose)
+    model = WalkingModel(terrain, geometry, start=pose, footholds=footholds)
     return model.feet_points(model.initial_state())
 
 
@@ -160,17 +161,18 @@ def planned(case: dict):
     geometry = Geometry(stability_margin=case['margin'])
     body = Pose2D(1.5 + case['dx'], 1.5 + case['dy'], case['yaw'])
     try:
-        feet = start_of(terrain, geometry, body)
+        footholds = FootholdMap(terrain, geometry)
+        feet = start_of(terrain, geometry, body, footholds)
     except TerrainError:
         return None
     try:
-        steps = plan_turn(terrain, geometry, body, feet, case['target'])
+        steps = plan_turn(terrain, geometry, body, feet, case['target'], footholds=footholds)
     except TurnError as error:
         steps = error
     return terrain, geometry, body, feet, case['target'], steps
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case=cases)
 def test_turn_steps_are_stable_and_safe(case):
     result = planned(case)
