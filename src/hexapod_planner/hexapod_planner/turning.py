@@ -8,13 +8,19 @@ walking model uses, inside its 2-D leg workspace (:meth:`~.geometry.Geometry.tur
 of the body's new pose and within the step height of where it lifted.  The stance feet stay
 inside their workspaces during the whole rotation; that is checked exactly over the arc each
 stance foot describes in the body frame (a foot can leave a rectangle between two poses that
-both hold it), and the stability margin is checked at poses no more than a degree apart.
+both hold it), and the stability margin is checked at poses no more than a degree apart
+(with the centre of mass at the body centre, as the walking model takes it, a pure rotation
+keeps the margin; the poses matter where the interlock starts from a measured pose a few
+millimetres off the planned centre).
 
 :func:`plan_turn` searches these steps depth first, greedily (the largest rotation first,
 each swing foot where it allows the most further rotation, landing on its final foothold as
-soon as that holds for the rest of the turn) and backtracks on a dead end.  The turn ends in
-the stance the walking model of the new heading starts from, so the next straight segment
-starts from it:
+soon as that holds for the rest of the turn; then a gentler stride, then steps that only
+move feet) and backtracks on a dead end: the short way round with steps of at most
+:data:`MAX_ROTATION`, then with steps as large as the workspace allows, then the long way
+round; a leg whose workspace holds no foothold over more headings than one step can cross
+rules a variant out before its search.  The turn ends in the stance the walking model of the
+new heading starts from, so the next straight segment starts from it:
 ``WalkingModel(terrain, geometry, start=Pose2D(x, y, target_yaw)).initial_state()``.
 """
 
@@ -460,7 +466,7 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     The final stance's feet are those of
     ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
     so the next straight segment starts from it.  The turn goes the short way round, or the
-    long way when the short way finds no footholds.
+    long way when the short way finds no turn (see the module docstring).
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
     ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside);
     ``max_rotation`` bounds the body rotation of one step (radians) in the first search
