@@ -87,7 +87,7 @@ def test_evaluate_refuses_bad_arguments(capsys, argv, problem):
 TRAIN = [
     (['--passes', '0'], 'argument --passes: expected an integer >= 1'),
     (['--horizon', '0'], 'argument --horizon: expected an integer >= 1'),
-    (['--family', '0'], '--family: expected N >= 1'),
+    (['--family', '0'], 'argument --family: expected an integer >= 1'),
     (['--goal-x', 'nan'], 'argument --goal-x: expected a finite number'),
     (['--out', '/proc/x'], 'cannot create the folder /proc/x'),
     (['--terrain', 'flat:length=1e6'], 'more than the 4,000,000'),
