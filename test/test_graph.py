@@ -215,9 +215,14 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     assert summary['backend'] == 'pybullet' and not summary['reached_goal']
     assert summary['forbidden_footholds'] == 0 and summary['refused'] == 0
     terrain = generate(SPEC, seed=SEED)
+    assert sum(r['outcome']['body_advance'] for r in executed) > 0.3
     for record in executed:
         assert not record['outcome']['forbidden_contact']
-        assert record['outcome']['body_advance'] > 0.05
+        # Physics moves the body as the model predicted (a learner may pick a step that only
+        # moves feet; its advance is then about zero in both).
+        outcome = record['outcome']
+        predicted = record['decision']['predicted_advance']
+        assert outcome['body_advance'] == pytest.approx(predicted, abs=0.01)
         for leg, (x, y, _) in record['outcome']['actual_footholds'].items():
             assert terrain.class_at(x, y) == CellClass.SAFE, (record['step'], leg, x, y)
     _check_log_against_messages(records, listener)
