@@ -5,10 +5,12 @@ from __future__ import annotations
 from dataclasses import replace
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
 from hexapod_msgs_py.domain import GaitDecision
+from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.backends import KinematicBackend, PyBulletBackend
@@ -204,3 +206,33 @@ def test_a_passed_decision_reports_its_smallest_metric_gap():
     verdict = check(model, decision)
     assert verdict.ok and verdict.clearance == pytest.approx(0.05, abs=0.02)
     assert verdict.clearance >= model.geometry.safety_margin
+
+
+@settings(max_examples=80, deadline=None)
+@given(steps=st.integers(0, 8), lift=st.integers(0, 63), advance=st.floats(0.0, 0.3),
+       nudge=st.sampled_from([0.0, 0.02, -0.02]))
+def test_whatever_the_interlock_lets_through_is_a_model_transition(steps, lift, advance, nudge):
+    model = _MODEL
+    state = model.initial_state()
+    for _ in range(steps):
+        moves = [t for t in model.evaluate_all(state) if t.moved]
+        state = max(moves, key=lambda t: (t.advance, t.foot_progress)).next_state
+    backend = KinematicBackend(model)
+    backend.reset(state)
+    action = lift if lift in model.actions and model.admissible(state, lift) else None
+    targets = list(model.feet_points(state))
+    if action is not None:
+        predicted = model.feet_points(model.step(state, action).next_state)
+        targets = [(x + nudge, y, z) if (lift >> leg) & 1 else targets[leg]
+                   for leg, (x, y, z) in enumerate(predicted)]
+    decision = GaitDecision(step=0, stamp_ns=0, lift=index_to_action(lift), targets=tuple(targets),
+                            body_advance=advance, method='heuristic')
+    if backend.check(decision).ok:
+        # Plain check, independent of the interlock's code: the model makes exactly this step.
+        assert action is not None
+        transition = model.step(state, action)
+        assert abs(transition.advance - advance) <= model.step_size / 2 + 1e-6
+        assert abs(nudge) <= model.step_size
+
+
+_MODEL = WalkingModel(mined_terrain([(1.3, 0.4, 0.03), (1.6, 0.75, 0.03)]))
