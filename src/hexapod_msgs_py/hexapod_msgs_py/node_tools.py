@@ -207,6 +207,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         try:
             node = factory()
         except (ValueError, OSError, ParameterException) as error:
+            # ParameterException: rclpy refused a value outside the declared range or type.
             restore = hold_signals()
             reason = ' '.join(str(error).split()) or type(error).__name__
             if isinstance(error, InvalidParameterValueException):

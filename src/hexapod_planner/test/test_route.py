@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -18,12 +19,12 @@ from hexapod_terrain.grid import CellClass, Pose2D, Terrain
 GEOMETRY = Geometry()
 
 
-def accept_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None):
+def accept_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None, **options):
     """Stand in for plan_turn: every turn is possible (the turn planner is tested apart)."""
     return []
 
 
-def refuse_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None):
+def refuse_turn(terrain, geometry, body, feet, target_yaw, *, footholds=None, **options):
     """Stand in for plan_turn: no turn is possible."""
     raise ValueError('test double: no turn')
 
@@ -159,3 +160,26 @@ def test_segment_geometry():
     assert route.segment_of(1.0, 2.4) == 1 and route.segment_of(0.3, 0.0) == 0
     with pytest.raises(ValueError, match='at least one segment'):
         Route(())
+
+
+def test_the_default_course_needs_a_turn():
+    from hexapod_terrain.files import default_terrain_path, load_terrain
+    terrain = load_terrain(default_terrain_path())
+    _, reached = greedy_walk(WalkingModel(terrain, GEOMETRY))
+    assert not reached  # the blocked stretch stops the straight walk
+    route = plan_route(terrain, GEOMETRY, turn_planner=accept_turn)
+    assert route.turns
+    assert_valid_route(terrain, route, terrain.start_pose())
+
+
+@pytest.mark.slow
+@settings(max_examples=6, deadline=None)
+@given(seed=st.integers(min_value=0, max_value=10_000))
+def test_any_planned_route_is_valid_against_the_map(seed):
+    terrain = generate(f'dense_minefield:seed={seed}')
+    try:
+        route = plan_route(terrain, GEOMETRY, turn_planner=accept_turn)
+    except NoRouteError as error:
+        assert str(error).startswith('no route')
+        return
+    assert_valid_route(terrain, route, terrain.start_pose())

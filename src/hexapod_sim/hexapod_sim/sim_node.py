@@ -349,7 +349,7 @@ class SimNode(Node):
         steps = sum(len(t[2]) for t in follower.turns[turns:])
         margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
         extras = {**outcome.extras, 'turn_steps': str(steps),
-                  'turn_min_margin': repr(min(margins)) if margins else ''}
+                  'turn_min_margin': repr(float(min(margins))) if margins else ''}
         if not ok:
             self.finished = follower.failure
             self.get_logger().error(f'route stopped: {follower.failure}')
@@ -358,7 +358,12 @@ class SimNode(Node):
         self.get_logger().info(f'segment {follower.segment} of the route: turned in {steps} '
                                'steps')
         goal, deadlock, more = self.backend._goal_and_deadlock()
-        return replace(outcome, reached_goal=goal, deadlock=deadlock,
+        # The outcome now describes the stance after the turn: its margin is the smaller of
+        # the step's (when physics measured one) and the turned stance's static margin.
+        margin = self.backend._static_margin()
+        if math.isfinite(outcome.margin):
+            margin = min(margin, outcome.margin)
+        return replace(outcome, reached_goal=goal, deadlock=deadlock, margin=margin,
                        feet=tuple(self.backend.feet), extras={**extras, **more})
 
     def _frame_writer(self) -> Any:
@@ -513,6 +518,10 @@ class SimNode(Node):
             margin = -self.model.geometry.workspace_length
             extras['margin_note'] = 'fewer than three feet in contact'
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
+        # Physics reports -inf when fewer than three feet touch: say so with the static margin
+        # of the feet (a finite number the wire accepts), never crash on it.
+        margin = outcome.margin if math.isfinite(outcome.margin) else min(
+            self.backend._static_margin(), 0.0)
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,
             body_advance=outcome.body_advance, predicted_advance=outcome.predicted_advance,
