@@ -27,6 +27,7 @@
 
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 
   <export>
