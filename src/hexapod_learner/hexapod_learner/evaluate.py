@@ -38,7 +38,7 @@ from typing import Any, Sequence, TextIO
 
 from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
 from hexapod_planner.model import WalkingModel, WalkState
-from hexapod_terrain.limits import check_walk
+from hexapod_terrain.walk_bounds import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy

@@ -9,6 +9,13 @@ stance (same step and stamp); the safety interlock refuses anything that would p
 a forbidden cell or lose static stability, and nothing moves.  At the goal, at a deadlock or
 when ``max_steps`` is used up it stops executing and says so.
 
+Only a new walk epoch (LoadMap or ``/hexapod/reset_episode`` on the terrain node) puts the
+robot back at the start.  A parameter change that needs a new backend, or a terrain update
+that adds forbidden cells, rebuilds it in the current stance where the terrain allows
+(:mod:`hexapod_sim.stance_keeper`); a change to an equal value does nothing; a restarted sim
+resumes from the planner's latched leg state of the current walk.  The interlock keeps the
+union of every forbidden cell it has seen during a walk.
+
 Every executed step also goes out as the planned joint motion on
 ``/hexapod/joint_trajectory`` (:mod:`hexapod_sim.joint_trajectory`), and, where tf2_msgs is
 installed, every stance as TF (``/tf``, ``/tf_static``; :mod:`hexapod_sim.frames`).  The
@@ -30,6 +37,7 @@ walk does not start.
 from __future__ import annotations
 
 from dataclasses import fields, replace
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -43,13 +51,14 @@ from trajectory_msgs.msg import JointTrajectory
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
-                                         odometry_to_msg, step_outcome_to_msg, yaw_to_quaternion)
-from hexapod_msgs_py.conversions import route_from_msg
+                                         leg_state_from_msg, odometry_to_msg, route_from_msg,
+                                         step_outcome_to_msg, yaw_to_quaternion)
 from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
-from hexapod_msgs_py.domain import GaitDecision, StepOutcome
+from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
+from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import Route, Segment
@@ -61,6 +70,7 @@ from .frames import body_transform, stance_transforms, UrdfTree
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
+from .stance_keeper import changed_values, choose_stance, needs_rebuild
 from .urdf import urdf_string
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -80,6 +90,8 @@ _SIM_LIMITS: dict[str, dict[str, Any]] = {
     # A stance foot that may move more than this is no stance foot (10 cm at most).
     'stance_tolerance': {'minimum': 0.0, 'maximum': 0.1},
 }
+#: How long a starting sim waits for the planner's latched leg state (a restart resumes it).
+RESUME_GRACE_S = 1.0
 #: Every SimConfig field is a parameter (see config/hexapod_sim.yaml for each one's meaning).
 SIM_KEYS = tuple(f.name for f in fields(SimConfig))
 PARAMS = (
@@ -106,13 +118,18 @@ class SimNode(Node):
         super().__init__('sim_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
         self.values = param_values(self, PARAMS)
-        self.assembler = TerrainAssembler()
+        self.assembler = TerrainAssembler(union=True)
         self.model: WalkingModel | None = None
         self.backend: Backend | None = None
         self.step = 0
         self.stamp_ns = 0
         self.finished = ''
         self.frames = 0
+        #: The planner's latest leg state (a restarted sim resumes from it).
+        self.heard: LegState | None = None
+        #: The latest decision that came before the undercarriage was up.
+        self.early: GaitDecision | None = None
+        self._grace: Any = None
         self.route_segments: list[tuple[float, float, float, float]] | None = None
         self.follower: RouteFollower | None = None
         self.assembler.subscribe(self, self._on_terrain)
@@ -120,6 +137,8 @@ class SimNode(Node):
                                  qos_for_topic(names.ROUTE_TOPIC))
         self.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, self._on_decision,
                                  qos_for_topic(names.GAIT_DECISION_TOPIC))
+        self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
+                                 qos_for_topic(names.LEG_STATE_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
                                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
@@ -166,14 +185,40 @@ class SimNode(Node):
             SimConfig(**self._config_values(values))
         except ValueError as error:
             return str(error)
-        rebuild = any(k in changes for k in (*SIM_KEYS, 'geometry_file'))
+        changed = changed_values(self.values, changes)
         self.values = values
-        if rebuild and self.assembler.terrain is not None:
-            self._build()
+        if changed and needs_rebuild(changed) and self.backend is not None:
+            self._build(keep=True, why=f'parameters {", ".join(sorted(changed))} changed')
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
-        self._build()
+        if self.backend is not None and not self.assembler.new_walk:
+            self._build(keep=True, why='the terrain gained forbidden cells', new_terrain=True)
+        elif self.backend is None and self._grace is None \
+                and self.count_publishers(names.LEG_STATE_TOPIC) > 0:
+            # A planner is up: if this sim was restarted mid-walk, its latched leg state
+            # is on the way; wait a moment for it, then resume or start.
+            self._grace = self.create_timer(RESUME_GRACE_S, self._end_grace)
+        elif self._grace is None:
+            self._build(keep=False, why='')
+
+    def _end_grace(self) -> None:
+        if self._grace is not None:
+            self.destroy_timer(self._grace)
+            self._grace = None
+            self._build(keep=False, why='')
+
+    def _on_leg_state(self, msg: DiagnosticArray) -> None:
+        try:
+            state = leg_state_from_msg(msg)
+            check_stamp_not_ahead(state.stamp_ns, self.get_clock().now().nanoseconds,
+                                  'leg state header.stamp')
+        except ValueError as error:
+            self.get_logger().error(f'dropped a malformed leg state: {error}')
+            return
+        # The replayed history arrives oldest first: the grace period takes the newest.
+        if self.heard is None or state.stamp_ns > self.heard.stamp_ns:
+            self.heard = state
 
     @staticmethod
     def _config_values(values: dict[str, Any]) -> dict[str, Any]:
@@ -189,10 +234,12 @@ class SimNode(Node):
     def _backend_name(self) -> str:
         return self._config().backend
 
-    def _build(self) -> None:
-        """(Re)create the model and backend for the current terrain and reset the walk."""
-        if self.backend is not None:
-            self.backend.close()
+    def _build(self, *, keep: bool, why: str, new_terrain: bool = False) -> None:
+        """(Re)create the model and backend; keep the stance (``keep``) or resume or start."""
+        old = self.backend
+        was = (old.body_position, old.feet) if keep and old is not None else None
+        if old is not None:
+            old.close()
             self.backend = None
         geometry = load_geometry(self.values['geometry_file'])
         self.model = WalkingModel(self.assembler.terrain, geometry)
@@ -201,28 +248,53 @@ class SimNode(Node):
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
             options.update(on_frame=self._frame_writer(),
                            frame_interval=self.values['frame_interval'])
+        kept = choose_stance(self.model, was=was, first_build=old is None, heard=self.heard,
+                             epoch_ns=self.assembler.epoch_ns,
+                             follow_route=self.values['follow_route'])
         try:
             self.backend = make_backend(self._backend_name, self.model, **options)
-            self.backend.reset()
+            self.backend.interlock.stance_tolerance = self.values['stance_tolerance']
+            self.backend.reset(kept.state)
         except Exception as error:  # noqa: BLE001 - report, keep the node alive for a new terrain
             self.get_logger().error(f'cannot set the robot up on this terrain: {error}')
             self.backend = None
             return
-        self.step, self.finished = 0, ''
-        self.follower = None
         self.get_logger().info(f'{self.values["backend"]} undercarriage ready on terrain '
                                f'{self.model.terrain.name!r}')
-        if self.values['follow_route']:
-            # The stance goes out once the route of this terrain is in (see _on_route).
-            if self._route_fits():
-                self._start_route()
-            else:
-                self.get_logger().info('waiting for the route on /hexapod/route')
-            return
+        margin = self.model.margin(kept.state or self.model.initial_state())
+        if kept.state is not None and was is not None:
+            self.get_logger().info(f'{why}: rebuilt in the current stance {self.step}')
+            if new_terrain:  # the planner and learner must see the stance on the new terrain
+                self._announce(f'reset: stance {self.step} kept on the updated terrain', margin)
+        elif kept.state is not None:
+            self.step, self.stamp_ns = self.heard.step, self.heard.stamp_ns
+            self.get_logger().info(f'resumed the walk at stance {self.step}')
+            self._announce(f'reset: resumed stance {self.step}', margin, keep_stamp=True)
+        else:
+            if was is not None:
+                self.get_logger().warning(f'{why}; the current stance cannot be kept '
+                                          f'({kept.reason}): the walk starts again')
+            self.step, self.finished = 0, ''
+            self.follower = None
+            if self.values['follow_route']:
+                # The stance goes out once the route of this terrain is in (see _on_route).
+                self.early = None
+                if self._route_fits():
+                    self._start_route()
+                else:
+                    self.get_logger().info('waiting for the route on /hexapod/route')
+                return
+            self._announce('reset: initial stance', margin)
+        early, self.early = self.early, None
+        if early is not None and (early.step, early.stamp_ns) == (self.step, self.stamp_ns):
+            self._dispatch(early)
+
+    def _announce(self, reason: str, margin: float, *, keep_stamp: bool = False) -> None:
+        """Publish the stance the robot stands in, answering no decision."""
         self._publish_stance(StepOutcome(
-            step=0, stamp_ns=0, executed=False, reason='reset: initial stance', body_advance=0.0,
-            predicted_advance=0.0, margin=self.model.margin(self.model.initial_state()),
-            feet=tuple(self.backend.feet)))
+            step=self.step, stamp_ns=0, executed=False, reason=reason, body_advance=0.0,
+            predicted_advance=0.0, margin=margin, feet=tuple(self.backend.feet)),
+            keep_stamp=keep_stamp)
 
     # -- the route ----------------------------------------------------------------------------
     def _on_route(self, msg: PathMsg) -> None:
@@ -277,7 +349,7 @@ class SimNode(Node):
         steps = sum(len(t[2]) for t in follower.turns[turns:])
         margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
         extras = {**outcome.extras, 'turn_steps': str(steps),
-                  'turn_min_margin': repr(min(margins)) if margins else ''}
+                  'turn_min_margin': repr(float(min(margins))) if margins else ''}
         if not ok:
             self.finished = follower.failure
             self.get_logger().error(f'route stopped: {follower.failure}')
@@ -286,7 +358,12 @@ class SimNode(Node):
         self.get_logger().info(f'segment {follower.segment} of the route: turned in {steps} '
                                'steps')
         goal, deadlock, more = self.backend._goal_and_deadlock()
-        return replace(outcome, reached_goal=goal, deadlock=deadlock,
+        # The outcome now describes the stance after the turn: its margin is the smaller of
+        # the step's (when physics measured one) and the turned stance's static margin.
+        margin = self.backend._static_margin()
+        if math.isfinite(outcome.margin):
+            margin = min(margin, outcome.margin)
+        return replace(outcome, reached_goal=goal, deadlock=deadlock, margin=margin,
                        feet=tuple(self.backend.feet), extras={**extras, **more})
 
     def _frame_writer(self) -> Any:
@@ -311,17 +388,26 @@ class SimNode(Node):
             self.get_logger().error(f'dropped a malformed gait decision: {error}')
             return
         if self.backend is None:
-            self.get_logger().warning('dropped a gait decision: no terrain yet')
+            # The normal order at start-up (the learner's latched decisions come first); the
+            # latest is executed once the undercarriage is up, if it answers its stance.
+            self.get_logger().debug('kept a gait decision until the terrain is in')
+            self.early = decision
             return
         if self.values['follow_route'] and self.follower is None and not self.finished:
             self.get_logger().info('dropped a gait decision: waiting for the route')
             return
         if (decision.step, decision.stamp_ns) != (self.step, self.stamp_ns):
-            self.get_logger().warning(
+            # A decision still in flight when a new walk began is no surprise.
+            earlier_walk = decision.stamp_ns < (self.assembler.epoch_ns or 0)
+            (self.get_logger().info if earlier_walk else self.get_logger().warning)(
                 f'dropped a stale gait decision: it answers step {decision.step} '
                 f'(stamp {decision.stamp_ns}), the current stance is step {self.step} '
                 f'(stamp {self.stamp_ns})')
             return
+        self._dispatch(decision)
+
+    def _dispatch(self, decision: GaitDecision) -> None:
+        """Execute a decision that answers the current stance (unless the walk has ended)."""
         if self.finished:
             self.get_logger().info(f'ignored a gait decision: '
                                    f'the walk has ended ({self.finished})')
@@ -411,10 +497,10 @@ class SimNode(Node):
                                       f'{outcome.reason}')
         self._publish_stance(outcome)
 
-    def _publish_stance(self, outcome: StepOutcome) -> None:
+    def _publish_stance(self, outcome: StepOutcome, *, keep_stamp: bool = False) -> None:
         """Publish the outcome (naming the new stance), then the stance's footholds, odom, joints."""  # noqa: E501 (one-line summary; shortening would reword it)
         executed_or_reset = outcome.executed or outcome.reason.startswith('reset')
-        if executed_or_reset:
+        if executed_or_reset and not keep_stamp:
             self.stamp_ns = max(self.get_clock().now().nanoseconds, self.stamp_ns + 1)
         pose = self.backend.body_pose
         reward = max(outcome.body_advance, 0.0) ** self.model.reward_exponent
@@ -422,12 +508,24 @@ class SimNode(Node):
                   'next_stamp_ns': str(self.stamp_ns),
                   'body_x': repr(pose.x), 'body_y': repr(pose.y), 'body_yaw': repr(pose.yaw),
                   'reward': repr(reward), 'walk_ended': self.finished,
+                  'terrain_stamp_ns': str(self.assembler.stamp_ns),
+                  'walk_epoch_ns': str(self.assembler.epoch_ns),
                   **(self.follower.extras() if self.follower is not None else {})}
+        margin = outcome.margin
+        if not math.isfinite(margin):
+            # No support polygon (fewer than three feet in contact): the wire carries finite
+            # numbers only, so say it with the most negative margin the robot can have.
+            margin = -self.model.geometry.workspace_length
+            extras['margin_note'] = 'fewer than three feet in contact'
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
+        # Physics reports -inf when fewer than three feet touch: say so with the static margin
+        # of the feet (a finite number the wire accepts), never crash on it.
+        margin = outcome.margin if math.isfinite(outcome.margin) else min(
+            self.backend._static_margin(), 0.0)
         self.outcome_pub.publish(step_outcome_to_msg(StepOutcome(
             step=outcome.step, stamp_ns=answered, executed=outcome.executed, reason=outcome.reason,
             body_advance=outcome.body_advance, predicted_advance=outcome.predicted_advance,
-            margin=outcome.margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
+            margin=margin, feet=outcome.feet, forbidden_contact=outcome.forbidden_contact,
             reached_goal=outcome.reached_goal, deadlock=outcome.deadlock, extras=extras)))
         if not executed_or_reset:
             return
