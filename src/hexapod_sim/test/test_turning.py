@@ -3,7 +3,10 @@
 * The URDF's coxa, femur and tibia joints, with the limits written into the URDF, reach the
   whole 2-D turn workspace of :meth:`Geometry.turn_workspace` by the IK (the planner
   package cannot import the simulator, so the claim is tested here).
-* The interlock refuses unsafe turn steps with a reason and both backends then move nothing.
+* The interlock refuses unsafe turn steps with a reason and both backends then move nothing;
+  a property test perturbs planned turn steps among mines and checks, with plain geometry,
+  that every step the interlock lets through is safe and stable (skipping its foothold or
+  its stability check fails it).
 * A 90 degree turn runs in both backends and ends in the stance the next segment's walking
   model starts from; PyBullet's feet land within :data:`FOOT_TOLERANCE` of their targets.
 """
@@ -11,9 +14,11 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from xml.etree import ElementTree
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -208,6 +213,105 @@ def test_a_swing_target_near_a_mine_is_refused(flat_model):
     outcome = backend.execute_turn_step(steps[0])
     assert not outcome.executed and outcome.refused_by == 'foothold'
     assert 'safety margin' in outcome.reason or 'forbidden' in outcome.reason
+
+
+@functools.lru_cache(maxsize=1)
+def mined_turn() -> tuple[WalkingModel, tuple[TurnStep, ...]]:
+    """Return a model among a few mines and the steps of a quarter turn there (planned once)."""
+    terrain = mined_terrain([(0.78, 0.97, 0.03), (0.28, 0.22, 0.02), (0.88, 0.38, 0.03),
+                             (0.18, 0.92, 0.025), (0.60, 1.02, 0.02)])
+    model = WalkingModel(terrain)
+    _, steps = quarter_turn(model)
+    return model, tuple(steps)
+
+
+def plain_gap(terrain, x: float, y: float, foot_radius: float) -> float:
+    """Return the gap from a pad at (x, y) to non-SAFE squares, mine discs and the map edge."""
+    res = terrain.resolution
+    u, v = x - terrain.origin.x, y - terrain.origin.y  # the sim terrains are not rotated
+    nearest = min(u, v, terrain.cols * res - u, terrain.rows * res - v)
+    rows, cols = np.nonzero(terrain.classes != 0)
+    if rows.size:
+        ex = np.maximum(np.maximum(cols * res - u, u - (cols + 1) * res), 0.0)
+        ey = np.maximum(np.maximum(rows * res - v, v - (rows + 1) * res), 0.0)
+        nearest = min(nearest, float(np.hypot(ex, ey).min()))
+    for mine in terrain.mines:
+        nearest = min(nearest, math.hypot(x - mine.x, y - mine.y) - mine.radius)
+    return nearest - foot_radius
+
+
+def plain_margin(points, com) -> float:
+    """Return the margin of ``com`` in the convex hull of ``points``, trying every edge."""
+    best, found = math.inf, False
+    for i, a in enumerate(points):
+        for b in points[i + 1:]:
+            length = math.hypot(b[0] - a[0], b[1] - a[1])
+            if length < 1e-12:
+                continue
+            sides = [((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])) / length
+                     for p in list(points) + [com]]
+            for sign in (1.0, -1.0):
+                if all(sign * d >= -1e-12 for d in sides[:-1]):
+                    found = True
+                    best = min(best, sign * sides[-1])
+    return best if found else -math.inf
+
+
+def local(point, pose: Pose2D) -> tuple[float, float]:
+    """Return a map point in the body frame of ``pose``."""
+    dx, dy = point[0] - pose.x, point[1] - pose.y
+    return (math.cos(pose.yaw) * dx + math.sin(pose.yaw) * dy,
+            -math.sin(pose.yaw) * dx + math.cos(pose.yaw) * dy)
+
+
+def outside(geometry: Geometry, leg: int, point) -> float:
+    """Return how far a body-frame point lies outside the leg's turn workspace."""
+    x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
+    return max(0.0, x_min - point[0], point[0] - x_max, y_min - point[1], point[1] - y_max)
+
+
+@settings(max_examples=80, deadline=None)
+@given(index=st.integers(0, 6), leg_pick=st.integers(0, 5),
+       dx=st.just(0.0) | st.floats(-0.12, 0.12), dy=st.just(0.0) | st.floats(-0.12, 0.12),
+       rotation=st.none() | st.just(0.0) | st.floats(-0.6, 0.6),
+       other_lift=st.none() | st.sets(st.integers(0, 5), min_size=1, max_size=4))
+def test_the_interlock_passes_no_unsafe_turn_step(index, leg_pick, dx, dy, rotation,
+                                                  other_lift):
+    # Planned steps, perturbed: a swing target moved, another rotation (None: as planned),
+    # maybe other legs lifted instead (each put down where it stood, but the moved one).
+    model, steps = mined_turn()
+    g, terrain = model.geometry, model.terrain
+    step = steps[index % len(steps)]
+    lifted = sorted(other_lift) if other_lift is not None else list(step.lifted)
+    leg = lifted[leg_pick % len(lifted)]
+    after = list(step.feet_after if other_lift is None else step.feet_before)
+    x, y = after[leg][0] + dx, after[leg][1] + dy
+    after[leg] = (x, y, terrain.elevation_at(x, y))
+    yaw = step.body_after.yaw if rotation is None else step.body_before.yaw + rotation
+    body_after = Pose2D(step.body_after.x, step.body_after.y, yaw)
+    forged = dataclasses.replace(step, lifted=tuple(lifted), feet_after=tuple(after),
+                                 body_after=body_after)
+    interlock = SafetyInterlock(model)
+    feet = np.array(step.feet_before)
+    start = step.body_before
+    verdict = interlock.check_turn(forged, feet=feet, body_xy=(start.x, start.y),
+                                   yaw=start.yaw)
+    if not verdict.ok:
+        assert verdict.reason and verdict.check
+        return
+    stance = [k for k in range(6) if k not in lifted]
+    assert len(stance) >= 3
+    for k in lifted:
+        fx, fy, _ = forged.feet_after[k]
+        assert plain_gap(terrain, fx, fy, g.foot_radius) >= g.safety_margin - 1e-9
+        assert outside(g, k, local((fx, fy), body_after)) <= 1e-9
+    rotation = math.remainder(body_after.yaw - start.yaw, math.tau)
+    for j in range(201):
+        pose = Pose2D(start.x, start.y, start.yaw + rotation * j / 200)
+        assert plain_margin([tuple(feet[k, :2]) for k in stance],
+                            (pose.x, pose.y)) >= g.stability_margin - 1e-9
+        for k in stance:
+            assert outside(g, k, local(feet[k], pose)) <= interlock.workspace_tolerance + 1e-9
 
 
 # -- PyBullet ------------------------------------------------------------------------------------
