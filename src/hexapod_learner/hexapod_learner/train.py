@@ -29,7 +29,7 @@ from typing import Callable, Sequence
 
 from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
-from hexapod_terrain.limits import check_walk
+from hexapod_terrain.walk_bounds import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables

@@ -7,7 +7,8 @@ import sys
 
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
                 'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config', 'frames',
-                'joint_trajectory', 'bullet', 'recording.render', 'turn_bench')
+                'joint_trajectory', 'bullet', 'recording.render', 'stance_keeper',
+                'turn_bench')
 
 
 def test_core_modules_import_without_rclpy():
