@@ -156,6 +156,8 @@ class _Node:
     turned: float
     feet: tuple[Point3, ...]
     last: tuple[int, ...]
+    #: Steps in a row that moved feet without turning the body.
+    idle: int = 0
 
 
 class _TurnPlanner:
@@ -167,6 +169,9 @@ class _TurnPlanner:
     #: gentle stride that keeps the feet nearer their workspace centres, radians.
     FULL_STRIDE = math.radians(60.0)
     GENTLE_STRIDE = math.radians(10.0)
+    #: Feet-only steps allowed in a row before the final heading (on held-out minefields one
+    #: finds as many turns as more, in fewer steps).
+    MAX_IDLE = 1
 
     def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
                  feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
@@ -268,7 +273,12 @@ class _TurnPlanner:
             gentle = min(rotation, self.GENTLE_STRIDE)
             variants = ((rotation, self.FULL_STRIDE), (gentle, self.GENTLE_STRIDE),
                         (0.0, self.FULL_STRIDE))
+            # Feet-only steps re-place feet for the next rotation; more than a few in a row
+            # before the final heading only wander (at it, they are the last steps).
+            idle_ok = node.idle < self.MAX_IDLE or self.amount - node.turned <= 1e-12
             for delta, stride in dict.fromkeys(variants):
+                if delta <= 0 and not idle_ok:
+                    continue
                 option = self._option(node, lifted, stance, delta, stride)
                 if option is not None:
                     yield option
@@ -327,7 +337,8 @@ class _TurnPlanner:
             return None
         step = TurnStep(lifted=tuple(moved), body_before=before, body_after=after,
                         feet_before=node.feet, feet_after=tuple(feet), margin=margin)
-        return step, _Node(turned, tuple(feet), tuple(moved))
+        idle = node.idle + 1 if turned == node.turned else 0
+        return step, _Node(turned, tuple(feet), tuple(moved), idle)
 
     def _landing(self, leg: int, foot: Point3, turned: float, stride: float) -> Point3 | None:
         """Return where a swing foot lands, or None when no foothold is in its workspace.

@@ -4,7 +4,7 @@ Prints:
 
 * flat ground: the steps and planning time of turns of 45, 90 and 180 degrees (target: a
   quarter turn in at most 12 steps);
-* dense minefields (``dense_minefield``, held-out seeds 100 onward by default): at random
+* dense minefields (``dense_minefield``, held-out seeds 200 onward by default): at random
   poses among the mines where a straight-walk stance exists, turns to random headings and
   quarter turns: how many are planned, how many fail because no stance exists at the new
   heading, the rest that fail; steps, smallest margin, planning time; every planned turn
@@ -197,8 +197,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Print the turning figures."""
     parser = argparse.ArgumentParser(prog='hexapod_turn_bench', description=__doc__.split('\n')[0])
     parser.add_argument('--seeds', type=int, default=20, help='minefield seeds (default 20)')
-    parser.add_argument('--first-seed', type=int, default=100,
-                        help='first held-out seed (default 100)')
+    # Seeds 100-119 tuned the search (feet-only steps in a row); 200 on are held out.
+    parser.add_argument('--first-seed', type=int, default=200,
+                        help='first held-out seed (default 200)')
     parser.add_argument('--poses', type=int, default=5, help='random poses per seed (default 5)')
     parser.add_argument('--no-pybullet', action='store_true', help='skip the PyBullet turn')
     parser.add_argument('--picture', default=None, help='write one minefield turn as a PNG')

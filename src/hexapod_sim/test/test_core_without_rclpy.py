@@ -52,4 +52,4 @@ def test_turn_bench_prints_figures_on_a_tiny_budget():
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert [line.split()[1] for line in lines[1:4]] == ['45', '90', '180']
-    assert 'dense minefields, seeds 100..100' in lines[4]
+    assert 'dense minefields, seeds 200..200' in lines[4]
