@@ -148,11 +148,16 @@ def _check_log_against_messages(records, listener):
     assert resets, 'the reset outcome (the initial stance) never arrived'
     stance = (int(resets[0].extras['next_step']), int(resets[0].extras['next_stamp_ns']))
     by_step = {r['step']: r for r in records}
+    # The leg state keeps only the current stance for a late subscriber: the listener hears
+    # every stance from the one that was current when it matched the planner.
+    assert listener.states, 'no leg state heard'
+    first_state = min(s.step for s in listener.states)
     for outcome in executed:
         # The decision executed answered the current stance, never an older one.
         assert (outcome.step, outcome.stamp_ns) == stance
         assert any((d.step, d.stamp_ns) == stance for d in listener.decisions)
-        assert any((s.step, s.stamp_ns) == stance for s in listener.states)
+        assert outcome.step < first_state or any(
+            (s.step, s.stamp_ns) == stance for s in listener.states)
         assert by_step[outcome.step]['stamp_ns'] == outcome.stamp_ns
         stance = (int(outcome.extras['next_step']), int(outcome.extras['next_stamp_ns']))
         assert stance[0] == outcome.step + 1
