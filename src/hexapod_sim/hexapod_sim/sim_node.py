@@ -258,7 +258,8 @@ class SimNode(Node):
         route = Route(tuple(Segment(Pose2D(x, y, yaw), length)
                             for x, y, yaw, length in self.route_segments),
                       goal_x=self.model.goal_x)
-        self.backend.reset()
+        # The robot stands in the start stance since _build (no step executed yet): a second
+        # reset would only unsettle a physics backend.
         self.follower = RouteFollower(self.backend, route)
         if not self.follower.begin():
             self.finished = self.follower.failure
