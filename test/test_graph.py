@@ -143,10 +143,18 @@ def _check_no_orphans(children):
 def _check_log_against_messages(records, listener):
     """Every executed step: its decision and leg state answered the stance that was current."""
     executed = listener.executed()
-    assert [r['step'] for r in records if r['outcome']['executed']] == [o.step for o in executed]
+    logged = [r['step'] for r in records if r['outcome']['executed']]
+    heard = [o.step for o in executed]
+    # A listener that matched late (a loaded machine, a fast walk) hears the step topics' kept
+    # history, the last 10 messages, and all that follows: a contiguous tail of the log.
+    assert heard and heard == logged[len(logged) - len(heard):], (heard, logged)
+    assert len(heard) >= min(len(logged), 10)
     resets = [o for o in listener.outcomes if o.reason.startswith('reset')]
-    assert resets, 'the reset outcome (the initial stance) never arrived'
-    stance = (int(resets[0].extras['next_step']), int(resets[0].extras['next_stamp_ns']))
+    if heard[0] == logged[0]:
+        assert resets, 'the reset outcome (the initial stance) never arrived'
+        stance = (int(resets[0].extras['next_step']), int(resets[0].extras['next_stamp_ns']))
+    else:
+        stance = (executed[0].step, executed[0].stamp_ns)
     by_step = {r['step']: r for r in records}
     # The leg state keeps only the current stance for a late subscriber: the listener hears
     # every stance from the one that was current when it matched the planner.
@@ -162,6 +170,8 @@ def _check_log_against_messages(records, listener):
         stance = (int(outcome.extras['next_step']), int(outcome.extras['next_stamp_ns']))
         assert stance[0] == outcome.step + 1
     for record in records:
+        if record['step'] < heard[0]:
+            continue  # before the listener matched
         # The log joins a decision to the outcome of the same stance.
         assert record['decision']['method']
         decision = [d for d in listener.decisions
