@@ -341,19 +341,11 @@ class SafetyInterlock:
     def reach_problem(self, *, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray,
                       body_xy: np.ndarray, body_end_xy: np.ndarray, yaw: float) -> str:
         """Return why some foot is out of reach before or after the shift, or ''."""
-        g = self.geometry
         end_feet = np.where(lift[:, None], targets, feet)
-        rotation = yaw_matrix(yaw)
-        lift_pad = np.array([0.0, 0.0, g.foot_radius])
-        for when, ground, xy in (('before', feet, body_xy), ('after', end_feet, body_end_xy)):
-            centre = np.array([*xy, float(ground[:, 2].mean()) + g.standing_height])
-            local = (ground + lift_pad - centre) @ rotation
-            if self.kinematics.solve(local)[1].all():
-                continue
-            for solution in self.kinematics.inverse(local):
-                if not solution.ok:
-                    return f'reach {when} the shift: {solution.reason}'
-        return ''
+        return self._reach_at((
+            ('before the shift', feet, Pose2D(float(body_xy[0]), float(body_xy[1]), yaw)),
+            ('after the shift', end_feet, Pose2D(float(body_end_xy[0]), float(body_end_xy[1]),
+                                                 yaw))))
 
     def _malformed(self, decision: GaitDecision) -> str:
         """Return what is wrong with the shape of a decision, or ''."""
