@@ -185,3 +185,23 @@ def node_process(module: str, *ros_args: str, domain_id: int) -> Iterator[Any]:
 def wait_for(predicate: Callable[[], bool], probe: RosProbe, timeout: float = 20.0) -> bool:
     """Spin ``probe`` until ``predicate()`` holds; return whether it did."""
     return probe.spin_until(predicate, timeout)
+
+
+def child_pids(pid: int) -> set[int]:
+    """Return the pids of the direct children of ``pid`` (empty once it is gone)."""
+    found: set[int] = set()
+    for task in Path(f'/proc/{pid}/task').glob('*'):
+        try:
+            found |= {int(c) for c in (task / 'children').read_text().split()}
+        except OSError:
+            pass
+    return found
+
+
+def process_alive(pid: int) -> bool:
+    """Return whether ``pid`` runs (a zombie counts as gone)."""
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != 'Z'

@@ -25,7 +25,8 @@ from hexapod_planner.model import WalkingModel
 from hexapod_sim.walk_log import read_log
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
-from rosenv import node_process, REPO, ros_environment, VENV_BIN, wait_for
+from rosenv import child_pids, node_process, process_alive, REPO, ros_environment, VENV_BIN
+from rosenv import wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -79,7 +80,7 @@ def _run_launcher(probe, tmp_path, *args, timeout=150.0):
         try:
             end = time.monotonic() + timeout
             while proc.poll() is None and time.monotonic() < end:
-                children |= _children(proc.pid)
+                children |= child_pids(proc.pid)
                 probe.spin_for(0.1)
         finally:
             if proc.poll() is None:
@@ -93,25 +94,6 @@ def _domain():
     return int(os.environ['ROS_DOMAIN_ID'])
 
 
-def _children(pid):
-    """Return the pids of the direct children of ``pid`` (empty once it is gone)."""
-    found = set()
-    for task in Path(f'/proc/{pid}/task').glob('*'):
-        try:
-            found |= {int(c) for c in (task / 'children').read_text().split()}
-        except OSError:
-            pass
-    return found
-
-
-def _alive(pid):
-    try:
-        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != 'Z'
-
-
 def _processes_in_domain(domain_id):
     """Return pids (other than ours) whose environment puts them in ``domain_id``."""
     marker = f'ROS_DOMAIN_ID={domain_id}'.encode()
@@ -123,7 +105,7 @@ def _processes_in_domain(domain_id):
             environ = (entry / 'environ').read_bytes().split(b'\0')
         except OSError:
             continue
-        if marker in environ and _alive(int(entry.name)):
+        if marker in environ and process_alive(int(entry.name)):
             found.append(int(entry.name))
     return found
 
@@ -131,7 +113,7 @@ def _processes_in_domain(domain_id):
 def _check_no_orphans(children):
     deadline = time.monotonic() + 10.0
     while time.monotonic() < deadline:
-        left = [pid for pid in children if _alive(pid)] + _processes_in_domain(_domain())
+        left = [pid for pid in children if process_alive(pid)] + _processes_in_domain(_domain())
         if not left:
             return
         time.sleep(0.2)

@@ -9,7 +9,6 @@ it short, and a node with a bad start-up parameter logs one FATAL line and exits
 
 import json
 import os
-from pathlib import Path
 import signal
 import subprocess
 import sys
@@ -18,30 +17,11 @@ import time
 
 import pytest
 
-from rosenv import ros_environment, VENV_BIN, VENV_PYTHON
+from rosenv import child_pids, process_alive, ros_environment, VENV_BIN, VENV_PYTHON
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 TERRAIN = 'flat:length=2'
-
-
-def _children(pid):
-    """Return the pids of the direct children of ``pid``."""
-    found = set()
-    for task in Path(f'/proc/{pid}/task').glob('*'):
-        try:
-            found |= {int(c) for c in (task / 'children').read_text().split()}
-        except OSError:
-            pass
-    return found
-
-
-def _alive(pid):
-    try:
-        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != 'Z'
 
 
 def _start_launcher(tmp_path, domain, *args):
@@ -59,9 +39,9 @@ def _wait_for_line(proc, tmp_path, text, timeout=60.0):
     end = time.monotonic() + timeout
     children = set()
     while time.monotonic() < end:
-        children |= _children(proc.pid)
+        children |= child_pids(proc.pid)
         if text in (tmp_path / 'launcher.log').read_text():
-            return children | _children(proc.pid)
+            return children | child_pids(proc.pid)
         assert proc.poll() is None, (tmp_path / 'launcher.log').read_text()
         time.sleep(0.1)
     proc.kill()
@@ -70,9 +50,9 @@ def _wait_for_line(proc, tmp_path, text, timeout=60.0):
 
 def _assert_gone(pids, timeout=15.0):
     end = time.monotonic() + timeout
-    while time.monotonic() < end and any(_alive(pid) for pid in pids):
+    while time.monotonic() < end and any(process_alive(pid) for pid in pids):
         time.sleep(0.2)
-    left = [pid for pid in pids if _alive(pid)]
+    left = [pid for pid in pids if process_alive(pid)]
     for pid in left:
         os.kill(pid, signal.SIGKILL)
     assert not left, f'node processes left running: {left}'
