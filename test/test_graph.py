@@ -25,7 +25,8 @@ from hexapod_planner.model import WalkingModel
 from hexapod_sim.walk_log import read_log
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
-from rosenv import node_process, REPO, ros_environment, VENV_BIN, wait_for
+from rosenv import child_pids, node_process, process_alive, REPO, ros_environment, VENV_BIN
+from rosenv import wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -79,7 +80,7 @@ def _run_launcher(probe, tmp_path, *args, timeout=150.0):
         try:
             end = time.monotonic() + timeout
             while proc.poll() is None and time.monotonic() < end:
-                children |= _children(proc.pid)
+                children |= child_pids(proc.pid)
                 probe.spin_for(0.1)
         finally:
             if proc.poll() is None:
@@ -93,25 +94,6 @@ def _domain():
     return int(os.environ['ROS_DOMAIN_ID'])
 
 
-def _children(pid):
-    """Return the pids of the direct children of ``pid`` (empty once it is gone)."""
-    found = set()
-    for task in Path(f'/proc/{pid}/task').glob('*'):
-        try:
-            found |= {int(c) for c in (task / 'children').read_text().split()}
-        except OSError:
-            pass
-    return found
-
-
-def _alive(pid):
-    try:
-        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != 'Z'
-
-
 def _processes_in_domain(domain_id):
     """Return pids (other than ours) whose environment puts them in ``domain_id``."""
     marker = f'ROS_DOMAIN_ID={domain_id}'.encode()
@@ -123,7 +105,7 @@ def _processes_in_domain(domain_id):
             environ = (entry / 'environ').read_bytes().split(b'\0')
         except OSError:
             continue
-        if marker in environ and _alive(int(entry.name)):
+        if marker in environ and process_alive(int(entry.name)):
             found.append(int(entry.name))
     return found
 
@@ -131,7 +113,7 @@ def _processes_in_domain(domain_id):
 def _check_no_orphans(children):
     deadline = time.monotonic() + 10.0
     while time.monotonic() < deadline:
-        left = [pid for pid in children if _alive(pid)] + _processes_in_domain(_domain())
+        left = [pid for pid in children if process_alive(pid)] + _processes_in_domain(_domain())
         if not left:
             return
         time.sleep(0.2)
@@ -143,20 +125,35 @@ def _check_no_orphans(children):
 def _check_log_against_messages(records, listener):
     """Every executed step: its decision and leg state answered the stance that was current."""
     executed = listener.executed()
-    assert [r['step'] for r in records if r['outcome']['executed']] == [o.step for o in executed]
+    logged = [r['step'] for r in records if r['outcome']['executed']]
+    heard = [o.step for o in executed]
+    # A listener that matched late (a loaded machine, a fast walk) hears the step topics' kept
+    # history, the last 10 messages, and all that follows: a contiguous tail of the log.
+    assert heard and heard == logged[len(logged) - len(heard):], (heard, logged)
+    assert len(heard) >= min(len(logged), 10)
     resets = [o for o in listener.outcomes if o.reason.startswith('reset')]
-    assert resets, 'the reset outcome (the initial stance) never arrived'
-    stance = (int(resets[0].extras['next_step']), int(resets[0].extras['next_stamp_ns']))
+    if heard[0] == logged[0]:
+        assert resets, 'the reset outcome (the initial stance) never arrived'
+        stance = (int(resets[0].extras['next_step']), int(resets[0].extras['next_stamp_ns']))
+    else:
+        stance = (executed[0].step, executed[0].stamp_ns)
     by_step = {r['step']: r for r in records}
+    # The leg state keeps only the current stance for a late subscriber: the listener hears
+    # every stance from the one that was current when it matched the planner.
+    assert listener.states, 'no leg state heard'
+    first_state = min(s.step for s in listener.states)
     for outcome in executed:
         # The decision executed answered the current stance, never an older one.
         assert (outcome.step, outcome.stamp_ns) == stance
         assert any((d.step, d.stamp_ns) == stance for d in listener.decisions)
-        assert any((s.step, s.stamp_ns) == stance for s in listener.states)
+        assert outcome.step < first_state or any(
+            (s.step, s.stamp_ns) == stance for s in listener.states)
         assert by_step[outcome.step]['stamp_ns'] == outcome.stamp_ns
         stance = (int(outcome.extras['next_step']), int(outcome.extras['next_stamp_ns']))
         assert stance[0] == outcome.step + 1
     for record in records:
+        if record['step'] < heard[0]:
+            continue  # before the listener matched
         # The log joins a decision to the outcome of the same stance.
         assert record['decision']['method']
         decision = [d for d in listener.decisions
@@ -215,9 +212,14 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     assert summary['backend'] == 'pybullet' and not summary['reached_goal']
     assert summary['forbidden_footholds'] == 0 and summary['refused'] == 0
     terrain = generate(SPEC, seed=SEED)
+    assert sum(r['outcome']['body_advance'] for r in executed) > 0.3
     for record in executed:
         assert not record['outcome']['forbidden_contact']
-        assert record['outcome']['body_advance'] > 0.05
+        # Physics moves the body as the model predicted (a learner may pick a step that only
+        # moves feet; its advance is then about zero in both).
+        outcome = record['outcome']
+        predicted = record['decision']['predicted_advance']
+        assert outcome['body_advance'] == pytest.approx(predicted, abs=0.01)
         for leg, (x, y, _) in record['outcome']['actual_footholds'].items():
             assert terrain.class_at(x, y) == CellClass.SAFE, (record['step'], leg, x, y)
     _check_log_against_messages(records, listener)
