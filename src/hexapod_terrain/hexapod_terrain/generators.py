@@ -753,7 +753,7 @@ def _shift_range(name: str, value: Any) -> tuple[float, float]:
 
 @_register('clusters')
 def track_mine_clusters(*, clusters: float = 3.0, size_min: int = 2, size_max: int = 4,
-                        radius: float = 0.03, spacing: float = 0.16, lateral: float = 0.03,
+                        radius: float = 0.02, spacing: float = 0.16, lateral: float = 0.03,
                         passable: bool = True, length: float = DEFAULT_LENGTH,
                         width: float = DEFAULT_WIDTH, resolution: float = DEFAULT_RESOLUTION,
                         seed: int = DEFAULT_SEED) -> Terrain:
