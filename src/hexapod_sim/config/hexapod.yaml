@@ -62,9 +62,6 @@ learner_node:
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
-      # Explorations a K-step cycle deep on complex ground: from the heuristic's one-step
-      # values they look ahead where the one-step heuristic is myopic (the ditches).
-      exploration_depth: 11
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:
