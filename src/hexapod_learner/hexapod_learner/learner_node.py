@@ -178,6 +178,11 @@ class LearnerNode(Node):
         self.model = model_from_values(self.assembler.terrain, self.values)
         self.segment_models = SegmentModels(self.model)
         self.last = None
+        # What a policy builds once per terrain (the composed controller's complexity
+        # profile) is built now that the terrain is in, not inside the first decision.
+        prepare = getattr(self.policy, 'prepare', None)
+        if prepare is not None:
+            prepare(self.model)
         if take_stance and self.stance is not None:
             self._take_stance(self.stance)
 
