@@ -108,7 +108,9 @@ def save_policy_tables(path: Any, policy: Policy, model: Any, *,
 
     if not hasattr(policy, 'tables'):
         raise ValueError(f'{policy.name}: this policy has no tables to save')
-    info = {'policy': policy.name, **dict(meta or {})}
+    from .formulation import formulation_of
+
+    info = {'policy': policy.name, 'formulation': formulation_of(model), **dict(meta or {})}
     if hasattr(policy, 'schedule_state'):
         info['schedule'] = policy.schedule_state()
     return save_tables(path, policy.tables, discretisation=model.discretisation,
@@ -119,7 +121,14 @@ def load_policy_tables(path: Any, policy: Policy, model: Any) -> TableFile:
     """Load a table file into a learner; the learner is unchanged if the file is refused."""
     from .tables import load_tables
 
+    from .formulation import formulation_of
+    from .tables import TableMismatchError
+
     loaded = load_tables(path, discretisation=model.discretisation, actions=model.actions)
+    learnt = loaded.meta.get('formulation', 'source')
+    if learnt != formulation_of(model):
+        raise TableMismatchError(f'{path}: learnt with the {learnt!r} formulation, the model '
+                                 f'uses {formulation_of(model)!r}')
     if hasattr(policy, 'set_tables'):
         policy.set_tables(loaded.tables)
     schedule = loaded.meta.get('schedule')

@@ -151,3 +151,17 @@ def test_table_files_restore_the_exploration_schedule(tmp_path):
     fresh = make_policy('q', seed=0)
     apply_table(fresh, load_tables(path))
     assert fresh.decisions == 5 and fresh.temperature == policy.temperature
+
+
+def test_a_rich_table_is_refused_by_a_source_model(tmp_path):
+    from hexapod_learner.factory import load_policy_tables
+    from hexapod_learner.tables import TableMismatchError
+
+    terrain = flat()
+    rich = make_model(terrain, 'rich')
+    policy = make_policy('q3', {'stochastic.depth': 1}, seed=0)
+    run_episode(rich, policy, max_steps=3, learn=True)
+    path = save_policy_tables(tmp_path / 'rich.table', policy, rich)
+    with pytest.raises(TableMismatchError, match='rich'):
+        load_policy_tables(path, make_policy('q3'), make_model(terrain, 'source'))
+    load_policy_tables(path, make_policy('q3'), make_model(terrain, 'rich'))
