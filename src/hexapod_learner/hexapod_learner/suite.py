@@ -271,9 +271,13 @@ def plot(path: Path, lines: Sequence[dict[str, Any]]) -> None:
 
     families = list(dict.fromkeys(r['family'] for r in lines))
     formulations = list(dict.fromkeys(r['formulation'] for r in lines))
-    fig, axes = plt.subplots(len(formulations), 1, figsize=(9.0, 3.2 * len(formulations)),
+    fig, axes = plt.subplots(len(formulations), 1, figsize=(10.0, 3.4 * len(formulations)),
                              dpi=110, squeeze=False)
     labels = [('horizon_oracle', '-')] + [(p, m) for p in LEARNERS for m in MODES]
+    colours = plt.get_cmap('tab20').colors
+    # Alg. 2 exploring on a live walk loses tens of steps: clip the axis so that the small
+    # differences stay readable, and write the clipped values on their bars.
+    top, bottom = 10.0, -5.0
     for ax, formulation in zip(axes[:, 0], formulations):
         width = 0.8 / len(labels)
         for index, (policy, mode) in enumerate(labels):
@@ -283,14 +287,21 @@ def plot(path: Path, lines: Sequence[dict[str, Any]]) -> None:
                                               r['mode']) == (family, formulation, policy, mode)]
                 values.append(match[0]['steps_mean'] - match[0]['heuristic_steps_mean']
                               if match else math.nan)
-            ax.bar([k + (index - len(labels) / 2) * width for k in range(len(families))], values,
-                   width, label=policy if mode == '-' else f'{policy} {mode}')
+            xs = [k + (index - len(labels) / 2 + 0.5) * width for k in range(len(families))]
+            ax.bar(xs, [min(max(v, bottom), top) for v in values], width,
+                   color=colours[index % len(colours)],
+                   label=policy if mode == '-' else f'{policy} {mode}')
+            for x, value in zip(xs, values):
+                if math.isfinite(value) and value > top:
+                    ax.text(x, top, f'+{value:.0f}', rotation=90, ha='center', va='top',
+                            fontsize=6)
         ax.axhline(0.0, color='k', lw=0.8)
+        ax.set_ylim(bottom, top)
         ax.set_xticks(range(len(families)), families)
         ax.set_ylabel('steps to goal - heuristic')
         ax.set_title(f'held-out seeds, {formulation} formulation (below 0: fewer steps)')
         ax.grid(axis='y', alpha=0.3)
-    axes[0, 0].legend(fontsize=6, ncol=4, loc='lower left')
+    axes[0, 0].legend(fontsize=6, ncol=1, loc='upper left', bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
