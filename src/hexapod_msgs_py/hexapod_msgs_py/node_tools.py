@@ -71,6 +71,7 @@ def declare_params(node: Any, params: Sequence[Param],
     """
     from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                     SetParametersResult)
+    from rclpy.exceptions import InvalidParameterValueException
 
     by_name = {p.name: p for p in params}
     for p in params:
@@ -86,7 +87,13 @@ def declare_params(node: Any, params: Sequence[Param],
             descriptor.integer_range = [IntegerRange(
                 from_value=int(p.minimum if p.minimum is not None else -2**62),
                 to_value=int(p.maximum if p.maximum is not None else 2**62), step=0)]
-        node.declare_parameter(p.name, p.default, descriptor)
+        try:
+            node.declare_parameter(p.name, p.default, descriptor)
+        except InvalidParameterValueException as error:
+            # rclpy checks the declared range itself: say why in this module's words.
+            override = getattr(node, '_parameter_overrides', {}).get(p.name)
+            reason = p.check(override.value) if override is not None else ''
+            raise StartupError(f'parameter {reason or f"{p.name}: {error}"}') from None
         reason = p.check(node.get_parameter(p.name).value)
         if reason:
             raise ValueError(f'parameter {reason}')
@@ -175,10 +182,10 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
 
     ``-h``/``--help`` before any ``--ros-args`` prints the node's description and parameters
     and returns without starting ROS.  A node that cannot be built from its parameters
-    (ValueError or OSError from its constructor) logs one FATAL line with the reason and
-    returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that follows (the node's
-    ``close``, ``destroy_node``, ``try_shutdown``) ignores further signals, and the exit
-    code is 0.
+    (ValueError, OSError or an rclpy parameter exception from its constructor) logs one FATAL
+    line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that
+    follows (the node's ``close``, ``destroy_node``, ``try_shutdown``) ignores further
+    signals, and the exit code is 0.
     """
     import sys
 
@@ -188,6 +195,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         print(node_help(name or 'node', description, params))
         return 0
     import rclpy
+    from rclpy.exceptions import InvalidParameterValueException, ParameterException
     from rclpy.executors import ExternalShutdownException
 
     default_discovery_environment()
@@ -198,9 +206,14 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     try:
         try:
             node = factory()
-        except (ValueError, OSError) as error:
+        except (ValueError, OSError, ParameterException) as error:
+            # ParameterException: rclpy refused a value outside the declared range or type.
             restore = hold_signals()
             reason = ' '.join(str(error).split()) or type(error).__name__
+            if isinstance(error, InvalidParameterValueException):
+                # rclpy's range check names the parameter only at the end of its message.
+                named = error.args[0].rsplit(': ', 1)[-1]
+                reason = f'parameter {named}: {reason}'
             rclpy.logging.get_logger(name or 'node').fatal(f'cannot start: {reason}')
             code = 1
         else:

@@ -31,7 +31,7 @@ from hexapod_msgs_py.conversions import (admissible_actions_to_msg, footholds_fr
 from hexapod_msgs_py.conversions import quaternion_to_yaw, route_to_msg
 from hexapod_msgs_py.domain import LegState
 from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
@@ -80,15 +80,15 @@ class PlannerNode(Node):
         self.segment_models: SegmentModels | None = None
         #: Stance stamp -> the route segment its outcome named (None: the straight walk).
         self.segment_of_stamp: dict[int, Any] = {}
-        self.assembler.subscribe(self, self._on_terrain)
+        self.assembler.subscribe(self, self._on_terrain, self._on_refused_map)
         self.create_subscription(PoseArray, names.FOOTHOLDS_TOPIC, self._on_footholds,
                                  qos_for_topic(names.FOOTHOLDS_TOPIC))
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.leg_state_pub = self.create_publisher(DiagnosticArray, names.LEG_STATE_TOPIC,
-                                                   qos_for_topic(names.LEG_STATE_TOPIC))
+                                                   publisher_qos(names.LEG_STATE_TOPIC))
         self.actions_pub = self.create_publisher(DiagnosticArray, names.ADMISSIBLE_ACTIONS_TOPIC,
-                                                 qos_for_topic(names.ADMISSIBLE_ACTIONS_TOPIC))
+                                                 publisher_qos(names.ADMISSIBLE_ACTIONS_TOPIC))
         self.route_pub = self.create_publisher(Path, names.ROUTE_TOPIC,
                                                qos_for_topic(names.ROUTE_TOPIC))
         self.create_service(GetPlan, names.GET_ROUTE_SERVICE, self._get_route)
@@ -105,12 +105,11 @@ class PlannerNode(Node):
         return ''
 
     def _on_terrain(self, terrain: Terrain) -> None:
-        if self.assembler.new_walk and self.model is not None:
-            # A new walk after an old one: the old walk's stances are history; the simulator
-            # announces the start stance of this one.  (The first terrain keeps a stance that
-            # arrived before it: that stance is the walk's start.)
+        if self.assembler.new_walk and self.pending is not None and self.gate.is_before_walk(
+                self.pending.stamp_ns, self.assembler.stamp_ns):
+            # A new walk: the stances of the old one are history; the simulator announces the
+            # start stance of this one (it may have done so already: that one is kept).
             self.pending = None
-            self.sync.reset()
         self._rebuild_model()
         self._publish_route(terrain)
 
@@ -163,6 +162,10 @@ class PlannerNode(Node):
         goal_x = None if not request.goal.header.frame_id else float(goal.x)
         response.plan = self._route_msg(self._plan(pose, goal_x))
         return response
+
+    def _on_refused_map(self) -> None:
+        if self.pending is not None:
+            self._publish(self.pending)  # it may have waited for this map's stamp
 
     def _rebuild_model(self) -> None:
         if self.assembler.terrain is None:

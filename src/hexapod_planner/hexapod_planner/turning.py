@@ -8,13 +8,19 @@ walking model uses, inside its 2-D leg workspace (:meth:`~.geometry.Geometry.tur
 of the body's new pose and within the step height of where it lifted.  The stance feet stay
 inside their workspaces during the whole rotation; that is checked exactly over the arc each
 stance foot describes in the body frame (a foot can leave a rectangle between two poses that
-both hold it), and the stability margin is checked at poses no more than a degree apart.
+both hold it), and the stability margin is checked at poses no more than a degree apart
+(with the centre of mass at the body centre, as the walking model takes it, a pure rotation
+keeps the margin; the poses matter where the interlock starts from a measured pose a few
+millimetres off the planned centre).
 
 :func:`plan_turn` searches these steps depth first, greedily (the largest rotation first,
 each swing foot where it allows the most further rotation, landing on its final foothold as
-soon as that holds for the rest of the turn) and backtracks on a dead end.  The turn ends in
-the stance the walking model of the new heading starts from, so the next straight segment
-starts from it:
+soon as that holds for the rest of the turn; then a gentler stride, then steps that only
+move feet) and backtracks on a dead end: the short way round with steps of at most
+:data:`MAX_ROTATION`, then with steps as large as the workspace allows, then the long way
+round; a leg whose workspace holds no foothold over more headings than one step can cross
+rules a variant out before its search.  The turn ends in the stance the walking model of the
+new heading starts from, so the next straight segment starts from it:
 ``WalkingModel(terrain, geometry, start=Pose2D(x, y, target_yaw)).initial_state()``.
 """
 
@@ -41,6 +47,12 @@ MARGIN_SAMPLE_ANGLE = math.radians(1.0)
 MARGIN_SAMPLE_DISTANCE = 0.005
 #: Numerical slack on the workspace and margin tests, metres.
 TOLERANCE = 1e-9
+#: Default largest body rotation of one turn step, radians.  The 2-D workspace allows about
+#: 25 degrees; in PyBullet the stance feet slip by about 9 mm over such a step and 7 mm
+#: over 20 degrees (turn_bench), for no more steps in a quarter turn.
+MAX_ROTATION = math.radians(20.0)
+#: Step rotation of the fall-back search: more than the workspace ever allows.
+FULL_ROTATION = math.radians(45.0)
 #: How far a start foot may lie outside its turn workspace, metres: a measured stance
 #: (physics) is a few millimetres off the model's, as the interlock allows.
 START_TOLERANCE = 0.01
@@ -158,17 +170,21 @@ class _TurnPlanner:
 
     def __init__(self, terrain: Terrain, geometry: Geometry, body: Pose2D,
                  feet: tuple[Point3, ...], target_yaw: float, footholds: FootholdMap,
-                 max_steps: int, budget: int) -> None:
+                 max_steps: int, budget: int, max_rotation: float, long_way: bool = False,
+                 final: tuple[Point3, ...] | None = None) -> None:
         self.terrain = terrain
         self.geometry = geometry
         self.body = body
         self.footholds = footholds
         self.target_yaw = float(target_yaw)
         self.total = math.remainder(self.target_yaw - body.yaw, math.tau)
+        if long_way:
+            self.total -= math.copysign(math.tau, self.total)
         self.sign = 1.0 if self.total >= 0 else -1.0
         self.amount = abs(self.total)
         self.max_steps = max_steps
         self.budget = budget
+        self.max_rotation = max_rotation
         self.expanded = 0
         self.failure = ''
         self._landings: dict[tuple, Point3 | None] = {}
@@ -177,7 +193,7 @@ class _TurnPlanner:
         # may ride the rotation as long as it gets no further out.
         self.slack = [max(TOLERANCE, workspace_excess(geometry, leg, to_body(feet[leg], body)))
                       for leg in range(NUM_LEGS)]
-        self.final = self._final_feet()
+        self.final = final if final is not None else self._final_feet()
         self.lift_sets = sorted({tuple(swing_legs(a)) for a in stable_actions(geometry)},
                                 key=lambda legs: -len(legs))
         spacing = min(terrain.resolution, 0.01)
@@ -248,7 +264,7 @@ class _TurnPlanner:
             if margin < g.stability_margin - TOLERANCE:
                 self.failure = self.failure or 'lifting any leg set loses static stability'
                 continue
-            rotation = min(limits[leg] for leg in stance)
+            rotation = min([self.max_rotation] + [limits[leg] for leg in stance])
             gentle = min(rotation, self.GENTLE_STRIDE)
             variants = ((rotation, self.FULL_STRIDE), (gentle, self.GENTLE_STRIDE),
                         (0.0, self.FULL_STRIDE))
@@ -367,6 +383,41 @@ class _TurnPlanner:
         row = np.clip(np.floor(gr + CELL_EPS).astype(int), 0, t.rows - 1)
         return t.elevation[row, col].astype(float)
 
+    def blocked_band(self) -> str:
+        """Return why a leg cannot get across the turn, or '' (a quick test before the search).
+
+        A leg whose workspace holds no candidate foothold over a band of headings wider than
+        one step may rotate must stand in it or be lifted across it in one step: neither.
+        Only the foothold map's cell pre-filter is asked (cheap, and never stricter than the
+        whole test), so a band found here is one the search cannot cross.
+        """
+        terrain = self.terrain
+        allowed = self.footholds.grid_ok
+        count = int(math.ceil(self.amount / self.ANGLE_STEP))
+        turned = np.minimum(np.arange(count + 1) * self.ANGLE_STEP, self.amount)
+        yaws = self.body.yaw + self.sign * turned
+        cos, sin = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+        for leg in range(NUM_LEGS):
+            gx, gy = self.grids[leg]
+            x = self.body.x + cos * gx[None, :] - sin * gy[None, :]
+            y = self.body.y + sin * gx[None, :] + cos * gy[None, :]
+            gc, gr = terrain.world_to_grid(x, y)
+            col = np.floor(gc + CELL_EPS).astype(int)
+            row = np.floor(gr + CELL_EPS).astype(int)
+            inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+            ok = np.zeros(x.shape, dtype=bool)
+            ok[inside] = allowed[row[inside], col[inside]]
+            empty = ~ok.any(axis=1)
+            run = 0
+            for k, none in enumerate(empty):
+                run = run + 1 if none else 0
+                # run samples without a foothold span at least (run - 1) angle steps.
+                if (run - 1) * self.ANGLE_STEP >= self.max_rotation:
+                    return (f'{LEG_NAMES[leg]} has no foothold in its turn workspace from yaw '
+                            f'{yaws[k - run + 1]:.3f} to {yaws[k]:.3f} rad, more than one step '
+                            f'of at most {math.degrees(self.max_rotation):.0f} deg can cross')
+        return ''
+
     def search(self) -> list[TurnStep]:
         """Return the steps of the turn, or raise TurnError."""
         if self.done(self.start):
@@ -409,14 +460,18 @@ class _TurnPlanner:
 def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
               feet: Sequence[tuple[float, float, float]], target_yaw: float,
               *, footholds: FootholdMap | None = None, max_steps: int = 48,
-              budget: int = 1000) -> list[TurnStep]:
+              budget: int = 1000, max_rotation: float = MAX_ROTATION) -> list[TurnStep]:
     """Return the steps that turn the robot in place from body.yaw to target_yaw.
 
     The final stance's feet are those of
     ``WalkingModel(terrain, geometry, start=Pose2D(body.x, body.y, target_yaw)).initial_state()``,
-    so the next straight segment starts from it.  The turn goes the short way round.
+    so the next straight segment starts from it.  The turn goes the short way round, or the
+    long way when the short way finds no turn (see the module docstring).
     ``feet`` are six map points (x, y, z), leg order, each inside its turn workspace of
-    ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
+    ``body`` (a measured stance may be up to :data:`START_TOLERANCE` outside);
+    ``max_rotation`` bounds the body rotation of one step (radians) in the first search
+    (the fall-backs, with a quarter of the ``budget`` each, let steps rotate as far as the
+    workspace allows); ``max_steps`` bounds the turn and ``budget`` the steps the search tries.
     Raises :class:`TurnError` when no safe, statically stable turn is found.
     """  # noqa: E501 (the interface's docstring)
     footholds = footholds or FootholdMap(terrain, geometry)
@@ -434,9 +489,31 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
     if margin < geometry.stability_margin - TOLERANCE:
         raise TurnError(f'the start stance has stability margin {margin:.4f} m, below '
                         f'{geometry.stability_margin:.4f} m')
-    planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
-                           max_steps=max_steps, budget=budget)
-    return planner.search()
+    first: TurnError | None = None
+    final = None
+    # The short way, then the long way; each with steps of at most max_rotation first, then
+    # as large as the workspace allows (a leg may have to cross, in the air, a band of
+    # headings at which its workspace holds no foothold).
+    for long_way in (False, True):
+        for rotation in dict.fromkeys((max_rotation, max(max_rotation, FULL_ROTATION))):
+            # The fall-backs rarely need a long search: a quarter of the budget each.
+            share = budget if first is None else max(1, budget // 4)
+            planner = _TurnPlanner(terrain, geometry, body, points, target_yaw, footholds,
+                                   max_steps=max_steps, budget=share, max_rotation=rotation,
+                                   long_way=long_way, final=final)
+            final = planner.final
+            if planner.amount < 1e-9:
+                return planner.search()
+            try:
+                blocked = planner.blocked_band()
+                if blocked:
+                    raise TurnError(f'no statically stable turn from yaw {body.yaw:.3f} to '
+                                    f'{target_yaw:.3f} rad at ({body.x:.3f}, {body.y:.3f}): '
+                                    f'{blocked}')
+                return planner.search()
+            except TurnError as error:
+                first = first or error
+    raise TurnError(f'{first} (nor the long way round, nor with larger steps)')
 
 
 __all__ = ['TurnError', 'TurnStep', 'plan_turn', 'sweep_excess', 'to_body', 'to_map',

@@ -18,7 +18,7 @@ from hexapod_msgs_py.arguments import finite_float
 from ..files import save_terrain, terrain_files
 from ..generators import describe_generators, load_terrain_arg, pose_argument
 from ..grid import Terrain
-from ..limits import check_walk
+from ..walk_bounds import check_walk
 
 
 def build_parser() -> argparse.ArgumentParser:
