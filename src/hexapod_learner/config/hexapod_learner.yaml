@@ -51,6 +51,7 @@ learner_node:
       horizon: 11            # K, the source's step cycle
       max_states: 200000     # stances kept per search level; beyond it a beam (a lower bound)
       prune_dominated: false # heuristic pruning (result then a lower bound)
+      replan: false          # plan at every stance, take the first move (the receding-horizon oracle)
     tripod:
       fixed_footholds: true  # classic cyclic gait: swing feet to the front of their workspace
     random:
