@@ -188,9 +188,15 @@ class LearnerNode(Node):
     def _rebuild_model(self, *, take_stance: bool = True) -> None:
         if self.assembler.terrain is None:
             return
+        model = model_from_values(self.assembler.terrain, self.values)
+        # What a policy builds once per terrain (the composed controller's complexity
+        # profile) is built now that the terrain is in, not inside the first decision.
+        prepare = getattr(self.policy, 'prepare', None)
+        if prepare is not None:
+            prepare(model)
         self._publish(self.loop.set_model(
-            model_from_values(self.assembler.terrain, self.values), self.assembler.stamp_ns,
-            new_walk=self.assembler.new_walk, take_stance=take_stance))
+            model, self.assembler.stamp_ns, new_walk=self.assembler.new_walk,
+            take_stance=take_stance))
 
     # -- the step loop ------------------------------------------------------------------------
     def _fresh(self, stamp_ns: int, field: str) -> None:
