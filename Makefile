@@ -37,7 +37,7 @@ run: $(STAMP)
 	$(VENV)/bin/hexapod_launch $(ARGS)
 
 test: $(STAMP)
-	$(VPY) -m pytest $(PYTEST_ARGS)
+	$(VPY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
 
 clean:
 	rm -rf build install log .pytest_cache
