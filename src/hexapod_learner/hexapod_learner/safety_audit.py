@@ -42,6 +42,7 @@ from typing import Any, Callable, Sequence, TextIO
 
 import numpy as np
 
+from hexapod_msgs_py.arguments import finite_float, positive_float, positive_int, seed_list
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS, swing_legs
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import Transition, WalkingModel, WalkState
@@ -501,47 +502,6 @@ def _progress_printer(stream: TextIO | None, every: float,
     return show
 
 
-def parse_seeds(text: str) -> list[int]:
-    """Parse ``--seeds``: ``N``, ``A-B`` (inclusive) or a comma list of those."""
-    seeds: list[int] = []
-    for part in text.split(','):
-        low, dash, high = part.strip().partition('-')
-        try:
-            if dash:
-                a, b = int(low), int(high)
-                if a > b or a < 0:
-                    raise ValueError
-                seeds.extend(range(a, b + 1))
-            else:
-                if int(low) < 0:
-                    raise ValueError
-                seeds.append(int(low))
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f'expected N, A-B (A <= B, both >= 0) or a comma list, got {text!r}') from None
-    return seeds
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected an integer, got {text!r}') from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f'expected an integer >= 1, got {value}')
-    return value
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f'expected a finite number, got {text!r}')
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     from hexapod_terrain.generators import pose_argument
@@ -551,25 +511,25 @@ def build_parser() -> argparse.ArgumentParser:
         description='Walk every policy over seeded terrains (every generator, resolutions '
                     '0.01-0.05 m, several headings) and re-check every foothold in metres '
                     "and every step's stability margin with independent geometry.")
-    parser.add_argument('--steps', type=_positive_int, default=10_000,
+    parser.add_argument('--steps', type=positive_int, default=10_000,
                         help='steps to check in all (default 10000)')
-    parser.add_argument('--seeds', type=parse_seeds, default=None, metavar='A-B',
+    parser.add_argument('--seeds', type=seed_list, default=None, metavar='A-B',
                         help='terrain seeds (default 0, 1, 2, ... until --steps)')
     parser.add_argument('--policies', default=','.join(AUDIT_POLICIES),
                         help='comma list of policies (default: all)')
     parser.add_argument('--generators', default=None,
                         help=f'comma list of generators (default: all, {", ".join(GENERATORS)})')
-    parser.add_argument('--max-steps', type=_positive_int, default=MAX_STEPS,
+    parser.add_argument('--max-steps', type=positive_int, default=MAX_STEPS,
                         help=f'step budget of one walk (default {MAX_STEPS})')
     parser.add_argument('--json', default=None, metavar='FILE',
                         help="write the figures as JSON to FILE ('-': stdout)")
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
-    parser.add_argument('--progress-every', type=_finite, default=5.0, metavar='SECONDS',
+    parser.add_argument('--progress-every', type=positive_float, default=5.0, metavar='SECONDS',
                         help='seconds between progress lines (default 5)')
     one = parser.add_argument_group('one walk (the reproduction of a violation)')
     one.add_argument('--terrain', default=None, metavar='SPEC', help='generator spec')
     one.add_argument('--start', type=pose_argument, default=None, metavar='X,Y,YAW')
-    one.add_argument('--goal-x', type=_finite, default=None, metavar='X')
+    one.add_argument('--goal-x', type=finite_float, default=None, metavar='X')
     one.add_argument('--policy', default='heuristic')
     one.add_argument('--learner-seed', type=int, default=0)
     return parser

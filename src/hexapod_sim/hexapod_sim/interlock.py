@@ -116,13 +116,10 @@ class SafetyInterlock:
             return InterlockVerdict(False, f'only {len(stance)} stance legs: at least three must '
                                            'stay on the ground', 'support')
         g = self.geometry
-        problem = self._swing_problem(lift, targets, feet)
-        if problem:
-            return InterlockVerdict(False, problem, 'foothold')
+        refused = self._placement_refusal(lift, targets, feet, stance)
+        if refused is not None:
+            return refused
         clearance = self.smallest_gap(feet, targets, lift)
-        problem = self.clearance_problem(feet, stance)
-        if problem:
-            return InterlockVerdict(False, problem, 'clearance', clearance=clearance)
         for leg in stance:
             moved = float(np.hypot(*(targets[leg, :2] - feet[leg, :2])))
             if moved > self.stance_tolerance:
@@ -151,6 +148,18 @@ class SafetyInterlock:
         if problem:
             return InterlockVerdict(False, problem, 'model', margin, clearance)
         return InterlockVerdict(True, '', '', margin, clearance)
+
+    def _placement_refusal(self, lift: np.ndarray, targets: np.ndarray, feet: np.ndarray,
+                           stance: list[int]) -> InterlockVerdict | None:
+        """Return the refusal for an unsafe swing target or measured stance foot, or None."""
+        problem = self._swing_problem(lift, targets, feet)
+        if problem:
+            return InterlockVerdict(False, problem, 'foothold')
+        problem = self.clearance_problem(feet, stance)
+        if problem:
+            return InterlockVerdict(False, problem, 'clearance',
+                                    clearance=self.smallest_gap(feet, targets, lift))
+        return None
 
     def clearance_problem(self, feet: np.ndarray, legs: list[int]) -> str:
         """Return why a measured foot of ``legs`` breaks the metric safety margin, or ''."""
@@ -206,13 +215,10 @@ class SafetyInterlock:
         end = Pose2D(after.x, after.y, start.yaw + math.remainder(after.yaw - start.yaw,
                                                                   math.tau))
         targets = np.array(step.feet_after, dtype=float)
-        problem = self._swing_problem(lift, targets, feet)
-        if problem:
-            return InterlockVerdict(False, problem, 'foothold')
+        refused = self._placement_refusal(lift, targets, feet, stance)
+        if refused is not None:
+            return refused
         clearance = self.smallest_gap(feet, targets, lift)
-        problem = self.clearance_problem(feet, stance)
-        if problem:
-            return InterlockVerdict(False, problem, 'clearance', clearance=clearance)
         for leg in np.flatnonzero(lift):
             excess = workspace_excess(g, leg, to_body(targets[leg], end))
             if excess > SLACK:
