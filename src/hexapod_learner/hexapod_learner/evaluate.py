@@ -43,7 +43,7 @@ from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy
 from .oracle import best_distance, capped_advance
-from .policy import clear_caches
+from .policy import clear_caches, restore_learning
 from .tables import load_tables, TableFile
 from .train import parse_overrides
 
@@ -118,11 +118,7 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
 
 def apply_table(policy: Any, table_file: TableFile) -> None:
     """Load a copy of a table file's tables and its exploration schedule into a policy."""
-    if hasattr(policy, 'set_tables'):
-        policy.set_tables(_copied(table_file))
-    schedule = table_file.meta.get('schedule')
-    if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
-        policy.set_schedule_state(schedule)
+    restore_learning(policy, _copied(table_file), table_file.meta.get('schedule'))
 
 
 def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str, *,

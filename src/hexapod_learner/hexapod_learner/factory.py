@@ -15,7 +15,7 @@ from .composed import ComposedPolicy
 from .config import LearnerConfig
 from .heuristic import HeuristicPolicy
 from .oracle import OraclePolicy
-from .policy import Policy
+from .policy import Policy, restore_learning, ScheduledPolicy, TablePolicy
 from .qlearning import QLearningPolicy
 from .stochastic import StochasticQPolicy
 from .tables import TableFile
@@ -93,11 +93,8 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
         policy = OraclePolicy(replace(config.oracle, replan=True))
     else:
         policy = OraclePolicy(config.oracle)
-    if tables is not None and hasattr(policy, 'set_tables'):
-        policy.set_tables(tables.tables)
-        schedule = tables.meta.get('schedule')
-        if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
-            policy.set_schedule_state(schedule)
+    if tables is not None:
+        restore_learning(policy, tables.tables, tables.meta.get('schedule'))
     return policy
 
 
@@ -106,12 +103,12 @@ def save_policy_tables(path: Any, policy: Policy, model: Any, *,
     """Save a learner's tables atomically, with the model's discretisation and action set."""
     from .tables import save_tables
 
-    if not hasattr(policy, 'tables'):
+    if not isinstance(policy, TablePolicy):
         raise ValueError(f'{policy.name}: this policy has no tables to save')
     from .formulation import formulation_of
 
     info = {'policy': policy.name, 'formulation': formulation_of(model), **dict(meta or {})}
-    if hasattr(policy, 'schedule_state'):
+    if isinstance(policy, ScheduledPolicy):
         info['schedule'] = policy.schedule_state()
     return save_tables(path, policy.tables, discretisation=model.discretisation,
                        actions=model.actions, meta=info)
@@ -129,9 +126,5 @@ def load_policy_tables(path: Any, policy: Policy, model: Any) -> TableFile:
     if learnt != formulation_of(model):
         raise TableMismatchError(f'{path}: learnt with the {learnt!r} formulation, the model '
                                  f'uses {formulation_of(model)!r}')
-    if hasattr(policy, 'set_tables'):
-        policy.set_tables(loaded.tables)
-    schedule = loaded.meta.get('schedule')
-    if isinstance(schedule, dict) and hasattr(policy, 'set_schedule_state'):
-        policy.set_schedule_state(schedule)
+    restore_learning(policy, loaded.tables, loaded.meta.get('schedule'))
     return loaded

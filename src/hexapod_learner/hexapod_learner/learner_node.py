@@ -39,6 +39,7 @@ from .config import LearnerConfig
 from .decision_loop import DecisionLoop
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .node_params import NODE_PARAMS, PARAMS
+from .policy import policy_tables, restore_learning, ScheduledPolicy, TablePolicy
 from .tables import check_table_file, TableError
 
 
@@ -131,11 +132,8 @@ class LearnerNode(Node):
         """Rebuild the policy from a new configuration, keeping its tables and schedules."""
         old = self.policy
         policy = make_policy(config.method, config, learning=config.learning)
-        tables = getattr(old, 'tables', None)
-        if tables and hasattr(policy, 'set_tables'):
-            policy.set_tables(dict(tables))
-        if hasattr(old, 'schedule_state') and hasattr(policy, 'set_schedule_state'):
-            policy.set_schedule_state(old.schedule_state())
+        restore_learning(policy, policy_tables(old),
+                         old.schedule_state() if isinstance(old, ScheduledPolicy) else None)
         self.loop.set_policy(policy, learning=config.learning)
         self.config = config
         self.get_logger().info(f'decision method {policy.name}, learning {config.learning}')
@@ -143,7 +141,7 @@ class LearnerNode(Node):
     def _startup_line(self) -> str:
         """Return the start-up log line: the method, learning, and where the tables come from."""
         path = self.config.table
-        tables = hasattr(self.policy, 'tables')
+        tables = isinstance(self.policy, TablePolicy)
         if not tables:
             source = 'no tables (the method needs none)'
         elif not path:
@@ -156,7 +154,7 @@ class LearnerNode(Node):
                 f'{"on" if self.config.learning else "off"}; {source}')
 
     def _table_entries(self) -> int:
-        return sum(len(t) for t in (getattr(self.policy, 'tables', None) or {}).values())
+        return sum(len(t) for t in policy_tables(self.policy).values())
 
     def _load_table(self) -> None:
         path = self.config.table
@@ -237,7 +235,7 @@ class LearnerNode(Node):
         path = self.config.table
         if not path:
             return 'no table path set (parameter table)'
-        if not hasattr(self.policy, 'tables'):
+        if not isinstance(self.policy, TablePolicy):
             return f'method {self.policy.name} has no tables'
         if self.model is None:
             return 'no terrain yet: the tables are saved with the model they were learnt on'
@@ -266,7 +264,7 @@ class LearnerNode(Node):
 
     def close(self) -> None:
         """Save the tables on shutdown (unless a refused file must be kept)."""
-        if not self.config.table or not hasattr(self.policy, 'tables'):
+        if not self.config.table or not isinstance(self.policy, TablePolicy):
             return
         if not self.save_allowed:
             self.get_logger().warning('not saving on shutdown: '

@@ -52,6 +52,42 @@ class Policy(Protocol):
         """Forget the per-walk state (phase, plan, exploration of this walk); keep the tables."""
 
 
+@runtime_checkable
+class TablePolicy(Protocol):
+    """A policy that learns tables (T-map, Q-tables): they can be read, replaced and saved."""
+
+    @property
+    def tables(self) -> dict[str, Any]:
+        """Return the learned tables by name."""
+
+    def set_tables(self, tables: dict) -> None:
+        """Replace the learned tables (a loaded table file, another policy's tables)."""
+
+
+@runtime_checkable
+class ScheduledPolicy(Protocol):
+    """A policy whose exploration schedule (visit counts) travels with its tables."""
+
+    def schedule_state(self) -> dict[str, int]:
+        """Return the exploration schedule's counters."""
+
+    def set_schedule_state(self, values: dict) -> None:
+        """Restore the exploration schedule's counters."""
+
+
+def policy_tables(policy: Any) -> dict[str, Any]:
+    """Return a policy's learned tables by name ({} for a policy that learns none)."""
+    return dict(policy.tables) if isinstance(policy, TablePolicy) else {}
+
+
+def restore_learning(policy: Any, tables: Mapping[str, Any] | None, schedule: Any) -> None:
+    """Give ``policy`` tables and an exploration schedule where it has them; others ignore them."""
+    if tables is not None and isinstance(policy, TablePolicy):
+        policy.set_tables(dict(tables))
+    if isinstance(schedule, dict) and isinstance(policy, ScheduledPolicy):
+        policy.set_schedule_state(schedule)
+
+
 def deadlock_decision(method: str, **info: Any) -> Decision:
     """Return the decision of a stance without moves."""
     return Decision(None, method, None, {'reason': 'deadlock', **info})

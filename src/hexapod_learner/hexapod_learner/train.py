@@ -34,7 +34,7 @@ from .config import LearnerConfig, load_learner_config
 from .episode import run_episode
 from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
 from .oracle import best_distance
-from .policy import Policy
+from .policy import Policy, policy_tables
 from .progress import ProgressBar
 from .tables import check_table_file, TableError
 
@@ -77,7 +77,7 @@ def learner_transitions(policy: Policy) -> int:
 
 def table_entries(policy: Policy) -> int:
     """Return the number of entries of a learner's tables."""
-    return sum(len(t) for t in getattr(policy, 'tables', {}).values())
+    return sum(len(t) for t in policy_tables(policy).values())
 
 
 def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes: int,
