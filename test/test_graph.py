@@ -354,7 +354,7 @@ def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path
                            for proc, _, err in echoes.values())
             assert wait_for(listening, ros_probe, 30), {
                 t: e.read_text() for t, (_, _, e) in echoes.items()}
-            for _ in range(8):
+            for _ in range(20):  # a loaded machine matches 17 echo processes slowly
                 if all(proc.poll() is not None for proc, _, _ in echoes.values()):
                     break
                 ros_probe.spin_for(0.5)

@@ -255,7 +255,7 @@ def run(args: argparse.Namespace) -> int:
         printer(f'hexapod_launch: terrain {terrain.name!r}, backend {args.backend}, '
                 f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
                 f'max {args.max_steps} steps; parameters {params_file}')
-        code = _follow(monitor, processes, args, started_at, printer)
+        code = _follow(monitor, processes, args, started_at, printer, recorder)
         if args.hold > 0:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
@@ -323,8 +323,8 @@ def _spin(executor: Any, context: Any) -> None:
             raise
 
 
-def _start_walk(monitor: WalkMonitor) -> bool:
-    """Switch the learner's auto_decide on once the monitor hears every step-loop topic."""
+def _start_walk(monitor: WalkMonitor, recorder: Any = None) -> bool:
+    """Switch the learner's auto_decide on once the monitor (and recorder) hear the step loop."""
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
 
@@ -332,6 +332,11 @@ def _start_walk(monitor: WalkMonitor) -> bool:
     node = monitor.node
     topics = (names.LEG_STATE_TOPIC, names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC)
     if not monitor.started.is_set() or any(node.count_publishers(t) == 0 for t in topics):
+        return False
+    # The recording starts with the walk: a fast walk would otherwise be half over before the
+    # recorder has found the state topics, which replay only their latest message.
+    recorded = topics + (names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC)
+    if recorder is not None and not all(recorder.records(t) for t in recorded):
         return False
     if monitor.start_client is None:
         monitor.start_client = node.create_client(SetParameters, '/learner_node/set_parameters')
@@ -343,12 +348,12 @@ def _start_walk(monitor: WalkMonitor) -> bool:
 
 
 def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argparse.Namespace,
-            started_at: float, printer: Any) -> int:
+            started_at: float, printer: Any, recorder: Any = None) -> int:
     """Start the walk once the graph is up, wait for it to end; return the exit code."""
     walking = False
     while True:
         time.sleep(0.1)
-        if not walking and _start_walk(monitor):
+        if not walking and _start_walk(monitor, recorder):
             walking = True
             printer('hexapod_launch: graph up, walking')
         dead = [p for p in processes if not p.running]

@@ -98,6 +98,11 @@ class RecorderNode(Node):
                 message_class, topic, lambda data, t=topic, c=message_class: self._on(t, c, data),
                 qos, raw=True)
 
+    def records(self, topic: str) -> bool:
+        """Return whether ``topic`` is subscribed and matched to at least one publisher."""
+        subscription = self.subscriptions_by_topic.get(topic)
+        return subscription is not None and subscription.get_publisher_count() > 0
+
     def _skip(self, topic: str, reason: str) -> None:
         self.skipped.add(topic)
         self.get_logger().warning(f'not recording {topic}: {reason}')
