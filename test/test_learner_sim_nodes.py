@@ -9,14 +9,11 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import OccupancyGrid
 import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Image
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
-from visualization_msgs.msg import MarkerArray
 
 from hexapod_learner.factory import make_policy, save_policy_tables
 from hexapod_learner.tables import load_tables
@@ -29,7 +26,7 @@ from hexapod_msgs_py.legs import index_to_action, LEG_NAMES
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
-from hexapod_terrain.messages import terrain_to_msgs
+from hexapod_terrain.messages import publish_terrain
 from rosenv import node_process, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -52,15 +49,7 @@ def model(terrain):
 
 def _publish_terrain(probe, terrain):
     """Publish the terrain's three latched messages from the test node, as the terrain node."""
-    publishers = []
-    for msg_type, topic, msg in zip((OccupancyGrid, Image, MarkerArray),
-                                    (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC,
-                                     names.MARKERS_TOPIC),
-                                    terrain_to_msgs(terrain, stamp_ns=1_000)):
-        publisher = probe.node.create_publisher(msg_type, topic, qos_for_topic(topic))
-        publisher.publish(msg)
-        publishers.append(publisher)
-    return publishers
+    return publish_terrain(probe.node, terrain, stamp_ns=1_000)
 
 
 def _collect(probe, msg_type, topic, store, convert=None):

@@ -6,15 +6,12 @@ banner (``argv[0]=``, ``pybullet build time``) stays out of the output.
 """
 
 from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import OccupancyGrid
 import pytest
-from sensor_msgs.msg import Image
-from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.generators import generate
-from hexapod_terrain.messages import terrain_to_msgs
+from hexapod_terrain.messages import publish_terrain
 from rosenv import node_process, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -23,14 +20,8 @@ SPEC = 'minefield:length=2.5,density=4'
 
 
 def _publish_terrain(probe, terrain):
-    publishers = []
-    for msg_type, topic, msg in zip((OccupancyGrid, Image, MarkerArray),
-                                    (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC,
-                                     names.MARKERS_TOPIC), terrain_to_msgs(terrain, stamp_ns=1)):
-        publisher = probe.node.create_publisher(msg_type, topic, qos_for_topic(topic))
-        publisher.publish(msg)
-        publishers.append(publisher)
-    return publishers
+    """Publish the terrain's three latched messages from the test node, as the terrain node."""
+    return publish_terrain(probe.node, terrain, stamp_ns=1)
 
 
 def _has(proc, text):

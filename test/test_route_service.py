@@ -12,24 +12,14 @@ from hexapod_msgs_py.conversions import route_from_msg, yaw_to_quaternion
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.planner_node import PlannerNode
 from hexapod_terrain.generators import generate
-from hexapod_terrain.messages import terrain_to_msgs
+from hexapod_terrain.messages import publish_terrain
 
 pytestmark = [pytest.mark.ros]
 
 
 def _publish_terrain(probe, terrain):
-    from nav_msgs.msg import OccupancyGrid
-    from sensor_msgs.msg import Image
-    from visualization_msgs.msg import MarkerArray
-    publishers = []
-    for msg_type, topic, msg in zip((OccupancyGrid, Image, MarkerArray),
-                                    (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC,
-                                     names.MARKERS_TOPIC),
-                                    terrain_to_msgs(terrain, stamp_ns=1)):
-        publisher = probe.node.create_publisher(msg_type, topic, qos_for_topic(topic))
-        publisher.publish(msg)
-        publishers.append(publisher)
-    return publishers
+    """Publish the terrain's three latched messages from the test node, as the terrain node."""
+    return publish_terrain(probe.node, terrain, stamp_ns=1)
 
 
 def _call(probe, client, request):

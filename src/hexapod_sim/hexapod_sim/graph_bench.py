@@ -261,9 +261,6 @@ def bench_decisions(probe: Probe, env: dict[str, str], *, terrain_spec: str, see
                     printer: Callable[[str], None]) -> RoundTrips:
     """Time leg state -> decision through a running learner node fed by the bench."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from nav_msgs.msg import OccupancyGrid
-    from sensor_msgs.msg import Image
-    from visualization_msgs.msg import MarkerArray
 
     from hexapod_msgs_py import names
     from hexapod_msgs_py.conversions import gait_decision_from_msg
@@ -271,7 +268,7 @@ def bench_decisions(probe: Probe, env: dict[str, str], *, terrain_spec: str, see
     from hexapod_msgs_py.qos import qos_for_topic
     from hexapod_planner.model import WalkingModel
     from hexapod_terrain.generators import generate
-    from hexapod_terrain.messages import terrain_to_msgs
+    from hexapod_terrain.messages import publish_terrain
 
     terrain = generate(terrain_spec, seed=seed)
     model = WalkingModel(terrain)
@@ -284,14 +281,7 @@ def bench_decisions(probe: Probe, env: dict[str, str], *, terrain_spec: str, see
         waiter.put(decision.stamp_ns)
     probe.node.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, on_decision,
                                    qos_for_topic(names.GAIT_DECISION_TOPIC))
-    latched = []
-    for msg_type, topic, msg in zip((OccupancyGrid, Image, MarkerArray),
-                                    (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC,
-                                     names.MARKERS_TOPIC),
-                                    terrain_to_msgs(terrain, stamp_ns=1)):
-        publisher = probe.node.create_publisher(msg_type, topic, qos_for_topic(topic))
-        publisher.publish(msg)
-        latched.append(publisher)
+    latched = publish_terrain(probe.node, terrain, stamp_ns=1)  # noqa: F841 (kept alive)
     states = probe.node.create_publisher(DiagnosticArray, names.LEG_STATE_TOPIC,
                                          qos_for_topic(names.LEG_STATE_TOPIC))
     learner = NodeProcess('learner', 'hexapod_learner.learner_node', env=env,

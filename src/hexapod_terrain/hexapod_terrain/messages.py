@@ -153,11 +153,6 @@ class TerrainAssembler:
         A map refused by the monotonic rule is logged as an error, then ``on_refused`` is
         called (:attr:`stamp_ns` is the refused map's: stances may name it).
         """
-        from nav_msgs.msg import OccupancyGrid
-        from sensor_msgs.msg import Image
-        from visualization_msgs.msg import MarkerArray
-
-        from hexapod_msgs_py import names
         from hexapod_msgs_py.qos import qos_for_topic
 
         def receive(kind: str, msg: Any) -> None:
@@ -174,9 +169,7 @@ class TerrainAssembler:
             elif self.refusal and on_refused is not None:
                 on_refused()
 
-        for topic, kind, msg_type in ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
-                                      (names.ELEVATION_TOPIC, 'elevation', Image),
-                                      (names.MARKERS_TOPIC, 'markers', MarkerArray)):
+        for topic, kind, msg_type in terrain_topics():
             node.create_subscription(msg_type, topic, lambda msg, k=kind: receive(k, msg),
                                      qos_for_topic(topic))
 
@@ -212,3 +205,31 @@ class TerrainAssembler:
             return None
         self.terrain = self.verdict.terrain
         return self.terrain
+
+
+def terrain_topics() -> tuple[tuple[str, str, type], ...]:
+    """Return ``(topic, kind, message type)`` of the three latched terrain topics, in order."""
+    from nav_msgs.msg import OccupancyGrid
+    from sensor_msgs.msg import Image
+    from visualization_msgs.msg import MarkerArray
+
+    from hexapod_msgs_py import names
+    return ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
+            (names.ELEVATION_TOPIC, 'elevation', Image),
+            (names.MARKERS_TOPIC, 'markers', MarkerArray))
+
+
+def publish_terrain(node: Any, terrain: Terrain, *, stamp_ns: int) -> list[Any]:
+    """Publish a terrain's three latched messages from ``node``, as the terrain node does.
+
+    Returns the publishers: keep them alive for late subscribers to get the latched values.
+    """
+    from hexapod_msgs_py.qos import qos_for_topic
+
+    publishers = []
+    for (topic, _, msg_type), msg in zip(terrain_topics(),
+                                         terrain_to_msgs(terrain, stamp_ns=stamp_ns)):
+        publisher = node.create_publisher(msg_type, topic, qos_for_topic(topic))
+        publisher.publish(msg)
+        publishers.append(publisher)
+    return publishers
