@@ -463,13 +463,15 @@ class PyBulletBackend(Backend):
         self.world.close()
 
     # -- execution ----------------------------------------------------------------------------
+    def _measure_start(self) -> tuple[tuple[float, float], np.ndarray, np.ndarray, float]:
+        """Return the wall and sim clocks, the measured feet, body position and yaw before a step."""  # noqa: E501 (one-line summary; shortening would reword it)
+        started = (time.perf_counter(), self.world.sim_time)
+        position, _ = self.robot.base_pose()
+        return started, self._measure_feet(), position, self.robot.base_rpy()[2]
+
     def execute(self, decision: GaitDecision) -> SimOutcome:
         """Check the decision; run the step by IK on position-controlled joints; measure."""
-        started_wall = time.perf_counter()
-        started_sim = self.world.sim_time
-        feet0 = self._measure_feet()
-        position0, _ = self.robot.base_pose()
-        yaw0 = self.robot.base_rpy()[2]
+        started, feet0, position0, yaw0 = self._measure_start()
         lift = np.array(decision.lift, dtype=bool)
         targets = np.array(decision.targets, dtype=float)
         advance = float(decision.body_advance)
@@ -483,15 +485,11 @@ class PyBulletBackend(Backend):
                           self.model.start.yaw)
         return self._perform(plan, step=decision.step, stamp_ns=decision.stamp_ns,
                              predicted_advance=advance, predicted_margin=float(decision.margin),
-                             started=(started_wall, started_sim))
+                             started=started)
 
     def execute_turn_step(self, step: TurnStep) -> SimOutcome:
         """Check a turn step; swing the legs by IK while the stance legs turn the body; measure."""  # noqa: E501 (one-line summary; shortening would reword it)
-        started_wall = time.perf_counter()
-        started_sim = self.world.sim_time
-        feet0 = self._measure_feet()
-        position0, _ = self.robot.base_pose()
-        yaw0 = self.robot.base_rpy()[2]
+        started, feet0, position0, yaw0 = self._measure_start()
         verdict = self.interlock.check_turn(step, feet=feet0, body_xy=position0[:2], yaw=yaw0)
         if not verdict.ok:
             return self._refused_turn(step, verdict)
@@ -503,7 +501,7 @@ class PyBulletBackend(Backend):
                           np.array([after.x, after.y]), yaw_end)
         return self._perform(plan, step=self.stance_index, stamp_ns=0, predicted_advance=0.0,
                              predicted_margin=float(step.margin),
-                             started=(started_wall, started_sim), turn=step)
+                             started=started, turn=step)
 
     def _plan(self, feet0: np.ndarray, feet_end: np.ndarray, lift: np.ndarray,
               position0: np.ndarray, yaw0: float, body_end_xy: np.ndarray,
