@@ -175,6 +175,10 @@ class WalkingModel:
                            else self.origin_index + int(round(self.stop_distance / ds)))
         self._cache: dict[tuple[WalkState, int], Transition] = {}
         self._cache_size = cache_size
+        # Support polygons (edge constraints) by body index and stance feet: the admissibility
+        # test and the step share one, and so do stances that differ only in a swing foot.
+        self._supports: dict[tuple, tuple[tuple[float, float, float], ...]] = {}
+        self._foot_y = [g.side(leg) * g.foot_y for leg in range(NUM_LEGS)]
         self.cache_hits = 0
         self.cache_misses = 0
 
@@ -219,8 +223,21 @@ class WalkingModel:
 
     def _local(self, leg: int, index: int, body: int) -> tuple[float, float]:
         """Return a foot in track coordinates relative to the body: (along, lateral)."""
-        return ((index - body) * self.step_size,
-                self.geometry.side(leg) * self.geometry.foot_y + self._lateral[leg][index])
+        return (index - body) * self.step_size, self._foot_y[leg] + self._lateral[leg][index]
+
+    def _support(self, body: int, feet: tuple[int, ...],
+                 legs: tuple[int, ...]) -> tuple[tuple[tuple[float, float, float], ...], float]:
+        """Return the support polygon of ``legs`` as (edge constraints, margin); ((), -inf): none."""  # noqa: E501 (one-line summary; shortening would reword it)
+        key = (body, legs, tuple(feet[leg] for leg in legs))
+        found = self._supports.get(key)
+        if found is None:
+            hull = convex_hull([self._local(leg, feet[leg], body) for leg in legs])
+            edges = tuple(edge_constraints(hull)) if len(hull) >= 3 else ()
+            found = (edges, min(-c for _, _, c in edges) if edges else -math.inf)
+            if len(self._supports) >= self._cache_size:
+                self._supports.clear()
+            self._supports[key] = found
+        return found
 
     # -- states ---------------------------------------------------------------------------------
     def index_of(self, x: float, y: float) -> int:
@@ -284,11 +301,8 @@ class WalkingModel:
 
     def margin(self, state: WalkState, legs: Iterable[int] | None = None) -> float:
         """Return the stability margin of the body over the given (default: all) feet."""
-        legs = range(NUM_LEGS) if legs is None else legs
-        hull = convex_hull([self._local(leg, state.feet[leg], state.body) for leg in legs])
-        if len(hull) < 3:
-            return -math.inf
-        return min(-c for _, _, c in edge_constraints(hull))
+        legs = tuple(range(NUM_LEGS) if legs is None else legs)
+        return self._support(state.body, state.feet, legs)[1]
 
     def leg_state(self, state: WalkState) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """Return ``(p, r)``: largest next step (m) and workspace position of each leg."""
@@ -367,11 +381,9 @@ class WalkingModel:
         # limit.
         stroke = min(feet[j] - (body + self.workspace_cells[j][0]) for j in stance)
         # Stability: the margin along the shift is linear per edge; find where it hits the minimum.
-        hull = convex_hull([self._local(j, feet[j], body) for j in stance])
-        if len(hull) < 3:
+        edges, start_margin = self._support(body, feet, stance)
+        if not edges:
             raise InadmissibleAction(f'action {action}: the stance feet do not span a polygon')
-        edges = edge_constraints(hull)
-        start_margin = min(-c for _, _, c in edges)
         if start_margin < g.stability_margin - 1e-12:
             raise InadmissibleAction(f'action {action}: '
                                      f'stability margin {start_margin:.4f} m below '
@@ -407,8 +419,7 @@ class WalkingModel:
         for leg, k in zip(swing, landings):
             new_feet[leg] = k
         advance = shift * ds
-        margin = min(min(-c for _, _, c in edges),
-                     min(nx * advance - c for nx, _, c in edges))
+        margin = min(start_margin, min(nx * advance - c for nx, _, c in edges))
         progress = sum(k - feet[leg] for leg, k in zip(swing, landings)) * ds
         return Transition(action=action, state=state,
                           next_state=WalkState(body + shift, tuple(new_feet)),
@@ -418,6 +429,7 @@ class WalkingModel:
     def clear_cache(self) -> None:
         """Forget every cached step (so that a timed walk starts from a cold model)."""
         self._cache.clear()
+        self._supports.clear()
         self.cache_hits = self.cache_misses = 0
 
     def evaluate_all(self, state: WalkState) -> list[Transition]:
