@@ -33,6 +33,7 @@ learner_node:
       depth: 11              # steps of each exploration on the model (1 = one-step explorations)
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
+      switch_margin: 0.0     # leave the heuristic's move only for a Q larger by this much (0: greedy)
       q_init: 0.0
       q_init_mode: constant  # constant or heuristic, as for qlearning
       q_init_pace: 0.1
@@ -42,7 +43,11 @@ learner_node:
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
-      exploration_depth: 1   # depth of the Alg. 3 learner's explorations here (overrides stochastic.depth)
+      exploration_depth: 4   # depth of the Alg. 3 learner's explorations here (overrides stochastic.depth)
+      explorations: 3        # explorations per stance here, moves of largest Q first (overrides stochastic.explorations)
+      exploration_epsilon0: 0.0  # e0 of those explorations (0: greedy after the first move)
+      switch_margin: 0.05    # leave the heuristic's move only for a Q larger by this much
+      learner_q_init_mode: heuristic  # how the learner here values untried entries (overrides its q_init_mode)
       learner_alpha0: 1.0    # a0 of the learner here (overrides its alpha0)
       fast_explorations: true  # one-step explorations scored from the table, no successor evaluation
       ahead: 0.8             # length of the region ahead of the body that is measured, m

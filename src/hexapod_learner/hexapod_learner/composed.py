@@ -33,10 +33,26 @@ class ComposedConfig:
     complexity_threshold: float = 0.05
     #: The learner of complex terrain: 'stochastic' (Alg. 3) or 'qlearning' (Alg. 2).
     complex_method: str = 'stochastic'
-    #: Steps of each model exploration of an Alg. 3 learner here (overrides its ``depth``):
-    #: deep explorations from an untrained, coarse table mislead a controller that walks on
-    #: new ground, one-step explorations keep it at least as good as the heuristic.
-    exploration_depth: int = 1
+    #: Steps of each model exploration of an Alg. 3 learner here (overrides its ``depth``).
+    #: A few steps see the gap a swing foot will meet (the one-step heuristic does not);
+    #: with ``exploration_epsilon0`` 0 the explorations from consecutive stances run along
+    #: the same stances, so most of what they evaluate is already cached.
+    exploration_depth: int = 4
+    #: Explorations per stance of that learner (overrides its ``explorations``): the moves
+    #: of largest ``Q`` are explored, in that order.
+    explorations: int = 3
+    #: Exploration rate e0 of that learner (overrides its ``epsilon0``): 0 makes every
+    #: exploration greedy after its first move, so its value is that of a walk the learner
+    #: would make.
+    exploration_epsilon0: float = 0.0
+    #: The learner here leaves the heuristic's move only for a move whose ``Q`` is larger by
+    #: at least this much (overrides its ``switch_margin``): a few steps of lookahead see a
+    #: ditch coming, but not always what follows it.
+    switch_margin: float = 0.05
+    #: How the learner here values entries never updated (overrides its ``q_init_mode``):
+    #: 'heuristic' (its move's one-step reward then a steady walk), so that explorations a few
+    #: steps deep compare returns on one scale; 'constant' as the source.
+    learner_q_init_mode: str = 'heuristic'
     #: Initial learning rate of the learner here (overrides its ``alpha0``); 1 on this
     #: deterministic model, so that an entry updated once is not worth half an old one.
     learner_alpha0: float = 1.0
@@ -53,6 +69,16 @@ class ComposedConfig:
         if not 0.0 <= self.complexity_threshold <= 1.0:
             raise ValueError('complexity_threshold: expected a number in [0, 1], got '
                              f'{self.complexity_threshold!r}')
+        if not (isinstance(self.explorations, int) and self.explorations >= 0):
+            raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
+        if not 0.0 <= self.exploration_epsilon0 <= 1.0:
+            raise ValueError('exploration_epsilon0: expected a number in [0, 1], got '
+                             f'{self.exploration_epsilon0!r}')
+        if not (math.isfinite(self.switch_margin) and self.switch_margin >= 0):
+            raise ValueError(f'switch_margin: expected a number >= 0, got {self.switch_margin!r}')
+        if self.learner_q_init_mode not in ('constant', 'heuristic'):
+            raise ValueError("learner_q_init_mode: expected 'constant' or 'heuristic', got "
+                             f'{self.learner_q_init_mode!r}')
         if self.complex_method not in ('stochastic', 'qlearning'):
             raise ValueError("complex_method: expected 'stochastic' or 'qlearning', got "
                              f'{self.complex_method!r}')

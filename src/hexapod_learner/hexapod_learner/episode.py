@@ -22,7 +22,6 @@ import math
 import time
 from typing import Any, Callable
 
-from hexapod_msgs_py.legs import action_names
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import cache_for, Decision, Policy
 
@@ -221,7 +220,7 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
         if record:
             rec = StepRecord(
                 step=index, levels=model.levels(state), key=cache.key(state),
-                action=transition.action, action_name=action_names(transition.action),
+                action=transition.action, action_name=model.move_name(transition.action),
                 method=decision.method, reward=reward,
                 advance=model.distance(next_state.body) - model.distance(state.body),
                 margin=transition.margin, body_before=_pose(model, state),

@@ -80,10 +80,15 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
         composed = config.composed
         learner = (StochasticQPolicy(replace(
                        s_config, depth=composed.exploration_depth, alpha0=composed.learner_alpha0,
+                       explorations=composed.explorations,
+                       epsilon0=composed.exploration_epsilon0,
+                       switch_margin=composed.switch_margin,
+                       q_init_mode=composed.learner_q_init_mode,
                        successor_evaluation=not (composed.fast_explorations
                                                  and composed.exploration_depth == 1)))
                    if composed.complex_method == 'stochastic'
-                   else QLearningPolicy(replace(q_config, alpha0=composed.learner_alpha0)))
+                   else QLearningPolicy(replace(q_config, alpha0=composed.learner_alpha0,
+                                                q_init_mode=composed.learner_q_init_mode)))
         policy = ComposedPolicy(config.composed, tmap=TMapPolicy(t_config), learner=learner)
     elif key == 'tripod':
         policy = TripodPolicy(config.tripod)

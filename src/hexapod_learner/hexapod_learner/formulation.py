@@ -1,4 +1,4 @@
-"""Decision formulations: the source's 12-D ``(p, r)`` key, or a richer state key.
+"""Decision formulations: the source's, a richer state key, and richer moves with it.
 
 The source's formulation (the default, kept to reproduce the source) keys the T-map and the
 Q-tables on 12 coarse levels: ``p`` (largest next step) and ``r`` (position in the leg
@@ -18,6 +18,19 @@ shift), so the T-map's and the heuristic's decisions do not change: only what th
 remember per key does.  The key is an exact mixed-radix integer (no hashing), so tables stay
 plain integer-keyed dictionaries and files; a table file records its formulation in its
 metadata (``formulation``) and the tools refuse to mix them.
+
+The ``free`` formulation (:class:`FreeGaitModel`) keeps the rich key and adds moves: an
+action is a lift mask (bits 0-5, the source's action) plus a move variant ``v`` in bits 6-8,
+``action = mask + 64 * v``.  ``v = landing + 3 * shorter``: every swing foot lands by one of
+the rules of :data:`hexapod_planner.model.LANDING_RULES` (the forward-most foothold, the
+last foothold before the first gap, the one nearest the workspace centre), and the body
+shifts as far as it can (``shorter`` 0) or at most half as far (1).  Variant 0 is the
+source's move, so the exact heuristic chooses as it does in the source's formulation (its
+tie-breaks prefer the further foot progress, then the lower action number).  Moves that
+reach the same stance as a lower-numbered one are dropped.  Every variant is checked like
+the source's moves: footholds from the same foothold map, the same stability limit on the
+shift.  The free formulation is for the offline tools (``hexapod_eval_suite``); the ROS
+graph and the wire keep the source's lift masks.
 """
 
 from __future__ import annotations
@@ -25,11 +38,14 @@ from __future__ import annotations
 from typing import Any
 
 from hexapod_msgs_py.legs import NUM_LEGS
-from hexapod_planner.model import WalkingModel, WalkState
+from hexapod_planner.model import Transition, WalkingModel, WalkState
 from hexapod_terrain.grid import Terrain
 
-#: Formulation names: the source's key, and the richer one of :class:`RichKeyModel`.
-FORMULATIONS = ('source', 'rich')
+#: Formulation names: the source's key, the richer one of :class:`RichKeyModel`, and the
+#: richer moves of :class:`FreeGaitModel`.
+FORMULATIONS = ('source', 'rich', 'free')
+#: Move variants of the free formulation: (landing rule, shorter shift), variant 0 first.
+MOVE_VARIANTS = tuple((landing, shorter) for shorter in (False, True) for landing in range(3))
 
 
 class RichKeyModel(WalkingModel):
@@ -81,12 +97,40 @@ class RichKeyModel(WalkingModel):
         return key
 
 
+class FreeGaitModel(RichKeyModel):
+    """The rich key with richer moves: landing rules and a shorter shift (module docstring)."""
+
+    formulation = 'free'
+
+    def action_set(self, masks: tuple[int, ...]) -> tuple[int, ...]:
+        """Return every stable lift mask combined with every move variant, variant 0 first."""
+        return tuple(mask + 64 * variant for variant in range(len(MOVE_VARIANTS))
+                     for mask in masks)
+
+    def move_rules(self, action: int) -> tuple[int, int, bool]:
+        """Return (lift mask, landing rule, shorter shift) of an action."""
+        landing, shorter = MOVE_VARIANTS[action >> 6]
+        return action & 63, landing, shorter
+
+    def evaluate_all(self, state: WalkState) -> list[Transition]:
+        """Return the admissible transitions, without those reaching an earlier one's stance."""
+        seen: set[WalkState] = set()
+        found = []
+        for transition in super().evaluate_all(state):
+            if transition.next_state not in seen:
+                seen.add(transition.next_state)
+                found.append(transition)
+        return found
+
+
 def make_model(terrain: Terrain, formulation: str = 'source', **kwargs: Any) -> WalkingModel:
-    """Return the walking model of a formulation ('source' or 'rich')."""
+    """Return the walking model of a formulation ('source', 'rich' or 'free')."""
     if formulation == 'source':
         return WalkingModel(terrain, **kwargs)
     if formulation == 'rich':
         return RichKeyModel(terrain, **kwargs)
+    if formulation == 'free':
+        return FreeGaitModel(terrain, **kwargs)
     raise ValueError(f'formulation: expected one of {", ".join(FORMULATIONS)}, '
                      f'got {formulation!r}')
 

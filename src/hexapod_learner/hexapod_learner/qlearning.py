@@ -123,6 +123,21 @@ def initial_value(config: Any, transition: Transition, reward_exponent: float = 
     return config.q_init
 
 
+def goal_value(config: Any, model: WalkingModel) -> tuple[float, bool]:
+    """Return ``(max Q', terminal)`` of a stance on the goal line.
+
+    The source's rule: the walk ends there, nothing follows (0, terminal).  With
+    ``q_init_mode='heuristic'`` every other stance is worth at least a steady walk, so an
+    end worth 0 would make a learner stop short of the goal line: the goal is worth the
+    longest step for ever, ``dkSmax ** n / (1 - g)``, at least what any walk that goes on
+    can earn, so reaching it sooner is never worth less.
+    """
+    if getattr(config, 'q_init_mode', 'constant') != 'heuristic':
+        return 0.0, True
+    longest = model.geometry.workspace_length ** model.reward_exponent
+    return longest / max(1.0 - config.gamma, 0.01), False
+
+
 def learning_rate(alpha0: float, n0: float, updates: int) -> float:
     """Return ``a = a0 * n0 / (n0 + n)`` for an entry updated ``n`` times before."""
     return alpha0 * n0 / (n0 + updates)
@@ -192,7 +207,7 @@ class QUpdater:
             # Score from the table alone: the successor's key and its stored row, or the
             # steady walk of an untried stance; no evaluation of the successor's moves.
             if model.is_goal(next_state):
-                return 0.0, True
+                return goal_value(self.config, model)
             row = self.table.values.get(cache.key(next_state))
             if row:
                 return max(row.values()), False
@@ -201,7 +216,9 @@ class QUpdater:
                 return pace / max(1.0 - self.config.gamma, 0.01), False
             return self.table.q_init, False
         info = cache.info(next_state)
-        if info.goal or not info.actions:
+        if info.goal:
+            return goal_value(self.config, model)
+        if not info.actions:
             return 0.0, True
         if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':
             values = (move_value(self.table, info.key, t, self.config) for t in info.ranked)

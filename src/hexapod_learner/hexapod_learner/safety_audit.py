@@ -304,7 +304,7 @@ def _walk(model: WalkingModel, start: WalkState, spec: WalkSpec, result: AuditRe
         step = steps[0]
         steps[0] += 1
         state, after = transition.state, transition.next_state
-        lifted = set(swing_legs(transition.action))
+        lifted = set(swing_legs(model.move_rules(transition.action)[0]))
         feet = model.feet_points(state)
         support = [feet[leg][:2] for leg in range(NUM_LEGS) if leg not in lifted]
         for body in (model.body_pose(state), model.body_pose(after)):

@@ -63,6 +63,9 @@ class StochasticConfig:
     #: off: take it from the stored row of its key (or the initial value), which makes
     #: one-step explorations cost a key each instead of a full evaluation.
     successor_evaluation: bool = True
+    #: Leave the exact heuristic's move only for a move whose ``Q`` is larger by at least
+    #: this much (0: the greedy move, the source's rule).
+    switch_margin: float = 0.0
     #: Explore and update; off: greedy decisions, table read-only.
     learning: bool = True
     #: Seed of the exploration's random generator (None: from the operating system).
@@ -75,6 +78,9 @@ class StochasticConfig:
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
         if not (isinstance(self.depth, int) and self.depth >= 1):
             raise ValueError(f'depth: expected an integer >= 1, got {self.depth!r}')
+        if not (isinstance(self.switch_margin, (int, float)) and self.switch_margin >= 0
+                and self.switch_margin < float('inf')):
+            raise ValueError(f'switch_margin: expected a number >= 0, got {self.switch_margin!r}')
         if not 0.0 <= self.epsilon0 <= 1.0:
             raise ValueError(f'epsilon0: expected a number in [0, 1], got {self.epsilon0!r}')
         if not self.epsilon_n0 > 0:
@@ -96,6 +102,7 @@ class StochasticQPolicy(QTablePolicy):
         """Build the policy over a (possibly pre-filled) table."""
         super().__init__(config or StochasticConfig(), table=table)
         self.explorations_made = 0
+        self._explored: tuple[Transition, ...] | None = None
 
     def _epsilon_greedy(self, key: int, moves: list[Transition]) -> int:
         """Return the index in ``moves`` of an epsilon-greedy choice at a state key."""
@@ -125,6 +132,7 @@ class StochasticQPolicy(QTablePolicy):
         """Run the explorations of one stance on the model; return the updates made."""
         config = self.config
         info = cache_for(model).info(state)
+        self._explored = None
         if config.explorations >= len(info.ranked):
             # Every move is explored once: the epsilon-greedy order would change nothing.
             firsts = list(info.ranked)
@@ -132,6 +140,7 @@ class StochasticQPolicy(QTablePolicy):
             left = list(info.ranked)
             firsts = [left.pop(self._epsilon_greedy(info.key, left))
                       for _ in range(config.explorations)]
+            self._explored = tuple(t for t in info.ranked if t in firsts)
         if config.depth == 1:
             update = self.updater.update
             for move in firsts:
@@ -148,7 +157,15 @@ class StochasticQPolicy(QTablePolicy):
         if not info.ranked:
             return deadlock_decision('qlearning')
         made = self.explore(model, state) if self.config.learning else 0
-        chosen = greedy_move(self.table, info.key, info.ranked, self.config)
+        # Explored moves only: the others' values at this key may come from another stance.
+        candidates = (self._explored if made and self._explored else info.ranked)
+        chosen = greedy_move(self.table, info.key, candidates, self.config)
+        margin = self.config.switch_margin
+        if margin > 0 and chosen is not info.ranked[0]:
+            values = (move_value(self.table, info.key, chosen, self.config),
+                      move_value(self.table, info.key, info.ranked[0], self.config))
+            if values[0] - values[1] < margin:
+                chosen = info.ranked[0]
         return Decision(chosen.action, 'qlearning', chosen,
                         {'key': info.key, 'explorations': made,
                          'q': move_value(self.table, info.key, chosen, self.config)})

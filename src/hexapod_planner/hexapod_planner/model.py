@@ -24,12 +24,17 @@ from dataclasses import dataclass
 import math
 from typing import Iterable
 
-from hexapod_msgs_py.legs import NUM_LEGS, swing_legs
+from hexapod_msgs_py.legs import action_names, NUM_LEGS, swing_legs
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
 from .actions import stable_actions
 from .footholds import build_tracks, FootholdMap
 from .geometry import Geometry
 from .stability import convex_hull, edge_constraints
+
+
+#: Where a swing foot lands in its workspace after the body shift: the source's forward-most
+#: foothold, the last foothold before the first gap, or the one nearest the workspace centre.
+LANDING_RULES = ('forward_most', 'before_gap', 'mid_workspace')
 
 
 class InadmissibleAction(ValueError):
@@ -151,8 +156,8 @@ class WalkingModel:
         self.footholds = footholds or FootholdMap(terrain, self.geometry)
         self.continuation = continuation
         g, ds = self.geometry, self.step_size
-        self.actions: tuple[int, ...] = stable_actions(self.geometry)
-        self._swing = {a: swing_legs(a) for a in self.actions}
+        self.actions: tuple[int, ...] = self.action_set(stable_actions(self.geometry))
+        self._swing = {a: swing_legs(self.move_rules(a)[0]) for a in self.actions}
         self._stance = {a: tuple(leg for leg in range(NUM_LEGS) if leg not in self._swing[a])
                         for a in self.actions}
         self.workspace_cells = [(round(back / ds), round(front / ds))
@@ -370,9 +375,52 @@ class WalkingModel:
         self._cache[(state, action)] = result
         return result
 
+    def action_set(self, masks: tuple[int, ...]) -> tuple[int, ...]:
+        """Return the actions of the model from the statically stable lift masks (the source: those)."""  # noqa: E501 (one-line summary; shortening would reword it)
+        return masks
+
+    def move_rules(self, action: int) -> tuple[int, int, bool]:
+        """Return how ``action`` moves: (lift mask, landing rule, shorter shift).
+
+        The source's moves: the action is the lift mask, every swing foot lands on the
+        forward-most foothold (rule 0 of :data:`LANDING_RULES`) and the body shifts as far as
+        it can.  A richer formulation decodes more moves from larger action numbers.
+        """
+        return action, 0, False
+
+    def move_name(self, action: int) -> str:
+        """Return a readable name of an action, e.g. ``'R1+L2+R3'``."""
+        mask, landing, shorter = self.move_rules(action)
+        parts = [action_names(mask)]
+        if landing:
+            parts.append(LANDING_RULES[landing])
+        if shorter:
+            parts.append('half_shift')
+        return '/'.join(parts)
+
+    def _ruled_landing(self, rule: int, leg: int, foot: int, low: int, high: int,
+                       centre: int) -> int:
+        """Return the foothold of landing rule ``rule`` in ``[low, high]`` (see :data:`LANDING_RULES`), or -1."""  # noqa: E501 (one-line summary; shortening would reword it)
+        valid, elev = self._valid[leg], self._elev[leg]
+        limit = self.geometry.max_step_height + 1e-9
+        here = elev[foot]
+        high = min(high, self.track_length - 1)
+        found = [k for k in range(max(low, 0), high + 1)
+                 if valid[k] and abs(elev[k] - here) <= limit]
+        if not found:
+            return -1
+        if rule == 1:
+            # The end of the first run of footholds: the last one before a gap.
+            end = found[0]
+            while end + 1 <= high and valid[end + 1] and abs(elev[end + 1] - here) <= limit:
+                end += 1
+            return end
+        return min(found, key=lambda k: (abs(k - centre), -k))
+
     def _compute_step(self, state: WalkState, action: int) -> Transition:
         if action not in self._stance:
             raise InadmissibleAction(f'action {action} is not in the stable action set')
+        _, landing_rule, shorter = self.move_rules(action)
         g, ds = self.geometry, self.step_size
         body, feet = state.body, state.feet
         stance = self._stance[action]
@@ -398,13 +446,19 @@ class WalkingModel:
         if self.stop_index is not None:
             limit = min(limit, self.stop_index - body)
         limit = max(limit, 0)
+        if shorter:
+            limit //= 2
         # The largest shift at which every swing leg still finds a foothold in its workspace.
         for shift in range(limit, -1, -1):
             landings = []
             for leg in swing:
                 back, front = self.workspace_cells[leg]
                 low = max(feet[leg], body + shift + back)
-                k = self._landing(leg, feet[leg], low, body + shift + front)
+                if landing_rule:
+                    k = self._ruled_landing(landing_rule, leg, feet[leg], low,
+                                            body + shift + front, body + shift + (back + front) // 2)
+                else:
+                    k = self._landing(leg, feet[leg], low, body + shift + front)
                 if k < 0:
                     break
                 landings.append(k)

@@ -55,6 +55,7 @@ learner_node:
       depth: 11              # steps of each exploration on the model (1 = one-step explorations)
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
+      switch_margin: 0.0     # leave the heuristic's move only for a Q larger by this much (0: greedy)
       q_init: 0.0
       q_init_mode: heuristic
       learning: true
