@@ -455,8 +455,9 @@ class WalkingModel:
                 back, front = self.workspace_cells[leg]
                 low = max(feet[leg], body + shift + back)
                 if landing_rule:
+                    centre = body + shift + (back + front) // 2
                     k = self._ruled_landing(landing_rule, leg, feet[leg], low,
-                                            body + shift + front, body + shift + (back + front) // 2)
+                                            body + shift + front, centre)
                 else:
                     k = self._landing(leg, feet[leg], low, body + shift + front)
                 if k < 0:
