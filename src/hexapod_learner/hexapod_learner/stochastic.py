@@ -102,7 +102,6 @@ class StochasticQPolicy(QTablePolicy):
         """Build the policy over a (possibly pre-filled) table."""
         super().__init__(config or StochasticConfig(), table=table)
         self.explorations_made = 0
-        self._explored: tuple[Transition, ...] | None = None
 
     def _epsilon_greedy(self, key: int, moves: list[Transition]) -> int:
         """Return the index in ``moves`` of an epsilon-greedy choice at a state key."""
@@ -132,7 +131,6 @@ class StochasticQPolicy(QTablePolicy):
         """Run the explorations of one stance on the model; return the updates made."""
         config = self.config
         info = cache_for(model).info(state)
-        self._explored = None
         if config.explorations >= len(info.ranked):
             # Every move is explored once: the epsilon-greedy order would change nothing.
             firsts = list(info.ranked)
@@ -140,7 +138,6 @@ class StochasticQPolicy(QTablePolicy):
             left = list(info.ranked)
             firsts = [left.pop(self._epsilon_greedy(info.key, left))
                       for _ in range(config.explorations)]
-            self._explored = tuple(t for t in info.ranked if t in firsts)
         if config.depth == 1:
             update = self.updater.update
             for move in firsts:
@@ -157,9 +154,7 @@ class StochasticQPolicy(QTablePolicy):
         if not info.ranked:
             return deadlock_decision('qlearning')
         made = self.explore(model, state) if self.config.learning else 0
-        # Explored moves only: the others' values at this key may come from another stance.
-        candidates = (self._explored if made and self._explored else info.ranked)
-        chosen = greedy_move(self.table, info.key, candidates, self.config)
+        chosen = greedy_move(self.table, info.key, info.ranked, self.config)
         margin = self.config.switch_margin
         if margin > 0 and chosen is not info.ranked[0]:
             values = (move_value(self.table, info.key, chosen, self.config),

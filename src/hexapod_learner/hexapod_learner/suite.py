@@ -59,6 +59,7 @@ MODES = ('frozen', 'online', 'fresh')
 LEARNER_SETTINGS = {
     'qlearning.q_init_mode': 'heuristic', 'qlearning.temperature_schedule': 'state',
     'qlearning.temperature_decay': 0.95, 'stochastic.q_init_mode': 'heuristic',
+    'stochastic.switch_margin': 0.05,
 }
 
 

@@ -153,3 +153,40 @@ def test_qtable_reads_unknown_entries_as_q_init():
     assert table.value(5, 3) == 0.25
     assert table.best_value(5, [1, 2]) == 0.25
     assert table.update(5, 3, 1.0, 0.5) == pytest.approx(0.625)
+
+
+def test_heuristic_valued_learners_value_the_goal_as_the_longest_step_for_ever():
+    model = model_of(flat(goal_x=0.55))
+    s0 = model.initial_state()
+    step = model.step(s0, TRIPOD_A)
+    assert model.is_goal(step.next_state)
+    config = QLearningConfig(alpha0=0.5, n0=10.0, gamma=0.9, q_init_mode='heuristic',
+                             q_init_pace=0.1)
+    policy = QLearningPolicy(config)
+    # dkSmax = 0.2 m: the goal is worth 0.2 / (1 - 0.9) = 2.0, more than the steady walk of
+    # an untried entry (0.1 / 0.1 = 1.0), so stopping short of the goal never pays.
+    assert policy.updater.next_value(model, step.next_state) == (pytest.approx(2.0), False)
+    key = cache_for(model).key(s0)
+    initial = 0.1 + 0.9 * 0.1 / (1 - 0.9)
+    policy.learn(model, step, step.next_state)
+    # Q = Q0 + 0.5 * (0.1 + 0.9 * 2.0 - Q0)
+    assert policy.table.value(key, TRIPOD_A) == pytest.approx(
+        initial + 0.5 * (0.1 + 0.9 * 2.0 - initial))
+
+
+def test_alg3_leaves_the_heuristic_only_for_a_clear_gain():
+    model = model_of(flat())
+    s0 = model.initial_state()
+    cache = cache_for(model)
+    ranked = cache.ranked(s0)
+    key = cache.key(s0)
+    for margin, chosen in ((0.0, ranked[1]), (0.05, ranked[0]), (0.02, ranked[1])):
+        policy = StochasticQPolicy(StochasticConfig(learning=False, switch_margin=margin,
+                                                    q_init_mode='heuristic'))
+        base = 0.1 + 0.9 * 0.1 / 0.1
+        policy.table.set_entry(key, ranked[0].action, base, 1)
+        policy.table.set_entry(key, ranked[1].action, base + 0.03, 1)
+        assert policy.decide(model, s0).action == chosen.action, margin
+    with pytest.raises(ValueError, match='switch_margin'):
+        StochasticConfig(switch_margin=-0.1)
+
