@@ -42,7 +42,7 @@ def test_the_heuristic_walks_the_same_in_both_formulations():
     terrain = random_minefield(11, 90)
     walks = [run_episode(make_model(terrain, name), make_policy('heuristic'), max_steps=30,
                          learn=False) for name in ('source', 'free')]
-    assert [s for s in walks[0].states] == [s for s in walks[1].states]
+    assert list(walks[0].states) == list(walks[1].states)
 
 
 def test_landing_rules_before_a_gap_and_mid_workspace():

@@ -189,4 +189,3 @@ def test_alg3_leaves_the_heuristic_only_for_a_clear_gain():
         assert policy.decide(model, s0).action == chosen.action, margin
     with pytest.raises(ValueError, match='switch_margin'):
         StochasticConfig(switch_margin=-0.1)
-
