@@ -238,6 +238,63 @@ def curves(out: Path, *, horizon: int, quiet: bool) -> list[dict[str, Any]]:
     return found
 
 
+def headroom(families: Sequence[str], formulations: Sequence[str], seeds: Sequence[int], *,
+             horizon: int, beam: int, cycles: int,
+             bar: ProgressBar | None = None) -> list[dict[str, Any]]:
+    """Return the heuristic's K-step distance against each formulation's oracle, per cycle.
+
+    From the first stance of each of the first ``cycles`` K-step cycles of the heuristic's
+    walk (the same stances for every formulation: the source's moves are among the free
+    formulation's), each formulation's oracle searches K steps, exactly for the source's moves
+    and with at most ``beam`` stances per level for the free formulation's (whose levels
+    would hold hundreds of thousands), so the latter is a lower bound of its limit.
+    """
+    from .oracle import best_distance, capped_advance
+
+    found = []
+    for family in families:
+        for seed in seeds:
+            terrain = generate(family, seed=seed)
+            models = {name: make_model(terrain, name) for name in formulations}
+            source = models.get('source') or make_model(terrain, 'source')
+            episode = run_episode(source, make_policy('heuristic'), max_steps=400, learn=False,
+                                  record=False, check_footholds=False)
+            starts = list(range(0, len(episode.states) - 1, horizon))[:cycles]
+            for start in starts:
+                first = episode.states[start]
+                end = episode.states[min(start + horizon, len(episode.states) - 1)]
+                walked = capped_advance(source, first, end)
+                row = {'family': family, 'seed': seed, 'step': start, 'heuristic': walked}
+                for name, model in models.items():
+                    begin = time.perf_counter()
+                    result = best_distance(model, first, horizon=horizon,
+                                           max_states=beam if name == 'free' else 200_000)
+                    row[name] = result.distance
+                    row[name + '_exact'] = result.exact
+                    row[name + '_seconds'] = time.perf_counter() - begin
+                found.append(row)
+                if bar is not None:
+                    bar.update(bar.done + 1, f'{family} seed {seed} step {start}')
+    return found
+
+
+def headroom_markdown(rows: Sequence[dict[str, Any]], formulations: Sequence[str]) -> str:
+    """Return the headroom per family and formulation as a Markdown table."""
+    out = ['| family | cycles | heuristic m | ' + ' | '.join(
+        f'{name} oracle m (heuristic / oracle, exact searches)' for name in formulations) + ' |',
+        '| --- | --- | --- | ' + ' | '.join('---' for _ in formulations) + ' |']
+    for family in dict.fromkeys(r['family'] for r in rows):
+        items = [r for r in rows if r['family'] == family]
+        heuristic = statistics.mean(r['heuristic'] for r in items)
+        cells = []
+        for name in formulations:
+            best = statistics.mean(r[name] for r in items)
+            exact = sum(r[name + '_exact'] for r in items)
+            cells.append(f'{best:.3f} ({heuristic / best:.3f}, {exact}/{len(items)})')
+        out.append(f'| {family} | {len(items)} | {heuristic:.3f} | ' + ' | '.join(cells) + ' |')
+    return '\n'.join(out) + '\n'
+
+
 def _number(value: Any, digits: int = 3) -> str:
     """Format a number for the Markdown table ('-' for None)."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -341,6 +398,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--curves', action='store_true',
                         help='only train the learning curves of Alg. 2 and Alg. 3 on single '
                              'complex terrains into --out (PNG, CSV, curves.json)')
+    parser.add_argument('--headroom', action='store_true',
+                        help="only measure the heuristic against each formulation's K-step "
+                             'oracle from the cycle starts of its walks on --test-seeds '
+                             '(headroom.json, headroom.md in --out)')
+    parser.add_argument('--beam', type=int, default=2000,
+                        help='stances per search level of --headroom (beyond: a lower bound)')
+    parser.add_argument('--headroom-cycles', type=int, default=3,
+                        help='cycles per terrain of --headroom')
     parser.add_argument('--combine', nargs='+', default=None, metavar='SUITE_JSON',
                         help='only combine the suite.json files of earlier runs into --out')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -380,6 +445,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(str(error))
     if args.combine:
         return combine(args.combine, Path(args.out))
+    if args.headroom:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        bar = ProgressBar(len(families) * len(test_seeds) * args.headroom_cycles,
+                          label='headroom ', enabled=not args.quiet)
+        rows = headroom(families, formulations, test_seeds, horizon=args.horizon,
+                        beam=args.beam, cycles=args.headroom_cycles, bar=bar)
+        bar.close()
+        (out / 'headroom.json').write_text(json.dumps(_clean(rows), indent=1) + '\n')
+        text = headroom_markdown(rows, formulations)
+        (out / 'headroom.md').write_text(text)
+        print(text)
+        return 0
     if args.curves:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         for found in curves(Path(args.out), horizon=args.horizon, quiet=args.quiet):
