@@ -62,7 +62,7 @@ MODES = ('frozen', 'online', 'fresh')
 #: composed controller runs with its defaults (explorations 4 steps deep).
 LEARNER_SETTINGS = {
     'qlearning.q_init_mode': 'heuristic', 'qlearning.temperature_schedule': 'state',
-    'qlearning.temperature_decay': 0.95, 'stochastic.q_init_mode': 'heuristic',
+    'qlearning.temperature_decay': 0.99, 'stochastic.q_init_mode': 'heuristic',
     'stochastic.switch_margin': 0.05,
 }
 
