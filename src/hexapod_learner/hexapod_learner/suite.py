@@ -207,6 +207,8 @@ CURVES = (
     ('learning_curve_alg2_ditches', 'qlearning', 'ditches', 0, 3000, 'suite'),
     ('learning_curve_alg3_ditches', 'stochastic', 'ditches', 0, 300, 'suite'),
     ('learning_curve_alg2_clusters', 'qlearning', 'clusters', 0, 3000, 'suite'),
+    ('learning_curve_alg2_clusters_source', 'qlearning', 'clusters', 0, 3000, 'source'),
+    ('learning_curve_alg3_clusters', 'stochastic', 'clusters', 0, 300, 'suite'),
 )
 
 

@@ -69,6 +69,36 @@ def test_composed_runtime_configuration():
         policy.configure(alpha0=3.0)
 
 
+def test_the_factory_gives_the_composed_learner_its_own_exploration_settings():
+    policy = make_policy('composed', {'stochastic.depth': 11, 'stochastic.explorations': 17,
+                                      'stochastic.epsilon0': 0.5,
+                                      'stochastic.q_init_mode': 'constant',
+                                      'composed.exploration_depth': 5,
+                                      'composed.explorations': 2,
+                                      'composed.exploration_epsilon0': 0.1,
+                                      'composed.switch_margin': 0.07})
+    learner = policy.learner.config
+    assert (learner.depth, learner.explorations, learner.epsilon0) == (5, 2, 0.1)
+    assert learner.switch_margin == 0.07 and learner.q_init_mode == 'heuristic'
+    assert learner.alpha0 == ComposedConfig().learner_alpha0
+    # Alg. 3 on its own keeps its section's values.
+    alone = make_policy('q3', {'stochastic.depth': 11, 'composed.exploration_depth': 5})
+    assert alone.config.depth == 11 and alone.config.switch_margin == 0.0
+    for bad in ({'explorations': -1}, {'exploration_epsilon0': 1.5}, {'switch_margin': -0.1},
+                {'learner_q_init_mode': 'optimistic'}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            ComposedConfig(**bad)
+
+
+def test_the_composed_learner_explores_a_few_moves_a_few_steps_deep():
+    model = model_of(random_minefield(5, 90, keep_clear=0.8))
+    policy = make_policy('composed', {'composed.complexity_threshold': 0.0}, seed=0)
+    walked = run_episode(model, policy, max_steps=12, learn=True)
+    made = [r.info['explorations'] for r in walked.records if r.method == 'qlearning']
+    assert made and all(0 < m <= 3 * 4 for m in made)
+    assert walked.summary.forbidden_footholds == 0
+
+
 def test_tripod_fails_on_a_mine_where_the_free_gait_goes_on():
     # The first tripod (R1, L2, R3) puts R1 at the front of its workspace after a 0.1 m
     # shift: x = 0.5 + 0.1 + 0.4, y = 0.6 - 0.3.  A mine there stops the cyclic gait.
