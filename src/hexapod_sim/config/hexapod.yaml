@@ -63,6 +63,10 @@ learner_node:
     composed:                # Fig. 5: T-map on basic terrain, Q-learning on complex terrain
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
+      exploration_depth: 4   # the learner here explores 4 steps deep ...
+      explorations: 3        # ... from the 3 moves of largest Q ...
+      exploration_epsilon0: 0.0  # ... greedily after the first move ...
+      switch_margin: 0.05    # ... and leaves the heuristic's move only for a Q larger by this
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:
