@@ -68,8 +68,8 @@ LEARNER_SETTINGS = {
 
 
 def walk(model: Any, policy: Any, *, learn: bool, max_steps: int, oracle: OracleCache | None,
-         cold: bool = False, horizon: int = 11) -> dict[str, Any]:
-    """Walk a policy to the goal and return its scores."""
+         cold: bool = True, horizon: int = 11) -> dict[str, Any]:
+    """Walk a policy to the goal and return its scores (from a cold model: fair times)."""
     if cold:
         clear_caches(model)
     episode = run_episode(model, policy, max_steps=max_steps, learn=learn, record=False,
