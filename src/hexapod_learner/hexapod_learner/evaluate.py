@@ -42,6 +42,7 @@ from hexapod_terrain.walk_bounds import check_walk
 from .config import LearnerConfig, load_learner_config
 from .episode import Episode, run_episode
 from .factory import canonical_name, LEARNERS, make_policy
+from .formulation import FORMULATIONS, make_model
 from .oracle import best_distance, capped_advance
 from .policy import clear_caches, restore_learning
 from .tables import load_tables, TableFile
@@ -124,7 +125,8 @@ def apply_table(policy: Any, table_file: TableFile) -> None:
 def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str, *,
                           config: LearnerConfig, tables: Sequence[TableFile],
                           oracle: OracleCache, max_steps: int, learn: bool, seed: int | None,
-                          log: TextIO | None = None) -> dict[str, Any]:
+                          log: TextIO | None = None,
+                          model_class: type = WalkingModel) -> dict[str, Any]:
     """Walk one policy along a route on one terrain and return its result row."""
     from .route_episode import run_route_episode
 
@@ -145,7 +147,7 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
 
     result = run_route_episode(route, policy, terrain=terrain, max_steps=max_steps,
                                learn=learn, horizon=oracle.horizon, on_step=write,
-                               terrain_name=terrain_name)
+                               terrain_name=terrain_name, model_class=model_class)
     first = result.segments[0] if result.segments else None
     summaries = [e.summary for e in result.segments]
     steps = sum(s.steps for s in summaries)
@@ -306,6 +308,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--learner-seed', type=int, default=0, help='seed of random parts')
     parser.add_argument('--cycles', action='store_true',
                         help='also score every K-step cycle of the walk against the oracle')
+    parser.add_argument('--formulation', choices=FORMULATIONS, default='source',
+                        help="decision formulation: the source's, the rich state key, or "
+                             'the rich key with richer moves (free)')
     parser.add_argument('--straight', action='store_true',
                         help='walk one straight line from the start pose (default: walk a '
                              'planned route, turning where segments meet)')
@@ -342,7 +347,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 terrain = load_terrain_arg(spec, start=args.start, goal_x=args.goal_x,
                                            seed=seed)
                 check_walk(terrain)
-                model = WalkingModel(terrain)
+                model = make_model(terrain, args.formulation)
                 model.initial_state()
             except (ValueError, OSError) as error:
                 parser.error(f'--terrain {spec!r}: {error}')
@@ -383,7 +388,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     rows.append(evaluate_route_policy(
                         name, model.terrain, route, label, config=config, tables=tables,
                         oracle=oracle, max_steps=args.max_steps, learn=not args.no_learn,
-                        seed=seed, log=log))
+                        seed=seed, log=log, model_class=type(model)))
                 print(f'  {label}: {name} done', file=sys.stderr)
     finally:
         if log is not None:

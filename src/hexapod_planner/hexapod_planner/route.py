@@ -190,15 +190,16 @@ def greedy_walk(model: WalkingModel, state: WalkState | None = None, *,
 
 
 def segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int, *,
-                  footholds: FootholdMap | None = None, **options) -> WalkingModel:
+                  footholds: FootholdMap | None = None, model_class: type = WalkingModel,
+                  **options) -> WalkingModel:
     """Return the walking model of segment ``index``: its start, its stop or the goal line."""
     segment = route.segments[index]
     last = route.is_last(index) and route.goal_x is not None
-    return WalkingModel(terrain, geometry, start=segment.start,
-                        goal_x=route.goal_x if route.goal_x is not None else None,
-                        stop_distance=None if last else segment.length,
-                        footholds=footholds, continuation=_continuation(route, index),
-                        **options)
+    return model_class(terrain, geometry, start=segment.start,
+                       goal_x=route.goal_x if route.goal_x is not None else None,
+                       stop_distance=None if last else segment.length,
+                       footholds=footholds, continuation=_continuation(route, index),
+                       **options)
 
 
 def _continuation(route: Route, index: int) -> Pose2D | None:
@@ -211,7 +212,7 @@ def _continuation(route: Route, index: int) -> Pose2D | None:
 
 def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index: int,
                        body: Pose2D, *, footholds: FootholdMap | None = None,
-                       **options) -> WalkingModel:
+                       model_class: type = WalkingModel, **options) -> WalkingModel:
     """Return segment ``index``'s model started where the body really is (after a turn).
 
     The start is the body's position with the segment's heading; the stop is the planned
@@ -227,9 +228,9 @@ def next_segment_model(terrain: Terrain, geometry: Geometry, route: Route, index
         along = ((end.x - body.x) * math.cos(segment.heading)
                  + (end.y - body.y) * math.sin(segment.heading))
         stop = max(0.0, round(along / terrain.resolution) * terrain.resolution)
-    return WalkingModel(terrain, geometry, start=start, goal_x=route.goal_x, stop_distance=stop,
-                        footholds=footholds, continuation=_continuation(route, index),
-                        **options)
+    return model_class(terrain, geometry, start=start, goal_x=route.goal_x, stop_distance=stop,
+                       footholds=footholds, continuation=_continuation(route, index),
+                       **options)
 
 
 #: Keys of a step outcome's extras that describe the walking model of the current segment
@@ -291,7 +292,8 @@ class SegmentModels:
             if stop is not None and following is not None:
                 continuation = Pose2D(start.x + math.cos(start.yaw) * stop,
                                       start.y + math.sin(start.yaw) * stop, following)
-            self._models[key] = WalkingModel(
+            # The base's class, so that a formulation's state key carries over.
+            self._models[key] = type(base)(
                 base.terrain, base.geometry, reward_exponent=base.reward_exponent,
                 discretisation=base.discretisation, start=start, goal_x=base.goal_x,
                 stop_distance=stop, footholds=base.footholds, continuation=continuation)
