@@ -118,3 +118,26 @@ def test_eval_suite_writes_json_markdown_and_picture(tmp_path):
     combined = tmp_path / 'combined'
     run('hexapod_learner.suite', '--combine', str(out / 'suite.json'), '--out', str(combined))
     assert json.loads((combined / 'suite.json').read_text())['summary'] == lines
+
+
+def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
+    out = tmp_path / 'headroom'
+    result = run('hexapod_learner.suite', '--headroom', '--families', 'flat:length=2',
+                 '--test-seeds', '50', '--formulations', 'source,free', '--horizon', '3',
+                 '--beam', '50', '--headroom-cycles', '2', '--quiet', '--out', str(out))
+    rows = json.loads((out / 'headroom.json').read_text())
+    assert len(rows) == 2 and {r['step'] for r in rows} == {0, 3}
+    for row in rows:
+        # The free formulation's moves include the source's, so its oracle is never behind
+        # (its beam keeps the furthest stances, and flat ground needs no more than that).
+        assert row['free'] >= row['source'] - 1e-9 >= row['heuristic'] - 2e-9
+        assert row['source_exact']
+    assert '| flat:length=2 | 2 |' in result.stdout
+    suite = tmp_path / 'free'
+    run('hexapod_learner.suite', '--families', 'flat:length=2', '--train-seeds', '1',
+        '--basic-test-seeds', '5', '--learners', 'composed', '--modes', 'fresh',
+        '--formulations', 'free', '--timing-map', '', '--quiet', '--cycle-policies', '',
+        '--set', 'oracle.horizon=3', '--horizon', '3', '--out', str(suite))
+    lines = json.loads((suite / 'suite.json').read_text())['summary']
+    assert {r['formulation'] for r in lines} == {'free'}
+    assert all(r['forbidden_footholds'] == 0 and r['goals'] == 1 for r in lines)
