@@ -22,6 +22,7 @@ learner_node:
       q_init: 0.0            # value of an entry never updated
       q_init_mode: constant  # constant (q_init) or heuristic (one-step reward, then a steady pace)
       q_init_pace: 0.1       # that steady pace, m per step
+      goal_pace: 0.15        # with q_init_mode heuristic the goal line is worth a walk at this pace for ever
       temperature_schedule: global  # global (per decision, the source) or state (per visit of the key)
       learning: true
       seed: -1
@@ -37,6 +38,7 @@ learner_node:
       q_init: 0.0
       q_init_mode: constant  # constant or heuristic, as for qlearning
       q_init_pace: 0.1
+      goal_pace: 0.15
       successor_evaluation: true  # evaluate each explored successor in full for max Q
       learning: true
       seed: -1

@@ -56,6 +56,8 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     # The steady pace (m per step) a never-updated entry assumes after its first step.
     'qlearning.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
     'stochastic.q_init_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'qlearning.goal_pace': {'minimum': 0.0, 'maximum': 10.0},
+    'stochastic.goal_pace': {'minimum': 0.0, 'maximum': 10.0},
     'qlearning.temperature_schedule': {'choices': ('global', 'state')},
 }
 

@@ -71,6 +71,9 @@ class QLearningConfig:
     q_init_mode: str = 'constant'
     #: The steady pace of ``q_init_mode='heuristic'``, metres per step.
     q_init_pace: float = 0.1
+    #: What the goal line is worth with ``q_init_mode='heuristic'``: a steady walk at this
+    #: pace for ever, ``goal_pace ** n / (1 - g)`` (metres per step; see ``goal_value``).
+    goal_pace: float = 0.15
     #: Clock of the temperature: 'global' (per decision, the source) or 'state' (per visit
     #: of the state key: updates made at the key).
     temperature_schedule: str = 'global'
@@ -102,9 +105,10 @@ def check_q_config(config: Any) -> None:
     decay = getattr(config, 'temperature_decay', 1.0)
     if not 0.0 < decay <= 1.0:
         raise ValueError(f'temperature_decay: expected a number in (0, 1], got {decay!r}')
-    pace = getattr(config, 'q_init_pace', 0.0)
-    if not (math.isfinite(pace) and pace >= 0):
-        raise ValueError(f'q_init_pace: expected a number >= 0, got {pace!r}')
+    for name in ('q_init_pace', 'goal_pace'):
+        pace = getattr(config, name, 0.0)
+        if not (isinstance(pace, (int, float)) and math.isfinite(pace) and pace >= 0):
+            raise ValueError(f'{name}: expected a number >= 0, got {pace!r}')
     mode = getattr(config, 'q_init_mode', 'constant')
     if mode not in Q_INIT_MODES:
         raise ValueError(f'q_init_mode: expected one of {", ".join(Q_INIT_MODES)}, got {mode!r}')
@@ -128,14 +132,19 @@ def goal_value(config: Any, model: WalkingModel) -> tuple[float, bool]:
 
     The source's rule: the walk ends there, nothing follows (0, terminal).  With
     ``q_init_mode='heuristic'`` every other stance is worth at least a steady walk, so an
-    end worth 0 would make a learner stop short of the goal line: the goal is worth the
-    longest step for ever, ``dkSmax ** n / (1 - g)``, at least what any walk that goes on
-    can earn, so reaching it sooner is never worth less.
+    end worth 0 taught the learners to stop short of the goal line (the composed controller
+    lost 1-2 steps on most basic terrains that way).  The goal is worth a steady walk at
+    ``goal_pace`` for ever, ``goal_pace ** n / (1 - g)``: above the initial values' pace,
+    so that reaching it beats walking on, and below the longest step (``dkSmax``), because
+    the stances near the goal share table keys with stances far from it, and a goal worth
+    much more than a walk made those keys worth more than any walk that does not reach the
+    goal within the explorations.  0.15 m was chosen on training and validation seeds
+    (0.12-0.18 walk alike; 0.1 and 0.2 each lose steps on some basic family).
     """
     if getattr(config, 'q_init_mode', 'constant') != 'heuristic':
         return 0.0, True
-    longest = model.geometry.workspace_length ** model.reward_exponent
-    return longest / max(1.0 - config.gamma, 0.01), False
+    pace = getattr(config, 'goal_pace', 0.15) ** model.reward_exponent
+    return pace / max(1.0 - config.gamma, 0.01), False
 
 
 def learning_rate(alpha0: float, n0: float, updates: int) -> float:

@@ -59,6 +59,9 @@ class StochasticConfig:
     q_init_mode: str = 'constant'
     #: The steady pace of ``q_init_mode='heuristic'``, metres per step.
     q_init_pace: float = 0.1
+    #: What the goal line is worth with ``q_init_mode='heuristic'``: a steady walk at this
+    #: pace for ever, ``goal_pace ** n / (1 - g)`` (metres per step; see ``goal_value``).
+    goal_pace: float = 0.15
     #: Evaluate the stance each exploration reaches in full to take ``max Q`` over its moves;
     #: off: take it from the stored row of its key (or the initial value), which makes
     #: one-step explorations cost a key each instead of a full evaluation.

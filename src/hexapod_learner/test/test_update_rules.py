@@ -155,17 +155,21 @@ def test_qtable_reads_unknown_entries_as_q_init():
     assert table.update(5, 3, 1.0, 0.5) == pytest.approx(0.625)
 
 
-def test_heuristic_valued_learners_value_the_goal_as_the_longest_step_for_ever():
+def test_heuristic_valued_learners_value_the_goal_as_a_steady_walk_at_the_goal_pace():
     model = model_of(flat(goal_x=0.55))
     s0 = model.initial_state()
     step = model.step(s0, TRIPOD_A)
     assert model.is_goal(step.next_state)
     config = QLearningConfig(alpha0=0.5, n0=10.0, gamma=0.9, q_init_mode='heuristic',
-                             q_init_pace=0.1)
+                             q_init_pace=0.1, goal_pace=0.2)
     policy = QLearningPolicy(config)
-    # dkSmax = 0.2 m: the goal is worth 0.2 / (1 - 0.9) = 2.0, more than the steady walk of
-    # an untried entry (0.1 / 0.1 = 1.0), so stopping short of the goal never pays.
+    # The goal is worth 0.2 / (1 - 0.9) = 2.0, more than the steady walk of an untried
+    # entry (0.1 / 0.1 = 1.0), so stopping short of the goal does not pay.
     assert policy.updater.next_value(model, step.next_state) == (pytest.approx(2.0), False)
+    default = QLearningPolicy(QLearningConfig(gamma=0.9, q_init_mode='heuristic'))
+    assert default.updater.next_value(model, step.next_state)[0] == pytest.approx(1.5)
+    with pytest.raises(ValueError, match='goal_pace'):
+        QLearningConfig(goal_pace=-1.0)
     key = cache_for(model).key(s0)
     initial = 0.1 + 0.9 * 0.1 / (1 - 0.9)
     policy.learn(model, step, step.next_state)
