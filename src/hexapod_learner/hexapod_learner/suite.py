@@ -24,6 +24,11 @@ map at 0.02 m (``mixed:width=3,ditch_stretch=0``), stance evaluation included.
 Writes ``suite.json``, ``suite.md`` and ``suite.png`` to ``--out``; never tunes anything on
 seeds B (the learner settings are fixed in :data:`LEARNER_SETTINGS`).
 
+The default seeds are those of the learner README (training 0-19, held-out 300-319, basic
+held-out 300-309).  The whole run takes about an hour on a 2-core machine, most of it the
+receding-horizon oracle's walks (0.5-2 s a decision), which are kept in
+``horizon_oracle_walks.json`` in ``--out`` and not walked again.
+
 Example::
 
     hexapod_eval_suite --out report/suite
@@ -381,10 +386,10 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--families', default=','.join(COMPLEX_FAMILIES + BASIC_FAMILIES),
                         help='comma-separated generator names')
-    parser.add_argument('--basic-test-seeds', default='100-102',
+    parser.add_argument('--basic-test-seeds', default='300-309',
                         help='held-out seeds B of the basic families')
-    parser.add_argument('--train-seeds', default='0-9', help='training seeds A')
-    parser.add_argument('--test-seeds', default='100-109',
+    parser.add_argument('--train-seeds', default='0-19', help='training seeds A')
+    parser.add_argument('--test-seeds', default='300-319',
                         help='held-out seeds B of the complex families')
     parser.add_argument('--formulations', default='source,rich',
                         help=f'comma-separated, of {", ".join(FORMULATIONS)}')
@@ -393,8 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--epochs', type=int, default=1, help='training walks per seed A')
     parser.add_argument('--horizon', type=int, default=11, help='K')
     parser.add_argument('--max-steps', type=int, default=400, help='step budget of a walk')
-    parser.add_argument('--cycle-policies', default=','.join(('heuristic', 'horizon_oracle')
-                                                             + LEARNERS),
+    parser.add_argument('--cycle-policies', default='heuristic,composed,stochastic',
                         help='policies whose walks are also scored per K-step cycle against '
                              'the oracle (a K-step search per cycle; "" for none)')
     parser.add_argument('--curves', action='store_true',
