@@ -46,7 +46,7 @@ learner_node:
       complexity_threshold: 0.05  # terrain complexity ahead at or above which Q-learning decides
       complex_method: stochastic  # stochastic (Alg. 3) or qlearning (Alg. 2)
       exploration_depth: 4   # depth of the Alg. 3 learner's explorations here (overrides stochastic.depth)
-      explorations: 3        # explorations per stance here, moves of largest Q first (overrides stochastic.explorations)
+      explorations: 4        # explorations per stance here, moves of largest Q first (overrides stochastic.explorations)
       exploration_epsilon0: 0.0  # e0 of those explorations (0: greedy after the first move)
       switch_margin: 0.05    # leave the heuristic's move only for a Q larger by this much
       learner_q_init_mode: heuristic  # how the learner here values untried entries (overrides its q_init_mode)

@@ -40,7 +40,7 @@ class ComposedConfig:
     exploration_depth: int = 4
     #: Explorations per stance of that learner (overrides its ``explorations``): the moves
     #: of largest ``Q`` are explored, in that order.
-    explorations: int = 3
+    explorations: int = 4
     #: Exploration rate e0 of that learner (overrides its ``epsilon0``): 0 makes every
     #: exploration greedy after its first move, so its value is that of a walk the learner
     #: would make.

@@ -95,7 +95,7 @@ def test_the_composed_learner_explores_a_few_moves_a_few_steps_deep():
     policy = make_policy('composed', {'composed.complexity_threshold': 0.0}, seed=0)
     walked = run_episode(model, policy, max_steps=12, learn=True)
     made = [r.info['explorations'] for r in walked.records if r.method == 'qlearning']
-    assert made and all(0 < m <= 3 * 4 for m in made)
+    assert made and all(0 < m <= 4 * 4 for m in made)
     assert walked.summary.forbidden_footholds == 0
 
 
