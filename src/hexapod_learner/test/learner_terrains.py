@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hexapod_planner.model import WalkingModel
-from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain
+from hexapod_terrain.grid import CellClass, mark_disc, Mine, Pose2D, Terrain, TerrainError
 
 
 def flat(cols: int = 150, rows: int = 60, resolution: float = 0.02, *,
@@ -50,3 +50,13 @@ def walled(wall_x: float = 1.3, cols: int = 150, rows: int = 60) -> Terrain:
 def model_of(terrain: Terrain, **kwargs) -> WalkingModel:
     """Return the walking model of a terrain."""
     return WalkingModel(terrain, **kwargs)
+
+
+def standing_minefield(seed: int, count: int, model_class: type = WalkingModel):
+    """Return the model of a random minefield the robot can stand on at the start, else None."""
+    try:
+        model = model_class(random_minefield(seed, count))
+        model.initial_state()
+    except TerrainError:
+        return None
+    return model

@@ -8,8 +8,8 @@ from hexapod_learner.factory import make_policy
 from hexapod_learner.formulation import FreeGaitModel, make_model, MOVE_VARIANTS
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_planner.model import WalkingModel, WalkState
-from hexapod_terrain.grid import CellClass, TerrainError
-from learner_terrains import flat, random_minefield
+from hexapod_terrain.grid import CellClass
+from learner_terrains import flat, random_minefield, standing_minefield
 
 
 def ditch(x0: float, x1: float):
@@ -119,12 +119,9 @@ def check_free_walk(model: FreeGaitModel, steps: int) -> None:
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), count=st.integers(0, 160))
 def test_random_free_moves_never_leave_a_foothold_or_the_stability_margin(seed, count):
-    try:
-        model = FreeGaitModel(random_minefield(seed, count))
-        model.initial_state()
-    except TerrainError:
-        return
-    check_free_walk(model, 30)
+    model = standing_minefield(seed, count, FreeGaitModel)
+    if model is not None:
+        check_free_walk(model, 30)
 
 
 def test_an_unknown_variant_is_refused():

@@ -6,8 +6,7 @@ from hexapod_learner.episode import run_episode
 from hexapod_learner.factory import make_policy
 from hexapod_learner.oracle import OracleConfig, OraclePolicy
 from hexapod_learner.policy import cache_for
-from hexapod_terrain.grid import TerrainError
-from learner_terrains import model_of, random_minefield
+from learner_terrains import standing_minefield
 
 POLICIES = ('heuristic', 'tmap', 'q', 'q3', 'composed', 'random', 'tripod')
 
@@ -31,20 +30,14 @@ def check_walk(model, policy, steps):
 @given(seed=st.integers(0, 10_000), count=st.integers(0, 140),
        name=st.sampled_from(POLICIES))
 def test_no_policy_picks_an_inadmissible_action(seed, count, name):
-    try:
-        model = model_of(random_minefield(seed, count))
-        model.initial_state()
-    except TerrainError:
-        return
-    check_walk(model, make_policy(name, seed=seed), 25)
+    model = standing_minefield(seed, count)
+    if model is not None:
+        check_walk(model, make_policy(name, seed=seed), 25)
 
 
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), count=st.integers(20, 140))
 def test_the_oracle_walks_safely_too(seed, count):
-    try:
-        model = model_of(random_minefield(seed, count))
-        model.initial_state()
-    except TerrainError:
-        return
-    check_walk(model, OraclePolicy(OracleConfig(horizon=4)), 8)
+    model = standing_minefield(seed, count)
+    if model is not None:
+        check_walk(model, OraclePolicy(OracleConfig(horizon=4)), 8)
