@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
+from .episode import distance_to_goal
 from .policy import cache_for, deadlock_decision, Decision
 
 
@@ -99,26 +100,17 @@ def _dominated(level: dict[WalkState, tuple], model: WalkingModel) -> set[WalkSt
     return dropped
 
 
-def goal_distance_left(model: WalkingModel, state: WalkState) -> float:
-    """Return how far the body of ``state`` is from the goal line along the walk, metres."""
-    pose = model.body_pose(state)
-    cos = math.cos(model.start.yaw)
-    if abs(cos) < 1e-9:
-        return math.inf
-    return max(0.0, (model.goal_x - pose.x) / cos)
-
-
 def capped_advance(model: WalkingModel, start: WalkState, end: WalkState) -> float:
     """Return the body distance from ``start`` to ``end``, capped at the goal line, metres."""
     walked = model.distance(end.body) - model.distance(start.body)
-    return min(walked, goal_distance_left(model, start))
+    return min(walked, distance_to_goal(model, start))
 
 
 def goal_body_index(model: WalkingModel, state: WalkState) -> float:
     """Return the smallest body index on the goal line for a walk from ``state`` (inf: never)."""
     if abs(math.cos(model.start.yaw)) < 1e-9:
         return math.inf
-    left = goal_distance_left(model, state)
+    left = distance_to_goal(model, state)
     body = state.body + max(0, int(math.floor(left / model.step_size)) - 1)
     while not model.is_goal(WalkState(body, state.feet)):
         body += 1
