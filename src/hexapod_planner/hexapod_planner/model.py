@@ -180,9 +180,10 @@ class WalkingModel:
                            else self.origin_index + int(round(self.stop_distance / ds)))
         self._cache: dict[tuple[WalkState, int], Transition] = {}
         self._cache_size = cache_size
-        # Support polygons (edge constraints) by body index and stance feet: the admissibility
-        # test and the step share one, and so do stances that differ only in a swing foot.
-        self._supports: dict[tuple, tuple[tuple[float, float, float], ...]] = {}
+        # Support polygons (edge constraints, margin) by body index and stance feet: the
+        # admissibility test and the step share one, and so do stances that differ only in a
+        # swing foot.
+        self._supports: dict[tuple, tuple[tuple[tuple[float, float, float], ...], float]] = {}
         self._foot_y = [g.side(leg) * g.foot_y for leg in range(NUM_LEGS)]
         self.cache_hits = 0
         self.cache_misses = 0
