@@ -419,8 +419,11 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
              printer: Any) -> Path | None:
     """Train Q on the terrain model before the walk; write the curve; return the table.
 
-    The composed controller and Alg. 3 get a Q-table trained by Alg. 3 (model explorations
-    eleven steps deep), Alg. 2 one trained by itself.  The passes start from stances spread
+    Each learner's table is trained by the learner that will use it: Alg. 3 (model
+    explorations eleven steps deep) and Alg. 2 by themselves, the composed controller by its
+    own Alg. 3 learner, with its exploration settings (a table trained with eleven-step
+    explorations misled its four-step ones: 40 straight steps against 38 without
+    pretraining on the walking model of the default course).  The passes start from stances spread
     along the course (the table key, ``(p, r)``, does not depend on where the robot is), so
     the Q-table has seen the complex stretches too.
     """
@@ -430,8 +433,11 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     from hexapod_terrain.grid import Pose2D, TerrainError
 
     config = pretrain_config(params_file)
-    trainer = 'qlearning' if args.method == 'q' else 'stochastic'
-    policy = make_policy(trainer, config, seed=args.seed)
+    if args.method == 'composed':
+        policy = make_policy('composed', config, seed=args.seed, learning=True).learner
+    else:
+        policy = make_policy('qlearning' if args.method == 'q' else 'stochastic', config,
+                             seed=args.seed)
     start = terrain.start_pose()
     length = terrain.goal_line_x() - start.x
     models = []
