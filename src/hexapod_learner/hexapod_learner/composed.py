@@ -18,7 +18,7 @@ import weakref
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import Decision
-from .qlearning import QLearningPolicy
+from .qlearning import Q_INIT_MODES, QLearningPolicy
 from .stochastic import StochasticQPolicy
 from .tmap import TMapPolicy
 
@@ -76,9 +76,9 @@ class ComposedConfig:
                              f'{self.exploration_epsilon0!r}')
         if not (math.isfinite(self.switch_margin) and self.switch_margin >= 0):
             raise ValueError(f'switch_margin: expected a number >= 0, got {self.switch_margin!r}')
-        if self.learner_q_init_mode not in ('constant', 'heuristic'):
-            raise ValueError("learner_q_init_mode: expected 'constant' or 'heuristic', got "
-                             f'{self.learner_q_init_mode!r}')
+        if self.learner_q_init_mode not in Q_INIT_MODES:
+            raise ValueError(f'learner_q_init_mode: expected one of {", ".join(Q_INIT_MODES)}, '
+                             f'got {self.learner_q_init_mode!r}')
         if self.complex_method not in ('stochastic', 'qlearning'):
             raise ValueError("complex_method: expected 'stochastic' or 'qlearning', got "
                              f'{self.complex_method!r}')

@@ -118,12 +118,18 @@ def check_q_config(config: Any) -> None:
 Q_INIT_MODES = ('constant', 'heuristic')
 
 
+def steady_walk(config: Any, pace: float, reward_exponent: float = 1.0) -> float:
+    """Return ``pace ** n / (1 - g)``, a walk at ``pace`` metres per step for ever."""
+    # g = 1 would make the walk's value unbounded.
+    return pace ** reward_exponent / max(1.0 - config.gamma, 0.01)
+
+
 def initial_value(config: Any, transition: Transition, reward_exponent: float = 1.0) -> float:
     """Return the value of a never-updated entry for the move ``transition``."""
     if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
-        # The step's reward, then a steady walk; g = 1 would make the walk's value unbounded.
-        pace = getattr(config, 'q_init_pace', 0.1) ** reward_exponent
-        return transition.reward + config.gamma * pace / max(1.0 - config.gamma, 0.01)
+        # The step's reward, then a steady walk.
+        pace = getattr(config, 'q_init_pace', 0.1)
+        return transition.reward + config.gamma * steady_walk(config, pace, reward_exponent)
     return config.q_init
 
 
@@ -143,8 +149,7 @@ def goal_value(config: Any, model: WalkingModel) -> tuple[float, bool]:
     """
     if getattr(config, 'q_init_mode', 'constant') != 'heuristic':
         return 0.0, True
-    pace = getattr(config, 'goal_pace', 0.15) ** model.reward_exponent
-    return pace / max(1.0 - config.gamma, 0.01), False
+    return steady_walk(config, getattr(config, 'goal_pace', 0.15), model.reward_exponent), False
 
 
 def learning_rate(alpha0: float, n0: float, updates: int) -> float:
@@ -221,8 +226,8 @@ class QUpdater:
             if row:
                 return max(row.values()), False
             if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':
-                pace = self.config.q_init_pace ** model.reward_exponent
-                return pace / max(1.0 - self.config.gamma, 0.01), False
+                return steady_walk(self.config, self.config.q_init_pace,
+                                   model.reward_exponent), False
             return self.table.q_init, False
         info = cache.info(next_state)
         if info.goal:

@@ -25,6 +25,7 @@ updates again only when the stance actually reached differs from the model's pre
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .policy import actual_reward, cache_for, deadlock_decision, Decision
@@ -81,8 +82,8 @@ class StochasticConfig:
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
         if not (isinstance(self.depth, int) and self.depth >= 1):
             raise ValueError(f'depth: expected an integer >= 1, got {self.depth!r}')
-        if not (isinstance(self.switch_margin, (int, float)) and self.switch_margin >= 0
-                and self.switch_margin < float('inf')):
+        if not (isinstance(self.switch_margin, (int, float)) and math.isfinite(self.switch_margin)
+                and self.switch_margin >= 0):
             raise ValueError(f'switch_margin: expected a number >= 0, got {self.switch_margin!r}')
         if not 0.0 <= self.epsilon0 <= 1.0:
             raise ValueError(f'epsilon0: expected a number in [0, 1], got {self.epsilon0!r}')
@@ -158,15 +159,14 @@ class StochasticQPolicy(QTablePolicy):
             return deadlock_decision('qlearning')
         made = self.explore(model, state) if self.config.learning else 0
         chosen = greedy_move(self.table, info.key, info.ranked, self.config)
-        margin = self.config.switch_margin
-        if margin > 0 and chosen is not info.ranked[0]:
-            values = (move_value(self.table, info.key, chosen, self.config),
-                      move_value(self.table, info.key, info.ranked[0], self.config))
-            if values[0] - values[1] < margin:
-                chosen = info.ranked[0]
+        value = move_value(self.table, info.key, chosen, self.config)
+        heuristic = info.ranked[0]
+        if chosen is not heuristic and self.config.switch_margin > 0:
+            heuristic_value = move_value(self.table, info.key, heuristic, self.config)
+            if value - heuristic_value < self.config.switch_margin:
+                chosen, value = heuristic, heuristic_value
         return Decision(chosen.action, 'qlearning', chosen,
-                        {'key': info.key, 'explorations': made,
-                         'q': move_value(self.table, info.key, chosen, self.config)})
+                        {'key': info.key, 'explorations': made, 'q': value})
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Update ``Q`` again only when the step reached another stance than predicted."""
