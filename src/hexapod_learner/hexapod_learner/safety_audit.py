@@ -32,11 +32,9 @@ import argparse
 from dataclasses import asdict, dataclass, field
 import json
 import math
-import os
 from pathlib import Path
 import signal
 import sys
-import tempfile
 import time
 from typing import Any, Callable, Sequence, TextIO
 
@@ -46,6 +44,7 @@ from hexapod_msgs_py.arguments import finite_float, positive_float, positive_int
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS, swing_legs
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import Transition, WalkingModel, WalkState
+from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate, generator_parameters, GENERATORS
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
 from .episode import run_episode
@@ -467,15 +466,7 @@ def _write_json(path: str, data: dict[str, Any]) -> None:
     if path == '-':
         sys.stdout.write(text)
         return
-    target = Path(path)
-    handle, temp = tempfile.mkstemp(dir=target.parent, prefix=f'.{target.name}.', suffix='.tmp')
-    try:
-        with os.fdopen(handle, 'w') as stream:
-            stream.write(text)
-        os.replace(temp, target)
-    except BaseException:
-        Path(temp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, text, mode=None)
 
 
 def _progress_printer(stream: TextIO | None, every: float,

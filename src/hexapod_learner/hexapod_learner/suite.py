@@ -46,6 +46,7 @@ import sys
 import time
 from typing import Any, Sequence
 
+from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate
 from .config import LearnerConfig
 from .episode import run_episode
@@ -241,7 +242,7 @@ def curves(out: Path, *, horizon: int, quiet: bool) -> list[dict[str, Any]]:
                       'heuristic': results[0].heuristic_distance,
                       'first_pass_95': first_pass_reaching(results, 0.95),
                       'best_ratio': max(ratios), 'final_ratio': ratios[-1]})
-    (out / 'curves.json').write_text(json.dumps(_clean(found), indent=1) + '\n')
+    write_text_atomic(out / 'curves.json', json.dumps(_clean(found), indent=1) + '\n')
     return found
 
 
@@ -459,9 +460,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = headroom(families, formulations, test_seeds, horizon=args.horizon,
                         beam=args.beam, cycles=args.headroom_cycles, bar=bar)
         bar.close()
-        (out / 'headroom.json').write_text(json.dumps(_clean(rows), indent=1) + '\n')
+        write_text_atomic(out / 'headroom.json', json.dumps(_clean(rows), indent=1) + '\n')
         text = headroom_markdown(rows, formulations)
-        (out / 'headroom.md').write_text(text)
+        write_text_atomic(out / 'headroom.md', text)
         print(text)
         return 0
     if args.curves:
@@ -489,7 +490,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                epochs=args.epochs, horizon=args.horizon,
                                max_steps=args.max_steps, cycles=cycles,
                                rh_cache=rh_cache, bar=bar)
-            cache_path.write_text(json.dumps(_clean(rh_cache)))
+            write_text_atomic(cache_path, json.dumps(_clean(rh_cache)))
     bar.close()
     times = (timing(config, ('heuristic', 'tmap', 'composed', 'stochastic', 'qlearning'),
                     spec=args.timing_map, seed=7, max_steps=args.max_steps)
@@ -506,9 +507,9 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], times: list[dict[str, A
     """Write suite.json, suite.md and suite.png and print the Markdown."""
     lines = summarise(rows)
     document = {**facts, 'summary': lines, 'timing': times, 'rows': rows}
-    (out / 'suite.json').write_text(json.dumps(_clean(document), indent=1) + '\n')
+    write_text_atomic(out / 'suite.json', json.dumps(_clean(document), indent=1) + '\n')
     text = markdown(lines, times)
-    (out / 'suite.md').write_text(text)
+    write_text_atomic(out / 'suite.md', text)
     plot(out / 'suite.png', lines)
     print(text)
     print(f'wrote {out / "suite.json"}, {out / "suite.md"}, {out / "suite.png"}')

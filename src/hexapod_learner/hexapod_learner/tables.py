@@ -29,10 +29,10 @@ import json
 import os
 from pathlib import Path
 import sys
-import tempfile
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from hexapod_planner.model import Discretisation
+from hexapod_terrain.files import atomic_write
 
 MAGIC = 'HEXAPOD-LEARNER-TABLES'
 FORMAT_VERSION = 1
@@ -269,19 +269,7 @@ def save_tables(path: str | Path, tables: Mapping[str, Table], *,
     data = encode_tables(tables, discretisation=discretisation, actions=actions, meta=meta)
     folder = path.parent if str(path.parent) else Path('.')
     folder.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f'.{path.name}.', suffix='.tmp')
-    try:
-        with os.fdopen(handle, 'wb') as stream:
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        try:
-            os.unlink(temporary)
-        except FileNotFoundError:
-            pass
-        raise
+    atomic_write(folder / path.name, lambda stream: stream.write(data), mode=None)
     try:
         directory = os.open(folder, os.O_RDONLY)
     except OSError:  # pragma: no cover - some file systems cannot open folders

@@ -375,25 +375,39 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
 
 
 # -- saving ------------------------------------------------------------------------------------
-def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
-    """Write a file through a temporary file in the same folder and rename it into place."""
+def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None], *,
+                 mode: int | None = 0o644) -> Path:
+    """Write a file through a temporary file in the same folder and rename it into place.
+
+    ``write`` fills the open binary stream; it is flushed and synced before the rename, so a
+    reader sees the old file or the whole new one, never a part.  ``mode`` sets the file's
+    permissions (None keeps the temporary file's private 0600).  Returns the path.
+    """
+    path = Path(path)
     handle, temp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
         with os.fdopen(handle, 'wb') as stream:
             write(stream)
             stream.flush()
             os.fsync(stream.fileno())
-        # mkstemp creates the file private; a map is for everyone on the machine to read.
-        os.chmod(temp, 0o644)
+        if mode is not None:
+            os.chmod(temp, mode)
         os.replace(temp, path)
     except BaseException:
         Path(temp).unlink(missing_ok=True)
         raise
+    return path
+
+
+def write_text_atomic(path: str | Path, text: str, *, mode: int | None = 0o644) -> Path:
+    """Write UTF-8 text to a file atomically (see :func:`atomic_write`)."""
+    return atomic_write(path, lambda stream: stream.write(text.encode('utf-8')), mode=mode)
 
 
 def _write_png(path: Path, image: Image.Image) -> None:
     """Write an image as PNG, atomically."""
-    _atomic_write(path, lambda stream: image.save(stream, format='PNG'))
+    # A map is for everyone on the machine to read (atomic_write's default mode).
+    atomic_write(path, lambda stream: image.save(stream, format='PNG'))
 
 
 def _plain(value: Any, where: str) -> Any:
@@ -488,5 +502,5 @@ def save_terrain(terrain: Terrain, yaml_path: str | os.PathLike) -> Path:
     for key, grid in images.items():
         picture = Image.fromarray(np.ascontiguousarray(np.flipud(grid)))
         _write_png(yaml_path.parent / names[key], picture)
-    _atomic_write(yaml_path, lambda stream: stream.write(text.encode('utf-8')))
+    write_text_atomic(yaml_path, text)
     return yaml_path
