@@ -46,6 +46,7 @@ import sys
 import time
 from typing import Any, Sequence
 
+from hexapod_msgs_py.arguments import positive_int
 from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate
 from .config import LearnerConfig
@@ -257,8 +258,9 @@ def headroom(families: Sequence[str], formulations: Sequence[str], seeds: Sequen
     and with at most ``beam`` stances per level for the free formulation's (whose levels
     would hold hundreds of thousands), so the latter is a lower bound of its limit.
     """
-    from .oracle import best_distance, capped_advance
+    from .oracle import best_distance, capped_advance, OracleConfig
 
+    exact = OracleConfig().max_states
     found = []
     for family in families:
         for seed in seeds:
@@ -276,7 +278,7 @@ def headroom(families: Sequence[str], formulations: Sequence[str], seeds: Sequen
                 for name, model in models.items():
                     begin = time.perf_counter()
                     result = best_distance(model, first, horizon=horizon,
-                                           max_states=beam if name == 'free' else 200_000)
+                                           max_states=beam if name == 'free' else exact)
                     row[name] = result.distance
                     row[name + '_exact'] = result.exact
                     row[name + '_seconds'] = time.perf_counter() - begin
@@ -409,9 +411,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="only measure the heuristic against each formulation's K-step "
                              'oracle from the cycle starts of its walks on --test-seeds '
                              '(headroom.json, headroom.md in --out)')
-    parser.add_argument('--beam', type=int, default=2000,
+    parser.add_argument('--beam', type=positive_int, default=2000,
                         help='stances per search level of --headroom (beyond: a lower bound)')
-    parser.add_argument('--headroom-cycles', type=int, default=3,
+    parser.add_argument('--headroom-cycles', type=positive_int, default=3,
                         help='cycles per terrain of --headroom')
     parser.add_argument('--combine', nargs='+', default=None, metavar='SUITE_JSON',
                         help='only combine the suite.json files of earlier runs into --out')
