@@ -7,12 +7,13 @@ banner (``argv[0]=``, ``pybullet build time``) stays out of the output.
 
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
+from rclpy.parameter import Parameter
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.generators import generate
 from hexapod_terrain.messages import publish_terrain
-from rosenv import node_process, wait_for
+from rosenv import node_process, private_node, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -75,3 +76,19 @@ def test_sim_names_its_terrain_and_pybullet_prints_no_banner(ros_probe, ros_doma
     assert not any('argv[0]' in line or 'pybullet build time' in line
                    for line in sim.lines), sim.lines
     del keep
+
+
+def test_the_sim_logs_its_loop_at_every_level_more_than_once(ros_domain, capfd):
+    # rclpy refuses a second severity from one call site: the node's log hook must not be one.
+    from hexapod_sim.sim_node import SimNode
+    with private_node('probe', domain_id=ros_domain) as probe:
+        node = SimNode(context=probe.context,
+                       parameter_overrides=[Parameter('backend', value='kinematic')])
+        try:
+            for level in ('info', 'warning', 'error', 'debug') * 2:
+                node.loop.log(level, f'a {level} line')
+        finally:
+            node.destroy_node()
+    logged = capfd.readouterr().err
+    for tag, level in (('INFO', 'info'), ('WARN', 'warning'), ('ERROR', 'error')):
+        assert logged.count(f'a {level} line') == 2 and f'[{tag}]' in logged, logged

@@ -83,8 +83,8 @@ class Walk:
     def ended(self, steps):
         """Whether the walk ended after ``steps`` steps and the learner answered the last stance."""  # noqa: E501
         stance = self.learner.loop.stance
-        return (self.sim.step == steps and bool(self.sim.finished) and stance is not None
-                and (stance.step, stance.stamp_ns) == (self.sim.step, self.sim.stamp_ns)
+        return (self.sim.loop.step == steps and bool(self.sim.loop.finished) and stance is not None
+                and (stance.step, stance.stamp_ns) == (self.sim.loop.step, self.sim.loop.stamp_ns)
                 and self.learner.loop.last is not None)
 
     def close(self):
@@ -125,7 +125,7 @@ def test_start_up_has_no_warning_and_reset_and_loadmap_restart_the_walk(walk, ca
     assert walk.until(lambda: walk.sim.assembler.epoch_ns == epoch and walk.ended(4))
     loaded = walk.terrain.terrain
     assert loaded.name.startswith('minefield:density=2.0')
-    assert np.array_equal(walk.sim.model.terrain.forbidden(), loaded.forbidden())
+    assert np.array_equal(walk.sim.loop.model.terrain.forbidden(), loaded.forbidden())
     # A later change of the seed reloads the loaded map's spec, not the start-up one.
     assert walk.terrain.set_parameters([Parameter('seed', value=5)])[0].successful
     assert walk.terrain.terrain.name == 'minefield:density=2.0,length=3.0,seed=5'
@@ -154,26 +154,26 @@ def test_a_forged_free_map_is_refused_by_every_node_and_the_interlock_keeps_mine
     assert walk.until(lambda: all(n.assembler.stamp_ns == stamp for n in nodes))
     for n in nodes:
         assert np.array_equal(n.assembler.terrain.forbidden(), real.forbidden()), n.get_name()
-    assert np.array_equal(walk.sim.backend.model.terrain.forbidden(), real.forbidden())
-    assert walk.sim.step == 4, 'a refused map must not restart the walk'
+    assert np.array_equal(walk.sim.loop.backend.model.terrain.forbidden(), real.forbidden())
+    assert walk.sim.loop.step == 4, 'a refused map must not restart the walk'
     assert capfd.readouterr().err.count('refused a new map') >= 3
 
 
 def test_sim_parameters_reloaded_or_changed_keep_the_stance_and_a_restart_resumes(walk):
     assert walk.until(lambda: walk.ended(4))
-    backend, feet = walk.sim.backend, walk.sim.backend.feet
+    backend, feet = walk.sim.loop.backend, walk.sim.loop.backend.feet
     # `ros2 param load` of the node's own dump: every value equal, nothing happens.
-    same = [Parameter(name, value=value) for name, value in walk.sim.values.items()]
+    same = [Parameter(name, value=value) for name, value in walk.sim.loop.values.items()]
     assert all(r.successful for r in walk.sim.set_parameters(same))
-    assert walk.sim.backend is backend and walk.sim.step == 4
+    assert walk.sim.loop.backend is backend and walk.sim.loop.step == 4
     # A change that needs a new undercarriage keeps the stance and the step count.
     assert walk.sim.set_parameters([Parameter('detect_deadlock', value=False)])[0].successful
-    assert walk.sim.backend is not backend and walk.sim.step == 4
-    assert np.allclose(walk.sim.backend.feet, feet)
+    assert walk.sim.loop.backend is not backend and walk.sim.loop.step == 4
+    assert np.allclose(walk.sim.loop.backend.feet, feet)
     # Raising the budget and restarting the sim: it resumes at stance 4 and walks on.
     walk.stop(walk.sim)
     walk.sim = walk.start_sim(max_steps=6)
-    assert walk.until(lambda: walk.sim.backend is not None)
+    assert walk.until(lambda: walk.sim.loop.backend is not None)
     assert walk.until(lambda: walk.ended(6)), walk.outcomes[-3:]
     assert [o for o in walk.outcomes if o.reason.startswith('reset: resumed stance 4')]
     assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
@@ -195,23 +195,23 @@ def test_a_new_stamp_of_the_same_map_changes_nothing_and_an_added_mine_keeps_the
             publishers[i].publish(msg)
 
     real = walk.terrain.terrain
-    backend = walk.sim.backend
+    backend = walk.sim.loop.backend
     stamp = walk.terrain.stamp_ns + 10 ** 9
     publish(real, stamp)
     assert walk.until(lambda: walk.sim.assembler.stamp_ns == stamp)
     walk.probe.spin_for(0.3)
-    assert walk.sim.backend is backend and walk.sim.step == 4
+    assert walk.sim.loop.backend is backend and walk.sim.loop.step == 4
     # A mine far ahead of the robot: more forbidden cells, the same walk, the same stance.
     more = real.with_overrides()
     more.mines = (*real.mines, Mine(real.goal_line_x() - 0.1, 0.1, 0.03))
     more.mark_mines()
     assert more.forbidden().sum() > real.forbidden().sum()
     publish(more, stamp + 1)
-    assert walk.until(lambda: walk.sim.backend is not backend)
+    assert walk.until(lambda: walk.sim.loop.backend is not backend)
     assert walk.until(lambda: any(o.reason == 'reset: stance 4 kept on the updated terrain'
                                   for o in walk.outcomes))
-    assert walk.sim.step == 4
-    assert np.array_equal(walk.sim.model.terrain.forbidden(), more.forbidden())
+    assert walk.sim.loop.step == 4
+    assert np.array_equal(walk.sim.loop.model.terrain.forbidden(), more.forbidden())
     assert walk.until(lambda: walk.planner.assembler.terrain.forbidden().sum()
                       == more.forbidden().sum())
     assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1

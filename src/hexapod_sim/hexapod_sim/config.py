@@ -66,6 +66,10 @@ class SimConfig:
         }
 
 
+#: The SimConfig fields by name (each one is a sim parameter).
+SIM_KEYS: tuple[str, ...] = tuple(f.name for f in fields(SimConfig))
+
+
 def sim_config_from_mapping(values: Mapping[str, Any]) -> tuple[SimConfig, Geometry]:
     """Build the config and the geometry from a ``ros__parameters`` mapping."""
     values = dict(values)

@@ -8,7 +8,7 @@ import sys
 CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
                 'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config', 'frames',
                 'joint_trajectory', 'bullet', 'recording.render', 'stance_keeper',
-                'turn_bench')
+                'turn_bench', 'step_loop', 'node_params')
 
 
 def test_core_modules_import_without_rclpy():

@@ -1,0 +1,497 @@
+"""The sim's step loop without ROS: gait decisions in, stances out.
+
+:class:`StepLoop` is what the sim node delegates to.  It builds the walking model and the
+backend once the terrain is in, and rebuilds them in the current stance when a parameter
+or the terrain asks for it (:mod:`hexapod_sim.stance_keeper`); it executes a decision only
+if the decision answers the current stance (same step and stamp), keeps the one decision
+that came before the undercarriage was up, and stops executing at the goal, at a deadlock
+or when ``max_steps`` is used up.  It follows a route segment by segment
+(:class:`~hexapod_sim.route_follow.RouteFollower`), and for the ``trajectory`` backend it
+waits for the controller's joint states before it takes a step as executed.  Every stance
+it reports is a :class:`StanceReport`: the step outcome as it goes on the wire (extras
+naming the next stance, a finite margin) and the stance that goes out with it.
+
+No rclpy: the node passes its parameter values, the terrain it assembles, a nanosecond
+clock and a ``log(level, text)`` callable, and publishes what the methods return, in order:
+:class:`StanceReport` and :class:`~hexapod_sim.joint_trajectory.JointTrajectoryPlan`
+values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import math
+from pathlib import Path
+from typing import Any, Callable, Mapping, Protocol, Sequence, Union
+
+from hexapod_msgs_py import names
+from hexapod_msgs_py.domain import GaitDecision, LegState, Point3, StepOutcome
+from hexapod_planner.geometry import load_geometry
+from hexapod_planner.model import WalkingModel
+from hexapod_planner.route import Route, Segment
+from hexapod_terrain.grid import Pose2D, Terrain
+from .backends import Backend, make_backend
+from .config import SIM_KEYS, SimConfig
+from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
+from .outcome import SimOutcome
+from .route_follow import RouteFollower
+from .stance_keeper import changed_values, choose_stance, needs_rebuild
+
+#: ``log(level, text)`` with level one of 'debug', 'info', 'warning', 'error'.
+LogFn = Callable[[str, str], None]
+#: A route as it comes off the wire: (x, y, heading, length) per straight segment.
+RouteSegments = Sequence[tuple[float, float, float, float]]
+
+
+def _no_log(level: str, text: str) -> None:
+    """Drop a log line."""
+
+
+class TerrainSource(Protocol):
+    """The terrain the node receives, as the loop reads it (a TerrainAssembler)."""
+
+    @property
+    def terrain(self) -> Terrain | None:
+        """The current terrain."""
+
+    @property
+    def stamp_ns(self) -> int | None:
+        """Stamp of the newest complete terrain received (adopted or not)."""
+
+    @property
+    def epoch_ns(self) -> int | None:
+        """The walk epoch of the current terrain."""
+
+    @property
+    def new_walk(self) -> bool:
+        """Whether the current terrain began a new walk epoch."""
+
+
+@dataclass(frozen=True)
+class StanceReport:
+    """One step outcome to publish and the stance the robot stands in after it."""
+
+    #: The wire value: its margin finite, its extras naming the next stance.
+    outcome: StepOutcome
+    #: Whether the robot stands in a new stance (a step executed, or a reset): then the
+    #: footholds, odometry, joint states and TF of the stance go out too.
+    new_stance: bool
+    #: The stance stamp, nanoseconds.
+    stamp_ns: int
+    #: Foot positions (map frame, leg order), body pose and body centre after the outcome.
+    feet: tuple[Point3, ...]
+    pose: Pose2D
+    body_position: Point3
+    #: Forward body speed of the step (its body advance over ``step_duration``), m/s.
+    speed: float
+    joint_names: tuple[str, ...]
+    joint_positions: tuple[float, ...]
+    #: Whether the sim reports the joint states (the trajectory backend's controller does).
+    own_joints: bool
+
+
+#: What the loop hands the node to publish.
+Publication = Union[StanceReport, JointTrajectoryPlan]
+
+
+def config_values(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Return the SimConfig fields of the parameter values (the trajectory backend's: kinematic)."""  # noqa: E501 (one-line summary; shortening would reword it)
+    config = {name: values[name] for name in SIM_KEYS}
+    if config['backend'] == 'trajectory':
+        config['backend'] = 'kinematic'  # its bookkeeping: the stance the controller reached
+    return config
+
+
+def not_executed(decision: GaitDecision, reason: str, backend: Backend) -> StepOutcome:
+    """Return the outcome of a step the undercarriage did not confirm: nothing moved."""
+    return SimOutcome(
+        step=decision.step, stamp_ns=decision.stamp_ns, executed=False, reason=reason,
+        body_advance=0.0, predicted_advance=float(decision.body_advance),
+        margin=backend._static_margin(), predicted_margin=float(decision.margin),
+        feet=backend.feet, body_position=backend.body_position, body_rpy=backend.body_rpy,
+        body_displacement=(0.0, 0.0, 0.0), touched_cells=tuple(() for _ in range(6)),
+        sim_time=0.0, wall_time=0.0, backend='trajectory').to_step_outcome()
+
+
+class StepLoop:
+    """Executes decisions that answer its current stance and reports what happened."""
+
+    def __init__(self, values: Mapping[str, Any], terrain: TerrainSource, *,
+                 clock_ns: Callable[[], int], log: LogFn = _no_log) -> None:
+        """Take the parameter values; nothing is built until :meth:`on_terrain`."""
+        self.values = dict(values)
+        self.source = terrain
+        self.clock_ns = clock_ns
+        self.log = log
+        #: The straight walk's model (a route's segment models are the backend's).
+        self.model: WalkingModel | None = None
+        self.backend: Backend | None = None
+        #: The current stance: its index and stamp (a decision must answer both).
+        self.step = 0
+        self.stamp_ns = 0
+        #: Why the walk ended ('' while it goes on).
+        self.finished = ''
+        #: Camera frames written so far.
+        self.frames = 0
+        #: The planner's latest leg state (a restarted sim resumes from it).
+        self.heard: LegState | None = None
+        #: The latest decision that came before the undercarriage was up.
+        self.early: GaitDecision | None = None
+        #: A first terrain is in and the planner is up: wait for its latched leg state.
+        self.awaiting_resume = False
+        self.route_segments: list[tuple[float, float, float, float]] | None = None
+        self.follower: RouteFollower | None = None
+        #: The trajectory backend's step awaiting the controller's feedback.
+        self.pending: tuple[GaitDecision, FeedbackWait] | None = None
+        self._out: list[Publication] = []
+
+    # -- set-up -------------------------------------------------------------------------------
+    def check_params(self, changes: Mapping[str, Any]) -> str:
+        """Return why ``changes`` cannot be taken ('' when they can), changing nothing."""
+        values = {**self.values, **changes}
+        try:
+            load_geometry(values['geometry_file'])
+        except ValueError as error:
+            return str(error)
+        try:
+            SimConfig(**config_values(values))
+        except ValueError as error:
+            return str(error)
+        return ''
+
+    def set_params(self, changes: Mapping[str, Any]) -> list[Publication]:
+        """Take checked parameter changes; rebuild the backend in its stance if they need it."""
+        changed = changed_values(self.values, changes)
+        self.values = {**self.values, **changes}
+        if changed and needs_rebuild(changed) and self.backend is not None:
+            self._build(keep=True, why=f'parameters {", ".join(sorted(changed))} changed')
+        return self._drain()
+
+    def on_terrain(self, *, planner_up: bool) -> list[Publication]:
+        """Take a new terrain: rebuild in the stance, start, or wait (see ``awaiting_resume``).
+
+        ``planner_up``: a planner publishes leg states, so a sim restarted mid-walk waits for
+        the latched one (:meth:`end_resume_wait`, after a grace period) instead of starting.
+        """
+        if self.backend is not None and not self.source.new_walk:
+            self._build(keep=True, why='the terrain gained forbidden cells', new_terrain=True)
+        elif self.backend is None and not self.awaiting_resume and planner_up:
+            self.awaiting_resume = True
+        elif not self.awaiting_resume:
+            self._build(keep=False, why='')
+        return self._drain()
+
+    def end_resume_wait(self) -> list[Publication]:
+        """End the wait for the planner's leg state: resume the walk it names, or start."""
+        if self.awaiting_resume:
+            self.awaiting_resume = False
+            self._build(keep=False, why='')
+        return self._drain()
+
+    def hear(self, state: LegState) -> None:
+        """Keep the planner's newest leg state (its replayed history arrives oldest first)."""
+        if self.heard is None or state.stamp_ns > self.heard.stamp_ns:
+            self.heard = state
+
+    def config(self) -> SimConfig:
+        """Return the undercarriage settings of the current parameters."""
+        return SimConfig(**config_values(self.values))
+
+    def _build(self, *, keep: bool, why: str, new_terrain: bool = False) -> None:
+        """(Re)create the model and backend; keep the stance (``keep``) or resume or start."""
+        old = self.backend
+        was = (old.body_position, old.feet) if keep and old is not None else None
+        if old is not None:
+            old.close()
+            self.backend = None
+        geometry = load_geometry(self.values['geometry_file'])
+        self.model = WalkingModel(self.source.terrain, geometry)
+        config = self.config()
+        options = config.backend_options()
+        self.pending = None
+        if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
+            options.update(on_frame=self._frame_writer(),
+                           frame_interval=self.values['frame_interval'])
+        kept = choose_stance(self.model, was=was, first_build=old is None, heard=self.heard,
+                             epoch_ns=self.source.epoch_ns,
+                             follow_route=self.values['follow_route'])
+        try:
+            self.backend = make_backend(config.backend, self.model, **options)
+            self.backend.interlock.stance_tolerance = self.values['stance_tolerance']
+            self.backend.reset(kept.state)
+        except Exception as error:  # noqa: BLE001 - report, keep the node alive for a new terrain
+            self.log('error', f'cannot set the robot up on this terrain: {error}')
+            self.backend = None
+            return
+        self.log('info', f'{self.values["backend"]} undercarriage ready on terrain '
+                         f'{self.model.terrain.name!r}')
+        margin = self.model.margin(kept.state or self.model.initial_state())
+        if kept.state is not None and was is not None:
+            self.log('info', f'{why}: rebuilt in the current stance {self.step}')
+            if new_terrain:  # the planner and learner must see the stance on the new terrain
+                self._announce(f'reset: stance {self.step} kept on the updated terrain', margin)
+        elif kept.state is not None:
+            self.step, self.stamp_ns = self.heard.step, self.heard.stamp_ns
+            self.log('info', f'resumed the walk at stance {self.step}')
+            self._announce(f'reset: resumed stance {self.step}', margin, keep_stamp=True)
+        else:
+            if was is not None:
+                self.log('warning', f'{why}; the current stance cannot be kept '
+                                    f'({kept.reason}): the walk starts again')
+            self.step, self.finished = 0, ''
+            self.follower = None
+            if self.values['follow_route']:
+                # The stance goes out once the route of this terrain is in (see set_route).
+                self.early = None
+                if self._route_fits():
+                    self._start_route()
+                else:
+                    self.log('info', 'waiting for the route on /hexapod/route')
+                return
+            self._announce('reset: initial stance', margin)
+        early, self.early = self.early, None
+        if early is not None and (early.step, early.stamp_ns) == (self.step, self.stamp_ns):
+            self._dispatch(early)
+
+    def _announce(self, reason: str, margin: float, *, keep_stamp: bool = False) -> None:
+        """Report the stance the robot stands in, answering no decision."""
+        self._report(StepOutcome(
+            step=self.step, stamp_ns=0, executed=False, reason=reason, body_advance=0.0,
+            predicted_advance=0.0, margin=margin, feet=tuple(self.backend.feet)),
+            keep_stamp=keep_stamp)
+
+    def _frame_writer(self) -> Callable[[Any], None]:
+        """Return the backend's frame hook: a PNG of the body camera per call."""
+        from .camera import Camera, save_png
+        folder = Path(self.values['frames_dir'])
+        folder.mkdir(parents=True, exist_ok=True)
+        holder: dict[str, Camera] = {}
+
+        def write(backend: Any) -> None:
+            camera = holder.get('camera')
+            if camera is None or camera.client is not backend.client:
+                camera = holder['camera'] = Camera(backend.client)
+            save_png(camera.render_body(backend), folder / f'frame_{self.frames:05d}.png')
+            self.frames += 1
+        return write
+
+    # -- the route ----------------------------------------------------------------------------
+    def set_route(self, segments: RouteSegments) -> list[Publication]:
+        """Take the planner's route; start on it if the walk waits for it."""
+        self.route_segments = list(segments)
+        if (self.values['follow_route'] and self.backend is not None and self.step == 0
+                and self.follower is None and self._route_fits()):
+            self._start_route()
+        return self._drain()
+
+    def _route_fits(self) -> bool:
+        """Return whether the route received starts at this terrain's start pose (or is empty)."""
+        if self.route_segments is None or self.model is None:
+            return False
+        if not self.route_segments:
+            return True
+        x, y, _, _ = self.route_segments[0]
+        return abs(x - self.model.start.x) < 1e-6 and abs(y - self.model.start.y) < 1e-6
+
+    def _start_route(self) -> None:
+        """Put the robot on segment 0 of the route (turning if needed) and report the stance."""
+        if not self.route_segments:
+            self.finished = 'no route'
+            self.log('error', 'no route to the goal line: the walk does not start')
+            self._report(StepOutcome(
+                step=0, stamp_ns=0, executed=False, reason='reset: no route', body_advance=0.0,
+                predicted_advance=0.0, margin=self.backend._static_margin(),
+                feet=tuple(self.backend.feet)))
+            return
+        route = Route(tuple(Segment(Pose2D(x, y, yaw), length)
+                            for x, y, yaw, length in self.route_segments),
+                      goal_x=self.model.goal_x)
+        # The robot stands in the start stance since _build (no step executed yet): a second
+        # reset would only unsettle a physics backend.
+        self.follower = RouteFollower(self.backend, route)
+        if not self.follower.begin():
+            self.finished = self.follower.failure
+            self.log('error', f'cannot start the route: {self.finished}')
+        self.log('info', f'following a route of {len(route.segments)} segment(s), '
+                         f'{len(route.turns)} turn(s)')
+        self._report(StepOutcome(
+            step=0, stamp_ns=0, executed=False, reason='reset: route segment 0',
+            body_advance=0.0, predicted_advance=0.0, margin=self.backend._static_margin(),
+            feet=tuple(self.backend.feet)))
+
+    def _next_segment(self, outcome: StepOutcome) -> StepOutcome:
+        """At a segment's end: turn, switch to the next segment; return the updated outcome."""
+        follower = self.follower
+        turns = len(follower.turns)
+        ok = follower.advance()
+        steps = sum(len(t[2]) for t in follower.turns[turns:])
+        margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
+        extras = {**outcome.extras, 'turn_steps': str(steps),
+                  'turn_min_margin': repr(float(min(margins))) if margins else ''}
+        if not ok:
+            self.finished = follower.failure
+            self.log('error', f'route stopped: {follower.failure}')
+            return replace(outcome, reached_goal=False, feet=tuple(self.backend.feet),
+                           extras=extras)
+        self.log('info', f'segment {follower.segment} of the route: turned in {steps} steps')
+        goal, deadlock, more = self.backend._goal_and_deadlock()
+        # The outcome now describes the stance after the turn: its margin is the smaller of
+        # the step's (when physics measured one) and the turned stance's static margin.
+        margin = self.backend._static_margin()
+        if math.isfinite(outcome.margin):
+            margin = min(margin, outcome.margin)
+        return replace(outcome, reached_goal=goal, deadlock=deadlock, margin=margin,
+                       feet=tuple(self.backend.feet), extras={**extras, **more})
+
+    # -- the step loop ------------------------------------------------------------------------
+    def decide(self, decision: GaitDecision) -> list[Publication]:
+        """Execute ``decision`` if it answers the current stance; keep it if nothing is up."""
+        if self.backend is None:
+            # The normal order at start-up (the learner's latched decisions come first); the
+            # latest is executed once the undercarriage is up, if it answers its stance.
+            self.log('debug', 'kept a gait decision until the terrain is in')
+            self.early = decision
+        elif self.values['follow_route'] and self.follower is None and not self.finished:
+            self.log('info', 'dropped a gait decision: waiting for the route')
+        elif (decision.step, decision.stamp_ns) != (self.step, self.stamp_ns):
+            # A decision still in flight when a new walk began is no surprise.
+            earlier_walk = decision.stamp_ns < (self.source.epoch_ns or 0)
+            self.log('info' if earlier_walk else 'warning',
+                     f'dropped a stale gait decision: it answers step {decision.step} '
+                     f'(stamp {decision.stamp_ns}), the current stance is step {self.step} '
+                     f'(stamp {self.stamp_ns})')
+        else:
+            self._dispatch(decision)
+        return self._drain()
+
+    def _dispatch(self, decision: GaitDecision) -> None:
+        """Execute a decision that answers the current stance (unless the walk has ended)."""
+        if self.finished:
+            self.log('info', f'ignored a gait decision: the walk has ended ({self.finished})')
+            return
+        if self.values['backend'] == 'trajectory':
+            self._send_trajectory(decision)
+            return
+        self._execute(decision)
+
+    def _execute(self, decision: GaitDecision, *, sent: bool = False) -> None:
+        """Execute ``decision`` (its trajectory already ``sent`` or not) and report the stance."""
+        trajectory = None if sent else self._plan_trajectory(decision)
+        outcome = self.backend.execute(decision).to_step_outcome()
+        if outcome.executed and trajectory is not None:
+            self._out.append(trajectory)
+        if outcome.executed and self.follower is not None and self.follower.at_segment_end():
+            outcome = self._next_segment(outcome)
+        if outcome.executed:
+            self.step += 1
+            if outcome.reached_goal:
+                self.finished = 'goal reached'
+            elif outcome.deadlock:
+                self.finished = 'deadlock'
+            elif self.step >= self.values['max_steps']:
+                self.finished = f'step budget of {self.values["max_steps"]} used up'
+            if self.finished:
+                self.log('info', f'walk ended after {self.step} steps: {self.finished}')
+        else:
+            self.log('warning', f'decision for step {decision.step} refused: {outcome.reason}')
+        self._report(outcome)
+
+    # -- the trajectory backend ---------------------------------------------------------------
+    def _plan_trajectory(self, decision: GaitDecision) -> JointTrajectoryPlan:
+        """Return the joint trajectory of a decision from the current stance."""
+        lift_height = self.values['lift_height']
+        # The backend's model: on a route, the current segment's.
+        plan = step_plan(self.backend.model, decision, feet=self.backend.feet,
+                         body=self.backend.body_position, yaw=self.backend.body_rpy[2],
+                         lift_height=None if lift_height < 0 else lift_height,
+                         lift_fraction=self.values['lift_fraction'])
+        return sample_joint_trajectory(self.backend.kinematics, plan,
+                                       duration=self.values['step_duration'])
+
+    def _now(self) -> float:
+        """Return the clock in seconds."""
+        return self.clock_ns() * 1e-9
+
+    def _send_trajectory(self, decision: GaitDecision) -> None:
+        """Check the decision, send its trajectory and wait for the controller's feedback."""
+        if self.pending is not None:
+            self.log('warning', f'dropped a gait decision for step {decision.step}: '
+                                'the previous step is still being executed')
+            return
+        verdict = self.backend.check(decision)
+        if not verdict.ok:
+            self._report(self.backend._refused(decision, verdict).to_step_outcome())
+            return
+        trajectory = self._plan_trajectory(decision)
+        self._out.append(trajectory)
+        deadline = self._now() + self.values['feedback_timeout']
+        self.pending = (decision, FeedbackWait(trajectory.positions[-1], trajectory.joint_names,
+                                               deadline=deadline))
+
+    def joint_states(self, joint_names: Sequence[str],
+                     positions: Sequence[float]) -> list[Publication]:
+        """Take the controller's joint states: the pending step is executed once they reach its end."""  # noqa: E501 (one-line summary; shortening would reword it)
+        if self.pending is not None and self.values['backend'] == 'trajectory':
+            decision, wait = self.pending
+            if wait.reached(list(joint_names), list(positions)):
+                self.pending = None
+                self._execute(decision, sent=True)
+        return self._drain()
+
+    def check_feedback(self) -> list[Publication]:
+        """Refuse the pending step if the controller's feedback did not come in time."""
+        if self.pending is None or not self.pending[1].expired(self._now()):
+            return []
+        decision, wait = self.pending
+        self.pending = None
+        timeout = self.values['feedback_timeout']
+        reason = (f'trajectory: the joint states did not reach the end of the step within '
+                  f'{timeout:g} s (worst joint off by {wait.worst:.3f} rad)'
+                  if wait.worst < float('inf') else
+                  f'trajectory: no joint states on {names.JOINT_STATES_TOPIC} within '
+                  f'{timeout:g} s')
+        self.log('error', f'step {decision.step} not executed: {reason}')
+        self._report(not_executed(decision, reason, self.backend))
+        return self._drain()
+
+    # -- reports ------------------------------------------------------------------------------
+    def _report(self, outcome: StepOutcome, *, keep_stamp: bool = False) -> None:
+        """Queue the outcome as it goes on the wire (naming the next stance), with its stance."""
+        new_stance = outcome.executed or outcome.reason.startswith('reset')
+        if new_stance and not keep_stamp:
+            self.stamp_ns = max(self.clock_ns(), self.stamp_ns + 1)
+        backend = self.backend
+        pose = backend.body_pose
+        reward = max(outcome.body_advance, 0.0) ** self.model.reward_exponent
+        extras = {**outcome.extras, 'next_step': str(self.step),
+                  'next_stamp_ns': str(self.stamp_ns),
+                  'body_x': repr(pose.x), 'body_y': repr(pose.y), 'body_yaw': repr(pose.yaw),
+                  'reward': repr(reward), 'walk_ended': self.finished,
+                  'terrain_stamp_ns': str(self.source.stamp_ns),
+                  'walk_epoch_ns': str(self.source.epoch_ns),
+                  **(self.follower.extras() if self.follower is not None else {})}
+        margin = outcome.margin
+        if not math.isfinite(margin):
+            # Physics reports -inf when fewer than three feet touch; the wire carries finite
+            # numbers only: say it with the static margin of the feet (at most 0) and a note.
+            margin = min(backend._static_margin(), 0.0)
+            extras['margin_note'] = 'fewer than three feet in contact'
+        answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
+        self._out.append(StanceReport(
+            outcome=replace(outcome, stamp_ns=answered, margin=margin, extras=extras),
+            new_stance=new_stance, stamp_ns=self.stamp_ns, feet=tuple(backend.feet), pose=pose,
+            body_position=backend.body_position,
+            speed=outcome.body_advance / self.values['step_duration'],
+            joint_names=tuple(backend.joint_names), joint_positions=tuple(backend.joint_positions),
+            own_joints=self.values['backend'] != 'trajectory'))
+
+    def _drain(self) -> list[Publication]:
+        """Return what is queued for publication and empty the queue."""
+        out, self._out = self._out, []
+        return out
+
+    def close(self) -> None:
+        """Release the physics client."""
+        if self.backend is not None:
+            self.backend.close()
+            self.backend = None
