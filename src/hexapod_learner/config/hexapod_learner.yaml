@@ -32,6 +32,7 @@ learner_node:
       gamma: 0.9
       explorations: 17       # model explorations per stance (17 = every move of the default geometry)
       depth: 11              # steps of each exploration on the model (1 = one-step explorations)
+      backups: 1             # backward update passes over a stance's explorations (1: the source)
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
       switch_margin: 0.0     # leave the heuristic's move only for a Q larger by this much (0: greedy)
@@ -51,6 +52,7 @@ learner_node:
       switch_margin: 0.05    # leave the heuristic's move only for a Q larger by this much
       learner_q_init_mode: heuristic  # how the learner here values untried entries (overrides its q_init_mode)
       learner_alpha0: 1.0    # a0 of the learner here (overrides its alpha0)
+      learner_backups: 1     # update passes over its explorations (overrides its backups)
       fast_explorations: true  # one-step explorations scored from the table, no successor evaluation
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m

@@ -56,6 +56,10 @@ class ComposedConfig:
     #: Initial learning rate of the learner here (overrides its ``alpha0``); 1 on this
     #: deterministic model, so that an entry updated once is not worth half an old one.
     learner_alpha0: float = 1.0
+    #: Backward update passes of that learner over a stance's explorations (overrides its
+    #: ``backups``): 1; a second pass gained nothing here on the validation seeds, where
+    #: Alg. 3's explorations of every move 11 steps deep needed it.
+    learner_backups: int = 1
     #: Score one-step explorations from the table (the successor's stored row) instead of
     #: evaluating each successor stance in full (overrides the learner's setting).
     fast_explorations: bool = True
@@ -71,6 +75,9 @@ class ComposedConfig:
                              f'{self.complexity_threshold!r}')
         if not (isinstance(self.explorations, int) and self.explorations >= 0):
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
+        if not (isinstance(self.learner_backups, int) and self.learner_backups >= 1):
+            raise ValueError('learner_backups: expected an integer >= 1, got '
+                             f'{self.learner_backups!r}')
         if not 0.0 <= self.exploration_epsilon0 <= 1.0:
             raise ValueError('exploration_epsilon0: expected a number in [0, 1], got '
                              f'{self.exploration_epsilon0!r}')

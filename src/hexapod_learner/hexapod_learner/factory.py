@@ -80,7 +80,7 @@ def make_policy(name: str, config: LearnerConfig | Mapping[str, Any] | None = No
         composed = config.composed
         learner = (StochasticQPolicy(replace(
                        s_config, depth=composed.exploration_depth, alpha0=composed.learner_alpha0,
-                       explorations=composed.explorations,
+                       explorations=composed.explorations, backups=composed.learner_backups,
                        epsilon0=composed.exploration_epsilon0,
                        switch_margin=composed.switch_margin,
                        q_init_mode=composed.learner_q_init_mode,

@@ -35,6 +35,7 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     # Explorations per stance: at least one, a few hundred at most (each costs a model walk).
     'stochastic.explorations': {'minimum': 1, 'maximum': 512},
     'stochastic.depth': {'minimum': 1, 'maximum': 64},
+    'stochastic.backups': {'minimum': 1, 'maximum': 16},
     'stochastic.epsilon0': _UNIT, 'stochastic.epsilon_n0': _DECAY_CONSTANT,
     'stochastic.q_init': _Q_INIT, 'stochastic.seed': _SEED,
     'stochastic.switch_margin': {'minimum': 0.0, 'maximum': 100.0},
@@ -46,6 +47,7 @@ LEARNER_LIMITS: dict[str, dict[str, Any]] = {
     'composed.switch_margin': {'minimum': 0.0, 'maximum': 100.0},
     'composed.learner_q_init_mode': {'choices': Q_INIT_MODES},
     'composed.learner_alpha0': _RATE,
+    'composed.learner_backups': {'minimum': 1, 'maximum': 16},
     'composed.ahead': {'minimum': 0.05, 'maximum': 10.0},
     'composed.half_width': {'minimum': 0.05, 'maximum': 5.0},
     'oracle.horizon': {'minimum': 1, 'maximum': 64},

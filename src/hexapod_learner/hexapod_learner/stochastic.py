@@ -13,6 +13,13 @@ updates, ties by the exact heuristic's order) is executed.  The exploration rate
 ``e = e0 * n0 / (n0 + n(p, r))``, with ``n(p, r)`` the number of updates made so far at the
 key of the stance where the choice is made.
 
+With ``backups`` above 1 the updates of all the stance's explorations are made again,
+each exploration from its last step back to its first: the explorations share stances, so
+one explored early was valued against the initial values of stances that later
+explorations valued, and the second pass lets it see them.  (With the heuristic initial
+values, whose steady pace is slower than a tripod walk, the move explored last otherwise
+looks best among equals.)
+
 Exploring several steps deep matters: with one-step explorations and greedy execution, the
 stances off the executed walk are never valued, so the learner keeps to the heuristic's
 walk; the deeper explorations value them.
@@ -49,6 +56,10 @@ class StochasticConfig:
     #: Steps of each exploration: its first move, then ``depth - 1`` epsilon-greedy moves on
     #: the model, updated from the last back to the first (1 = one-step explorations).
     depth: int = 11
+    #: Backward passes of the update over a stance's explorations: 1 updates each as it
+    #: ends (the source); each further pass updates all of them again, last step to first,
+    #: so that the moves explored first also see what the later explorations found.
+    backups: int = 1
     #: Initial exploration rate [e0] of the epsilon-greedy choice, in [0, 1].
     epsilon0: float = 0.5
     #: Decay constant of the exploration rate: ``e = e0 * n0 / (n0 + n(p, r))``.
@@ -82,6 +93,8 @@ class StochasticConfig:
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
         if not (isinstance(self.depth, int) and self.depth >= 1):
             raise ValueError(f'depth: expected an integer >= 1, got {self.depth!r}')
+        if not (isinstance(self.backups, int) and self.backups >= 1):
+            raise ValueError(f'backups: expected an integer >= 1, got {self.backups!r}')
         if not (isinstance(self.switch_margin, (int, float)) and math.isfinite(self.switch_margin)
                 and self.switch_margin >= 0):
             raise ValueError(f'switch_margin: expected a number >= 0, got {self.switch_margin!r}')
@@ -116,7 +129,7 @@ class StochasticQPolicy(QTablePolicy):
         best = greedy_move(self.table, key, moves, config)
         return next(i for i, t in enumerate(moves) if t is best)
 
-    def _rollout(self, model: WalkingModel, first: Transition) -> int:
+    def _rollout(self, model: WalkingModel, first: Transition) -> list[Transition]:
         """Explore ``first`` then ``depth - 1`` epsilon-greedy steps; update last to first."""
         cache = cache_for(model)
         path = [first]
@@ -126,10 +139,14 @@ class StochasticQPolicy(QTablePolicy):
                 break
             moves = list(info.ranked)
             path.append(moves[self._epsilon_greedy(info.key, moves)])
-        # Backwards, so that what the end of the rollout found reaches its first step at once.
+        self._back_up(model, path)
+        return path
+
+    def _back_up(self, model: WalkingModel, path: list[Transition]) -> None:
+        """Update each step of an exploration, backwards, so its end reaches its first step."""
+        update = self.updater.update
         for move in reversed(path):
-            self.updater.update(model, move.state, move.action, move.reward, move.next_state)
-        return len(path)
+            update(model, move.state, move.action, move.reward, move.next_state)
 
     def explore(self, model: WalkingModel, state: WalkState) -> int:
         """Run the explorations of one stance on the model; return the updates made."""
@@ -143,12 +160,15 @@ class StochasticQPolicy(QTablePolicy):
             firsts = [left.pop(self._epsilon_greedy(info.key, left))
                       for _ in range(config.explorations)]
         if config.depth == 1:
-            update = self.updater.update
-            for move in firsts:
-                update(model, state, move.action, move.reward, move.next_state)
-            made = len(firsts)
+            paths = [[move] for move in firsts]
+            for path in paths:
+                self._back_up(model, path)
         else:
-            made = sum(self._rollout(model, move) for move in firsts)
+            paths = [self._rollout(model, move) for move in firsts]
+        for _ in range(config.backups - 1):
+            for path in paths:
+                self._back_up(model, path)
+        made = config.backups * sum(len(path) for path in paths)
         self.explorations_made += made
         return made
 

@@ -63,14 +63,18 @@ COMPLEX_FAMILIES = ('ditches', 'clusters')
 BASIC_FAMILIES = ('minefield', 'holes', 'stones', 'rough')
 LEARNERS = ('tmap', 'qlearning', 'stochastic', 'composed')
 MODES = ('frozen', 'online', 'fresh')
-#: The learner settings of the suite (fixed on the training seeds and on seeds 100-109
-#: before any test seed was walked): Q starts from the heuristic's one-step value, Alg. 2
-#: explores per state, Alg. 3 leaves the heuristic's move only for a clear gain; the
-#: composed controller runs with its defaults (explorations 4 steps deep).
+#: The learner settings of the suite (fixed on the training seeds and on validation seeds
+#: 100-119 before any test seed was walked): Q starts from the heuristic's one-step value,
+#: Alg. 2 explores per state; Alg. 3 explores every move 11 steps deep and greedily after
+#: the first move (e0 = 0: the explorations value walks the learner would make), updates
+#: with a0 = 1 (the model is deterministic), backs its explorations up twice and leaves the
+#: heuristic's move only for a gain of 0.03; the composed controller runs with its defaults
+#: (explorations 4 steps deep).
 LEARNER_SETTINGS = {
     'qlearning.q_init_mode': 'heuristic', 'qlearning.temperature_schedule': 'state',
     'qlearning.temperature_decay': 0.99, 'stochastic.q_init_mode': 'heuristic',
-    'stochastic.switch_margin': 0.05,
+    'stochastic.alpha0': 1.0, 'stochastic.epsilon0': 0.0, 'stochastic.backups': 2,
+    'stochastic.switch_margin': 0.03,
 }
 
 

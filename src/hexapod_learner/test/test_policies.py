@@ -73,6 +73,8 @@ def test_the_factory_gives_the_composed_learner_its_own_exploration_settings():
     policy = make_policy('composed', {'stochastic.depth': 11, 'stochastic.explorations': 17,
                                       'stochastic.epsilon0': 0.5,
                                       'stochastic.q_init_mode': 'constant',
+                                      'stochastic.backups': 3,
+                                      'composed.learner_backups': 2,
                                       'composed.exploration_depth': 5,
                                       'composed.explorations': 2,
                                       'composed.exploration_epsilon0': 0.1,
@@ -80,12 +82,14 @@ def test_the_factory_gives_the_composed_learner_its_own_exploration_settings():
     learner = policy.learner.config
     assert (learner.depth, learner.explorations, learner.epsilon0) == (5, 2, 0.1)
     assert learner.switch_margin == 0.07 and learner.q_init_mode == 'heuristic'
-    assert learner.alpha0 == ComposedConfig().learner_alpha0
+    assert learner.alpha0 == ComposedConfig().learner_alpha0 and learner.backups == 2
     # Alg. 3 on its own keeps its section's values.
-    alone = make_policy('q3', {'stochastic.depth': 11, 'composed.exploration_depth': 5})
+    alone = make_policy('q3', {'stochastic.depth': 11, 'stochastic.backups': 3,
+                               'composed.exploration_depth': 5})
     assert alone.config.depth == 11 and alone.config.switch_margin == 0.0
+    assert alone.config.backups == 3
     for bad in ({'explorations': -1}, {'exploration_epsilon0': 1.5}, {'switch_margin': -0.1},
-                {'learner_q_init_mode': 'optimistic'}):
+                {'learner_q_init_mode': 'optimistic'}, {'learner_backups': 0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             ComposedConfig(**bad)
 

@@ -116,6 +116,32 @@ def test_alg3_explores_every_move_and_updates_each_by_hand():
     assert decision.action == best.action
 
 
+def test_alg3_second_backup_updates_every_exploration_again_by_hand():
+    model = model_of(flat())
+    s0 = model.initial_state()
+    cache = cache_for(model)
+    key = cache.key(s0)
+    config = StochasticConfig(alpha0=0.5, n0=10.0, gamma=0.9, depth=1, backups=2, seed=1)
+    policy = StochasticQPolicy(config)
+    decision = policy.decide(model, s0)
+    moves = cache.moves(s0)
+    assert decision.info['explorations'] == 2 * len(moves)
+    checked = 0
+    for move in moves:
+        if cache.key(move.next_state) == key:
+            continue  # aliased to the same key: its max changed during the sweeps
+        # One-step explorations leave the next keys at 0, so both updates see c alone:
+        # Q1 = 0.5 c, then Q2 = Q1 + (0.5 * 10 / 11) (c - Q1).
+        first = 0.5 * move.reward
+        assert policy.table.value(key, move.action) == pytest.approx(
+            first + 0.5 * 10 / 11 * (move.reward - first))
+        assert policy.table.count(key, move.action) == 2
+        checked += 1
+    assert checked > 0
+    with pytest.raises(ValueError, match='backups'):
+        StochasticConfig(backups=0)
+
+
 def test_alg3_partial_explorations_follow_the_count_and_epsilon():
     model = model_of(flat())
     s0 = model.initial_state()

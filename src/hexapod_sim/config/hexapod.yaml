@@ -53,6 +53,7 @@ learner_node:
       gamma: 0.9
       explorations: 17       # model explorations per stance (17 = every move of the default geometry)
       depth: 11              # steps of each exploration on the model (1 = one-step explorations)
+      backups: 1             # backward update passes over a stance's explorations (1: the source)
       epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
       epsilon_n0: 20.0       # n0 of the exploration rate
       switch_margin: 0.0     # leave the heuristic's move only for a Q larger by this much (0: greedy)
