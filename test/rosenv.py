@@ -166,10 +166,10 @@ def ros_probe(ros_domain: int) -> Iterator[RosProbe]:
 def node_process(module: str, *ros_args: str, domain_id: int) -> Iterator[Any]:
     """Run ``python -m module --ros-args ...`` in ``domain_id``; yield it; stop it cleanly.
 
-    The yielded :class:`hexapod_sim.processes.NodeProcess` collects its output lines in
+    The yielded :class:`hexapod_sim.bringup.processes.NodeProcess` collects its output lines in
     ``.lines`` for the test to inspect.
     """
-    from hexapod_sim.processes import NodeProcess
+    from hexapod_sim.bringup.processes import NodeProcess
 
     lines: list[str] = []
     proc = NodeProcess(module.rsplit('.', 1)[-1], module, ros_args=list(ros_args),

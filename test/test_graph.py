@@ -22,7 +22,7 @@ from hexapod_msgs_py.conversions import (gait_decision_from_msg, leg_state_from_
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.walk_log import read_log
+from hexapod_sim.bringup.walk_log import read_log
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
 from rosenv import child_pids, node_process, process_alive, REPO, ros_environment, VENV_BIN

@@ -24,7 +24,7 @@ from hexapod_msgs_py.echo import format_message
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.geometry import Geometry
-from hexapod_sim.frames import chain_to_root
+from hexapod_sim.physics.frames import chain_to_root
 from rosenv import ros_environment, VENV_BIN
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

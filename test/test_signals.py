@@ -163,7 +163,7 @@ def test_the_launcher_children_get_the_parent_death_signal():
     # The preexec_fn asks the kernel for SIGTERM on the parent's death; read it back.
     probe = ('import ctypes, signal; v = ctypes.c_int(); '
              'ctypes.CDLL(None).prctl(2, ctypes.byref(v), 0, 0, 0); print(v.value)')
-    from hexapod_sim.processes import die_with_parent
+    from hexapod_sim.bringup.processes import die_with_parent
     done = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True,
                           timeout=30, preexec_fn=die_with_parent())
     assert int(done.stdout) == signal.SIGTERM

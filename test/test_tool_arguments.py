@@ -49,7 +49,7 @@ def _train():
 
 
 def _launch(monkeypatch):
-    import hexapod_sim.launcher as launcher
+    import hexapod_sim.bringup.launcher as launcher
     # The launcher's own signal handlers would replace pytest's.
     monkeypatch.setattr(launcher, 'catch_stop_signals', lambda: None)
     return launcher.main

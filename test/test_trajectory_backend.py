@@ -22,7 +22,7 @@ from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.legs import index_to_action
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.kinematics import JOINT_NAMES
+from hexapod_sim.physics.kinematics import JOINT_NAMES
 from hexapod_terrain.generators import generate
 from hexapod_terrain.messages import terrain_to_msgs
 from rosenv import node_process, wait_for

@@ -28,11 +28,11 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_node = hexapod_sim.sim_node:main',
-            'hexapod_urdf = hexapod_sim.urdf_tool:main',
-            'hexapod_sim_bench = hexapod_sim.bench:main',
-            'hexapod_launch = hexapod_sim.launcher:main',
-            'hexapod_graph_bench = hexapod_sim.graph_bench:main',
-            'hexapod_turn_bench = hexapod_sim.turn_bench:main',
+            'hexapod_urdf = hexapod_sim.bringup.urdf_tool:main',
+            'hexapod_sim_bench = hexapod_sim.benchmarks.bench:main',
+            'hexapod_launch = hexapod_sim.bringup.launcher:main',
+            'hexapod_graph_bench = hexapod_sim.benchmarks.graph_bench:main',
+            'hexapod_turn_bench = hexapod_sim.benchmarks.turn_bench:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',
             'hexapod_bag_render = hexapod_sim.recording.render:main',
         ],

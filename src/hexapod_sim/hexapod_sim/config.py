@@ -2,7 +2,7 @@
 
 ``config/hexapod_sim.yaml`` documents every parameter; :func:`load_sim_config` reads it
 (or any file of the same form) and :meth:`SimConfig.backend_options` turns it into the
-keyword arguments of :func:`hexapod_sim.backends.make_backend`.
+keyword arguments of :func:`hexapod_sim.execution.backends.make_backend`.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from hexapod_planner.geometry import Geometry, geometry_from_mapping
-from .backends import BACKENDS
-from .robot import DriveConfig
-from .world import WorldConfig
+from .execution.backends import BACKENDS
+from .physics.robot import DriveConfig
+from .physics.world import WorldConfig
 
 #: Node name whose ``ros__parameters`` section holds the sim parameters.
 NODE_NAME = 'sim_node'

@@ -1,37 +1,37 @@
 """The sim node: owns the undercarriage (PyBullet or kinematic) and executes gait decisions.
 
-A thin adapter over :mod:`hexapod_sim.step_loop` (the undercarriage itself is
-:mod:`hexapod_sim.backends`).  It builds the walking model from the terrain topics, resets
-the robot at the start stance, and publishes each stance stamped with the stance time: the
-step outcome (latched; its extras name the stance's step index, stamp and body pose), the
-footholds, odometry and joint states; the URDF goes out once on ``/robot_description``.  It
-executes a decision only if the decision answers the current stance (same step and stamp);
-the safety interlock refuses anything that would put a foot on a forbidden cell or lose
-static stability, and nothing moves.  At the goal, at a deadlock or when ``max_steps`` is
-used up it stops executing and says so.
+A thin adapter over :mod:`hexapod_sim.execution.step_loop` (the undercarriage itself is
+:mod:`hexapod_sim.execution.backends`).  It builds the walking model from the terrain
+topics, resets the robot at the start stance, and publishes each stance stamped with the
+stance time: the step outcome (latched; its extras name the stance's step index, stamp and
+body pose), the footholds, odometry and joint states; the URDF goes out once on
+``/robot_description``.  It executes a decision only if the decision answers the current
+stance (same step and stamp); the safety interlock refuses anything that would put a foot on
+a forbidden cell or lose static stability, and nothing moves.  At the goal, at a deadlock or
+when ``max_steps`` is used up it stops executing and says so.
 
 Only a new walk epoch (LoadMap or ``/hexapod/reset_episode`` on the terrain node) puts the
 robot back at the start.  A parameter change that needs a new backend, or a terrain update
 that adds forbidden cells, rebuilds it in the current stance where the terrain allows
-(:mod:`hexapod_sim.stance_keeper`); a change to an equal value does nothing; a restarted sim
-resumes from the planner's latched leg state of the current walk.  The interlock keeps the
-union of every forbidden cell it has seen during a walk.
+(:mod:`hexapod_sim.execution.stance_keeper`); a change to an equal value does nothing; a
+restarted sim resumes from the planner's latched leg state of the current walk.  The
+interlock keeps the union of every forbidden cell it has seen during a walk.
 
 Every executed step also goes out as the planned joint motion on
-``/hexapod/joint_trajectory`` (:mod:`hexapod_sim.joint_trajectory`), and, where tf2_msgs is
-installed, every stance as TF (``/tf``, ``/tf_static``; :mod:`hexapod_sim.frames`).  The
-``trajectory`` backend is the bridge to a real undercarriage: it sends the trajectory first,
-waits (up to ``feedback_timeout`` seconds) for ``/hexapod/joint_states`` from the
-controller to reach its last point, and only then takes the step as executed; it publishes
-no joint states of its own.
+``/hexapod/joint_trajectory`` (:mod:`hexapod_sim.execution.joint_trajectory`), and, where
+tf2_msgs is installed, every stance as TF (``/tf``, ``/tf_static``;
+:mod:`hexapod_sim.physics.frames`).  The ``trajectory`` backend is the bridge to a real
+undercarriage: it sends the trajectory first, waits (up to ``feedback_timeout`` seconds) for
+``/hexapod/joint_states`` from the controller to reach its last point, and only then takes
+the step as executed; it publishes no joint states of its own.
 
 Routes (``follow_route``, issue 11): the node follows the route the planner latches on
 ``/hexapod/route``.  It executes no decision until the route is in; then it walks segment by
-segment (:class:`~hexapod_sim.route_follow.RouteFollower`): when the body reaches a segment's
-end it turns in place itself (turn steps through the interlock) and switches to the next
-segment's walking model; every stance's outcome extras name the segment and its model
-(``segment``, ``segment_x``, ``segment_y``, ``segment_yaw``, ``segment_stop``) so that the
-planner and the learner switch their models with it.  An empty route means no route: the
+segment (:class:`~hexapod_sim.execution.route_follow.RouteFollower`): when the body reaches
+a segment's end it turns in place itself (turn steps through the interlock) and switches to
+the next segment's walking model; every stance's outcome extras name the segment and its
+model (``segment``, ``segment_x``, ``segment_y``, ``segment_yaw``, ``segment_stop``) so that
+the planner and the learner switch their models with it.  An empty route means no route: the
 walk does not start.
 """
 
@@ -59,10 +59,10 @@ from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
-from .frames import body_transform, stance_transforms, UrdfTree
+from .execution.step_loop import Publication, StanceReport, StepLoop
 from .node_params import PARAMS
-from .step_loop import Publication, StanceReport, StepLoop
-from .urdf import urdf_string
+from .physics.frames import body_transform, stance_transforms, UrdfTree
+from .physics.urdf import urdf_string
 
 #: How long a starting sim waits for the planner's latched leg state (a restart resumes it).
 RESUME_GRACE_S = 1.0

@@ -17,11 +17,11 @@ from hexapod_msgs_py.domain import StepOutcome
 from hexapod_msgs_py.legs import NUM_LEGS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.backends import Backend, BACKENDS, KinematicBackend, make_backend
-from hexapod_sim.backends import PyBulletBackend
-from hexapod_sim.kinematics import JOINT_NAMES
-from hexapod_sim.outcome import SimOutcome
-from hexapod_sim.walk import decision_from_transition, run_walk
+from hexapod_sim.execution.backends import Backend, BACKENDS, KinematicBackend, make_backend
+from hexapod_sim.execution.backends import PyBulletBackend
+from hexapod_sim.execution.outcome import SimOutcome
+from hexapod_sim.execution.walk import decision_from_transition, run_walk
+from hexapod_sim.physics.kinematics import JOINT_NAMES
 from hexapod_terrain.grid import Pose2D
 from sim_terrains import flat_terrain, mined_terrain
 

@@ -8,9 +8,9 @@ import pytest
 
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.backends import make_backend
 from hexapod_sim.config import default_config_path, load_sim_config, SimConfig
 from hexapod_sim.config import sim_config_from_mapping
+from hexapod_sim.execution.backends import make_backend
 from sim_terrains import flat_terrain
 
 

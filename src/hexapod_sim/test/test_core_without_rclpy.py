@@ -2,16 +2,26 @@
 
 from __future__ import annotations
 
+from importlib.util import find_spec
+from pathlib import Path
 import subprocess
 import sys
 
-CORE_MODULES = ('kinematics', 'urdf', 'urdf_tool', 'world', 'robot', 'trajectory', 'interlock',
-                'outcome', 'backends', 'walk', 'camera', 'record', 'bench', 'config', 'frames',
-                'joint_trajectory', 'bullet', 'recording.render', 'stance_keeper',
-                'turn_bench', 'step_loop', 'node_params')
+#: Sub-packages that are core through and through: every module in them is checked.
+CORE_PACKAGES = ('physics', 'execution')
+#: The core modules and tools elsewhere in the package.
+OTHER_CORE_MODULES = ('config', 'node_params', 'bringup.urdf_tool', 'bringup.record',
+                      'benchmarks.bench', 'benchmarks.turn_bench', 'recording.render')
+PACKAGE_DIR = Path(find_spec('hexapod_sim').submodule_search_locations[0])
+CORE_MODULES = (*(f'{package}.{path.stem}' for package in CORE_PACKAGES
+                  for path in sorted((PACKAGE_DIR / package).glob('*.py'))
+                  if path.stem != '__init__'),
+                *OTHER_CORE_MODULES)
 
 
 def test_core_modules_import_without_rclpy():
+    assert {'physics.urdf', 'physics.camera', 'execution.backends',
+            'execution.step_loop'} <= set(CORE_MODULES)
     code = ('import sys\n'
             'sys.modules["rclpy"] = None\n'  # any import of rclpy now raises ImportError
             'import importlib\n'
@@ -28,13 +38,14 @@ def test_core_modules_import_without_rclpy():
 def test_bench_prints_figures_on_a_tiny_budget():
     code = ('import sys\n'
             'sys.modules["rclpy"] = None\n'
-            'from hexapod_sim.bench import main\n'
+            'from hexapod_sim.benchmarks.bench import main\n'
             'sys.exit(main(["--terrains", "flat:length=2", "--physics-steps", "2",'
             ' "--kinematic-steps", "50"]))\n')
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    # PyBullet's C side would print its build time and 'argv[0]='; hexapod_sim.bullet hides it.
+    # PyBullet's C side would print its build time and 'argv[0]=';
+    # hexapod_sim.physics.bullet hides it.
     assert 'argv[0]' not in done.stdout + done.stderr
     assert 'pybullet build time' not in done.stdout + done.stderr
     lines = [line for line in done.stdout.splitlines() if line.strip()]
@@ -45,7 +56,7 @@ def test_bench_prints_figures_on_a_tiny_budget():
 def test_turn_bench_prints_figures_on_a_tiny_budget():
     code = ('import sys\n'
             'sys.modules["rclpy"] = None\n'
-            'from hexapod_sim.turn_bench import main\n'
+            'from hexapod_sim.benchmarks.turn_bench import main\n'
             'sys.exit(main(["--seeds", "1", "--poses", "1", "--no-pybullet"]))\n')
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           timeout=120)

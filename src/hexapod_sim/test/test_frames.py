@@ -13,10 +13,10 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions.transforms import transforms_to_dict, transforms_to_msg
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_planner.geometry import Geometry
-from hexapod_sim.frames import (body_transform, chain_to_root, quaternion_from_rpy,
-                                stance_transforms, UrdfTree)
-from hexapod_sim.kinematics import body_to_map, JOINT_NAMES, LegKinematics, yaw_matrix
-from hexapod_sim.urdf import urdf_string
+from hexapod_sim.physics.frames import (body_transform, chain_to_root, quaternion_from_rpy,
+                                        stance_transforms, UrdfTree)
+from hexapod_sim.physics.kinematics import body_to_map, JOINT_NAMES, LegKinematics, yaw_matrix
+from hexapod_sim.physics.urdf import urdf_string
 
 
 @pytest.fixture(scope='module')

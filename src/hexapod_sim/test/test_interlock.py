@@ -13,9 +13,9 @@ from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.backends import KinematicBackend, PyBulletBackend
-from hexapod_sim.interlock import SafetyInterlock
-from hexapod_sim.walk import decision_from_transition
+from hexapod_sim.execution.backends import KinematicBackend, PyBulletBackend
+from hexapod_sim.execution.interlock import SafetyInterlock
+from hexapod_sim.execution.walk import decision_from_transition
 from hexapod_terrain.grid import Mine
 from sim_terrains import flat_terrain, mined_terrain
 

@@ -11,10 +11,10 @@ from hexapod_learner.policy import best_by_heuristic
 from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.legs import index_to_action
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.backends import KinematicBackend
-from hexapod_sim.joint_trajectory import FeedbackWait, sample_joint_trajectory, step_plan
-from hexapod_sim.kinematics import body_to_map, JOINT_NAMES, yaw_matrix
-from hexapod_sim.urdf import urdf_string
+from hexapod_sim.execution.backends import KinematicBackend
+from hexapod_sim.execution.joint_trajectory import FeedbackWait, sample_joint_trajectory, step_plan
+from hexapod_sim.physics.kinematics import body_to_map, JOINT_NAMES, yaw_matrix
+from hexapod_sim.physics.urdf import urdf_string
 from hexapod_terrain.generators import generate
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hexapod_planner.geometry import Geometry
-from hexapod_sim.kinematics import body_to_map, LegKinematics, map_to_body, yaw_matrix
+from hexapod_sim.physics.kinematics import body_to_map, LegKinematics, map_to_body, yaw_matrix
 
 
 @pytest.fixture

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from hexapod_planner.model import WalkingModel
-from hexapod_sim import camera
-from hexapod_sim.camera import CameraConfig, FrameRecorder, save_png, write_gif
-from hexapod_sim.record import record_walk
+from hexapod_sim.bringup.record import record_walk
+from hexapod_sim.physics import camera
+from hexapod_sim.physics.camera import CameraConfig, FrameRecorder, save_png, write_gif
 from sim_terrains import mined_terrain
 
 
@@ -32,7 +32,7 @@ def test_a_short_run_renders_frames_a_gif_and_a_topdown_map(tmp_path):
 
 
 def test_frame_recorder_and_writers(tmp_path):
-    from hexapod_sim.backends import PyBulletBackend
+    from hexapod_sim.execution.backends import PyBulletBackend
     from sim_terrains import flat_terrain
 
     recorder = FrameRecorder(config=CameraConfig(width=32, height=24), limit=2)

@@ -6,8 +6,8 @@ from hexapod_planner.footholds import FootholdMap
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import plan_route
-from hexapod_sim.backends import KinematicBackend
-from hexapod_sim.walk import run_route, run_walk
+from hexapod_sim.execution.backends import KinematicBackend
+from hexapod_sim.execution.walk import run_route, run_walk
 from hexapod_terrain.generators import generate
 
 
@@ -53,7 +53,7 @@ def test_the_route_crosses_the_blocked_field_safely(field):
 
 def test_step_log_gives_each_step_its_segment_and_turn():
     from hexapod_msgs_py.domain import GaitDecision, StepOutcome
-    from hexapod_sim.walk_log import StepLog
+    from hexapod_sim.bringup.walk_log import StepLog
 
     feet = tuple((0.1 * leg, 0.0, 0.0) for leg in range(6))
     log = StepLog()

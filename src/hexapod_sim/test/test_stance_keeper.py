@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from hexapod_msgs_py.domain import LegState
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.stance_keeper import (changed_values, choose_stance, keep_stance,
-                                       needs_rebuild, resume_stance)
+from hexapod_sim.execution.stance_keeper import (changed_values, choose_stance, keep_stance,
+                                                 needs_rebuild, resume_stance)
 from sim_terrains import flat_terrain, mined_terrain
 
 

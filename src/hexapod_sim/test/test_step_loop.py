@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from hexapod_msgs_py.domain import GaitDecision, LegState
-from hexapod_sim.joint_trajectory import JointTrajectoryPlan
+from hexapod_sim.execution.joint_trajectory import JointTrajectoryPlan
+from hexapod_sim.execution.outcome import SimOutcome
+from hexapod_sim.execution.step_loop import StanceReport, StepLoop
+from hexapod_sim.execution.walk import decision_from_transition, greedy_choice
 from hexapod_sim.node_params import default_values, PARAMS
-from hexapod_sim.outcome import SimOutcome
-from hexapod_sim.step_loop import StanceReport, StepLoop
-from hexapod_sim.walk import decision_from_transition, greedy_choice
 from hexapod_terrain.grid import Terrain
 from sim_terrains import flat_terrain, mined_terrain
 

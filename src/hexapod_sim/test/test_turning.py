@@ -26,11 +26,11 @@ from hexapod_planner.actions import TRIPOD_A, TRIPOD_B as TRIPOD_B_ACTION
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.turning import plan_turn, to_map, TurnStep
-from hexapod_sim.backends import KinematicBackend, make_backend
-from hexapod_sim.interlock import SafetyInterlock
-from hexapod_sim.kinematics import JointLimit, LegKinematics, LegLimits
-from hexapod_sim.urdf import urdf_string
-from hexapod_sim.walk import decision_from_transition
+from hexapod_sim.execution.backends import KinematicBackend, make_backend
+from hexapod_sim.execution.interlock import SafetyInterlock
+from hexapod_sim.execution.walk import decision_from_transition
+from hexapod_sim.physics.kinematics import JointLimit, LegKinematics, LegLimits
+from hexapod_sim.physics.urdf import urdf_string
 from hexapod_terrain.grid import Pose2D
 from sim_terrains import flat_terrain, mined_terrain
 

@@ -11,10 +11,10 @@ from pybullet_utils.bullet_client import BulletClient
 import pytest
 
 from hexapod_planner.geometry import Geometry
-from hexapod_sim import urdf_tool
-from hexapod_sim.kinematics import JOINT_NAMES, LegKinematics, LegLimits
-from hexapod_sim.urdf import foot_link_names, TemporaryUrdf, total_mass, urdf_problems
-from hexapod_sim.urdf import urdf_string
+from hexapod_sim.bringup import urdf_tool
+from hexapod_sim.physics.kinematics import JOINT_NAMES, LegKinematics, LegLimits
+from hexapod_sim.physics.urdf import foot_link_names, TemporaryUrdf, total_mass, urdf_problems
+from hexapod_sim.physics.urdf import urdf_string
 
 
 def test_documented_joint_order():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hexapod_sim.world import ground_texture, SimWorld, WorldConfig
+from hexapod_sim.physics.world import ground_texture, SimWorld, WorldConfig
 from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
 
 

@@ -1,13 +1,13 @@
 """The recorder node: every topic of the graph into one MCAP file (``hexapod_record``).
 
-A thin adapter over :class:`hexapod_msgs_py.bag.BagWriter`.  It looks at the graph
-every ``discovery_period`` seconds and subscribes to each new topic with a raw subscription
-(the CDR bytes as they came over the wire, nothing re-encoded) and the reliability and
-durability its publishers offer, so the latched maps are recorded even when they were
-published before the recorder joined.  Where ``tf2_msgs`` is not installed (the pip
-environment), no node can publish ``/tf``; the recorder then writes the same transforms the
-sim would publish (:mod:`hexapod_sim.frames`: ``map -> odom -> base_link`` from the odometry,
-the legs' links from the URDF on ``/robot_description`` and the joint states) as
+A thin adapter over :class:`hexapod_msgs_py.bag.BagWriter`.  It looks at the graph every
+``discovery_period`` seconds and subscribes to each new topic with a raw subscription (the
+CDR bytes as they came over the wire, nothing re-encoded) and the reliability and durability
+its publishers offer, so the latched maps are recorded even when they were published before
+the recorder joined.  Where ``tf2_msgs`` is not installed (the pip environment), no node can
+publish ``/tf``; the recorder then writes the same transforms the sim would publish
+(:mod:`hexapod_sim.physics.frames`: ``map -> odom -> base_link`` from the odometry, the
+legs' links from the URDF on ``/robot_description`` and the joint states) as
 ``tf2_msgs/msg/TFMessage`` records on ``/tf`` and ``/tf_static``, so Foxglove shows the
 robot either way.  The launcher runs it in its own process (``hexapod_launch`` records to
 ``report/walk.mcap`` unless ``--no-record``); ``ros2 run hexapod_sim hexapod_record`` runs
@@ -30,7 +30,7 @@ from hexapod_msgs_py.conversions.transforms import (TF_MESSAGE_TYPE, tf_messages
                                                     transforms_to_dict)
 from hexapod_msgs_py.echo import choose_qos, import_message_type
 from hexapod_msgs_py.node_tools import declare_params, Param, param_values, run_node
-from ..frames import body_transform, stance_transforms, UrdfTree
+from ..physics.frames import body_transform, stance_transforms, UrdfTree
 
 PARAMS = (
     Param('path', 'walk.mcap', 'the MCAP file to write (replaced when the recorder stops)'),

@@ -23,7 +23,7 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.bag import read_bag
 from hexapod_msgs_py.domain import FrameTransform
 from hexapod_msgs_py.legs import LEG_NAMES
-from ..frames import chain_to_root
+from ..physics.frames import chain_to_root
 
 
 @dataclass

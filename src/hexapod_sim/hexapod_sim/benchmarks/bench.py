@@ -3,7 +3,7 @@
 Prints, per terrain (flat, rough and minefield by default):
 
 * PyBullet step execution in ``DIRECT`` mode: simulated seconds per wall second, counting
-  only :meth:`~hexapod_sim.backends.PyBulletBackend.execute` (target: at least 5);
+  only :meth:`~hexapod_sim.execution.backends.PyBulletBackend.execute` (target: at least 5);
 * kinematic-backend steps per second, of ``execute`` alone and of the closed loop with the
   greedy choice and deadlock detection (target: at least 1,000);
 * the error of the measured body advance against the model's prediction per executed
@@ -27,8 +27,8 @@ import numpy as np
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
-from .backends import KinematicBackend, PyBulletBackend
-from .walk import run_walk
+from ..execution.backends import KinematicBackend, PyBulletBackend
+from ..execution.walk import run_walk
 
 DEFAULT_TERRAINS = ('flat', 'rough', 'minefield')
 

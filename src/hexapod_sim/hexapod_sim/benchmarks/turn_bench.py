@@ -31,7 +31,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.turning import plan_turn, TurnError, TurnStep
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
-from .backends import KinematicBackend, PyBulletBackend
+from ..execution.backends import KinematicBackend, PyBulletBackend
 
 
 def flat_figures(geometry: Geometry) -> list[str]:

@@ -1,19 +1,19 @@
 """The sim's step loop without ROS: gait decisions in, stances out.
 
 :class:`StepLoop` is what the sim node delegates to.  It builds the walking model and the
-backend once the terrain is in, and rebuilds them in the current stance when a parameter
-or the terrain asks for it (:mod:`hexapod_sim.stance_keeper`); it executes a decision only
-if the decision answers the current stance (same step and stamp), keeps the one decision
-that came before the undercarriage was up, and stops executing at the goal, at a deadlock
-or when ``max_steps`` is used up.  It follows a route segment by segment
-(:class:`~hexapod_sim.route_follow.RouteFollower`), and for the ``trajectory`` backend it
-waits for the controller's joint states before it takes a step as executed.  Every stance
-it reports is a :class:`StanceReport`: the step outcome as it goes on the wire (extras
-naming the next stance, a finite margin) and the stance that goes out with it.
+backend once the terrain is in, and rebuilds them in the current stance when a parameter or
+the terrain asks for it (:mod:`hexapod_sim.execution.stance_keeper`); it executes a decision
+only if the decision answers the current stance (same step and stamp), keeps the one
+decision that came before the undercarriage was up, and stops executing at the goal, at a
+deadlock or when ``max_steps`` is used up.  It follows a route segment by segment
+(:class:`~hexapod_sim.execution.route_follow.RouteFollower`), and for the ``trajectory``
+backend it waits for the controller's joint states before it takes a step as executed.
+Every stance it reports is a :class:`StanceReport`: the step outcome as it goes on the wire
+(extras naming the next stance, a finite margin) and the stance that goes out with it.
 
 No rclpy: the node passes its parameter values, the terrain it assembles, a nanosecond
 clock and a ``log(level, text)`` callable, and publishes what the methods return, in order:
-:class:`StanceReport` and :class:`~hexapod_sim.joint_trajectory.JointTrajectoryPlan`
+:class:`StanceReport` and :class:`~hexapod_sim.execution.joint_trajectory.JointTrajectoryPlan`
 values.
 """
 
@@ -31,11 +31,11 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import Route, Segment
 from hexapod_terrain.grid import Pose2D, Terrain
 from .backends import Backend, make_backend
-from .config import SIM_KEYS, SimConfig
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
+from ..config import SIM_KEYS, SimConfig
 
 #: ``log(level, text)`` with level one of 'debug', 'info', 'warning', 'error'.
 LogFn = Callable[[str, str], None]
@@ -262,7 +262,7 @@ class StepLoop:
 
     def _frame_writer(self) -> Callable[[Any], None]:
         """Return the backend's frame hook: a PNG of the body camera per call."""
-        from .camera import Camera, save_png
+        from ..physics.camera import Camera, save_png
         folder = Path(self.values['frames_dir'])
         folder.mkdir(parents=True, exist_ok=True)
         holder: dict[str, Camera] = {}

@@ -1,7 +1,7 @@
-"""The hexapod as a PyBullet multibody in a :class:`~hexapod_sim.world.SimWorld`.
+"""The hexapod as a PyBullet multibody in a :class:`~hexapod_sim.physics.world.SimWorld`.
 
 Loads the generated URDF, maps the 18 revolute joints (order of
-:data:`~hexapod_sim.kinematics.JOINT_NAMES`) and the six foot links to PyBullet indices,
+:data:`~hexapod_sim.physics.kinematics.JOINT_NAMES`) and the six foot links to PyBullet indices,
 drives the joints by position control and reads back link states and contacts.
 """
 

@@ -58,7 +58,7 @@ def default_params_file() -> Path:
             return installed
     except (ImportError, LookupError, ValueError, OSError):
         pass  # not installed by colcon (the pip environment): use the source tree's
-    return Path(__file__).resolve().parents[1] / 'config' / 'hexapod.yaml'
+    return Path(__file__).resolve().parents[2] / 'config' / 'hexapod.yaml'
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -246,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(monitor.node)
         if report is not None and not args.no_record:
-            from .recording.recorder_node import attach_recorder
+            from ..recording.recorder_node import attach_recorder
             recorder = attach_recorder(executor, context, str(report / 'walk.mcap'))
         spinner = threading.Thread(target=_spin, args=(executor, context), daemon=True)
         spinner.start()
@@ -471,7 +471,7 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
 def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif: bool,
                  printer: Any) -> None:
     """Write the summary, the top-down walk picture and the GIF into the report folder."""
-    from .camera import write_gif, write_topdown
+    from ..physics.camera import write_gif, write_topdown
     (report / 'summary.json').write_text(json.dumps(summary, indent=2, default=str) + '\n')
     footholds, trail = [], []
     for record in log.records:

@@ -7,7 +7,7 @@ the rotation about its ``<axis>`` by the joint angle.  Fixed joints are static (
 ``map -> odom`` is the identity (the walk's odometry is exact and starts in the map frame)
 and ``odom -> base_link`` is the body pose of the odometry.
 
->>> from hexapod_sim.urdf import urdf_string
+>>> from hexapod_sim.physics.urdf import urdf_string
 >>> tree = UrdfTree.parse(urdf_string())
 >>> len(tree.moving), len(tree.fixed)
 (18, 6)

@@ -1,12 +1,12 @@
 """Keeping a backend on a planned route: segment models and the turn at each segment end.
 
-:class:`RouteFollower` is the one place that knows how a route is walked on an undercarriage,
-used by :func:`hexapod_sim.walk.run_route` (tools and tests) and by the sim node (the graph):
-each straight segment is walked with its own walking model (the backend switched to it with
-``set_model``), and when the body reaches a segment's end the robot turns in place to the
-next heading (:func:`hexapod_planner.turning.plan_turn` from the snapped measured stance, each
-step executed through the backend's interlock) before the next segment's model takes over,
-started where the body really is.
+:class:`RouteFollower` is the one place that knows how a route is walked on an
+undercarriage, used by :func:`hexapod_sim.execution.walk.run_route` (tools and tests) and by
+the sim node (the graph): each straight segment is walked with its own walking model (the
+backend switched to it with ``set_model``), and when the body reaches a segment's end the
+robot turns in place to the next heading (:func:`hexapod_planner.turning.plan_turn` from the
+snapped measured stance, each step executed through the backend's interlock) before the next
+segment's model takes over, started where the body really is.
 """
 
 from __future__ import annotations

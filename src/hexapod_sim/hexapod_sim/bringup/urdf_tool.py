@@ -8,7 +8,7 @@ import sys
 from typing import Sequence
 
 from hexapod_planner.geometry import GeometryError, load_geometry
-from .urdf import urdf_string
+from ..physics.urdf import urdf_string
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -36,8 +36,8 @@ import time
 from typing import Any, Callable, Sequence
 
 from hexapod_msgs_py.node_tools import default_discovery_environment
-from .launcher import default_params_file, NODES
-from .processes import die_with_parent, NodeProcess, stop_all
+from ..bringup.launcher import default_params_file, NODES
+from ..bringup.processes import die_with_parent, NodeProcess, stop_all
 
 #: Topics of the baseline echo (not part of the workspace's wire table).
 PING_TOPIC = '/graph_bench/ping'
@@ -231,7 +231,8 @@ def bench_echo(probe: Probe, env: dict[str, str], message: Any, *, samples: int,
                                    lambda msg: waiter.put(msg.header.stamp.nanosec),
                                    step_qos())
     publisher = probe.node.create_publisher(DiagnosticArray, PING_TOPIC, step_qos())
-    echo = NodeProcess('echo', 'hexapod_sim.graph_bench', env=env, output=lambda line: None)
+    echo = NodeProcess('echo', 'hexapod_sim.benchmarks.graph_bench', env=env,
+                       output=lambda line: None)
     _start_with_args(echo, ['--echo-node'])
     try:
         if not wait_until(lambda: publisher.get_subscription_count() > 0

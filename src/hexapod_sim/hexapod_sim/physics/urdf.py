@@ -4,8 +4,8 @@ One ``base_link`` box (the body) and, per leg in the order R1, L1, R2, L2, R3, L
 ``<leg>_coxa_link`` - ``<leg>_femur_link`` - ``<leg>_tibia_link`` on the revolute joints
 ``<leg>_coxa`` (yaw about z), ``<leg>_femur`` and ``<leg>_tibia`` (pitch), and a
 ``<leg>_foot_link`` sphere of the foot radius on the fixed joint ``<leg>_foot``.  The 18
-revolute joints appear in the order of :data:`hexapod_sim.kinematics.JOINT_NAMES`, which is
-also PyBullet's joint index order.  Angle conventions: :mod:`hexapod_sim.kinematics`.
+revolute joints appear in the order of :data:`hexapod_sim.physics.kinematics.JOINT_NAMES`, which is
+also PyBullet's joint index order.  Angle conventions: :mod:`hexapod_sim.physics.kinematics`.
 
 The text is plain URDF (no xacro, no mesh files), so PyBullet, ``check_urdf`` and
 ``robot_state_publisher`` all read it as it is.

@@ -17,7 +17,7 @@ Joint angles, per leg ``(coxa, femur, tibia)``:
 
 The kinematic end point is the centre of the foot sphere (the tibia tip); the ground
 contact point lies ``foot_radius`` below it.  The same conventions build the URDF
-(:mod:`hexapod_sim.urdf`), so ``forward`` matches PyBullet's link states.
+(:mod:`hexapod_sim.physics.urdf`), so ``forward`` matches PyBullet's link states.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 :class:`Camera` renders the robot on the terrain with PyBullet's CPU renderer
 (``ER_TINY_RENDERER``: no display, no OpenGL), so it works in ``DIRECT`` mode on CI.
 :class:`FrameRecorder` is the ``on_frame`` hook of
-:class:`~hexapod_sim.backends.PyBulletBackend` and keeps the frames of a run;
+:class:`~hexapod_sim.execution.backends.PyBulletBackend` and keeps the frames of a run;
 :func:`write_gif` and :func:`write_mp4` turn them into an animation, and
 :func:`write_topdown` draws the terrain from above with every foothold of the walk
 (:func:`hexapod_terrain.render.render_topdown`).

@@ -105,7 +105,7 @@ def run_route(backend: Backend, route: Any, *, steps: int, choose: Chooser = gre
 
     Each segment is walked by :func:`run_walk` with that segment's walking model (its end at
     the segment's length, the last one's at the goal line); where the heading changes the
-    robot turns in place (:class:`~hexapod_sim.route_follow.RouteFollower`).  ``steps``
+    robot turns in place (:class:`~hexapod_sim.execution.route_follow.RouteFollower`).  ``steps``
     bounds the straight-walk steps of the whole route.
     """
     from .route_follow import RouteFollower

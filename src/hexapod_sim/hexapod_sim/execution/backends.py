@@ -2,9 +2,9 @@
 
 A backend holds one robot on one terrain.  ``reset(state)`` puts it in a model stance;
 ``execute(decision)`` runs the safety interlock and then one gait decision, and returns a
-:class:`~hexapod_sim.outcome.SimOutcome` with what was measured.  Both backends fill every
-field of the outcome, so the caller (the sim node, the benchmark, the learner's checks)
-never needs to know which one runs:
+:class:`~hexapod_sim.execution.outcome.SimOutcome` with what was measured.  Both backends
+fill every field of the outcome, so the caller (the sim node, the benchmark, the learner's
+checks) never needs to know which one runs:
 
 * :class:`KinematicBackend` applies the decision exactly as the walking model assumes: the
   stance feet stay, the swing feet land on their targets, the body shifts by the predicted
@@ -39,11 +39,11 @@ from hexapod_planner.stability import stability_margin
 from hexapod_planner.turning import TurnStep
 from hexapod_terrain.grid import CellClass, Pose2D
 from .interlock import InterlockVerdict, SafetyInterlock
-from .kinematics import JOINT_NAMES, LegKinematics, LegLimits, map_to_body, yaw_matrix
 from .outcome import Cell, SimOutcome
-from .robot import DriveConfig, SimRobot
-from .trajectory import StepPlan
-from .world import SimWorld, WorldConfig
+from ..physics.kinematics import JOINT_NAMES, LegKinematics, LegLimits, map_to_body, yaw_matrix
+from ..physics.robot import DriveConfig, SimRobot
+from ..physics.trajectory import StepPlan
+from ..physics.world import SimWorld, WorldConfig
 
 #: Names accepted by :func:`make_backend`.
 BACKENDS: tuple[str, ...] = ('kinematic', 'pybullet')
@@ -382,7 +382,7 @@ class PyBulletBackend(Backend):
         ``step_duration`` and ``settle_duration`` are simulated seconds; ``lift_height``
         defaults to the geometry's; the IK runs every ``control_every`` physics steps and
         contacts are sampled every ``sense_every``.  ``on_frame`` (e.g. a
-        :class:`hexapod_sim.camera.FrameRecorder`) is called every ``frame_interval``
+        :class:`hexapod_sim.physics.camera.FrameRecorder`) is called every ``frame_interval``
         simulated seconds during a step, to record a run.
         """
         super().__init__(model, interlock=interlock, limits=limits,

@@ -1,6 +1,6 @@
 """Record a short PyBullet walk as pictures: PNG frames, an animated GIF, a top-down map.
 
-``python -m hexapod_sim.record --terrain minefield --steps 6 --out /tmp/run`` writes
+``python -m hexapod_sim.bringup.record --terrain minefield --steps 6 --out /tmp/run`` writes
 ``frame_000.png`` ..., ``walk.gif`` (and ``walk.mp4`` when imageio-ffmpeg is installed),
 and ``topdown.png`` with every foothold of the walk.
 """
@@ -17,9 +17,10 @@ from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import Terrain
-from .backends import PyBulletBackend
-from .camera import CameraConfig, FrameRecorder, save_png, write_gif, write_mp4, write_topdown
-from .walk import run_walk, WalkLog
+from ..execution.backends import PyBulletBackend
+from ..execution.walk import run_walk, WalkLog
+from ..physics.camera import (CameraConfig, FrameRecorder, save_png, write_gif, write_mp4,
+                              write_topdown)
 
 
 @dataclass
@@ -64,7 +65,8 @@ def record_walk(model: WalkingModel, out: str | Path, *, steps: int = 6, fps: fl
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
-    parser = argparse.ArgumentParser(prog='python -m hexapod_sim.record', description=__doc__)
+    parser = argparse.ArgumentParser(prog='python -m hexapod_sim.bringup.record',
+                                     description=__doc__)
     parser.add_argument('--terrain', default='minefield',
                         help='generator spec (default minefield)')
     parser.add_argument('--seed', type=int, default=None)

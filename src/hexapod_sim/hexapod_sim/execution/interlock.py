@@ -18,7 +18,7 @@ Checks, in order (the first failure is the reason):
    at least the geometry's stability margin during the whole body shift
    (:func:`hexapod_planner.stability.margin_along_shift`);
 7. reach: every foot is within the leg's reach and joint limits before and after the shift
-   (:class:`hexapod_sim.kinematics.LegKinematics`);
+   (:class:`hexapod_sim.physics.kinematics.LegKinematics`);
 8. the model: the decision is the walking model's own transition for that action from the
    current stance (same body advance, same swing targets), so a forged decision that the
    physical checks let through (say, no leg lifted and the body pushed 0.15 m) cannot put the
@@ -47,7 +47,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import margin_along_shift
 from hexapod_planner.turning import to_body, turn_margin, turn_poses, TurnStep, workspace_excess
 from hexapod_terrain.grid import Pose2D
-from .kinematics import LegKinematics, yaw_matrix
+from ..physics.kinematics import LegKinematics, yaw_matrix
 
 #: Numerical slack on the stability and reach checks, metres.
 SLACK = 1e-9

@@ -1,12 +1,12 @@
 """The joint trajectory of one step, for an undercarriage that takes joint commands.
 
-The PyBullet backend drives the legs by IK along a :class:`~hexapod_sim.trajectory.StepPlan`
-(the body on its minimum-jerk shift, each swing foot lifted, carried and lowered).  This
-module samples the same plan and the same IK into joint positions and velocities at times
-from the step's start: what ros2_control's joint_trajectory_controller consumes as a
-``trajectory_msgs/msg/JointTrajectory``.  The plan is built from the stance the step starts
-in and the decision, as the PyBullet backend builds it, so the trajectory ends with every
-foot on its decided foothold.
+The PyBullet backend drives the legs by IK along a
+:class:`~hexapod_sim.physics.trajectory.StepPlan` (the body on its minimum-jerk shift, each
+swing foot lifted, carried and lowered).  This module samples the same plan and the same IK
+into joint positions and velocities at times from the step's start: what ros2_control's
+joint_trajectory_controller consumes as a ``trajectory_msgs/msg/JointTrajectory``.  The plan
+is built from the stance the step starts in and the decision, as the PyBullet backend builds
+it, so the trajectory ends with every foot on its decided foothold.
 
 :class:`FeedbackWait` is the bookkeeping of the sim node's ``trajectory`` backend: a step is
 done when the joint states reported by the controller reach the trajectory's last point,
@@ -23,8 +23,8 @@ import numpy as np
 
 from hexapod_msgs_py.domain import GaitDecision
 from hexapod_planner.model import WalkingModel
-from .kinematics import JOINT_NAMES, LegKinematics, map_to_body, yaw_matrix
-from .trajectory import StepPlan
+from ..physics.kinematics import JOINT_NAMES, LegKinematics, map_to_body, yaw_matrix
+from ..physics.trajectory import StepPlan
 
 
 @dataclass(frozen=True)
