@@ -223,12 +223,19 @@ CURVES = (
 )
 
 
-def curves(out: Path, *, horizon: int, quiet: bool) -> list[dict[str, Any]]:
-    """Train Alg. 2 and Alg. 3 on single complex terrains (training seeds); write the curves."""
+def curves(out: Path, *, horizon: int, quiet: bool,
+           only: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """Train Alg. 2 and Alg. 3 on single complex terrains (training seeds); write the curves.
+
+    With ``only`` (file stems of :data:`CURVES`) just those are trained again; the other
+    entries of an existing ``curves.json`` in ``out`` are kept.
+    """
     from .train import first_pass_reaching, plot_learning_curve, train, write_csv
 
     found = []
     for stem, method, family, seed, passes, settings in CURVES:
+        if only and stem not in only:
+            continue
         config = LearnerConfig().updated(LEARNER_SETTINGS if settings == 'suite' else {})
         model = make_model(generate(family, seed=seed), 'source')
         policy = make_policy(method, config, seed=0, learning=True)
@@ -247,7 +254,12 @@ def curves(out: Path, *, horizon: int, quiet: bool) -> list[dict[str, Any]]:
                       'heuristic': results[0].heuristic_distance,
                       'first_pass_95': first_pass_reaching(results, 0.95),
                       'best_ratio': max(ratios), 'final_ratio': ratios[-1]})
-    write_text_atomic(out / 'curves.json', json.dumps(_clean(found), indent=1) + '\n')
+    written = found
+    if only and (out / 'curves.json').exists():
+        fresh = {entry['curve']: entry for entry in found}
+        kept = json.loads((out / 'curves.json').read_text())
+        written = [fresh.pop(entry['curve'], entry) for entry in kept] + list(fresh.values())
+    write_text_atomic(out / 'curves.json', json.dumps(_clean(written), indent=1) + '\n')
     return found
 
 
@@ -411,6 +423,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--curves', action='store_true',
                         help='only train the learning curves of Alg. 2 and Alg. 3 on single '
                              'complex terrains into --out (PNG, CSV, curves.json)')
+    parser.add_argument('--curve', action='append', default=[], metavar='STEM',
+                        choices=[entry[0] for entry in CURVES],
+                        help='with --curves: only this curve (repeatable); the others in '
+                             'curves.json are kept')
     parser.add_argument('--headroom', action='store_true',
                         help="only measure the heuristic against each formulation's K-step "
                              'oracle from the cycle starts of its walks on --test-seeds '
@@ -473,7 +489,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.curves:
         Path(args.out).mkdir(parents=True, exist_ok=True)
-        for found in curves(Path(args.out), horizon=args.horizon, quiet=args.quiet):
+        for found in curves(Path(args.out), horizon=args.horizon, quiet=args.quiet,
+                            only=args.curve):
             print(f'{found["curve"]}: heuristic {found["heuristic"]:.2f} m, oracle '
                   f'{found["oracle"]:.2f} m; first pass >= 95%: {found["first_pass_95"]}; '
                   f'best {found["best_ratio"]:.3f}, final {found["final_ratio"]:.3f}')

@@ -141,3 +141,25 @@ def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
     lines = json.loads((suite / 'suite.json').read_text())['summary']
     assert {r['formulation'] for r in lines} == {'free'}
     assert all(r['forbidden_footholds'] == 0 and r['goals'] == 1 for r in lines)
+
+
+def test_eval_suite_curve_retrains_one_curve_and_keeps_the_others(tmp_path, monkeypatch):
+    from hexapod_learner import suite
+
+    monkeypatch.setattr(suite, 'CURVES', (
+        ('alg3_flat', 'stochastic', 'flat:length=2', 0, 2, 'suite'),
+        ('alg2_flat', 'qlearning', 'flat:length=2', 0, 3, 'source')))
+    monkeypatch.setattr(suite, 'LEARNER_SETTINGS',
+                        {**suite.LEARNER_SETTINGS, 'stochastic.depth': 2})
+    both = suite.curves(tmp_path, horizon=3, quiet=True)
+    assert [entry['curve'] for entry in both] == ['alg3_flat', 'alg2_flat']
+    stored = json.loads((tmp_path / 'curves.json').read_text())
+    stored[1]['best_ratio'] = -1.0  # marks the entry that must survive the next run
+    (tmp_path / 'curves.json').write_text(json.dumps(stored))
+    (tmp_path / 'alg3_flat.csv').unlink()
+    again = suite.curves(tmp_path, horizon=3, quiet=True, only=['alg3_flat'])
+    assert [entry['curve'] for entry in again] == ['alg3_flat']
+    assert (tmp_path / 'alg3_flat.csv').exists()
+    merged = json.loads((tmp_path / 'curves.json').read_text())
+    assert [entry['curve'] for entry in merged] == ['alg3_flat', 'alg2_flat']
+    assert merged[1]['best_ratio'] == -1.0 and merged[0]['passes'] == 2
