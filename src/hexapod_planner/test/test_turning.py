@@ -198,9 +198,13 @@ def sweep_violation(x: float, y: float, yaw: float, turn: float, leg: int) -> st
     geometry = Geometry()
     body = Pose2D(0.2, -0.1, yaw)
     point = (body.x + x, body.y + y)
+    # The body turns the short way round; at half a turn, rounding in yaw + turn decides
+    # which way that is, so sample the rotation the function makes.
+    yaw_end = yaw + turn
+    turn = math.remainder(yaw_end - yaw, math.tau)
     poses = [Pose2D(body.x, body.y, yaw + turn * k / 1000) for k in range(1001)]
     sampled = max(outside(geometry, leg, body_frame(point, pose)) for pose in poses)
-    exact = turning.sweep_excess(geometry, leg, point, body, yaw + turn)
+    exact = turning.sweep_excess(geometry, leg, point, body, yaw_end)
     # Between samples the excess can exceed the sampled one by at most the arc's sagitta.
     if not sampled - 1e-12 <= exact <= sampled + math.hypot(x, y) * (turn / 1000) ** 2 + 1e-9:
         return f'sweep_excess {exact:.6f} m, sampled {sampled:.6f} m'
