@@ -78,12 +78,17 @@ def test_sim_names_its_terrain_and_pybullet_prints_no_banner(ros_probe, ros_doma
     del keep
 
 
-def test_the_sim_logs_its_loop_at_every_level_more_than_once(ros_domain, capfd):
+@pytest.mark.parametrize('which', ['sim', 'learner'])
+def test_a_node_logs_its_loop_at_every_level_more_than_once(ros_domain, capfd, which):
     # rclpy refuses a second severity from one call site: the node's log hook must not be one.
+    from hexapod_learner.learner_node import LearnerNode
     from hexapod_sim.sim_node import SimNode
     with private_node('probe', domain_id=ros_domain) as probe:
-        node = SimNode(context=probe.context,
-                       parameter_overrides=[Parameter('backend', value='kinematic')])
+        if which == 'sim':
+            node = SimNode(context=probe.context,
+                           parameter_overrides=[Parameter('backend', value='kinematic')])
+        else:
+            node = LearnerNode(context=probe.context)
         try:
             for level in ('info', 'warning', 'error', 'debug') * 2:
                 node.loop.log(level, f'a {level} line')

@@ -28,7 +28,8 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_msg,
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision
-from hexapod_msgs_py.node_tools import declare_params, param_values, run_node, startup_parameter
+from hexapod_msgs_py.node_tools import (declare_params, log_at, param_values, run_node,
+                                        startup_parameter)
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
@@ -82,7 +83,7 @@ class LearnerNode(Node):
         return self.loop.model
 
     def _log(self, level: str, text: str) -> None:
-        getattr(self.get_logger(), level)(text)
+        log_at(self.get_logger(), level, text)
 
     def _publish(self, decisions: list[GaitDecision]) -> None:
         for decision in decisions:

@@ -139,6 +139,23 @@ def node_help(name: str, description: str, params: Sequence[Param]) -> str:
     return '\n'.join(lines)
 
 
+def log_at(logger: Any, level: str, text: str) -> None:
+    """Log ``text`` at ``level`` ('error', 'warning', 'info' or 'debug') on an rclpy logger.
+
+    rclpy ties one severity to each calling line and raises when a line logs at two, so a
+    core object's ``log(level, text)`` callback must not end in ``getattr(logger, level)``:
+    each level gets its own call here.
+    """
+    if level == 'error':
+        logger.error(text)
+    elif level == 'warning':
+        logger.warning(text)
+    elif level == 'info':
+        logger.info(text)
+    else:
+        logger.debug(text)
+
+
 class StartupError(ValueError):
     """A node cannot start: the message names the parameter (or file) and the reason."""
 

@@ -53,7 +53,7 @@ from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_ms
                                          step_outcome_to_msg, yaw_to_quaternion)
 from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
-from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
+from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run_node
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
@@ -124,17 +124,7 @@ class SimNode(Node):
         return self.get_clock().now().nanoseconds
 
     def _log(self, level: str, text: str) -> None:
-        # rclpy ties a severity to each call site and raises if one site logs at two levels:
-        # one call per level.
-        logger = self.get_logger()
-        if level == 'error':
-            logger.error(text)
-        elif level == 'warning':
-            logger.warning(text)
-        elif level == 'info':
-            logger.info(text)
-        else:
-            logger.debug(text)
+        log_at(self.get_logger(), level, text)
 
     # -- callbacks: translate, call the loop, publish -----------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
