@@ -179,7 +179,7 @@ class Backend(abc.ABC):
                     best = (moves, WalkState(body, tuple(feet)))
         return None if best is None else best[1]
 
-    def _goal_and_deadlock(self) -> tuple[bool, bool, dict[str, str]]:
+    def goal_and_deadlock(self) -> tuple[bool, bool, dict[str, str]]:
         """Return (reached_goal, deadlock, extras) of the current stance."""
         x, y, _ = self.body_position
         goal = self.model.is_goal(WalkState(self.model.index_of(x, y), ()))
@@ -190,9 +190,9 @@ class Backend(abc.ABC):
             return goal, False, {'model_state': 'the measured stance snaps to no model stance'}
         return goal, self.model.is_deadlock(state), {}
 
-    def _refused(self, decision: GaitDecision, verdict: InterlockVerdict) -> SimOutcome:
+    def refused(self, decision: GaitDecision, verdict: InterlockVerdict) -> SimOutcome:
         """Return the outcome of a refused decision: nothing moved."""
-        goal, deadlock, extras = self._goal_and_deadlock()
+        goal, deadlock, extras = self.goal_and_deadlock()
         return self._refusal(verdict, step=decision.step, stamp_ns=decision.stamp_ns,
                              predicted_advance=float(decision.body_advance),
                              predicted_margin=float(decision.margin), goal=goal,
@@ -213,14 +213,14 @@ class Backend(abc.ABC):
         return SimOutcome(
             step=step, stamp_ns=stamp_ns, executed=False,
             reason=f'interlock: {verdict.reason}', body_advance=0.0,
-            predicted_advance=predicted_advance, margin=self._static_margin(),
+            predicted_advance=predicted_advance, margin=self.static_margin(),
             predicted_margin=predicted_margin, feet=feet, body_position=position,
             body_rpy=self.body_rpy, body_displacement=(0.0, 0.0, 0.0),
             touched_cells=tuple(() for _ in range(NUM_LEGS)), reached_goal=goal,
             deadlock=deadlock, refused_by=verdict.check, sim_time=0.0, wall_time=0.0,
             backend=self.name, extras=extras)
 
-    def _static_margin(self) -> float:
+    def static_margin(self) -> float:
         """Return the stability margin of the body centre over all six feet."""
         x, y, _ = self.body_position
         return stability_margin([foot[:2] for foot in self.feet], (x, y))
@@ -301,7 +301,7 @@ class KinematicBackend(Backend):
         verdict = self.interlock.check(decision, feet=self._feet, body_xy=self._body[:2],
                                        yaw=self._yaw)
         if not verdict.ok:
-            return self._refused(decision, verdict)
+            return self.refused(decision, verdict)
         lift = np.array(decision.lift, dtype=bool)
         start_feet = self._feet.copy()
         start_body = self._body.copy()
@@ -315,7 +315,7 @@ class KinematicBackend(Backend):
         touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
                         for b, a in zip(before, after))
         events = tuple(dict.fromkeys(events_before + events_after))
-        goal, deadlock, extras = self._goal_and_deadlock()
+        goal, deadlock, extras = self.goal_and_deadlock()
         return SimOutcome(
             step=decision.step, stamp_ns=decision.stamp_ns, executed=True, reason='',
             body_advance=float((self._body[:2] - start_body[:2]) @ self.direction),
@@ -479,7 +479,7 @@ class PyBulletBackend(Backend):
         verdict = self.interlock.check(decision, feet=feet0, body_xy=position0[:2], yaw=yaw0,
                                        body_end_xy=body_end_xy)
         if not verdict.ok:
-            return self._refused(decision, verdict)
+            return self.refused(decision, verdict)
         feet_end = np.where(lift[:, None], targets, feet0)
         plan = self._plan(feet0, feet_end, lift, position0, yaw0, body_end_xy,
                           self.model.start.yaw)
@@ -532,7 +532,7 @@ class PyBulletBackend(Backend):
         displacement = position1 - position0
         failures = sensing.failures + self._joint_limit_hits()
         if turn is None:
-            goal, deadlock, extras = self._goal_and_deadlock()
+            goal, deadlock, extras = self.goal_and_deadlock()
         else:
             # Mid-turn the stance belongs to no segment's model: no goal, no deadlock test.
             goal, deadlock = False, False

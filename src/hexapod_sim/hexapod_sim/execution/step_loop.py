@@ -107,7 +107,7 @@ def not_executed(decision: GaitDecision, reason: str, backend: Backend) -> StepO
     return SimOutcome(
         step=decision.step, stamp_ns=decision.stamp_ns, executed=False, reason=reason,
         body_advance=0.0, predicted_advance=float(decision.body_advance),
-        margin=backend._static_margin(), predicted_margin=float(decision.margin),
+        margin=backend.static_margin(), predicted_margin=float(decision.margin),
         feet=backend.feet, body_position=backend.body_position, body_rpy=backend.body_rpy,
         body_displacement=(0.0, 0.0, 0.0), touched_cells=tuple(() for _ in range(6)),
         sim_time=0.0, wall_time=0.0, backend='trajectory').to_step_outcome()
@@ -300,7 +300,7 @@ class StepLoop:
             self.log('error', 'no route to the goal line: the walk does not start')
             self._report(StepOutcome(
                 step=0, stamp_ns=0, executed=False, reason='reset: no route', body_advance=0.0,
-                predicted_advance=0.0, margin=self.backend._static_margin(),
+                predicted_advance=0.0, margin=self.backend.static_margin(),
                 feet=tuple(self.backend.feet)))
             return
         route = Route(tuple(Segment(Pose2D(x, y, yaw), length)
@@ -316,7 +316,7 @@ class StepLoop:
                          f'{len(route.turns)} turn(s)')
         self._report(StepOutcome(
             step=0, stamp_ns=0, executed=False, reason='reset: route segment 0',
-            body_advance=0.0, predicted_advance=0.0, margin=self.backend._static_margin(),
+            body_advance=0.0, predicted_advance=0.0, margin=self.backend.static_margin(),
             feet=tuple(self.backend.feet)))
 
     def _next_segment(self, outcome: StepOutcome) -> StepOutcome:
@@ -334,10 +334,10 @@ class StepLoop:
             return replace(outcome, reached_goal=False, feet=tuple(self.backend.feet),
                            extras=extras)
         self.log('info', f'segment {follower.segment} of the route: turned in {steps} steps')
-        goal, deadlock, more = self.backend._goal_and_deadlock()
+        goal, deadlock, more = self.backend.goal_and_deadlock()
         # The outcome now describes the stance after the turn: its margin is the smaller of
         # the step's (when physics measured one) and the turned stance's static margin.
-        margin = self.backend._static_margin()
+        margin = self.backend.static_margin()
         if math.isfinite(outcome.margin):
             margin = min(margin, outcome.margin)
         return replace(outcome, reached_goal=goal, deadlock=deadlock, margin=margin,
@@ -420,7 +420,7 @@ class StepLoop:
             return
         verdict = self.backend.check(decision)
         if not verdict.ok:
-            self._report(self.backend._refused(decision, verdict).to_step_outcome())
+            self._report(self.backend.refused(decision, verdict).to_step_outcome())
             return
         trajectory = self._plan_trajectory(decision)
         self._out.append(trajectory)
@@ -474,7 +474,7 @@ class StepLoop:
         if not math.isfinite(margin):
             # Physics reports -inf when fewer than three feet touch; the wire carries finite
             # numbers only: say it with the static margin of the feet (at most 0) and a note.
-            margin = min(backend._static_margin(), 0.0)
+            margin = min(backend.static_margin(), 0.0)
             extras['margin_note'] = 'fewer than three feet in contact'
         answered = outcome.stamp_ns if not outcome.reason.startswith('reset') else self.stamp_ns
         self._out.append(StanceReport(
