@@ -39,12 +39,12 @@ def _one_error_line(stderr):
 
 
 def _evaluate():
-    from hexapod_learner.evaluate import main
+    from hexapod_learner.tools.evaluate import main
     return main
 
 
 def _train():
-    from hexapod_learner.train import main
+    from hexapod_learner.tools.train import main
     return main
 
 

@@ -28,11 +28,11 @@ setup(
     entry_points={
         'console_scripts': [
             'learner_node = hexapod_learner.learner_node:main',
-            'hexapod_train = hexapod_learner.train:main',
-            'hexapod_evaluate = hexapod_learner.evaluate:main',
-            'hexapod_bench = hexapod_learner.bench:main',
-            'hexapod_safety_audit = hexapod_learner.safety_audit:main',
-            'hexapod_eval_suite = hexapod_learner.suite:main',
+            'hexapod_train = hexapod_learner.tools.train:main',
+            'hexapod_evaluate = hexapod_learner.tools.evaluate:main',
+            'hexapod_bench = hexapod_learner.tools.bench:main',
+            'hexapod_safety_audit = hexapod_learner.tools.safety_audit:main',
+            'hexapod_eval_suite = hexapod_learner.tools.suite:main',
         ],
     },
 )

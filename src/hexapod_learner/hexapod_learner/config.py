@@ -17,13 +17,13 @@ from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
 from typing import Any, Mapping
 
-from .baselines import RandomConfig, TripodConfig
-from .composed import ComposedConfig
-from .heuristic import HeuristicConfig
-from .oracle import OracleConfig
-from .qlearning import QLearningConfig
-from .stochastic import StochasticConfig
-from .tmap import TMapConfig
+from .policies.baselines import RandomConfig, TripodConfig
+from .policies.composed import ComposedConfig
+from .policies.heuristic import HeuristicConfig
+from .policies.oracle import OracleConfig
+from .policies.qlearning import QLearningConfig
+from .policies.stochastic import StochasticConfig
+from .policies.tmap import TMapConfig
 
 #: Sections of :class:`LearnerConfig`, by name.
 SECTIONS = ('heuristic', 'tmap', 'qlearning', 'stochastic', 'composed', 'oracle', 'tripod',

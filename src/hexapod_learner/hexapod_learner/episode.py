@@ -255,7 +255,7 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
 
 def heuristic_steps(terrain: Any, *, max_steps: int = 400) -> int | None:
     """Return the steps a heuristic-only walk of a terrain's model takes to the goal (None: never)."""  # noqa: E501 (one-line summary; shortening would reword it)
-    from .heuristic import HeuristicPolicy
+    from .policies.heuristic import HeuristicPolicy
 
     model = WalkingModel(terrain)
     episode = run_episode(model, HeuristicPolicy(), max_steps=max_steps, record=False,

@@ -10,16 +10,16 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Any, Mapping
 
-from .baselines import RandomPolicy, TripodPolicy
-from .composed import ComposedPolicy
 from .config import LearnerConfig
-from .heuristic import HeuristicPolicy
-from .oracle import OraclePolicy
+from .policies.baselines import RandomPolicy, TripodPolicy
+from .policies.composed import ComposedPolicy
+from .policies.heuristic import HeuristicPolicy
+from .policies.oracle import OraclePolicy
+from .policies.qlearning import QLearningPolicy
+from .policies.stochastic import StochasticQPolicy
+from .policies.tmap import TMapPolicy
 from .policy import Policy, restore_learning, ScheduledPolicy, TablePolicy
-from .qlearning import QLearningPolicy
-from .stochastic import StochasticQPolicy
 from .tables import TableFile
-from .tmap import TMapPolicy
 
 #: Canonical policy names.
 POLICY_NAMES = ('heuristic', 'tmap', 'qlearning', 'stochastic', 'composed', 'tripod', 'random',

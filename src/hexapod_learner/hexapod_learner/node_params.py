@@ -14,7 +14,7 @@ from hexapod_msgs_py.node_tools import Param
 from hexapod_planner.model_params import MODEL_PARAMS
 from .config import LearnerConfig
 from .factory import ALIASES, POLICY_NAMES
-from .qlearning import Q_INIT_MODES
+from .policies.qlearning import Q_INIT_MODES
 
 #: Largest seed a ROS integer parameter passes to numpy; -1 = from the operating system.
 _SEED = {'minimum': -1, 'maximum': 2 ** 31 - 1}

@@ -41,8 +41,12 @@ def test_run_time_parameter_change_keeps_the_table():
 
 
 def test_every_core_module_imports_without_rclpy():
-    modules = sorted(p.stem for p in (PACKAGE / 'hexapod_learner').glob('*.py')
-                     if p.stem != '__init__' and 'node' not in p.stem)
+    source = PACKAGE / 'hexapod_learner'
+    # Every module of the package and its sub-packages but the node (the one rclpy user).
+    modules = sorted('.'.join(path.relative_to(source).with_suffix('').parts)
+                     for path in source.rglob('*.py')
+                     if path.stem not in ('__init__', 'learner_node'))
+    assert {'config', 'node_params', 'policies.oracle', 'tools.suite'} <= set(modules)
     code = ('import sys; sys.modules["rclpy"] = None\n'
             'import importlib\n'
             f'for name in {modules!r}:\n'

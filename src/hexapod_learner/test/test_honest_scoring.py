@@ -2,18 +2,18 @@
 
 import pytest
 
-from hexapod_learner.composed import summed_area_profile, TerrainComplexity
 from hexapod_learner.episode import run_episode
-from hexapod_learner.evaluate import apply_table
 from hexapod_learner.factory import make_policy, save_policy_tables
 from hexapod_learner.formulation import make_model, RichKeyModel
-from hexapod_learner.heuristic import HeuristicPolicy
-from hexapod_learner.oracle import best_distance, OracleConfig, OraclePolicy
+from hexapod_learner.policies.composed import summed_area_profile, TerrainComplexity
+from hexapod_learner.policies.heuristic import HeuristicPolicy
+from hexapod_learner.policies.oracle import best_distance, OracleConfig, OraclePolicy
+from hexapod_learner.policies.qlearning import (initial_value, move_value, QLearningConfig,
+                                                QLearningPolicy)
+from hexapod_learner.policies.stochastic import StochasticConfig, StochasticQPolicy
 from hexapod_learner.policy import cache_for, clear_caches
-from hexapod_learner.qlearning import (initial_value, move_value, QLearningConfig,
-                                       QLearningPolicy)
-from hexapod_learner.stochastic import StochasticConfig, StochasticQPolicy
 from hexapod_learner.tables import load_tables
+from hexapod_learner.tools.evaluate import apply_table
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_terrain.complexity import terrain_complexity
 from learner_terrains import flat, model_of, random_minefield, with_mines

@@ -1,8 +1,8 @@
 """Alg. 3 learns faster than Alg. 2 on a fixed seed, and Alg. 2 improves as it cools."""
 
-from hexapod_learner.qlearning import QLearningConfig, QLearningPolicy
-from hexapod_learner.stochastic import StochasticConfig, StochasticQPolicy
-from hexapod_learner.train import first_pass_reaching, train
+from hexapod_learner.policies.qlearning import QLearningConfig, QLearningPolicy
+from hexapod_learner.policies.stochastic import StochasticConfig, StochasticQPolicy
+from hexapod_learner.tools.train import first_pass_reaching, train
 from learner_terrains import model_of, random_minefield
 
 

@@ -5,8 +5,8 @@ import itertools
 import pytest
 
 from hexapod_learner.episode import run_episode
-from hexapod_learner.heuristic import HeuristicPolicy
-from hexapod_learner.oracle import best_distance, OracleConfig, OraclePolicy
+from hexapod_learner.policies.heuristic import HeuristicPolicy
+from hexapod_learner.policies.oracle import best_distance, OracleConfig, OraclePolicy
 from hexapod_learner.policy import cache_for
 from learner_terrains import flat, model_of, random_minefield
 

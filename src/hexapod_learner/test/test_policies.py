@@ -4,11 +4,12 @@ import json
 
 import pytest
 
-from hexapod_learner.baselines import RandomConfig, RandomPolicy, TripodConfig, TripodPolicy
-from hexapod_learner.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
 from hexapod_learner.episode import run_episode
 from hexapod_learner.factory import canonical_name, make_policy, POLICY_NAMES
-from hexapod_learner.heuristic import HeuristicPolicy
+from hexapod_learner.policies.baselines import (RandomConfig, RandomPolicy, TripodConfig,
+                                                TripodPolicy)
+from hexapod_learner.policies.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
+from hexapod_learner.policies.heuristic import HeuristicPolicy
 from hexapod_learner.policy import Decision, Policy
 from hexapod_msgs_py.domain import METHODS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B

@@ -48,7 +48,7 @@ def test_the_q_table_carries_over_between_segments(field):
 @pytest.mark.slow
 def test_evaluate_reports_no_route_and_routes():
     result = subprocess.run(
-        [sys.executable, '-m', 'hexapod_learner.evaluate', '--policies', 'heuristic',
+        [sys.executable, '-m', 'hexapod_learner.tools.evaluate', '--policies', 'heuristic',
          '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
          '--max-steps', '400', '--json', '-'],
         capture_output=True, text=True, timeout=120)
@@ -63,7 +63,7 @@ def test_evaluate_reports_no_route_and_routes():
 def test_complexity_looks_ahead_along_the_route():
     import math
 
-    from hexapod_learner.composed import TerrainComplexity
+    from hexapod_learner.policies.composed import TerrainComplexity
     from hexapod_planner.route import Route, segment_model, Segment
     from hexapod_terrain.grid import CellClass, mark_disc, Pose2D
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from hexapod_learner import safety_audit
-from hexapod_learner.safety_audit import AuditResult, MetricCheck, support_margin, WalkSpec
+from hexapod_learner.tools import safety_audit
+from hexapod_learner.tools.safety_audit import AuditResult, MetricCheck, support_margin, WalkSpec
 from hexapod_planner import footholds
 from hexapod_planner.geometry import Geometry
 from hexapod_terrain import clearance

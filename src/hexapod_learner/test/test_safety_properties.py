@@ -4,7 +4,7 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 
 from hexapod_learner.episode import run_episode
 from hexapod_learner.factory import make_policy
-from hexapod_learner.oracle import OracleConfig, OraclePolicy
+from hexapod_learner.policies.oracle import OracleConfig, OraclePolicy
 from hexapod_learner.policy import cache_for
 from learner_terrains import standing_minefield
 

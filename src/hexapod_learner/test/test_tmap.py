@@ -1,10 +1,10 @@
 """The T-map (Alg. 1): a miss asks the heuristic and stores, a hit uses the stored action."""
 
 from hexapod_learner.episode import run_episode
-from hexapod_learner.heuristic import HeuristicPolicy
+from hexapod_learner.policies.heuristic import HeuristicPolicy
+from hexapod_learner.policies.tmap import TMapConfig, TMapPolicy
 from hexapod_learner.policy import cache_for
 from hexapod_learner.tables import CountTable
-from hexapod_learner.tmap import TMapConfig, TMapPolicy
 from learner_terrains import flat, model_of, random_minefield
 
 

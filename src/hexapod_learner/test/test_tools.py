@@ -20,7 +20,7 @@ def run(*args, timeout=120):
 @pytest.mark.parametrize('method', ['q3', 'q', 'tmap'])
 def test_train_writes_table_csv_and_curve(tmp_path, method):
     out = tmp_path / 'out'
-    result = run('hexapod_learner.train', '--method', method, '--passes', '4', '--terrain',
+    result = run('hexapod_learner.tools.train', '--method', method, '--passes', '4', '--terrain',
                  TERRAIN, '--seed', '1', '--out', str(out), '--set', 'stochastic.depth=3')
     files = sorted(p.name for p in out.iterdir())
     assert len(files) == 3 and any(f.endswith('.table') for f in files)
@@ -30,14 +30,14 @@ def test_train_writes_table_csv_and_curve(tmp_path, method):
     assert png.startswith(b'\x89PNG')
     assert 'first pass at >= 95%' in result.stdout
     # Resume from the table just written.
-    run('hexapod_learner.train', '--method', method, '--passes', '1', '--terrain', TERRAIN,
+    run('hexapod_learner.tools.train', '--method', method, '--passes', '1', '--terrain', TERRAIN,
         '--seed', '1', '--out', str(out), '--resume', '--quiet', '--no-oracle')
 
 
 def test_train_refuses_a_foreign_table(tmp_path):
     bad = tmp_path / 'bad.table'
     bad.write_text('hello\n')
-    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.train', '--passes', '1',
+    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.train', '--passes', '1',
                              '--terrain', TERRAIN, '--table', str(bad), '--resume', '--quiet',
                              '--out', str(tmp_path)], capture_output=True, text=True,
                             timeout=120)
@@ -49,9 +49,9 @@ def test_evaluate_prints_json_and_log(tmp_path):
     out = tmp_path / 'results.json'
     log = tmp_path / 'steps.jsonl'
     table = tmp_path / 'q3.table'
-    run('hexapod_learner.train', '--passes', '2', '--terrain', TERRAIN, '--out', str(tmp_path),
-        '--table', str(table), '--quiet', '--set', 'stochastic.depth=2')
-    result = run('hexapod_learner.evaluate', '--policies',
+    run('hexapod_learner.tools.train', '--passes', '2', '--terrain', TERRAIN,
+        '--out', str(tmp_path), '--table', str(table), '--quiet', '--set', 'stochastic.depth=2')
+    result = run('hexapod_learner.tools.evaluate', '--policies',
                  'heuristic,tmap,q,composed,tripod,random,oracle', '--terrain', TERRAIN,
                  '--terrain', 'flat:length=2', '--json', str(out), '--log', str(log),
                  '--table', str(table), '--max-steps', '30', '--cycles',
@@ -71,13 +71,13 @@ def test_evaluate_prints_json_and_log(tmp_path):
 
 
 def test_evaluate_refuses_an_unknown_policy():
-    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.evaluate', '--policies',
+    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.evaluate', '--policies',
                              'sarsa'], capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and 'unknown policy' in result.stderr
 
 
 def test_bench_prints_figures():
-    result = run('hexapod_learner.bench', '--terrain', 'flat:length=2', '--states', '30',
+    result = run('hexapod_learner.tools.bench', '--terrain', 'flat:length=2', '--states', '30',
                  '--repeats', '1', '--passes', '2')
     assert 'T-map hit' in result.stdout and 'transitions' in result.stdout
 
@@ -89,7 +89,7 @@ def test_train_family_takes_terrain_files(tmp_path):
         run('hexapod_terrain.tools.terrain_gen', TERRAIN, '--seed', str(seed), '-o', str(path))
         files += ['--family', str(path)]
     out = tmp_path / 'out'
-    run('hexapod_learner.train', '--method', 'tmap', '--passes', '4', *files, '--out',
+    run('hexapod_learner.tools.train', '--method', 'tmap', '--passes', '4', *files, '--out',
         str(out), '--quiet')
     rows = list(csv.DictReader(open(out / 'tmap_passes.csv')))
     assert [row['terrain'] for row in rows[:2]] != [rows[0]['terrain']] * 2  # both terrains
@@ -98,8 +98,9 @@ def test_train_family_takes_terrain_files(tmp_path):
 
 def test_eval_suite_writes_json_markdown_and_picture(tmp_path):
     out = tmp_path / 'suite'
-    result = run('hexapod_learner.suite', '--families', 'flat:length=2', '--train-seeds', '1',
-                 '--basic-test-seeds', '5', '--learners', 'tmap,q3', '--modes', 'frozen,fresh',
+    result = run('hexapod_learner.tools.suite', '--families', 'flat:length=2',
+                 '--train-seeds', '1', '--basic-test-seeds', '5', '--learners', 'tmap,q3',
+                 '--modes', 'frozen,fresh',
                  '--formulations', 'source,rich', '--timing-map', '', '--quiet',
                  '--cycle-policies', 'heuristic,q3', '--set', 'stochastic.depth=2',
                  '--set', 'oracle.horizon=3', '--horizon', '3', '--out', str(out))
@@ -116,13 +117,14 @@ def test_eval_suite_writes_json_markdown_and_picture(tmp_path):
     assert '| flat:length=2 | source | tmap | frozen |' in result.stdout
     assert (out / 'suite.png').read_bytes().startswith(b'\x89PNG')
     combined = tmp_path / 'combined'
-    run('hexapod_learner.suite', '--combine', str(out / 'suite.json'), '--out', str(combined))
+    run('hexapod_learner.tools.suite', '--combine', str(out / 'suite.json'),
+        '--out', str(combined))
     assert json.loads((combined / 'suite.json').read_text())['summary'] == lines
 
 
 def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
     out = tmp_path / 'headroom'
-    result = run('hexapod_learner.suite', '--headroom', '--families', 'flat:length=2',
+    result = run('hexapod_learner.tools.suite', '--headroom', '--families', 'flat:length=2',
                  '--test-seeds', '50', '--formulations', 'source,free', '--horizon', '3',
                  '--beam', '50', '--headroom-cycles', '2', '--quiet', '--out', str(out))
     rows = json.loads((out / 'headroom.json').read_text())
@@ -134,7 +136,7 @@ def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
         assert row['source_exact']
     assert '| flat:length=2 | 2 |' in result.stdout
     suite = tmp_path / 'free'
-    run('hexapod_learner.suite', '--families', 'flat:length=2', '--train-seeds', '1',
+    run('hexapod_learner.tools.suite', '--families', 'flat:length=2', '--train-seeds', '1',
         '--basic-test-seeds', '5', '--learners', 'composed', '--modes', 'fresh',
         '--formulations', 'free', '--timing-map', '', '--quiet', '--cycle-policies', '',
         '--set', 'oracle.horizon=3', '--horizon', '3', '--out', str(suite))
@@ -144,7 +146,7 @@ def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
 
 
 def test_eval_suite_curve_retrains_one_curve_and_keeps_the_others(tmp_path, monkeypatch):
-    from hexapod_learner import suite
+    from hexapod_learner.tools import suite
 
     monkeypatch.setattr(suite, 'CURVES', (
         ('alg3_flat', 'stochastic', 'flat:length=2', 0, 2, 'suite'),

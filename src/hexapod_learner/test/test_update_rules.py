@@ -5,12 +5,12 @@ import math
 import pytest
 
 from hexapod_learner.episode import run_episode
-from hexapod_learner.heuristic import HeuristicPolicy
+from hexapod_learner.policies.heuristic import HeuristicPolicy
+from hexapod_learner.policies.qlearning import (boltzmann_probabilities, learning_rate, q_target,
+                                                QLearningConfig, QLearningPolicy, temperature)
+from hexapod_learner.policies.stochastic import (exploration_rate, StochasticConfig,
+                                                 StochasticQPolicy)
 from hexapod_learner.policy import cache_for
-from hexapod_learner.qlearning import (boltzmann_probabilities, learning_rate, q_target,
-                                       QLearningConfig, QLearningPolicy, temperature)
-from hexapod_learner.stochastic import (exploration_rate, StochasticConfig,
-                                        StochasticQPolicy)
 from hexapod_learner.tables import QTable
 from hexapod_planner.actions import TRIPOD_A
 from learner_terrains import flat, model_of, walled

@@ -428,7 +428,7 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     the Q-table has seen the complex stretches too.
     """
     from hexapod_learner.factory import make_policy, save_policy_tables
-    from hexapod_learner.train import plot_learning_curve, train, write_csv
+    from hexapod_learner.tools.train import plot_learning_curve, train, write_csv
     from hexapod_planner.model import WalkingModel
     from hexapod_terrain.grid import Pose2D, TerrainError
 
@@ -503,7 +503,7 @@ def _heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None) -> in
     from hexapod_learner.episode import heuristic_steps
     try:
         if route is not None and len(route.segments) > 1:
-            from hexapod_learner.heuristic import HeuristicPolicy
+            from hexapod_learner.policies.heuristic import HeuristicPolicy
             from hexapod_learner.route_episode import run_route_episode
             walked = run_route_episode(route, HeuristicPolicy(), terrain=terrain,
                                        max_steps=max_steps)

@@ -15,8 +15,8 @@ from typing import Collection
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .heuristic import HeuristicPolicy
-from .policy import cache_for, Decision
-from .tables import CountTable
+from ..policy import cache_for, Decision
+from ..tables import CountTable
 
 
 @dataclass

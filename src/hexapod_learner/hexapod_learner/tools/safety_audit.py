@@ -47,9 +47,9 @@ from hexapod_planner.model import Transition, WalkingModel, WalkState
 from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate, generator_parameters, GENERATORS
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
-from .episode import run_episode
-from .factory import canonical_name, LEARNERS, make_policy
-from .oracle import OracleConfig, OraclePolicy
+from ..episode import run_episode
+from ..factory import canonical_name, LEARNERS, make_policy
+from ..policies.oracle import OracleConfig, OraclePolicy
 
 #: Policies walked, canonical names (the oracle with a short horizon, to stay cheap).
 AUDIT_POLICIES = ('heuristic', 'tmap', 'qlearning', 'stochastic', 'composed', 'random',

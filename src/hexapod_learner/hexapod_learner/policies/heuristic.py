@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .policy import best_by_heuristic, cache_for, deadlock_decision, Decision
+from ..policy import best_by_heuristic, cache_for, deadlock_decision, Decision
 
 
 @dataclass

@@ -44,8 +44,8 @@ import random
 from typing import Any, Sequence
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .policy import actual_reward, cache_for, deadlock_decision, Decision
-from .tables import QTable
+from ..policy import actual_reward, cache_for, deadlock_decision, Decision
+from ..tables import QTable
 
 
 @dataclass

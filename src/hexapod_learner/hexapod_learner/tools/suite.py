@@ -49,14 +49,14 @@ from typing import Any, Sequence
 from hexapod_msgs_py.arguments import positive_int
 from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate
-from .config import LearnerConfig
-from .episode import run_episode
 from .evaluate import _clean, cycle_ratios, OracleCache, parse_seeds
-from .factory import canonical_name, make_policy
-from .formulation import FORMULATIONS, make_model
-from .policy import clear_caches
 from .progress import ProgressBar
 from .train import parse_overrides
+from ..config import LearnerConfig
+from ..episode import run_episode
+from ..factory import canonical_name, make_policy
+from ..formulation import FORMULATIONS, make_model
+from ..policy import clear_caches
 
 #: The families of the suite: the complex ones (where the heuristic is myopic) first.
 COMPLEX_FAMILIES = ('ditches', 'clusters')
@@ -274,7 +274,7 @@ def headroom(families: Sequence[str], formulations: Sequence[str], seeds: Sequen
     and with at most ``beam`` stances per level for the free formulation's (whose levels
     would hold hundreds of thousands), so the latter is a lower bound of its limit.
     """
-    from .oracle import best_distance, capped_advance, OracleConfig
+    from ..policies.oracle import best_distance, capped_advance, OracleConfig
 
     exact = OracleConfig().max_states
     found = []

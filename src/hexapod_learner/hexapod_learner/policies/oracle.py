@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .episode import distance_to_goal
-from .policy import cache_for, deadlock_decision, Decision
+from ..episode import distance_to_goal
+from ..policy import cache_for, deadlock_decision, Decision
 
 
 @dataclass

@@ -19,13 +19,13 @@ import time
 from typing import Any, Callable, Sequence
 
 from hexapod_planner.model import WalkingModel, WalkState
-from .episode import run_episode
-from .heuristic import HeuristicPolicy
-from .policy import cache_for
-from .qlearning import greedy_move, QLearningConfig, QLearningPolicy
-from .stochastic import StochasticConfig, StochasticQPolicy
-from .tables import bytes_per_entry
-from .tmap import TMapPolicy
+from ..episode import run_episode
+from ..policies.heuristic import HeuristicPolicy
+from ..policies.qlearning import greedy_move, QLearningConfig, QLearningPolicy
+from ..policies.stochastic import StochasticConfig, StochasticQPolicy
+from ..policies.tmap import TMapPolicy
+from ..policy import cache_for
+from ..tables import bytes_per_entry
 
 
 def timed(function: Callable[[], Any], *, repeats: int = 5) -> float:

@@ -17,7 +17,7 @@ import random
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from hexapod_planner.tripod import cyclic_tripod_step
-from .policy import cache_for, deadlock_decision, Decision
+from ..policy import cache_for, deadlock_decision, Decision
 
 
 @dataclass

@@ -39,14 +39,14 @@ from typing import Any, Sequence, TextIO
 from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_terrain.walk_bounds import check_walk
-from .config import LearnerConfig, load_learner_config
-from .episode import Episode, run_episode
-from .factory import canonical_name, LEARNERS, make_policy
-from .formulation import FORMULATIONS, make_model
-from .oracle import best_distance, capped_advance
-from .policy import clear_caches, restore_learning
-from .tables import load_tables, TableFile
 from .train import parse_overrides
+from ..config import LearnerConfig, load_learner_config
+from ..episode import Episode, run_episode
+from ..factory import canonical_name, LEARNERS, make_policy
+from ..formulation import FORMULATIONS, make_model
+from ..policies.oracle import best_distance, capped_advance
+from ..policy import clear_caches, restore_learning
+from ..tables import load_tables, TableFile
 
 DEFAULT_POLICIES = 'heuristic,tmap,q,composed,tripod,random,oracle'
 
@@ -128,7 +128,7 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
                           log: TextIO | None = None,
                           model_class: type = WalkingModel) -> dict[str, Any]:
     """Walk one policy along a route on one terrain and return its result row."""
-    from .route_episode import run_route_episode
+    from ..route_episode import run_route_episode
 
     key = canonical_name(name)
     policy = make_policy(key, config, seed=seed, learning=learn if key in LEARNERS else None)
@@ -212,7 +212,7 @@ def no_route_row(name: str, terrain_name: str, reason: str) -> dict[str, Any]:
 
 def _copied(table_file: TableFile) -> dict[str, Any]:
     """Return fresh copies of a loaded file's tables (each policy learns on its own copy)."""
-    from .tables import decode_tables, encode_tables
+    from ..tables import decode_tables, encode_tables
 
     data = encode_tables(table_file.tables, discretisation=table_file.discretisation,
                          actions=table_file.actions)

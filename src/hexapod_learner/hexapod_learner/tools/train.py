@@ -30,13 +30,13 @@ from typing import Callable, Sequence
 from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.walk_bounds import check_walk
-from .config import LearnerConfig, load_learner_config
-from .episode import run_episode
-from .factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
-from .oracle import best_distance
-from .policy import Policy, policy_tables
 from .progress import ProgressBar
-from .tables import check_table_file, TableError
+from ..config import LearnerConfig, load_learner_config
+from ..episode import run_episode
+from ..factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
+from ..policies.oracle import best_distance
+from ..policy import Policy, policy_tables
+from ..tables import check_table_file, TableError
 
 TRAINABLE = ('qlearning', 'stochastic', 'tmap')
 
@@ -93,7 +93,7 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
             oracles[id(model)] = best_distance(model, model.initial_state(),
                                                horizon=horizon).distance
         if id(model) not in heuristics:
-            from .heuristic import HeuristicPolicy
+            from ..policies.heuristic import HeuristicPolicy
 
             heuristics[id(model)] = run_episode(
                 model, HeuristicPolicy(), max_steps=horizon, record=False,

@@ -6,7 +6,7 @@ Each starts with one of the moves not yet explored at this stance, picked epsilo
 ``explorations`` at least the number of moves every move is explored once (epsilon then
 plays no part in the first step).  From the stance that move reaches, an exploration goes on
 for ``depth - 1`` more epsilon-greedy steps on the model (default: to the end of a K = 11
-step cycle), and then applies the Q-learning update of :mod:`hexapod_learner.qlearning` to
+step cycle), and then applies the Q-learning update of :mod:`.qlearning` to
 each of its steps, from the last back to the first, so that what the end of the exploration
 found reaches the first step at once.  Then the greedy move (largest ``Q`` after the
 updates, ties by the exact heuristic's order) is executed.  The exploration rate follows
@@ -35,9 +35,9 @@ from dataclasses import dataclass
 import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .policy import actual_reward, cache_for, deadlock_decision, Decision
 from .qlearning import check_q_config, greedy_move, move_value, QTablePolicy
-from .tables import QTable
+from ..policy import actual_reward, cache_for, deadlock_decision, Decision
+from ..tables import QTable
 
 
 @dataclass
@@ -67,7 +67,7 @@ class StochasticConfig:
     #: Value of an entry never updated (0 = neutral: every reward is >= 0).
     q_init: float = 0.0
     #: How an entry never updated is valued: 'constant' (``q_init``) or 'heuristic' (its
-    #: move's one-step reward then a steady walk, see :mod:`hexapod_learner.qlearning`).
+    #: move's one-step reward then a steady walk, see :mod:`.qlearning`).
     q_init_mode: str = 'constant'
     #: The steady pace of ``q_init_mode='heuristic'``, metres per step.
     q_init_pace: float = 0.1

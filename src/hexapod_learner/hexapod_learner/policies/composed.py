@@ -17,10 +17,10 @@ from typing import Any, Callable
 import weakref
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .policy import Decision
 from .qlearning import Q_INIT_MODES, QLearningPolicy
 from .stochastic import StochasticQPolicy
 from .tmap import TMapPolicy
+from ..policy import Decision
 
 ComplexityFn = Callable[[WalkingModel, WalkState], float]
 
