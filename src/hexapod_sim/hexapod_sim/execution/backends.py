@@ -238,6 +238,16 @@ class Backend(abc.ABC):
                 mine |= cls == CellClass.MINE
         return cells, events, mine
 
+    def _placement_contacts(self, start_feet: np.ndarray
+                            ) -> tuple[tuple[tuple[Cell, ...], ...], tuple[str, ...], bool]:
+        """Return the cells each foot touched from ``start_feet`` to now, the events, mine."""
+        before, events_before, mine_before = self._cells_report(start_feet)
+        after, events_after, mine_after = self._cells_report(self._feet)
+        touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
+                        for b, a in zip(before, after))
+        events = tuple(dict.fromkeys(events_before + events_after))
+        return touched, events, mine_before or mine_after
+
     def __enter__(self) -> 'Backend':
         """Return the backend itself."""
         return self
@@ -310,11 +320,7 @@ class KinematicBackend(Backend):
         self._body = np.array([*(start_body[:2] + self.direction * advance),
                                self._feet[:, 2].mean() + self.geometry.standing_height])
         self.stance_index += 1
-        before, events_before, mine_before = self._cells_report(start_feet)
-        after, events_after, mine_after = self._cells_report(self._feet)
-        touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
-                        for b, a in zip(before, after))
-        events = tuple(dict.fromkeys(events_before + events_after))
+        touched, events, mine = self._placement_contacts(start_feet)
         goal, deadlock, extras = self.goal_and_deadlock()
         return SimOutcome(
             step=decision.step, stamp_ns=decision.stamp_ns, executed=True, reason='',
@@ -324,7 +330,7 @@ class KinematicBackend(Backend):
             body_position=self.body_position, body_rpy=self.body_rpy,
             body_displacement=tuple(float(v) for v in self._body - start_body),
             touched_cells=touched, forbidden_contact=bool(events),
-            mine_contact=mine_before or mine_after, contact_events=events,
+            mine_contact=mine, contact_events=events,
             foot_errors=(0.0,) * NUM_LEGS, reached_goal=goal, deadlock=deadlock,
             sim_time=0.0, wall_time=time.perf_counter() - started, backend=self.name,
             extras=extras)
@@ -346,11 +352,7 @@ class KinematicBackend(Backend):
                                self._feet[:, 2].mean() + self.geometry.standing_height])
         self._yaw = float(after.yaw)
         self.stance_index += 1
-        before, events_before, mine_before = self._cells_report(start_feet)
-        landed, events_after, mine_after = self._cells_report(self._feet)
-        touched = tuple(tuple(dict.fromkeys(c for c in (b, a) if c is not None))
-                        for b, a in zip(before, landed))
-        events = tuple(dict.fromkeys(events_before + events_after))
+        touched, events, mine = self._placement_contacts(start_feet)
         return SimOutcome(
             step=self.stance_index - 1, stamp_ns=0, executed=True, reason='',
             body_advance=float((self._body[:2] - start_body[:2]) @ self.direction),
@@ -358,7 +360,7 @@ class KinematicBackend(Backend):
             feet=self.feet, body_position=self.body_position, body_rpy=self.body_rpy,
             body_displacement=tuple(float(v) for v in self._body - start_body),
             touched_cells=touched, forbidden_contact=bool(events),
-            mine_contact=mine_before or mine_after, contact_events=events,
+            mine_contact=mine, contact_events=events,
             foot_errors=(0.0,) * NUM_LEGS, sim_time=0.0,
             wall_time=time.perf_counter() - started, backend=self.name,
             extras=_turn_extras(step, yaw0, self._yaw))
