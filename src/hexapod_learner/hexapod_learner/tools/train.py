@@ -162,8 +162,9 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
         ax.plot(passes, [r.distance for r in results], color='0.7', lw=0.8,
                 label='learning pass (exploring)')
         if any(math.isfinite(r.greedy_distance) for r in results):
+            # Above the oracle's line: a greedy walk that reaches the oracle stays visible.
             ax.plot(passes, [r.greedy_distance for r in results], color='tab:blue', lw=1.6,
-                    label='greedy walk after the pass')
+                    label='greedy walk after the pass', zorder=3)
         best = oracles.pop()
         ax.axhline(best, color='tab:red', ls='--', lw=1.2, label=f'oracle ({best:.2f} m)')
         ax.axhline(0.95 * best, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
@@ -176,7 +177,7 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
         ax.plot(passes, [r.distance / r.oracle_distance if r.oracle_distance else math.nan
                          for r in results], color='0.7', lw=0.8, label='learning pass')
         ax.plot(passes, [r.ratio for r in results], color='tab:blue', lw=1.6,
-                label='greedy walk after the pass')
+                label='greedy walk after the pass', zorder=3)
         ax.axhline(1.0, color='tab:red', ls='--', lw=1.2, label='oracle')
         ax.axhline(0.95, color='tab:red', ls=':', lw=0.8, label='95% of the oracle')
         ratios = [r.heuristic_distance / r.oracle_distance for r in results
@@ -192,7 +193,10 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
     else:
         ax.set_xlabel('passes')
     ax.set_title(title)
-    ax.set_ylim(bottom=0)
+    # Room above the highest line (the oracle's, or a walk that reaches it).
+    highest = max((float(y) for line in ax.get_lines() for y in line.get_ydata()
+                   if math.isfinite(y)), default=1.0)
+    ax.set_ylim(bottom=0, top=1.08 * highest if highest > 0 else None)
     ax.grid(alpha=0.3)
     ax.legend(loc='lower right', fontsize=8)
     fig.tight_layout()
