@@ -19,7 +19,8 @@ At the top, what the methods, the tools and the node share:
 * :mod:`.episode`: walks with per-step records; :mod:`.route_episode`: walks along a route;
   :mod:`.env`: the Gymnasium environment ``HexapodTerrain-v0`` (registered when
   :mod:`.env` is imported);
-* :mod:`.decision_loop`: the node's step loop without ROS; the node itself
-  (:mod:`.learner_node`, the only module that imports rclpy) and its parameters
+* :mod:`.learner_core`: the node's logic without ROS (parameters, model, services' answers),
+  over :mod:`.decision_loop` (its step loop) and :mod:`.table_store` (its table file); the
+  node itself (:mod:`.learner_node`, the only module that imports rclpy) and its parameters
   (:mod:`.node_params`).
 """

@@ -23,7 +23,7 @@ import time
 from typing import Any, Callable
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .policy import cache_for, Decision, Policy
+from .policy import cache_for, Decision, Policy, prepare_for
 
 Point3 = tuple[float, float, float]
 #: Executes a predicted step and returns the stance actually reached (default: the prediction).
@@ -162,9 +162,7 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
     state = start if start is not None else model.initial_state()
     if reset:
         policy.reset()
-    prepare = getattr(policy, 'prepare', None)
-    if prepare is not None:
-        prepare(model)
+    prepare_for(policy, model)
     summary = EpisodeSummary(policy=policy.name,
                              terrain=terrain_name or model.terrain.name, horizon=horizon)
     origin = model.distance(state.body)

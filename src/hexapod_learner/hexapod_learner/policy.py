@@ -75,6 +75,24 @@ class ScheduledPolicy(Protocol):
         """Restore the exploration schedule's counters."""
 
 
+@runtime_checkable
+class PreparedPolicy(Protocol):
+    """A policy (or part of one) that builds something once per terrain, when the terrain loads.
+
+    The composed controller's complexity profile is one: built in :meth:`prepare` rather than
+    inside the first decision, so that decision is not the slow one.
+    """
+
+    def prepare(self, model: WalkingModel) -> None:
+        """Build what deciding on ``model`` needs, now."""
+
+
+def prepare_for(policy: Any, model: WalkingModel) -> None:
+    """Let ``policy`` (or a part of one) prepare for ``model`` if it is a PreparedPolicy."""
+    if isinstance(policy, PreparedPolicy):
+        policy.prepare(model)
+
+
 def policy_tables(policy: Any) -> dict[str, Any]:
     """Return a policy's learned tables by name ({} for a policy that learns none)."""
     return dict(policy.tables) if isinstance(policy, TablePolicy) else {}

@@ -20,7 +20,7 @@ from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .qlearning import Q_INIT_MODES, QLearningPolicy
 from .stochastic import StochasticQPolicy
 from .tmap import TMapPolicy
-from ..policy import Decision
+from ..policy import Decision, prepare_for, ScheduledPolicy
 
 ComplexityFn = Callable[[WalkingModel, WalkState], float]
 
@@ -257,9 +257,7 @@ class ComposedPolicy:
 
     def prepare(self, model: WalkingModel) -> None:
         """Build the terrain's complexity profile now (the terrain has just loaded)."""
-        prepare = getattr(self.complexity, 'prepare', None)
-        if prepare is not None:
-            prepare(model)
+        prepare_for(self.complexity, model)
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Measure the complexity ahead and let the T-map or the learner decide."""
@@ -285,14 +283,12 @@ class ComposedPolicy:
 
     def schedule_state(self) -> dict[str, int]:
         """Return the learner's exploration clock (saved with the tables)."""
-        getter = getattr(self.learner, 'schedule_state', None)
-        return getter() if getter is not None else {}
+        return self.learner.schedule_state() if isinstance(self.learner, ScheduledPolicy) else {}
 
     def set_schedule_state(self, values: dict) -> None:
         """Restore the learner's exploration clock."""
-        setter = getattr(self.learner, 'set_schedule_state', None)
-        if setter is not None:
-            setter(values)
+        if isinstance(self.learner, ScheduledPolicy):
+            self.learner.set_schedule_state(values)
 
     @property
     def tables(self) -> dict[str, Any]:
