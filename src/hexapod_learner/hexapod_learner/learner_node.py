@@ -36,8 +36,7 @@ from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .decision_loop import DecisionLoop
 from .learner_core import LearnerCore, learning_reply, Reply
-# NODE_PARAMS is imported from here by hexapod_sim's launcher (its pretraining).
-from .node_params import NODE_PARAMS, PARAMS  # noqa: F401
+from .node_params import PARAMS
 
 
 class LearnerNode(Node):

@@ -393,7 +393,7 @@ def pretrain_config(params_file: Path) -> Any:
     import yaml
 
     from hexapod_learner.config import LearnerConfig
-    from hexapod_learner.learner_node import NODE_PARAMS
+    from hexapod_learner.node_params import NODE_PARAMS
 
     try:
         document = yaml.safe_load(params_file.read_text(encoding='utf-8'))
