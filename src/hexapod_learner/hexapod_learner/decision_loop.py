@@ -15,28 +15,22 @@ return.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
 
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.legs import index_to_action
+from hexapod_msgs_py.node_tools import LogFn, no_log
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
 from hexapod_planner.route import segment_from_extras, SegmentModels
 from hexapod_planner.stance_sync import StanceGate
 from .policy import best_by_heuristic, Decision
-
-#: ``log(level, text)`` with level one of 'debug', 'info', 'warning', 'error'.
-LogFn = Callable[[str, str], None]
-
-
-def _no_log(level: str, text: str) -> None:
-    """Drop a log line."""
 
 
 class DecisionLoop:
     """Decides gait steps for the stances of a walk and learns from the executed ones."""
 
     def __init__(self, policy: Any, *, learning: bool = True, auto_decide: bool = True,
-                 log: LogFn = _no_log) -> None:
+                 log: LogFn = no_log) -> None:
         """Bind a policy; nothing is decided until a model and a stance are in."""
         self.policy = policy
         self.learning = learning

@@ -18,40 +18,20 @@ No rclpy: the node passes its parameter values, the terrain it assembles and a
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Protocol
+from typing import Any, Mapping
 
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
-from hexapod_msgs_py.node_tools import startup_parameter
+from hexapod_msgs_py.node_tools import LogFn, no_log, startup_parameter
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.model_params import model_from_values, MODEL_KEYS
-from hexapod_terrain.grid import Terrain
+from hexapod_terrain.messages import TerrainSource
 from .config import LearnerConfig
-from .decision_loop import DecisionLoop, LogFn
+from .decision_loop import DecisionLoop
 from .factory import canonical_name, make_policy
 from .node_params import NODE_PARAMS
 from .policy import policy_tables, prepare_for, restore_learning, ScheduledPolicy
 from .table_store import check_table_path, TableStore
-
-
-def _no_log(level: str, text: str) -> None:
-    """Drop a log line."""
-
-
-class TerrainSource(Protocol):
-    """The terrain the node receives, as the core reads it (a TerrainAssembler)."""
-
-    @property
-    def terrain(self) -> Terrain | None:
-        """The current terrain."""
-
-    @property
-    def stamp_ns(self) -> int | None:
-        """Stamp of the newest complete terrain received (adopted or not)."""
-
-    @property
-    def new_walk(self) -> bool:
-        """Whether the current terrain began a new walk epoch."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +61,7 @@ class LearnerCore:
     """The learner's policy, model and table file, kept in step with parameters and terrain."""
 
     def __init__(self, values: Mapping[str, Any], terrain: TerrainSource, *,
-                 log: LogFn = _no_log) -> None:
+                 log: LogFn = no_log) -> None:
         """Build the policy from ``values`` and log where its tables come from."""
         self.values = dict(values)
         self.config = learner_config(self.values)

@@ -11,19 +11,13 @@ for.  A change of path is a new store.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
+from hexapod_msgs_py.node_tools import LogFn, no_log
 from hexapod_planner.model import WalkingModel
 from .factory import load_policy_tables, save_policy_tables
 from .policy import policy_tables, TablePolicy
 from .tables import check_table_file, TableError
-
-#: ``log(level, text)`` with level one of 'debug', 'info', 'warning', 'error'.
-LogFn = Callable[[str, str], None]
-
-
-def _no_log(level: str, text: str) -> None:
-    """Drop a log line."""
 
 
 def check_table_path(path: str, model: WalkingModel | None) -> None:
@@ -40,7 +34,7 @@ def table_entries(policy: Any) -> int:
 class TableStore:
     """One table file: where the tables come from and where they go."""
 
-    def __init__(self, path: str, *, log: LogFn = _no_log) -> None:
+    def __init__(self, path: str, *, log: LogFn = no_log) -> None:
         """Bind the path ('' = no file: nothing is loaded or saved)."""
         self.path = path
         self.log = log

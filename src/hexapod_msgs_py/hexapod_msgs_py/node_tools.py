@@ -139,6 +139,15 @@ def node_help(name: str, description: str, params: Sequence[Param]) -> str:
     return '\n'.join(lines)
 
 
+#: ``log(level, text)``, level one of 'debug', 'info', 'warning', 'error': how a core object
+#: (no rclpy) logs; its node passes a callable that ends in :func:`log_at`.
+LogFn = Callable[[str, str], None]
+
+
+def no_log(level: str, text: str) -> None:
+    """Drop a log line (the default ``log`` of a core object used without a node)."""
+
+
 def log_at(logger: Any, level: str, text: str) -> None:
     """Log ``text`` at ``level`` ('error', 'warning', 'info' or 'debug') on an rclpy logger.
 

@@ -20,7 +20,7 @@ cells but never clear one.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -114,6 +114,26 @@ def terrain_from_msgs(grid_msg: Any, elevation_msg: Any, markers_msg: Any, *,
     terrain.classes[~forbidden] = CellClass.SAFE
     terrain.classes[grid.cells < 0] = CellClass.UNKNOWN
     return terrain
+
+
+class TerrainSource(Protocol):
+    """The terrain a node receives, as its core object reads it (a :class:`TerrainAssembler`)."""
+
+    @property
+    def terrain(self) -> Terrain | None:
+        """The current terrain."""
+
+    @property
+    def stamp_ns(self) -> int | None:
+        """Stamp of the newest complete terrain received (adopted or not)."""
+
+    @property
+    def epoch_ns(self) -> int | None:
+        """The walk epoch of the current terrain."""
+
+    @property
+    def new_walk(self) -> bool:
+        """Whether the current terrain began a new walk epoch."""
 
 
 class TerrainAssembler:

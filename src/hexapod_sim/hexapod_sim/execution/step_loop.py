@@ -22,14 +22,16 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 import math
 from pathlib import Path
-from typing import Any, Callable, Mapping, Protocol, Sequence, Union
+from typing import Any, Callable, Mapping, Sequence, Union
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.domain import GaitDecision, LegState, Point3, StepOutcome
+from hexapod_msgs_py.node_tools import LogFn, no_log
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import Route, Segment
-from hexapod_terrain.grid import Pose2D, Terrain
+from hexapod_terrain.grid import Pose2D
+from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
 from .outcome import SimOutcome
@@ -37,34 +39,8 @@ from .route_follow import RouteFollower
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
 from ..config import SIM_KEYS, SimConfig
 
-#: ``log(level, text)`` with level one of 'debug', 'info', 'warning', 'error'.
-LogFn = Callable[[str, str], None]
 #: A route as it comes off the wire: (x, y, heading, length) per straight segment.
 RouteSegments = Sequence[tuple[float, float, float, float]]
-
-
-def _no_log(level: str, text: str) -> None:
-    """Drop a log line."""
-
-
-class TerrainSource(Protocol):
-    """The terrain the node receives, as the loop reads it (a TerrainAssembler)."""
-
-    @property
-    def terrain(self) -> Terrain | None:
-        """The current terrain."""
-
-    @property
-    def stamp_ns(self) -> int | None:
-        """Stamp of the newest complete terrain received (adopted or not)."""
-
-    @property
-    def epoch_ns(self) -> int | None:
-        """The walk epoch of the current terrain."""
-
-    @property
-    def new_walk(self) -> bool:
-        """Whether the current terrain began a new walk epoch."""
 
 
 @dataclass(frozen=True)
@@ -117,7 +93,7 @@ class StepLoop:
     """Executes decisions that answer its current stance and reports what happened."""
 
     def __init__(self, values: Mapping[str, Any], terrain: TerrainSource, *,
-                 clock_ns: Callable[[], int], log: LogFn = _no_log) -> None:
+                 clock_ns: Callable[[], int], log: LogFn = no_log) -> None:
         """Take the parameter values; nothing is built until :meth:`on_terrain`."""
         self.values = dict(values)
         self.source = terrain
