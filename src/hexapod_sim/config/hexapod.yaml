@@ -48,15 +48,17 @@ learner_node:
       learning: true
       seed: -1
     stochastic:              # Alg. 3: Q-learning with stochastic model explorations
-      alpha0: 0.5
+      # The held-out suite's Alg. 3 settings (issue 10, chosen on validation seeds); the
+      # source's are alpha0 0.5, backups 1, epsilon0 0.5, switch_margin 0.
+      alpha0: 1.0            # a0: the model is deterministic, so an update replaces the old value
       n0: 20.0
       gamma: 0.9
       explorations: 17       # model explorations per stance (17 = every move of the default geometry)
       depth: 11              # steps of each exploration on the model (1 = one-step explorations)
-      backups: 1             # backward update passes over a stance's explorations (1: the source)
-      epsilon0: 0.5          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r))
+      backups: 2             # backward update passes over a stance's explorations (1: the source)
+      epsilon0: 0.0          # e0: initial exploration rate; e = e0 n0 / (n0 + n(p, r)) (0: greedy after the first move)
       epsilon_n0: 20.0       # n0 of the exploration rate
-      switch_margin: 0.0     # leave the heuristic's move only for a Q larger by this much (0: greedy)
+      switch_margin: 0.03    # leave the heuristic's move only for a Q larger by this much (0: greedy)
       q_init: 0.0
       q_init_mode: heuristic
       learning: true
