@@ -414,7 +414,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         document = {'horizon': args.horizon, 'max_steps': args.max_steps,
                     'learn': not args.no_learn, 'tables': args.table, 'results': rows,
                     'summary': summary}
-        text = json.dumps(_clean(document), indent=1)
+        text = json.dumps(json_ready(document), indent=1)
         if str(args.json) == '-':
             print(text)
         else:
@@ -427,14 +427,14 @@ def _number(value: float | None) -> str:
     return '-' if value is None else f'{value:.3f}'
 
 
-def _clean(value: Any) -> Any:
+def json_ready(value: Any) -> Any:
     """Return a JSON-friendly copy: NaN and infinities as None, tuples as lists."""
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
+        return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
+        return [json_ready(v) for v in value]
     return value
 
 

@@ -49,7 +49,7 @@ from typing import Any, Sequence
 from hexapod_msgs_py.arguments import positive_int
 from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate
-from .evaluate import _clean, cycle_ratios, OracleCache, parse_seeds
+from .evaluate import cycle_ratios, json_ready, OracleCache, parse_seeds
 from .progress import ProgressBar
 from .train import parse_overrides
 from ..config import LearnerConfig
@@ -259,7 +259,7 @@ def curves(out: Path, *, horizon: int, quiet: bool,
         fresh = {entry['curve']: entry for entry in found}
         kept = json.loads((out / 'curves.json').read_text())
         written = [fresh.pop(entry['curve'], entry) for entry in kept] + list(fresh.values())
-    write_text_atomic(out / 'curves.json', json.dumps(_clean(written), indent=1) + '\n')
+    write_text_atomic(out / 'curves.json', json.dumps(json_ready(written), indent=1) + '\n')
     return found
 
 
@@ -482,7 +482,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = headroom(families, formulations, test_seeds, horizon=args.horizon,
                         beam=args.beam, cycles=args.headroom_cycles, bar=bar)
         bar.close()
-        write_text_atomic(out / 'headroom.json', json.dumps(_clean(rows), indent=1) + '\n')
+        write_text_atomic(out / 'headroom.json', json.dumps(json_ready(rows), indent=1) + '\n')
         text = headroom_markdown(rows, formulations)
         write_text_atomic(out / 'headroom.md', text)
         print(text)
@@ -513,7 +513,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                epochs=args.epochs, horizon=args.horizon,
                                max_steps=args.max_steps, cycles=cycles,
                                rh_cache=rh_cache, bar=bar)
-            write_text_atomic(cache_path, json.dumps(_clean(rh_cache)))
+            write_text_atomic(cache_path, json.dumps(json_ready(rh_cache)))
     bar.close()
     times = (timing(config, ('heuristic', 'tmap', 'composed', 'stochastic', 'qlearning'),
                     spec=args.timing_map, seed=7, max_steps=args.max_steps)
@@ -530,7 +530,7 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], times: list[dict[str, A
     """Write suite.json, suite.md and suite.png and print the Markdown."""
     lines = summarise(rows)
     document = {**facts, 'summary': lines, 'timing': times, 'rows': rows}
-    write_text_atomic(out / 'suite.json', json.dumps(_clean(document), indent=1) + '\n')
+    write_text_atomic(out / 'suite.json', json.dumps(json_ready(document), indent=1) + '\n')
     text = markdown(lines, times)
     write_text_atomic(out / 'suite.md', text)
     plot(out / 'suite.png', lines)
