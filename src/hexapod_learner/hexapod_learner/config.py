@@ -137,16 +137,15 @@ def load_learner_config(path: str | Path, *, node: str = 'learner_node') -> Lear
     """Read a ROS 2 parameter file (``node: ros__parameters: ...``) or a plain mapping."""
     import yaml
 
+    from hexapod_terrain.files import yaml_error_place
+
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except (OSError, UnicodeDecodeError) as error:
         raise ValueError(f'{path}: cannot read learner parameters: {error}') from None
     except yaml.YAMLError as error:
-        # PyYAML's message spans lines and quotes the file: one line, saying where.
-        mark = getattr(error, 'problem_mark', None)
-        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
-        raise ValueError(f'{path}: not valid YAML{where}') from None
+        raise ValueError(f'{path}: not valid YAML{yaml_error_place(error)}') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: expected a mapping')
     for name in (node, '/**'):

@@ -200,10 +200,7 @@ def _read_document(path: Path) -> dict:
         raise TerrainError(f'{path}: cannot read the terrain file: '
                            f'{error.strerror or type(error).__name__}') from None
     except yaml.YAMLError as error:
-        # PyYAML's message quotes the offending lines: say where, never what.
-        mark = getattr(error, 'problem_mark', None)
-        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
-        raise TerrainError(f'{path}: not valid YAML{where}') from None
+        raise TerrainError(f'{path}: not valid YAML{yaml_error_place(error)}') from None
     if not isinstance(doc, dict):
         raise TerrainError(f'{path}: expected a YAML mapping of map_server keys, '
                            f'got {type(doc).__name__}')
@@ -372,6 +369,16 @@ def load_terrain(path: str | os.PathLike) -> Terrain:
         for mine in mines:
             terrain.classes[disc_mask(terrain, mine.x, mine.y, mine.radius)] = CellClass.MINE
     return terrain
+
+
+def yaml_error_place(error: Exception) -> str:
+    """Return ' at line L, column C' of a PyYAML error, or '' when it names no place.
+
+    PyYAML's own message spans lines and quotes the offending text: a one-line error names
+    where the problem is, never what the file says.
+    """
+    mark = getattr(error, 'problem_mark', None)
+    return f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
 
 
 # -- saving ------------------------------------------------------------------------------------

@@ -392,25 +392,23 @@ def pretrain_config(params_file: Path) -> Any:
     """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
     import yaml
 
-    from hexapod_learner.config import LearnerConfig
-    from hexapod_learner.node_params import NODE_PARAMS
+    from hexapod_learner.learner_core import learner_config
+    from hexapod_terrain.files import yaml_error_place
 
     try:
         document = yaml.safe_load(params_file.read_text(encoding='utf-8'))
     except (OSError, UnicodeDecodeError) as error:
         raise ValueError(f'parameter file {params_file}: cannot read it: {error}') from None
     except yaml.YAMLError as error:
-        mark = getattr(error, 'problem_mark', None)
-        where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark else ''
-        raise ValueError(f'parameter file {params_file}: not valid YAML{where}') from None
+        raise ValueError(f'parameter file {params_file}: not valid YAML'
+                         f'{yaml_error_place(error)}') from None
     section = document.get('learner_node') if isinstance(document, dict) else None
     values = section.get('ros__parameters') if isinstance(section, dict) else None
     if not isinstance(values, dict):
         raise ValueError(f'parameter file {params_file}: no learner_node: ros__parameters: '
                          'mapping (the pretraining reads the learner configuration there)')
-    own = {p.name for p in NODE_PARAMS}
     try:
-        return LearnerConfig.from_mapping({k: v for k, v in values.items() if k not in own})
+        return learner_config(values)
     except (TypeError, ValueError) as error:
         raise ValueError(f'parameter file {params_file}: learner_node: {error}') from None
 
