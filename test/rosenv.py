@@ -17,15 +17,15 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 import contextlib
 from dataclasses import dataclass
-import fcntl
 import itertools
 import os
 from pathlib import Path
-import tempfile
 import time
 from typing import Any
 
 import pytest
+
+from hexapod_msgs_py.node_tools import claim_domain_id as claim_free_domain, DomainLease
 
 #: Root of the repository (this file is ``<repo>/test/rosenv.py``).
 REPO: Path = Path(__file__).resolve().parents[1]
@@ -33,50 +33,17 @@ REPO: Path = Path(__file__).resolve().parents[1]
 VENV_BIN: Path = REPO / '.venv' / 'bin'
 VENV_PYTHON: Path = VENV_BIN / 'python'
 
-DOMAIN_MIN: int = 1
-DOMAIN_MAX: int = 101
 #: Environment variable that, when set, fixes the first domain id tried (plus a counter).
 DOMAIN_BASE_ENV: str = 'HEXAPOD_TEST_DOMAIN_BASE'
 
 _counter = itertools.count()
 
 
-@dataclass
-class DomainLease:
-    """A ROS domain id held by this process until :meth:`release`."""
-
-    domain_id: int
-    _fd: int
-
-    def release(self) -> None:
-        """Give the domain id back."""
-        if self._fd >= 0:
-            fcntl.flock(self._fd, fcntl.LOCK_UN)
-            os.close(self._fd)
-            self._fd = -1
-
-
-def _first_candidate() -> int:
-    base = os.environ.get(DOMAIN_BASE_ENV)
-    offset = int(base) if base else os.getpid() * 7
-    return offset + next(_counter)
-
-
 def claim_domain_id() -> DomainLease:
     """Return a free domain id in 1..101, locked against other processes of this machine."""
-    span = DOMAIN_MAX - DOMAIN_MIN + 1
-    start = _first_candidate()
-    for step in range(span):
-        domain_id = DOMAIN_MIN + (start + step) % span
-        path = Path(tempfile.gettempdir()) / f'hexapod-ros-domain-{domain_id}.lock'
-        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            continue
-        return DomainLease(domain_id, fd)
-    raise RuntimeError(f'every ROS domain id in {DOMAIN_MIN}..{DOMAIN_MAX} is taken')
+    base = os.environ.get(DOMAIN_BASE_ENV)
+    offset = int(base) if base else os.getpid() * 7
+    return claim_free_domain(offset + next(_counter))
 
 
 def ros_environment(domain_id: int, base: dict[str, str] | None = None) -> dict[str, str]:

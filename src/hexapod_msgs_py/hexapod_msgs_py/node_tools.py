@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass
+import fcntl
 import os
+from pathlib import Path
 import signal
+import tempfile
 import threading
 from typing import Any, Callable, Iterator, Sequence
 
@@ -26,6 +29,46 @@ def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str
     if not target.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip():
         target['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     return target
+
+
+#: The ROS domain ids :func:`claim_domain_id` hands out.
+DOMAIN_MIN: int = 1
+DOMAIN_MAX: int = 101
+
+
+@dataclass
+class DomainLease:
+    """A ROS domain id held by this process, with its lock file, until :meth:`release`."""
+
+    domain_id: int
+    fd: int
+
+    def release(self) -> None:
+        """Give the domain id back."""
+        if self.fd >= 0:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = -1
+
+
+def claim_domain_id(start: int) -> DomainLease:
+    """Return the first free ROS domain id from ``start`` on (modulo 1..101), locked.
+
+    The lock files (one per id in the temporary folder) keep the tests and the benchmarks
+    that run at the same time on this machine in different domains.
+    """
+    span = DOMAIN_MAX - DOMAIN_MIN + 1
+    for step in range(span):
+        domain_id = DOMAIN_MIN + (start + step) % span
+        path = Path(tempfile.gettempdir()) / f'hexapod-ros-domain-{domain_id}.lock'
+        fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        return DomainLease(domain_id, fd)
+    raise RuntimeError(f'every ROS domain id in {DOMAIN_MIN}..{DOMAIN_MAX} is taken')
 
 
 @dataclass(frozen=True)

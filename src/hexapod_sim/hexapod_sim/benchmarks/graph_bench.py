@@ -24,18 +24,16 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
-import fcntl
 import math
 import os
 from pathlib import Path
 import statistics
 import sys
-import tempfile
 import threading
 import time
 from typing import Any, Callable, Sequence
 
-from hexapod_msgs_py.node_tools import default_discovery_environment
+from hexapod_msgs_py.node_tools import claim_domain_id, default_discovery_environment
 from ..bringup.launcher import default_params_file, NODES
 from ..bringup.processes import die_with_parent, NodeProcess, stop_all
 
@@ -86,35 +84,6 @@ class StepRate:
     def per_second(self) -> float:
         """Steps per second between the first and the last executed outcome."""
         return (self.steps - 1) / self.seconds if self.steps > 1 and self.seconds > 0 else math.nan
-
-
-# -- the ROS domain ---------------------------------------------------------------------------
-
-class DomainLock:
-    """A ROS domain id in 1..101 held with the tests' lock file until :meth:`release`."""
-
-    def __init__(self) -> None:
-        """Take the first free id, starting from one derived from the process id."""
-        self.fd = -1
-        for step in range(101):
-            domain_id = 1 + (os.getpid() * 7 + step) % 101
-            path = Path(tempfile.gettempdir()) / f'hexapod-ros-domain-{domain_id}.lock'
-            fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                os.close(fd)
-                continue
-            self.fd, self.domain_id = fd, domain_id
-            return
-        raise RuntimeError('every ROS domain id in 1..101 is taken')
-
-    def release(self) -> None:
-        """Give the id back."""
-        if self.fd >= 0:
-            fcntl.flock(self.fd, fcntl.LOCK_UN)
-            os.close(self.fd)
-            self.fd = -1
 
 
 # -- the bench's own node ---------------------------------------------------------------------
@@ -455,7 +424,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     elif os.environ.get('ROS_DOMAIN_ID'):
         domain_id = int(os.environ['ROS_DOMAIN_ID'])
     else:
-        lock = DomainLock()
+        lock = claim_domain_id(os.getpid() * 7)
         domain_id = lock.domain_id
     env = default_discovery_environment(dict(os.environ))
     env.update(ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
