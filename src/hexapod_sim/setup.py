@@ -33,6 +33,8 @@ setup(
             'hexapod_launch = hexapod_sim.bringup.launcher:main',
             'hexapod_graph_bench = hexapod_sim.benchmarks.graph_bench:main',
             'hexapod_turn_bench = hexapod_sim.benchmarks.turn_bench:main',
+            'hexapod_landing_error = hexapod_sim.benchmarks.landing_error:main',
+            'hexapod_safety_audit_pybullet = hexapod_sim.benchmarks.pybullet_audit:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',
             'hexapod_bag_render = hexapod_sim.recording.render:main',
         ],

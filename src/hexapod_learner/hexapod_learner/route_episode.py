@@ -58,11 +58,14 @@ def run_route_episode(route: Route, policy: Policy, *, geometry: Any = None,
                       learn: bool = False, horizon: int = 11,
                       turn_planner: Callable[..., list] | None = None,
                       on_step: Callable[[int, StepRecord], None] | None = None,
+                      on_turn: Callable[[int, list], None] | None = None,
                       terrain_name: str | None = None, terrain: Any = None,
                       **model_options: Any) -> RouteEpisode:
     """Walk ``policy`` along ``route`` on ``terrain`` (see the module docstring).
 
-    ``on_step`` is told the segment index and the record of every step.
+    ``on_step`` is told the segment index and the record of every step; ``on_turn`` the
+    index of the segment a turn leads into and its steps (each
+    :class:`hexapod_planner.turning.TurnStep`), before they are walked.
     """
     from hexapod_planner.geometry import Geometry
 
@@ -88,6 +91,8 @@ def run_route_episode(route: Route, policy: Policy, *, geometry: Any = None,
                 result.end_reason = f'turn failed: {error}'
                 return result
             result.turn_steps.append(len(steps))
+            if on_turn is not None:
+                on_turn(index, steps)
             for step in steps:
                 result.turn_min_margin = min(result.turn_min_margin, step.margin)
                 result.turn_forbidden_footholds += sum(

@@ -103,7 +103,7 @@ def test_bad_arguments_exit_with_2(argv, capsys):
 
 
 def test_an_interrupted_audit_still_prints_and_writes_its_figures(tmp_path, monkeypatch, capsys):
-    def interrupted(sweep, *, progress=None, result=None):
+    def interrupted(sweep, *, progress=None, result=None, checkpoint=None):
         result.steps, result.min_gap = 7, 0.025
         raise KeyboardInterrupt
 

@@ -50,7 +50,8 @@ class FootholdMap:
             self.grid_ok[:, :c] = self.grid_ok[:, -c:] = False
         #: The metric test: pad edge to forbidden squares, mine discs and the grid's edge.
         self.clearance = Clearance(terrain, foot_radius=geometry.foot_radius,
-                                   safety_margin=geometry.safety_margin)
+                                   safety_margin=geometry.safety_margin,
+                                   placement_tolerance=geometry.placement_tolerance)
 
     @functools.cached_property
     def ok(self) -> np.ndarray:

@@ -75,6 +75,12 @@ class Geometry:
     #: (forbidden cells as squares, known mines as discs), at any heading and resolution:
     #: the demining parameter.
     safety_margin: float = 0.02
+    #: Placement tolerance in metres: the worst-case distance between where a foot is
+    #: placed and where it lands (or slips to while it stands), measured on the backends
+    #: (``hexapod_landing_error``, docs/safety.md).  Footholds are planned
+    #: ``safety_margin + placement_tolerance`` from every forbidden geometry, so that a
+    #: measured foot keeps the whole ``safety_margin``.
+    placement_tolerance: float = 0.0
 
     def __post_init__(self) -> None:
         """Reject non-physical values with a message naming the field."""
@@ -94,7 +100,7 @@ class Geometry:
                 raise GeometryError(f'geometry.{name}: must be > 0, got {getattr(self, name)!r}')
         for name in ('lateral_reach', 'turn_outer_reach', 'max_step_height',
                      'max_foot_roughness', 'stability_margin', 'lift_height', 'mount_y',
-                     'safety_margin'):
+                     'safety_margin', 'placement_tolerance'):
             if getattr(self, name) < 0:
                 raise GeometryError(f'geometry.{name}: must be >= 0, got {getattr(self, name)!r}')
         if len(self.mount_x) != 3 or len(self.workspace_offset_x) != 3:

@@ -36,20 +36,28 @@ class Clearance:
     """Gaps from a foot pad's edge to the forbidden cells, known mine discs and grid edge."""
 
     def __init__(self, terrain: Terrain, *, foot_radius: float, safety_margin: float,
-                 edge: bool = True) -> None:
+                 placement_tolerance: float = 0.0, edge: bool = True) -> None:
         """Precompute the distance transform of the forbidden mask and the mine arrays.
 
-        ``edge=False`` leaves the outside of the grid out of the forbidden geometry (for
-        measures of the map itself, never for the foothold test of a walk).
+        ``placement_tolerance`` (metres) is how far a foot may land from the point it was
+        placed at: :meth:`points_ok` (the planning test) asks for ``safety_margin +
+        placement_tolerance``, so that a foot landing anywhere within the tolerance of its
+        target still keeps ``safety_margin``, which :meth:`landed_ok` (the test of a measured
+        foot) asks for.  ``edge=False`` leaves the outside of the grid out of the forbidden
+        geometry (for measures of the map itself, never for the foothold test of a walk).
         """
-        for name, value in (('foot_radius', foot_radius), ('safety_margin', safety_margin)):
+        for name, value in (('foot_radius', foot_radius), ('safety_margin', safety_margin),
+                            ('placement_tolerance', placement_tolerance)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f'{name}: expected a finite number >= 0, got {value!r}')
         self.terrain = terrain
         self.foot_radius = float(foot_radius)
         self.safety_margin = float(safety_margin)
+        self.placement_tolerance = float(placement_tolerance)
+        #: The gap a planned foothold must keep: the margin plus the placement tolerance, m.
+        self.planning_margin = self.safety_margin + self.placement_tolerance
         #: Distance from a foot centre that the nearest forbidden geometry must keep, metres.
-        self.reach = self.foot_radius + self.safety_margin
+        self.reach = self.foot_radius + self.planning_margin
         self.edge = bool(edge)
         self.forbidden = terrain.classes != CellClass.SAFE
         if self.forbidden.any():
@@ -202,15 +210,20 @@ class Clearance:
     def gap(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return the gap from a pad centred at each point to the nearest forbidden geometry, m.
 
-        Negative when the pad overlaps it.  Exact when below the safety margin; otherwise
-        possibly a lower bound that is itself at least the margin (never more than the true gap).
+        Negative when the pad overlaps it.  Exact when below the planning margin (safety
+        margin plus placement tolerance); otherwise possibly a lower bound that is itself at
+        least that margin (never more than the true gap).
         """
         nearest = np.minimum(np.minimum(self.square_distance(x, y), self.mine_distance(x, y)),
                              self.edge_distance(x, y))
         return nearest - self.foot_radius
 
     def points_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Return whether a pad centred at each point keeps the safety margin (metres)."""
+        """Return whether a pad centred at each point keeps the planning margin (a foothold)."""
+        return self.gap(x, y) >= self.planning_margin
+
+    def landed_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return whether a pad measured at each point keeps the safety margin itself."""
         return self.gap(x, y) >= self.safety_margin
 
     def nearest(self, x: float, y: float) -> str:
@@ -232,7 +245,21 @@ class Clearance:
         return text
 
     def why_not(self, x: float, y: float) -> str:
-        """Return why a pad centred at ``(x, y)`` breaks the metric margin, or '' when it keeps it."""  # noqa: E501 (one-line summary; shortening would reword it)
+        """Return why a pad centred at ``(x, y)`` is no foothold (planning margin), or ''."""
+        gap = self.gap(x, y).item()
+        if gap >= self.planning_margin:
+            return ''
+        if self.placement_tolerance:
+            limit = (f'below the {self.planning_margin:.4f} m planning margin '
+                     f'({self.safety_margin:.3f} m safety margin + '
+                     f'{self.placement_tolerance:.4f} m placement tolerance)')
+        else:
+            limit = f'below the {self.safety_margin:.3f} m safety margin'
+        return (f'({x:.4f}, {y:.4f}): the pad edge is {gap:.4f} m from {self.nearest(x, y)}, '
+                f'{limit}')
+
+    def why_not_landed(self, x: float, y: float) -> str:
+        """Return why a pad measured at ``(x, y)`` is inside the safety margin, or ''."""
         gap = self.gap(x, y).item()
         if gap >= self.safety_margin:
             return ''

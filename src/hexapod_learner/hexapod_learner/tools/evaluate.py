@@ -37,6 +37,7 @@ import sys
 from typing import Any, Sequence, TextIO
 
 from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
+from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_terrain.walk_bounds import check_walk
 from .train import parse_overrides
@@ -117,6 +118,21 @@ def evaluate_policy(name: str, model: WalkingModel, terrain_name: str, *,
     return row
 
 
+def turn_records(steps: Sequence[Any]) -> list[dict[str, Any]]:
+    """Return the step-log lines of a turn: every step's lifted legs and all six feet after it.
+
+    So a route walk's turns can be audited from ``--log`` like its straight steps
+    (``turn_step`` counts the steps of one turn from 0).
+    """
+    return [{'turn_step': k, 'lifted': [LEG_NAMES[leg] for leg in step.lifted],
+             'feet': {name: [float(v) for v in foot]
+                      for name, foot in zip(LEG_NAMES, step.feet_after)},
+             'body_before': [step.body_before.x, step.body_before.y, step.body_before.yaw],
+             'body_after': [step.body_after.x, step.body_after.y, step.body_after.yaw],
+             'margin': float(step.margin)}
+            for k, step in enumerate(steps)]
+
+
 def apply_table(policy: Any, table_file: TableFile) -> None:
     """Load a copy of a table file's tables and its exploration schedule into a policy."""
     restore_learning(policy, _copied(table_file), table_file.meta.get('schedule'))
@@ -145,9 +161,16 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
             log.write(json.dumps({'policy': name, 'terrain': terrain_name,
                                   'segment': segment, **record.to_json()}) + '\n')
 
+    def write_turn(segment: int, steps: list) -> None:
+        if log is not None:
+            for record in turn_records(steps):
+                log.write(json.dumps({'policy': name, 'terrain': terrain_name,
+                                      'segment': segment, **record}) + '\n')
+
     result = run_route_episode(route, policy, terrain=terrain, max_steps=max_steps,
                                learn=learn, horizon=oracle.horizon, on_step=write,
-                               terrain_name=terrain_name, model_class=model_class)
+                               on_turn=write_turn, terrain_name=terrain_name,
+                               model_class=model_class)
     first = result.segments[0] if result.segments else None
     summaries = [e.summary for e in result.segments]
     steps = sum(s.steps for s in summaries)

@@ -485,7 +485,7 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
                  if summary.get('turns') else '')
         write_topdown(terrain, report / 'walk.png', footholds=footholds, trail=trail,
                       title=f'{terrain.name}: {summary["steps"]} steps{turns}, '
-                            f'{summary["forbidden_footholds"]} forbidden footholds',
+                            f'{footholds_text(summary)}',
                       route=summary.get('route'))
     except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
         printer(f'hexapod_launch: could not draw the walk: {error}')
@@ -517,7 +517,7 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
                'deadlocked' if summary['deadlock'] else 'did not reach the goal')
     margin = summary['min_margin']
     printer(f'summary: {outcome} in {summary["steps"]} steps, {summary["distance"]:.2f} m walked, '
-            f'{summary["forbidden_footholds"]} forbidden footholds, {summary["refused"]} refused '
+            f'{footholds_text(summary)}, {summary["refused"]} refused '
             f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
             f'methods {summary["methods"]}')
     if summary.get('heuristic_only_steps') is not None:
@@ -528,6 +528,26 @@ def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
                                   'walk.gif', 'tables.hexq', 'walk.mcap')
                 if (report / name).exists()]
         printer(f'report: {report}/ ({", ".join(made)})')
+
+
+def footholds_text(summary: dict) -> str:
+    """Say what the walk's measured feet show; "0 forbidden footholds" only when proven.
+
+    That needs no forbidden contact, no measured foot inside the safety margin and landing
+    figures for every executed step; otherwise the counts are given as they are.
+    """
+    contacts = summary['forbidden_footholds']
+    inside = summary.get('landing_inside', 0)
+    unmeasured = summary.get('landing_unmeasured', summary['steps'])
+    gap = summary.get('min_landing_gap')
+    gap_text = '' if gap is None else f', smallest measured gap {gap:.4f} m'
+    if inside:
+        return (f'{contacts} forbidden contacts, {inside} measured feet INSIDE the safety '
+                f'margin{gap_text}')
+    if unmeasured:
+        return (f'{contacts} forbidden contacts, {unmeasured} steps with no measured feet '
+                f'check{gap_text}')
+    return f'{contacts} forbidden footholds (0 measured feet inside the margin{gap_text})'
 
 
 def _printer() -> Any:

@@ -14,6 +14,7 @@ from typing import Any, IO
 
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.legs import action_names, action_to_index, LEG_NAMES
+from ..execution.landing import landing_figures
 
 
 @dataclass
@@ -35,11 +36,17 @@ class WalkSummary:
     turn_steps: int = 0
     turn_min_margin: float = math.inf
     segment: int | None = None
+    #: The landing check: the smallest measured pad-to-forbidden gap of the walk (metres,
+    #: straight and turn steps), the measured feet found inside the safety margin, and the
+    #: executed steps that reported no landing figures (nothing then proves the count).
+    min_landing_gap: float = math.inf
+    landing_inside: int = 0
+    landing_unmeasured: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Return the summary as JSON-ready values."""
         out = dict(self.__dict__)
-        for key in ('min_margin', 'turn_min_margin'):
+        for key in ('min_margin', 'turn_min_margin', 'min_landing_gap'):
             out[key] = None if math.isinf(out[key]) else out[key]
         return out
 
@@ -86,6 +93,12 @@ class StepLog:
             s.distance += outcome.body_advance
             s.min_margin = min(s.min_margin, outcome.margin)
             s.forbidden_footholds += int(outcome.forbidden_contact)
+            gap, inside = landing_figures(outcome.extras)
+            if gap is None:
+                s.landing_unmeasured += 1
+            else:
+                s.min_landing_gap = min(s.min_landing_gap, gap)
+            s.landing_inside += inside
             turn = _turn_of(outcome)
             if turn is not None:
                 s.turns += 1
@@ -139,6 +152,7 @@ class StepLog:
                 'actual_footholds': dict(zip(LEG_NAMES, outcome.feet)),
                 'forbidden_contact': outcome.forbidden_contact,
                 'reached_goal': outcome.reached_goal, 'deadlock': outcome.deadlock},
+            'landing': _landing_of(outcome.extras),
             'reward': float(outcome.extras.get('reward', outcome.body_advance)),
             'margin': outcome.margin,
         }
@@ -149,7 +163,8 @@ class StepLog:
             turn = _turn_of(outcome) if outcome.executed else None
             record['segment'] = after - 1 if turn is not None and after > 0 else after
             if turn is not None:
-                record['turn'] = {'into_segment': after, **turn}
+                record['turn'] = {'into_segment': after, **turn,
+                                  'feet': _turn_feet(outcome.extras)}
         self.records.append(record)
         if self.stream is not None:
             self.stream.write(json.dumps(record) + '\n')
@@ -171,6 +186,27 @@ def _turn_of(outcome: StepOutcome) -> dict[str, Any] | None:
     if steps is None:
         return None
     return {'steps': steps, 'min_margin': _number(outcome.extras.get('turn_min_margin'), float)}
+
+
+def _landing_of(extras: dict[str, str]) -> dict[str, Any]:
+    """Return the landing check a step outcome reports (gap, feet inside, placed again)."""
+    gap, inside = landing_figures(extras)
+    out: dict[str, Any] = {'gap': gap, 'inside': inside,
+                           'replaced': [leg for leg in extras.get('landing_replaced', '')
+                                        .split(',') if leg]}
+    problem = extras.get('landing_problem') or extras.get('turn_landing_problem')
+    if problem:
+        out['problem'] = problem
+    return out
+
+
+def _turn_feet(extras: dict[str, str]) -> list[Any] | None:
+    """Return every turn step's lifted legs, targets and measured feet, or None if not sent."""
+    try:
+        feet = json.loads(extras.get('turn_feet', ''))
+    except ValueError:
+        return None
+    return feet if isinstance(feet, list) else None
 
 
 def read_log(path: str | Path) -> list[dict[str, Any]]:

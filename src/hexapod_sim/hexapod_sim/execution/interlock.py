@@ -11,8 +11,11 @@ Checks, in order (the first failure is the reason):
    (:meth:`hexapod_planner.footholds.FootholdMap.why_not`), at the terrain's height, and
    within the step height of the leg's current foot;
 4. clearance of the measured feet: every stance foot, where it actually stands, keeps the
-   same metric margin (:meth:`SafetyInterlock.clearance_problem`); a foot that physics put
-   into the margin stops the walk rather than carry the body;
+   metric safety margin (:meth:`SafetyInterlock.clearance_problem`); a foot that physics put
+   into the margin stops the walk rather than carry the body; and every foot about to be
+   lifted stands outside it too (:meth:`SafetyInterlock.landing_problem`, the check
+   ``landing``): a foot that landed inside the margin and could not be placed again is never
+   lifted and forgotten, the walk stops there (:mod:`hexapod_sim.execution.landing`);
 5. every stance target is the leg's current foot (a stance foot cannot move);
 6. static stability: the centre of mass stays inside the stance feet's support polygon with
    at least the geometry's stability margin during the whole body shift
@@ -47,6 +50,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.stability import margin_along_shift
 from hexapod_planner.turning import to_body, turn_margin, turn_poses, TurnStep, workspace_excess
 from hexapod_terrain.grid import Pose2D
+from .landing import check_landing, LandingReport
 from ..physics.kinematics import LegKinematics, yaw_matrix
 
 #: Numerical slack on the stability and reach checks, metres.
@@ -59,8 +63,8 @@ class InterlockVerdict:
 
     ok: bool
     reason: str = ''
-    #: Which check refused: '', 'malformed', 'support', 'foothold', 'clearance', 'stance',
-    #: 'workspace' (turn steps), 'stability', 'reach', 'model'.
+    #: Which check refused: '', 'malformed', 'support', 'foothold', 'clearance', 'landing',
+    #: 'stance', 'workspace' (turn steps), 'stability', 'reach', 'model'.
     check: str = ''
     #: Predicted smallest stability margin of the stance feet during the shift, metres.
     margin: float = math.nan
@@ -159,7 +163,19 @@ class SafetyInterlock:
         if problem:
             return InterlockVerdict(False, problem, 'clearance',
                                     clearance=self.smallest_gap(feet, targets, lift))
+        problem = self.landing_problem(feet, np.flatnonzero(lift))
+        if problem:
+            return InterlockVerdict(False, problem, 'landing',
+                                    clearance=self.smallest_gap(feet, targets, lift))
         return None
+
+    def landing_report(self, feet: np.ndarray, legs=None) -> LandingReport:
+        """Return the landing check of measured feet (6, 3): gaps, and who is inside the margin."""
+        return check_landing(self.footholds.clearance, feet, legs)
+
+    def landing_problem(self, feet: np.ndarray, legs) -> str:
+        """Return why a measured foot of ``legs`` (about to be lifted) is inside the margin, or ''."""  # noqa: E501 (one-line summary; shortening would reword it)
+        return self.landing_report(feet, legs).problem
 
     def clearance_problem(self, feet: np.ndarray, legs: list[int]) -> str:
         """Return why a measured foot of ``legs`` breaks the metric safety margin, or ''."""
@@ -167,9 +183,9 @@ class SafetyInterlock:
         feet = np.asarray(feet, dtype=float).reshape(NUM_LEGS, 3)
         gaps = metric.gap(feet[:, 0], feet[:, 1])
         for leg in legs:
-            if gaps[leg] < self.geometry.safety_margin:
+            if not gaps[leg] >= self.geometry.safety_margin:
                 x, y = float(feet[leg, 0]), float(feet[leg, 1])
-                return f'{LEG_NAMES[leg]} measured foot {metric.why_not(x, y)}'
+                return f'{LEG_NAMES[leg]} measured foot {metric.why_not_landed(x, y)}'
         return ''
 
     def smallest_gap(self, feet: np.ndarray, targets: np.ndarray, lift: np.ndarray) -> float:

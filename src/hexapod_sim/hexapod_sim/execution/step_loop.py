@@ -34,6 +34,7 @@ from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
+from .landing import landing_stop, turn_landing_extras
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
@@ -303,7 +304,8 @@ class StepLoop:
         steps = sum(len(t[2]) for t in follower.turns[turns:])
         margins = [o.margin for t in follower.turns[turns:] for o in t[2] if o.executed]
         extras = {**outcome.extras, 'turn_steps': str(steps),
-                  'turn_min_margin': repr(float(min(margins))) if margins else ''}
+                  'turn_min_margin': repr(float(min(margins))) if margins else '',
+                  **turn_landing_extras(follower.turns[turns:])}
         if not ok:
             self.finished = follower.failure
             self.log('error', f'route stopped: {follower.failure}')
@@ -364,6 +366,10 @@ class StepLoop:
                 self.finished = 'goal reached'
             elif outcome.deadlock:
                 self.finished = 'deadlock'
+            elif landing_stop(outcome.extras):
+                # A measured foot inside the margin that could not be placed again: the
+                # interlock refuses every step that would lift it; the walk ends here.
+                self.finished = f'landing: {landing_stop(outcome.extras)}'
             elif self.step >= self.values['max_steps']:
                 self.finished = f'step budget of {self.values["max_steps"]} used up'
             if self.finished:
