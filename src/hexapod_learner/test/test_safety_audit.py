@@ -114,3 +114,45 @@ def test_an_interrupted_audit_still_prints_and_writes_its_figures(tmp_path, monk
     assert data['steps'] == 7 and data['finished'] is False
     captured = capsys.readouterr()
     assert 'steps checked: 7' in captured.out and 'interrupted' in captured.err
+
+
+def test_a_route_walk_checks_every_turn_step():
+    spec = 'dense_minefield:seed=5'
+    terrain = generate(spec)
+    result = AuditResult()
+    walk = WalkSpec(spec, terrain.start_pose(), terrain.goal_line_x(), 'heuristic', 0,
+                    route=True)
+    safety_audit.audit_route(terrain, walk, result, max_steps=60)
+    assert result.route_walks == 1 and result.turns >= 1 and result.turn_steps >= result.turns
+    assert not result.violations and not result.skipped
+    assert result.turn_min_gap >= Geometry().safety_margin - 1e-9
+    assert result.steps > result.turn_steps
+    assert '--route' in walk.repro(3)
+
+
+def test_a_chunked_audit_resumes_where_it_stopped(tmp_path):
+    path = tmp_path / 'audit.json'
+    argv = ['--steps', '100000', '--seeds', '43,52', '--max-steps', '6', '--policies',
+            'heuristic,random', '--no-routes', '--json', str(path), '--quiet']
+    assert safety_audit.main([*argv, '--chunk-steps', '1']) == 0
+    first = json.loads(path.read_text())
+    assert first['seeds_done'] == 1 and first['finished'] is False and first['steps'] > 0
+    assert first['measured']['command'].startswith('hexapod_safety_audit --steps 100000')
+    assert safety_audit.main([*argv, '--resume']) == 0
+    second = json.loads(path.read_text())
+    assert second['seeds_done'] == 2 and second['finished'] is True
+    assert second['terrains'] == 2 and second['steps'] > first['steps']
+    assert len(second['measured']['chunks']) == 2
+    # The same two terrains in one go give the same figures.
+    whole = tmp_path / 'whole.json'
+    assert safety_audit.main([*argv[:-3], '--json', str(whole), '--quiet']) == 0
+    assert json.loads(whole.read_text())['steps'] == second['steps']
+
+
+def test_a_broken_checkpoint_is_refused_with_exit_2(tmp_path, capsys):
+    path = tmp_path / 'audit.json'
+    path.write_text('{"steps": "many"}')
+    with pytest.raises(SystemExit) as exit_info:
+        safety_audit.main(['--json', str(path), '--resume', '--quiet'])
+    assert exit_info.value.code == 2
+    assert 'not a checkpoint' in capsys.readouterr().err

@@ -567,10 +567,11 @@ def run_sweep(sweep: Sweep, *, progress: Callable[[AuditResult, int], None] | No
             result.seconds = time.perf_counter() - began
             if progress is not None:
                 progress(result, sweep.steps)
-        if sweep.routes:
+        route, footholds = _route_with_turns(terrain, geometry) if sweep.routes else (None, None)
+        if route is not None:
             for walk in route_walks_of_terrain(terrain, spec, seed, sweep.policies):
                 audit_route(terrain, walk, result, max_steps=sweep.max_steps,
-                            geometry=geometry, check=check)
+                            geometry=geometry, check=check, route=route, footholds=footholds)
                 result.seconds = time.perf_counter() - began
                 if progress is not None:
                     progress(result, sweep.steps)
@@ -580,6 +581,23 @@ def run_sweep(sweep: Sweep, *, progress: Callable[[AuditResult, int], None] | No
             checkpoint(result)
     result.seconds = time.perf_counter() - began
     return result
+
+
+def _route_with_turns(terrain: Terrain, geometry: Geometry) -> tuple[Any, Any]:
+    """Return the planned route of a terrain from its start and its foothold map.
+
+    (None, None) without a route or a turn: a route without a turn is the straight walk from
+    the generator's start, walked already.
+    """
+    from hexapod_planner.footholds import FootholdMap
+    from hexapod_planner.route import NoRouteError, plan_route
+
+    footholds = FootholdMap(terrain, geometry)
+    try:
+        route = plan_route(terrain, geometry, footholds=footholds)
+    except (NoRouteError, TerrainError, ValueError):
+        return None, None
+    return (route, footholds) if route.turns else (None, None)
 
 
 def route_walks_of_terrain(terrain: Terrain, spec: str, seed: int,
