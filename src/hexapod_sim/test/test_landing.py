@@ -180,3 +180,51 @@ def test_every_turn_step_s_feet_go_into_the_extras():
     assert feet[-1]['feet'][LEG_NAMES[0]] == pytest.approx(list(outcomes[-1].feet[0]), abs=1e-6)
     assert extras['turn_landing_inside'] == '0' and float(extras['turn_landing_gap']) > MARGIN
     assert all(o.extras['landing_inside'] == '0' for o in outcomes)
+
+
+def _walk_seed_5(tolerance: float, steps: int) -> tuple[list, MetricCheck]:
+    """Walk issue 17's PyBullet case (dense_minefield seed 5, heuristic, its route)."""
+    from hexapod_planner.route import plan_route
+    from hexapod_sim.execution.backends import PyBulletBackend
+    from hexapod_sim.execution.walk import run_route
+    from hexapod_terrain.generators import generate
+
+    terrain = generate('dense_minefield:seed=5')
+    geometry = Geometry(placement_tolerance=tolerance)
+    route = plan_route(terrain, geometry)
+    model = WalkingModel(terrain, geometry, start=route.segments[0].start)
+    outcomes: list = []
+    with PyBulletBackend(model, texture=False) as backend:
+        execute, turn = backend.execute, backend.execute_turn_step
+        backend.execute = lambda d: outcomes.append(execute(d)) or outcomes[-1]
+        backend.execute_turn_step = lambda s: outcomes.append(turn(s)) or outcomes[-1]
+        run_route(backend, route, steps=steps, reset=False)
+    return outcomes, MetricCheck(terrain, geometry)
+
+
+@pytest.mark.slow
+def test_issue_17_pybullet_feet_inside_the_margin_never_go_on_unnoticed():
+    # Targets planned at the bare margin (no tolerance): physics lands feet up to 1 mm off.
+    # Every measured foot keeps the margin, or the step says so and nothing more is done.
+    outcomes, check = _walk_seed_5(0.0, 21)
+    executed = [o for o in outcomes if o.executed]
+    assert len(executed) >= 15
+    for index, outcome in enumerate(executed):
+        gaps = [check.gap(x, y) for x, y, _ in outcome.feet]
+        if min(gaps) < MARGIN - 1e-9:
+            assert int(outcome.extras['landing_inside']) >= 1
+            assert outcome.extras['landing_problem']
+            assert index == len(executed) - 1, 'the walk went on after a foot inside the margin'
+            assert not outcomes[-1].executed or outcomes[-1] is outcome
+        else:
+            assert outcome.extras['landing_inside'] == '0'
+
+
+@pytest.mark.slow
+def test_issue_17_pybullet_feet_keep_the_margin_with_the_placement_tolerance():
+    outcomes, check = _walk_seed_5(Geometry().placement_tolerance, 21)
+    executed = [o for o in outcomes if o.executed]
+    assert len(executed) >= 21
+    for outcome in executed:
+        assert min(check.gap(x, y) for x, y, _ in outcome.feet) >= MARGIN
+        assert outcome.extras['landing_inside'] == '0'
