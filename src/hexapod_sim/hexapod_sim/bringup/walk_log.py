@@ -163,8 +163,10 @@ class StepLog:
             turn = _turn_of(outcome) if outcome.executed else None
             record['segment'] = after - 1 if turn is not None and after > 0 else after
             if turn is not None:
-                record['turn'] = {'into_segment': after, **turn,
-                                  'feet': _turn_feet(outcome.extras)}
+                record['turn'] = {'into_segment': after, **turn}
+                feet = _turn_feet(outcome.extras)
+                if feet is not None:
+                    record['turn']['feet'] = feet
         self.records.append(record)
         if self.stream is not None:
             self.stream.write(json.dumps(record) + '\n')
