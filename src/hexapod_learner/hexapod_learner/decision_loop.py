@@ -9,6 +9,13 @@ LoadMap it waits for the new terrain instead of reporting that the stance does n
 on a new walk epoch it forgets the old walk (the policy's per-walk state, the pending
 decision) but keeps the tables.
 
+A stance is fitted in the model of the route segment that the simulator's step outcome for
+*that* stance names (by its stamp), never in the segment of whatever outcome came last, and
+on a route it waits for that outcome: the planner's leg state can overtake the simulator's outcome, and
+fitting a stance after a turn (or after a reset) in the previous segment's model stalled the
+walk.  A stance that does not fit the model never replaces the current one.  A stance that
+waits longer than :data:`STALL_WARN_S` is reported once as a WARN naming what it waits for.
+
 No rclpy: the node passes a ``log(level, text)`` callable and publishes what the methods
 return.
 """
@@ -25,6 +32,11 @@ from hexapod_planner.route import segment_from_extras, SegmentModels
 from hexapod_planner.stance_sync import StanceGate
 from .policy import best_by_heuristic, Decision
 
+#: Seconds a stance may wait (for its outcome or terrain) before the wait is logged as a WARN.
+STALL_WARN_S: float = 3.0
+#: How many stances' segments are remembered.
+SEGMENTS_KEPT: int = 64
+
 
 class DecisionLoop:
     """Decides gait steps for the stances of a walk and learns from the executed ones."""
@@ -40,7 +52,10 @@ class DecisionLoop:
         self.model: WalkingModel | None = None
         # Routes: the step outcome names each stance's segment model (see the sim node).
         self.segment_models: SegmentModels | None = None
-        self.segment: Any = None
+        #: Stance stamp -> the route segment its step outcome named (None: the straight walk).
+        self.segment_of: dict[int, Any] = {}
+        #: The last step outcome named a route segment: a stance waits for its own outcome.
+        self.on_route = False
         #: The model the last decision was made in (a step may end a route segment).
         self.decided_model: WalkingModel | None = None
         #: Stamp of the newest terrain received (the model's, or a refused one's).
@@ -52,8 +67,11 @@ class DecisionLoop:
         #: Stance stamp -> action, for the decisions the undercarriage reported as executed.
         self.executed: dict[int, int] = {}
         self.gate = StanceGate()
-        #: The current stance waits for the terrain it was made on.
+        #: The current stance waits for the terrain it was made on, or for its step outcome.
         self.waiting = False
+        #: Clock (ns) when the current wait began, and whether it was reported.
+        self.waiting_since: int | None = None
+        self.wait_reported = False
         self.decisions = 0
 
     # -- configuration ------------------------------------------------------------------------
@@ -70,7 +88,7 @@ class DecisionLoop:
         old walk's stance are dropped (the tables stay).
         """
         self.segment_models = SegmentModels(model)
-        self.model = self.segment_models.model(self.segment)
+        self.model = self.segment_models.model(self._segment_of_stance())
         self.terrain_stamp_ns = terrain_stamp_ns
         self.last = None
         if new_walk:
@@ -90,29 +108,67 @@ class DecisionLoop:
             return self.take_stance(self.stance)
         return []
 
+    def _segment_of_stance(self) -> Any:
+        """Return the route segment of the current stance (None: straight walk or unknown)."""
+        return None if self.stance is None else self.segment_of.get(self.stance.stamp_ns)
+
+    def waits_for(self) -> str:
+        """Return what the current stance waits for, or '' when it does not wait."""
+        if not self.waiting or self.stance is None:
+            return ''
+        if self.model is None:
+            return 'the terrain (no map received yet)'
+        if self.stance.stamp_ns not in self.segment_of and self.on_route:
+            return "the simulator's step outcome that names its route segment"
+        return f'the terrain of stamp {self.gate.terrain_of(self.stance.stamp_ns)} it was made on'
+
+    def check_stall(self, now_ns: int) -> None:
+        """Log once, as a WARN, a stance that has waited for more than :data:`STALL_WARN_S`."""
+        if not self.waiting:
+            self.waiting_since, self.wait_reported = None, False
+            return
+        if self.waiting_since is None:
+            self.waiting_since = now_ns
+        elif not self.wait_reported and now_ns - self.waiting_since > STALL_WARN_S * 1e9:
+            self.wait_reported = True
+            self.log('warning', f'stance {self.stance.step} has waited '
+                                f'{(now_ns - self.waiting_since) / 1e9:.1f} s for '
+                                f'{self.waits_for()}; no decision until it comes '
+                                '(/hexapod/reset_episode restarts the walk)')
+
     # -- the step loop ------------------------------------------------------------------------
     def take_stance(self, stance: LegState) -> list[GaitDecision]:
-        """Make ``stance`` current; learn from the last step and decide (auto_decide)."""
+        """Make ``stance`` current; learn from the last step and decide (auto_decide).
+
+        A stance that does not fit the model leaves the current one in place.
+        """
+        previous = (self.stance, self.state, self.refused)
         self.stance = stance
         self.state = None
         self.refused = set()
         status = self.gate.status(stance.stamp_ns, self.terrain_stamp_ns)
-        self.waiting = self.model is None or status == 'wait'
+        # On a route the stance's outcome names its segment: wait for it too.
+        self.waiting = (self.model is None or status == 'wait'
+                        or (self.on_route and stance.stamp_ns not in self.segment_of))
         if self.waiting:
-            return []  # decided once the terrain it was made on is in
+            return []  # decided once its outcome and the terrain it was made on are in
         if len(stance.feet) != 6 or stance.body is None:
             self.log('error', f'leg state {stance.step} carries no stance (feet and body)')
+            self.stance, self.state, self.refused = previous
             return []
-        self.model = self.segment_models.model(self.segment)
         try:
-            self.state = self.model.state_from_feet(stance.body[:2], stance.feet)
+            model = self.segment_models.model(self.segment_of.get(stance.stamp_ns))
+            state = model.state_from_feet(stance.body[:2], stance.feet)
         except ValueError as error:
             if status == 'older':
                 self.log('info', f'stance {stance.step} was made on an older terrain; waiting '
                                  "for the simulator's stance on the new one")
             else:
-                self.log('error', f'stance {stance.step} does not fit the model: {error}')
+                self.log('error', f'stance {stance.step} does not fit the model ({error}): '
+                                  'dropped, the current stance stays')
+            self.stance, self.state, self.refused = previous
             return []
+        self.model, self.state = model, state
         self._learn_from_last(stance)
         if not self.auto_decide:
             return []
@@ -167,14 +223,17 @@ class DecisionLoop:
 
     def on_outcome(self, outcome: StepOutcome) -> list[GaitDecision]:
         """Take note of what the undercarriage did; on a refusal decide again without that action."""  # noqa: E501 (one-line summary; shortening would reword it)
-        if 'next_step' in outcome.extras:
-            self.segment = segment_from_extras(outcome.extras)
         try:
             next_stamp = int(outcome.extras['next_stamp_ns'])
             terrain = int(outcome.extras['terrain_stamp_ns'])
+            segment = segment_from_extras(outcome.extras)
         except (KeyError, ValueError):
             next_stamp = terrain = None
         if next_stamp is not None and terrain is not None:
+            self.segment_of[next_stamp] = segment
+            self.on_route = segment is not None
+            while len(self.segment_of) > SEGMENTS_KEPT:
+                del self.segment_of[min(self.segment_of)]
             self.gate.note(next_stamp, terrain)
             if self.waiting and self.model is not None and self.stance is not None \
                     and next_stamp == self.stance.stamp_ns:

@@ -71,6 +71,8 @@ class LearnerCore:
             make_policy(self.config.method, self.config, learning=self.config.learning),
             learning=self.config.learning, auto_decide=self.values['auto_decide'], log=log)
         self.store = TableStore(self.config.table, log=log)
+        #: A stance stamped ahead of the clock, held until its time (see :meth:`on_stance`).
+        self.held: LegState | None = None
         log('info', self.startup_line())
         self.store.load(self.policy, self.model)
 
@@ -162,12 +164,36 @@ class LearnerCore:
                                    take_stance=take_stance)
 
     # -- the step loop ------------------------------------------------------------------------
-    def on_stance(self, stance: LegState) -> list[GaitDecision]:
-        """Take a new stance (an old one is ignored); return the decisions to publish."""
+    def on_stance(self, stance: LegState, now_ns: int | None = None) -> list[GaitDecision]:
+        """Take a new stance (an old one is ignored); return the decisions to publish.
+
+        A stance stamped after ``now_ns`` (this node's clock) is not taken before its time:
+        it is held, and dropped if another stance comes in meanwhile (the real publisher's
+        stamps are never ahead of the clock on one host, so such a stance lost the race to
+        it); :meth:`tick` takes it when its time has come and nothing else came.
+        """
         current = self.loop.stance
         if current is not None and stance.stamp_ns <= current.stamp_ns:
             return []  # an old stance (e.g. the history replayed to a restarted learner)
+        if now_ns is not None and stance.stamp_ns > now_ns:
+            if self.held is None or stance.stamp_ns > self.held.stamp_ns:
+                self.held = stance
+            return []
+        if self.held is not None:
+            self.log('info', f'dropped leg state {self.held.step}, stamped '
+                             f'{self.held.stamp_ns / 1e9:.3f} s (ahead of the clock): stance '
+                             f'{stance.step} came in before its time')
+            self.held = None
         return self.loop.take_stance(stance)
+
+    def tick(self, now_ns: int) -> list[GaitDecision]:
+        """Take a held stance whose time has come; report a stance that waits too long."""
+        self.loop.check_stall(now_ns)
+        held = self.held
+        if held is None or held.stamp_ns > now_ns:
+            return []
+        self.held = None
+        return self.on_stance(held, now_ns)
 
     def on_outcome(self, outcome: StepOutcome) -> list[GaitDecision]:
         """Take note of a step outcome; return the decisions to publish."""

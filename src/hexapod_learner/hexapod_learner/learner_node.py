@@ -39,6 +39,10 @@ from .learner_core import LearnerCore, learning_reply, Reply
 from .node_params import PARAMS
 
 
+#: Period of the core's clock tick (held stances, stall warnings), seconds.
+TICK_S = 0.25
+
+
 class LearnerNode(Node):
     """Wires the learner's topics, parameters and services to its core (:class:`LearnerCore`)."""
 
@@ -58,6 +62,7 @@ class LearnerNode(Node):
         self.create_service(Trigger, names.DECIDE_NOW_SERVICE, self._decide_now)
         self.create_service(Trigger, names.SAVE_TABLES_SERVICE, self._save_tables)
         self.create_service(SetBool, names.SET_LEARNING_SERVICE, self._set_learning)
+        self.create_timer(TICK_S, self._tick)
 
     @property
     def loop(self) -> DecisionLoop:
@@ -109,7 +114,10 @@ class LearnerNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed leg state: {error}')
             return
-        self._publish(self.core.on_stance(stance))
+        self._publish(self.core.on_stance(stance, self.get_clock().now().nanoseconds))
+
+    def _tick(self) -> None:
+        self._publish(self.core.tick(self.get_clock().now().nanoseconds))
 
     def _on_outcome(self, msg: DiagnosticArray) -> None:
         try:

@@ -7,8 +7,8 @@ set with each action's predicted body advance on ``/hexapod/admissible_actions``
 
 Routes (issue 11): when a terrain arrives the node plans the route from its start pose to
 its goal line (:func:`hexapod_planner.route.plan_route`) and latches it on
-``/hexapod/route`` (an empty Path and an error log when no route exists, before any walk
-starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
+``/hexapod/route``, stamped with the walk epoch it was planned for (an empty Path and an
+error log when no route exists, before any walk starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
 goal line at the goal pose's x.  While the simulator follows a route, each stance's step
 outcome names its segment's walking model (extras ``segment*``); the leg state of that
 stance is computed with that model.
@@ -132,13 +132,17 @@ class PlannerNode(Node):
             f'{len(route.turns)} turn(s), planned in {route.info.get("seconds", 0.0):.2f} s')
         return route
 
-    def _route_msg(self, route: Route | None) -> Path:
+    def _route_msg(self, route: Route | None, stamp_ns: int | None = None) -> Path:
         segments = [] if route is None else [(s.start.x, s.start.y, s.heading, s.length)
                                              for s in route.segments]
-        return route_to_msg(segments, stamp_ns=self.get_clock().now().nanoseconds)
+        stamp = self.get_clock().now().nanoseconds if stamp_ns is None else stamp_ns
+        return route_to_msg(segments, stamp_ns=stamp)
 
     def _publish_route(self, terrain: Terrain) -> None:
-        self.route_pub.publish(self._route_msg(self._plan(None, None)))
+        # The latched route is stamped with the walk epoch it was planned for: the sim never
+        # follows the route of another walk (a LoadMap's old route latched until the new one).
+        self.route_pub.publish(self._route_msg(self._plan(None, None),
+                                               stamp_ns=self.assembler.epoch_ns))
 
     def _get_route(self, request: Any, response: Any) -> Any:
         start = request.start.pose

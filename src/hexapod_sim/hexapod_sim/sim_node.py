@@ -15,7 +15,11 @@ robot back at the start.  A parameter change that needs a new backend, or a terr
 that adds forbidden cells, rebuilds it in the current stance where the terrain allows
 (:mod:`hexapod_sim.execution.stance_keeper`); a change to an equal value does nothing; a
 restarted sim resumes from the planner's latched leg state of the current walk.  The
-interlock keeps the union of every forbidden cell it has seen during a walk.
+interlock keeps the union of every forbidden cell it has seen during a walk, and remembers
+every hazard of the walk whatever later maps say (:mod:`hexapod_sim.execution.hazard_memory`).
+A walk that waits more than a few seconds (for a decision, for its route) says so as a WARN
+naming what it waits for, and ends after ``stall_timeout`` seconds with end_reason
+``stall: ...`` (the launcher then exits 1).
 
 Every executed step also goes out as the planned joint motion on
 ``/hexapod/joint_trajectory`` (:mod:`hexapod_sim.execution.joint_trajectory`), and, where
@@ -26,7 +30,8 @@ undercarriage: it sends the trajectory first, waits (up to ``feedback_timeout`` 
 the step as executed; it publishes no joint states of its own.
 
 Routes (``follow_route``, issue 11): the node follows the route the planner latches on
-``/hexapod/route``.  It executes no decision until the route is in; then it walks segment by
+``/hexapod/route``, and only a route stamped with the current walk epoch (the planner stamps
+it with the epoch it was planned for).  It executes no decision until that route is in; then it walks segment by
 segment (:class:`~hexapod_sim.execution.route_follow.RouteFollower`): when the body reaches
 a segment's end it turns in place itself (turn steps through the interlock) and switches to
 the next segment's walking model; every stance's outcome extras name the segment and its
@@ -50,7 +55,8 @@ from trajectory_msgs.msg import JointTrajectory
 from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_msg, header_to_msg,
                                          leg_state_from_msg, odometry_to_msg, route_from_msg,
-                                         step_outcome_to_msg, yaw_to_quaternion)
+                                         stamp_from_msg, step_outcome_to_msg,
+                                         yaw_to_quaternion)
 from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
 from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run_node
@@ -161,7 +167,7 @@ class SimNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed route: {error}')
             return
-        self._publish(self.loop.set_route(segments))
+        self._publish(self.loop.set_route(segments, epoch_ns=stamp_from_msg(msg.header.stamp)))
 
     def _on_decision(self, msg: DiagnosticArray) -> None:
         try:
@@ -176,6 +182,7 @@ class SimNode(Node):
 
     def _check_feedback(self) -> None:
         self._publish(self.loop.check_feedback())
+        self._publish(self.loop.check_stall())
 
     # -- publishing ---------------------------------------------------------------------------
     def _publish(self, publications: list[Publication]) -> None:

@@ -178,7 +178,7 @@ class TerrainAssembler:
         def receive(kind: str, msg: Any) -> None:
             self.refusal = ''
             try:
-                terrain = self.add(kind, msg)
+                terrain = self.add(kind, msg, now_ns=node.get_clock().now().nanoseconds)
             except ValueError as error:
                 node.get_logger().error(f'dropped a malformed terrain message ({kind}): {error}')
                 return
@@ -193,14 +193,19 @@ class TerrainAssembler:
             node.create_subscription(msg_type, topic, lambda msg, k=kind: receive(k, msg),
                                      qos_for_topic(topic))
 
-    def add(self, kind: str, msg: Any) -> Terrain | None:
+    def add(self, kind: str, msg: Any, *, now_ns: int | None = None) -> Terrain | None:
         """Store a message of ``kind`` ('grid', 'elevation', 'markers'); return a new Terrain or None.
 
         None also when the set is complete but the map guard kept the current terrain
-        (:attr:`verdict` says why).  Raises ValueError (and keeps the previous terrain) when
+        (:attr:`verdict` says why), and when its stamp or walk epoch lies more than
+        :data:`~hexapod_msgs_py.validation.MAX_STAMP_AHEAD_NS` ahead of ``now_ns`` (the
+        receiver's clock; not checked when None): a map from the future would make every
+        real map look older, so it is refused like any other stamp from the future
+        (:attr:`refusal` says so).  Raises ValueError (and keeps the previous terrain) when
         the messages are malformed.
         """  # noqa: E501 (summary line; shortening would reword it)
         from hexapod_msgs_py.conversions import stamp_from_msg
+        from hexapod_msgs_py.validation import check_stamp_not_ahead
 
         if kind not in ('grid', 'elevation', 'markers'):
             raise ValueError(f'kind: expected grid, elevation or markers, got {kind!r}')
@@ -216,6 +221,13 @@ class TerrainAssembler:
         if stamp == self.stamp_ns:
             return None
         epoch = stamp_from_msg(self._latest['grid'].info.map_load_time)
+        if now_ns is not None:
+            try:
+                check_stamp_not_ahead(stamp, now_ns, 'map header.stamp')
+                check_stamp_not_ahead(epoch, now_ns, 'map info.map_load_time (walk epoch)')
+            except ValueError as error:
+                self.refusal = f'{error}; the current terrain stays'
+                return None
         terrain = terrain_from_msgs(self._latest['grid'], self._latest['elevation'],
                                     self._latest['markers'])
         self.stamp_ns = stamp

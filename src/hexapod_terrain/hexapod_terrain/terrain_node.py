@@ -9,12 +9,18 @@ Topics (transient-local, so a late subscriber still gets them): ``/terrain/footp
 YAML path, a ``file://`` URL of one, or a generator spec; a bad one is refused, the old
 terrain stays, and the reason is logged and returned in the response map's
 ``header.frame_id``; a good one also becomes the ``terrain`` parameter) and
-``/hexapod/reset_episode`` (``std_srvs/srv/Trigger``: the walk starts again).
+``/hexapod/reset_episode`` (``std_srvs/srv/Trigger``: the walk starts again; refused with the
+reason while the previous reset is still in progress, so that every call gets an answer).
 
 Every map this node publishes on purpose (at start, on LoadMap, on a change of its
 parameters, on reset_episode) begins a new walk epoch: the footprint map's
 ``info.map_load_time`` is set to the new stamp, and every node that sees it restarts the walk
 from the start pose (see :mod:`hexapod_terrain.map_guard` and docs/wire.md).
+
+The node also listens to its own topics (:mod:`hexapod_terrain.epoch_guard`): a map of a
+newer walk epoch that it did not publish, and whose content differs from its terrain, is
+answered at once by republishing its terrain as a still newer epoch, so a forged epoch
+cannot lock the terrain node out; its own epochs always lie after every epoch it has seen.
 """
 
 from __future__ import annotations
@@ -22,21 +28,24 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, LoadMap
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Image
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from hexapod_msgs_py import names
 from hexapod_msgs_py.node_tools import declare_params, Param, run_node, startup_parameter
-from hexapod_msgs_py.qos import latched_qos
+from hexapod_msgs_py.qos import latched_qos, qos_for_topic
+from .epoch_guard import EpochGuard, RESET_TIMEOUT_S, SERVICE_QUEUE_DEPTH, walk_epoch_of
 from .files import path_from_url
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
-from .messages import terrain_to_msgs
+from .messages import TerrainAssembler, terrain_to_msgs
 from .walk_bounds import check_walk
 
 PARAMS = (
@@ -78,9 +87,19 @@ class TerrainNode(Node):
         self.grid_pub = self.create_publisher(OccupancyGrid, names.FOOTPRINT_MAP_TOPIC, qos)
         self.elevation_pub = self.create_publisher(Image, names.ELEVATION_TOPIC, qos)
         self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS_TOPIC, qos)
-        self.create_service(GetMap, names.GET_MAP_SERVICE, self._get_map)
-        self.create_service(LoadMap, names.LOAD_MAP_SERVICE, self._load_map)
-        self.create_service(Trigger, names.RESET_EPISODE_SERVICE, self._reset_episode)
+        # A deep request queue: a burst of calls is answered (refused), not dropped.
+        services = QoSProfile(depth=SERVICE_QUEUE_DEPTH)
+        self.create_service(GetMap, names.GET_MAP_SERVICE, self._get_map, qos_profile=services)
+        self.create_service(LoadMap, names.LOAD_MAP_SERVICE, self._load_map,
+                            qos_profile=services)
+        self.create_service(Trigger, names.RESET_EPISODE_SERVICE, self._reset_episode,
+                            qos_profile=services)
+        self.epochs = EpochGuard()
+        # The node's own topics, as every other node assembles them: foreign epochs show up.
+        self.assembler = TerrainAssembler()
+        self.assembler.subscribe(self, self._on_topic_terrain)
+        self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
+                                 qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.terrain: Terrain | None = None
         self.messages: tuple[Any, Any, Any] | None = None
         self.stamp_ns: int | None = None
@@ -95,7 +114,7 @@ class TerrainNode(Node):
 
     def publish(self, terrain: Terrain) -> None:
         """Make ``terrain`` current and publish its messages: one new stamp, a new walk epoch."""
-        stamp = max(self.get_clock().now().nanoseconds, (self.stamp_ns or 0) + 1)
+        stamp = self.epochs.next_epoch(self.get_clock().now().nanoseconds)
         self.stamp_ns = stamp
         self.messages = terrain_to_msgs(terrain, stamp_ns=stamp, epoch_ns=stamp)
         self.terrain = terrain
@@ -121,8 +140,28 @@ class TerrainNode(Node):
         self.publish(terrain)
         return ''
 
-    def _reset_episode(self, request: Any, response: Any) -> Any:
+    def _on_topic_terrain(self, terrain: Terrain) -> None:
+        epoch, stamp = self.assembler.epoch_ns, self.assembler.stamp_ns
+        if not self.epochs.is_foreign(stamp, epoch, self.assembler.new_walk, terrain,
+                                      self.terrain):
+            return
+        self.get_logger().warning(
+            f'a map of walk epoch {epoch / 1e9:.3f} s that this node did not publish opened a '
+            f'new walk on {names.FOOTPRINT_MAP_TOPIC}; re-asserting terrain '
+            f'{self.terrain.name!r} as a newer walk epoch')
         self.publish(self.terrain)
+
+    def _on_outcome(self, msg: DiagnosticArray) -> None:
+        self.epochs.note_outcome_epoch(walk_epoch_of(msg))
+
+    def _reset_episode(self, request: Any, response: Any) -> Any:
+        busy = self.epochs.reset_in_progress(self.get_clock().now().nanoseconds)
+        if busy:
+            response.success, response.message = False, busy
+            self.get_logger().info(f'reset_episode refused: {busy}')
+            return response
+        self.publish(self.terrain)
+        self.epochs.reset_started(self.stamp_ns, RESET_TIMEOUT_S)
         response.success = True
         response.message = (f'walk reset: terrain {self.terrain.name!r} republished as a new walk '
                             'epoch; the sim puts the robot at the start pose, the planner and '

@@ -72,6 +72,10 @@ class InterlockVerdict:
 class SafetyInterlock:
     """Checks gait decisions against the terrain, the mine margin, stability and reach."""
 
+    #: The walk's hazard memory (:mod:`hexapod_sim.execution.hazard_memory`): a swing target
+    #: within the margin of a hazard it remembers is refused too (None: not used).
+    hazards = None
+
     def __init__(self, model: WalkingModel, *, kinematics: LegKinematics | None = None,
                  stance_tolerance: float = 0.03, max_advance: float | None = None,
                  workspace_tolerance: float = 0.01, yaw_tolerance: float = 0.05,
@@ -179,10 +183,12 @@ class SafetyInterlock:
 
     def for_model(self, model: WalkingModel) -> 'SafetyInterlock':
         """Return an interlock with the same settings bound to another (the next segment's) model."""  # noqa: E501 (one-line summary; shortening would reword it)
-        return type(self)(model, kinematics=self.kinematics,
-                          stance_tolerance=self.stance_tolerance, max_advance=self._max_advance,
-                          workspace_tolerance=self.workspace_tolerance,
-                          yaw_tolerance=self.yaw_tolerance, max_turn=self.max_turn)
+        other = type(self)(model, kinematics=self.kinematics,
+                           stance_tolerance=self.stance_tolerance, max_advance=self._max_advance,
+                           workspace_tolerance=self.workspace_tolerance,
+                           yaw_tolerance=self.yaw_tolerance, max_turn=self.max_turn)
+        other.hazards = self.hazards
+        return other
 
     def check_turn(self, step: TurnStep, *, feet: np.ndarray, body_xy: np.ndarray,
                    yaw: float) -> InterlockVerdict:
@@ -259,6 +265,8 @@ class SafetyInterlock:
         for leg in np.flatnonzero(lift):
             x, y, z = targets[leg]
             why = self.footholds.why_not(float(x), float(y))
+            if not why and self.hazards is not None:
+                why = self.hazards.why_not(float(x), float(y))
             if why:
                 return f'{LEG_NAMES[leg]} target {why}'
             ground = terrain.elevation_at(float(x), float(y))

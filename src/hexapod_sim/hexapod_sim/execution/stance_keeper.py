@@ -16,7 +16,7 @@ from hexapod_msgs_py.domain import LegState
 from hexapod_planner.model import WalkingModel, WalkState
 
 #: Parameters that take effect without rebuilding the undercarriage.
-LIVE_KEYS: frozenset[str] = frozenset({'max_steps', 'frame_interval'})
+LIVE_KEYS: frozenset[str] = frozenset({'max_steps', 'frame_interval', 'stall_timeout'})
 
 
 @dataclass(frozen=True)

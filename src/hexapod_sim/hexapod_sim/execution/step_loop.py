@@ -33,11 +33,15 @@ from hexapod_planner.route import Route, Segment
 from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
+from .hazard_memory import HazardMemory
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
 from ..config import SIM_KEYS, SimConfig
+
+#: Seconds without progress after which a waiting walk is reported as a WARN.
+STALL_WARN_S: float = 5.0
 
 #: A route as it comes off the wire: (x, y, heading, length) per straight segment.
 RouteSegments = Sequence[tuple[float, float, float, float]]
@@ -116,9 +120,16 @@ class StepLoop:
         #: A first terrain is in and the planner is up: wait for its latched leg state.
         self.awaiting_resume = False
         self.route_segments: list[tuple[float, float, float, float]] | None = None
+        #: The walk epoch the route was planned for (None: not said).
+        self.route_epoch_ns: int | None = None
         self.follower: RouteFollower | None = None
         #: The trajectory backend's step awaiting the controller's feedback.
         self.pending: tuple[GaitDecision, FeedbackWait] | None = None
+        #: Clock (ns) of the last progress (a stance reported) and whether its wait was logged.
+        self.progress_ns: int | None = None
+        self.stall_warned = False
+        #: Every hazard seen since the walk last restarted from the start pose.
+        self.hazards: HazardMemory | None = None
         self._out: list[Publication] = []
 
     # -- set-up -------------------------------------------------------------------------------
@@ -191,9 +202,11 @@ class StepLoop:
         kept = choose_stance(self.model, was=was, first_build=old is None, heard=self.heard,
                              epoch_ns=self.source.epoch_ns,
                              follow_route=self.values['follow_route'])
+        self._remember_hazards(geometry, restart=kept.state is None)
         try:
             self.backend = make_backend(config.backend, self.model, **options)
             self.backend.interlock.stance_tolerance = self.values['stance_tolerance']
+            self.backend.interlock.hazards = self.hazards
             self.backend.reset(kept.state)
         except Exception as error:  # noqa: BLE001 - report, keep the node alive for a new terrain
             self.log('error', f'cannot set the robot up on this terrain: {error}')
@@ -229,6 +242,16 @@ class StepLoop:
         if early is not None and (early.step, early.stamp_ns) == (self.step, self.stamp_ns):
             self._dispatch(early)
 
+    def _remember_hazards(self, geometry: Any, *, restart: bool) -> None:
+        """Add the terrain's hazards to the walk's memory; forget the old ones on a restart."""
+        if self.hazards is None or (self.hazards.foot_radius, self.hazards.safety_margin) != (
+                geometry.foot_radius, geometry.safety_margin):
+            self.hazards = HazardMemory(foot_radius=geometry.foot_radius,
+                                        safety_margin=geometry.safety_margin)
+        elif restart:
+            self.hazards.restart()  # the robot stands at the start pose again
+        self.hazards.remember(self.source.terrain)
+
     def _announce(self, reason: str, margin: float, *, keep_stamp: bool = False) -> None:
         """Report the stance the robot stands in, answering no decision."""
         self._report(StepOutcome(
@@ -252,9 +275,15 @@ class StepLoop:
         return write
 
     # -- the route ----------------------------------------------------------------------------
-    def set_route(self, segments: RouteSegments) -> list[Publication]:
-        """Take the planner's route; start on it if the walk waits for it."""
+    def set_route(self, segments: RouteSegments, *,
+                  epoch_ns: int | None = None) -> list[Publication]:
+        """Take the planner's route of walk epoch ``epoch_ns``; start on it if the walk waits for it.
+
+        A route of another epoch than the terrain's is kept but never followed (the planner's
+        route of the current walk comes after it).
+        """  # noqa: E501 (one-line summary; shortening would reword it)
         self.route_segments = list(segments)
+        self.route_epoch_ns = epoch_ns
         if (self.values['follow_route'] and self.backend is not None and self.step == 0
                 and self.follower is None and self._route_fits()):
             self._start_route()
@@ -264,6 +293,8 @@ class StepLoop:
         """Return whether the route received starts at this terrain's start pose (or is empty)."""
         if self.route_segments is None or self.model is None:
             return False
+        if self.route_epoch_ns is not None and self.route_epoch_ns != self.source.epoch_ns:
+            return False  # planned for another walk
         if not self.route_segments:
             return True
         x, y, _, _ = self.route_segments[0]
@@ -430,12 +461,47 @@ class StepLoop:
         self._report(not_executed(decision, reason, self.backend))
         return self._drain()
 
+    # -- stalls -------------------------------------------------------------------------------
+    def waits_for(self) -> str:
+        """Return what the walk waits for (a decision, the route), or '' when it does not."""
+        if self.backend is None or self.finished or self.pending is not None:
+            return ''
+        if self.values['follow_route'] and self.follower is None:
+            return (f'the route of walk epoch {(self.source.epoch_ns or 0) / 1e9:.3f} s on '
+                    f'{names.ROUTE_TOPIC}')
+        return (f'a gait decision that answers stance {self.step} (stamp {self.stamp_ns}) on '
+                f'{names.GAIT_DECISION_TOPIC}')
+
+    def check_stall(self) -> list[Publication]:
+        """Warn when the walk has waited :data:`STALL_WARN_S`; end it after ``stall_timeout``."""
+        what = self.waits_for()
+        now = self.clock_ns()
+        if not what or self.progress_ns is None:
+            self.progress_ns, self.stall_warned = now, False
+            return []
+        waited = (now - self.progress_ns) / 1e9
+        if waited > self.values['stall_timeout']:
+            self.finished = f'stall: no progress for {waited:.0f} s, waiting for {what}'
+            self.log('error', f'walk ended after {self.step} steps: {self.finished} '
+                              '(/hexapod/reset_episode starts it again)')
+            self._report(StepOutcome(
+                step=self.step, stamp_ns=self.stamp_ns, executed=False, reason=self.finished,
+                body_advance=0.0, predicted_advance=0.0, margin=self.backend.static_margin(),
+                feet=tuple(self.backend.feet)))
+        elif waited > STALL_WARN_S and not self.stall_warned:
+            self.stall_warned = True
+            self.log('warning', f'stance {self.step} has waited {waited:.1f} s for {what}; the '
+                                f'walk ends after {self.values["stall_timeout"]:g} s')
+        return self._drain()
+
     # -- reports ------------------------------------------------------------------------------
     def _report(self, outcome: StepOutcome, *, keep_stamp: bool = False) -> None:
         """Queue the outcome as it goes on the wire (naming the next stance), with its stance."""
         new_stance = outcome.executed or outcome.reason.startswith('reset')
         if new_stance and not keep_stamp:
             self.stamp_ns = max(self.clock_ns(), self.stamp_ns + 1)
+        if new_stance:
+            self.progress_ns, self.stall_warned = self.clock_ns(), False
         backend = self.backend
         pose = backend.body_pose
         reward = max(outcome.body_advance, 0.0) ** self.model.reward_exponent
