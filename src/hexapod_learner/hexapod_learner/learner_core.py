@@ -24,7 +24,7 @@ from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.node_tools import LogFn, no_log, startup_parameter
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_planner.model_params import model_from_values, MODEL_KEYS
+from hexapod_planner.model_params import model_from_values, MODEL_KEYS, shared_change_refusal
 from hexapod_terrain.messages import TerrainSource
 from .config import LearnerConfig
 from .decision_loop import DecisionLoop
@@ -95,6 +95,9 @@ class LearnerCore:
     def check_params(self, changes: Mapping[str, Any]) -> str:
         """Return '' if the changed values can be used, else the reason to refuse them."""
         values = {**self.values, **changes}
+        refusal = shared_change_refusal(self.values, changes)
+        if refusal:
+            return refusal
         try:
             config = learner_config(values)
             if any(k in changes for k in MODEL_KEYS):

@@ -28,3 +28,19 @@ def model_from_values(terrain: Terrain, values: Mapping[str, Any]) -> WalkingMod
         terrain, load_geometry(values['geometry_file']),
         reward_exponent=values['reward_exponent'],
         discretisation=Discretisation(p_levels=values['p_levels'], r_levels=values['r_levels']))
+
+
+def shared_change_refusal(current: Mapping[str, Any], changes: Mapping[str, Any]) -> str:
+    """Return why a run-time change of a model parameter is refused, or '' (none changes).
+
+    The walking model's geometry and discretisation must be the same in the planner, the
+    learner and the sim, or a stance of one does not fit the model of another and the walk
+    stalls: they are read once, at start, from the shared parameter file.  Setting a value
+    equal to the current one (``ros2 param load`` of a node's own dump) is no change.
+    """
+    changed = [k for k in MODEL_KEYS if k in changes and changes[k] != current.get(k)]
+    if not changed:
+        return ''
+    return (f'{", ".join(changed)}: the walking model must be the same in planner_node, '
+            'learner_node and sim_node, so it is not changed at run time on one node; set it '
+            'in the shared parameter file (every node reads it there) and restart the graph')

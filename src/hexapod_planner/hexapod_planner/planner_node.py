@@ -37,7 +37,7 @@ from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
 from .geometry import load_geometry
 from .model import WalkingModel
-from .model_params import model_from_values, MODEL_PARAMS
+from .model_params import model_from_values, MODEL_PARAMS, shared_change_refusal
 from .route import NoRouteError, plan_route, Route, segment_from_extras, SegmentModels
 from .stance_sync import Stance, StanceGate, StanceSync
 
@@ -95,6 +95,9 @@ class PlannerNode(Node):
 
     # -- callbacks: translate, delegate, publish ---------------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
+        refusal = shared_change_refusal(self.values, changes)
+        if refusal:
+            return refusal
         values = {**self.values, **changes}
         try:
             load_geometry(values['geometry_file'])

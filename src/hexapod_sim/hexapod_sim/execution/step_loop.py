@@ -29,6 +29,7 @@ from hexapod_msgs_py.domain import GaitDecision, LegState, Point3, StepOutcome
 from hexapod_msgs_py.node_tools import LogFn, no_log
 from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
+from hexapod_planner.model_params import shared_change_refusal
 from hexapod_planner.route import Route, Segment
 from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.messages import TerrainSource
@@ -136,6 +137,10 @@ class StepLoop:
     def check_params(self, changes: Mapping[str, Any]) -> str:
         """Return why ``changes`` cannot be taken ('' when they can), changing nothing."""
         values = {**self.values, **changes}
+        refusal = shared_change_refusal(self.values, {k: v for k, v in changes.items()
+                                                      if k == 'geometry_file'})
+        if refusal:
+            return refusal
         try:
             load_geometry(values['geometry_file'])
         except ValueError as error:

@@ -1,0 +1,27 @@
+"""The walking model's parameters are shared: a run-time change on one node is refused."""
+
+from __future__ import annotations
+
+from hexapod_planner.model_params import MODEL_PARAMS, shared_change_refusal
+
+DEFAULTS = {p.name: p.default for p in MODEL_PARAMS}
+
+
+def test_a_changed_discretisation_is_refused_with_the_reason_and_an_equal_value_is_no_change():
+    reason = shared_change_refusal(DEFAULTS, {'p_levels': 7})
+    assert reason.startswith('p_levels: the walking model must be the same in planner_node')
+    assert 'shared parameter file' in reason
+    assert shared_change_refusal(DEFAULTS, {'p_levels': DEFAULTS['p_levels']}) == ''
+    assert shared_change_refusal(DEFAULTS, {'method': 'tmap'}) == ''
+    both = shared_change_refusal(DEFAULTS, {'r_levels': 9, 'geometry_file': '/g.yaml'})
+    assert both.startswith('geometry_file, r_levels:')
+
+
+def test_the_learner_core_and_the_sim_loop_refuse_it_too():
+    from hexapod_learner.learner_core import LearnerCore
+    from hexapod_learner.node_params import PARAMS
+    from hexapod_terrain.messages import TerrainAssembler
+    values = {p.name: p.default for p in PARAMS}
+    core = LearnerCore(values, TerrainAssembler())
+    assert 'p_levels: the walking model' in core.check_params({'p_levels': 7})
+    assert core.check_params({'p_levels': values['p_levels']}) == ''
