@@ -344,8 +344,10 @@ def test_a_same_epoch_copy_whose_markers_carry_no_mines_does_not_stall_the_walk(
             stamp = walk.terrain.stamp_ns + 10 ** 6
             keep = _publish_map(walk, bare, stamp=stamp, epoch=walk.terrain.stamp_ns)
             assert walk.until(lambda: walk.sim.assembler.stamp_ns == stamp)
-            assert walk.until(lambda: walk.ended(12), 30.0), (walk.sim.loop.step,
-                                                               walk.outcomes[-1].reason)
+            # The walk goes on to its goal (x = 2.55 m, 11 steps) without a stall.
+            assert walk.until(lambda: bool(walk.sim.loop.finished), 30.0), (
+                walk.sim.loop.step, walk.outcomes[-1].reason)
+            assert walk.sim.loop.finished == 'goal reached'
             assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
             del keep
         finally:
