@@ -11,10 +11,11 @@ decision) but keeps the tables.
 
 A stance is fitted in the model of the route segment that the simulator's step outcome for
 *that* stance names (by its stamp), never in the segment of whatever outcome came last, and
-on a route it waits for that outcome: the planner's leg state can overtake the simulator's outcome, and
-fitting a stance after a turn (or after a reset) in the previous segment's model stalled the
-walk.  A stance that does not fit the model never replaces the current one.  A stance that
-waits longer than :data:`STALL_WARN_S` is reported once as a WARN naming what it waits for.
+on a route it waits for that outcome: the planner's leg state can overtake the simulator's
+outcome, and fitting a stance after a turn (or after a reset) in the previous segment's
+model stalled the walk.  A stance that does not fit the model never replaces the current
+one.  A stance that waits longer than :data:`STALL_WARN_S` is reported once as a WARN naming
+what it waits for.
 
 No rclpy: the node passes a ``log(level, text)`` callable and publishes what the methods
 return.

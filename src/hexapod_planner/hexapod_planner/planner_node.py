@@ -8,10 +8,10 @@ set with each action's predicted body advance on ``/hexapod/admissible_actions``
 Routes (issue 11): when a terrain arrives the node plans the route from its start pose to
 its goal line (:func:`hexapod_planner.route.plan_route`) and latches it on
 ``/hexapod/route``, stamped with the walk epoch it was planned for (an empty Path and an
-error log when no route exists, before any walk starts); ``/hexapod/get_route`` (``nav_msgs/srv/GetPlan``) plans from any start pose to the
-goal line at the goal pose's x.  While the simulator follows a route, each stance's step
-outcome names its segment's walking model (extras ``segment*``); the leg state of that
-stance is computed with that model.
+error log when no route exists, before any walk starts); ``/hexapod/get_route``
+(``nav_msgs/srv/GetPlan``) plans from any start pose to the goal line at the goal pose's x.
+While the simulator follows a route, each stance's step outcome names its segment's walking
+model (extras ``segment*``); the leg state of that stance is computed with that model.
 """
 
 from __future__ import annotations

@@ -31,9 +31,10 @@ the step as executed; it publishes no joint states of its own.
 
 Routes (``follow_route``, issue 11): the node follows the route the planner latches on
 ``/hexapod/route``, and only a route stamped with the current walk epoch (the planner stamps
-it with the epoch it was planned for).  It executes no decision until that route is in; then it walks segment by
-segment (:class:`~hexapod_sim.execution.route_follow.RouteFollower`): when the body reaches
-a segment's end it turns in place itself (turn steps through the interlock) and switches to
+it with the epoch it was planned for).  It executes no decision until that route is in;
+then it walks segment by segment
+(:class:`~hexapod_sim.execution.route_follow.RouteFollower`): when the body reaches a
+segment's end it turns in place itself (turn steps through the interlock) and switches to
 the next segment's walking model; every stance's outcome extras name the segment and its
 model (``segment``, ``segment_x``, ``segment_y``, ``segment_yaw``, ``segment_stop``) so that
 the planner and the learner switch their models with it.  An empty route means no route: the

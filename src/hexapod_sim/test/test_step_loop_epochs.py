@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from hexapod_sim.execution.step_loop import StanceReport, STALL_WARN_S
+from hexapod_sim.execution.step_loop import STALL_WARN_S, StanceReport
 from sim_terrains import flat_terrain, mined_terrain
-from test_step_loop import Harness
+from test_step_loop import Harness  # noqa: I100, I201 (the test folder's own module)
 
 
 def test_a_waiting_walk_warns_what_it_waits_for_and_ends_as_a_stall():

@@ -45,7 +45,7 @@ from .epoch_guard import EpochGuard, RESET_TIMEOUT_S, SERVICE_QUEUE_DEPTH, walk_
 from .files import path_from_url
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
-from .messages import TerrainAssembler, terrain_to_msgs
+from .messages import terrain_to_msgs, TerrainAssembler
 from .walk_bounds import check_walk
 
 PARAMS = (

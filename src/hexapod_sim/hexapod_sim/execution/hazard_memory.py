@@ -82,7 +82,7 @@ class HazardMemory:
                                           safety_margin=self.safety_margin, edge=False))
 
     def gap(self, x: float, y: float) -> float:
-        """Return the gap (m) from a pad centred at ``(x, y)`` to the nearest remembered hazard."""
+        """Return the gap in metres from a pad centred there to the nearest remembered hazard."""
         gaps = [float(np.asarray(r.clearance.gap(float(x), float(y))).item())
                 for r in self._records]
         return min(gaps, default=float('inf'))
