@@ -369,3 +369,20 @@ def test_loadmap_during_a_route_walk_follows_the_new_walks_route_to_the_goal(ros
             assert walk.sim.loop.route_epoch_ns == epoch
         finally:
             walk.close()
+
+
+def test_the_default_course_walks_its_turns_to_the_goal_and_a_reset_after_it_restarts(ros_domain):
+    with private_node('probe', domain_id=ros_domain) as probe:
+        walk = Walk(probe, max_steps=200, terrain='', follow_route=True)
+        try:
+            assert walk.until(lambda: bool(walk.sim.loop.finished), 120.0), (
+                walk.sim.loop.step, walk.outcomes[-1].reason)
+            assert walk.sim.loop.finished == 'goal reached'
+            assert len(walk.sim.loop.follower.route.segments) > 1
+            # A reset right after the goal: every node agrees on the new walk's first stance.
+            assert walk.call(Trigger, names.RESET_EPISODE_SERVICE, Trigger.Request()).success
+            epoch = walk.terrain.stamp_ns
+            assert walk.until(lambda: walk.sim.assembler.epoch_ns == epoch
+                              and walk.sim.loop.step >= 3, 60.0), walk.outcomes[-1].reason
+        finally:
+            walk.close()
