@@ -28,7 +28,7 @@ SPEC = 'minefield:length=3.0,density=4'
 class Walk:
     """The four nodes and a probe that listens to the step outcomes."""
 
-    def __init__(self, probe, *, max_steps=4, **sim):
+    def __init__(self, probe, *, max_steps=4, terrain=SPEC, **sim):
         """Start terrain, planner, learner and sim nodes on the probe's context."""
         from hexapod_learner.learner_node import LearnerNode
         from hexapod_planner.planner_node import PlannerNode
@@ -40,7 +40,7 @@ class Walk:
             type(self._outcome_type()), names.STEP_OUTCOME_TOPIC,
             lambda msg: self.outcomes.append(step_outcome_from_msg(msg)),
             qos_for_topic(names.STEP_OUTCOME_TOPIC))
-        self.terrain = self.add(TerrainNode, terrain=SPEC, seed=4)
+        self.terrain = self.add(TerrainNode, terrain=terrain, seed=4)
         self.planner = self.add(PlannerNode)
         self.learner = self.add(LearnerNode, method='heuristic', learning=False)
         self.sim = self.start_sim(max_steps=max_steps, **sim)
