@@ -160,3 +160,42 @@ def test_the_picture_of_the_recording_is_drawn_from_the_bag_alone(walk, tmp_path
     assert xs == sorted(xs) and xs[-1] > xs[0]
     out = render_walk(recorded, tmp_path / 'walk.png')
     assert out.stat().st_size > 10_000
+
+
+def test_the_recording_carries_rosbag2s_own_metadata(walk):
+    import yaml
+    from mcap.reader import make_reader
+    path = walk['report'] / 'walk.mcap'
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        [record] = [m for m in reader.iter_metadata() if m.name == 'rosbag2']
+        channels = reader.get_summary().channels.values()
+    assert record.metadata['ROS_DISTRO'] == 'jazzy'
+    metadata = yaml.safe_load(record.metadata['serialized_metadata'])
+    assert (metadata['version'], metadata['storage_identifier'], metadata['ros_distro']) == (
+        9, 'mcap', 'jazzy')
+    counts = {topic: count for topic, (_, count) in bag_topics(path).items()}
+    listed = {t['topic_metadata']['name']: t['message_count']
+              for t in metadata['topics_with_message_count']}
+    assert listed == counts and metadata['message_count'] == sum(counts.values())
+    # The type hash the publishers advertised, on each channel, as rosbag2 writes it.
+    hashes = {c.topic: c.metadata['topic_type_hash'] for c in channels}
+    assert hashes[names.STEP_OUTCOME_TOPIC].startswith('RIHS01_'), hashes
+    assert all(c.metadata['offered_qos_profiles'].startswith('- history') for c in channels)
+
+
+def test_rosbags_reads_the_recording(walk):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import get_typestore, Stores
+    path = walk['report'] / 'walk.mcap'
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        connections = {c.topic: c for c in reader.connections}
+        assert set(connections) == set(bag_topics(path))
+        outcomes = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(
+            connections=[connections[names.STEP_OUTCOME_TOPIC]])]
+        tf = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(
+            connections=[connections[names.TF_TOPIC]])]
+    expected = [r.message for r in read_bag(path, [names.STEP_OUTCOME_TOPIC])]
+    assert [[(v.key, v.value) for v in o.status[0].values] for o in outcomes] == [
+        [(v.key, v.value) for v in m.status[0].values] for m in expected]
+    assert tf and tf[0].transforms[0].child_frame_id

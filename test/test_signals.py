@@ -167,3 +167,59 @@ def test_the_launcher_children_get_the_parent_death_signal():
     done = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True,
                           timeout=30, preexec_fn=die_with_parent())
     assert int(done.stdout) == signal.SIGTERM
+
+
+PARENT = textwrap.dedent("""
+    import subprocess, sys, time
+    table = sys.argv[1]
+    nodes = [('hexapod_terrain.terrain_node', ['-p', 'terrain:=flat:length=2']),
+             ('hexapod_learner.learner_node', ['-p', 'method:=q', '-p', f'table:={table}'])]
+    children = [subprocess.Popen([sys.executable, '-u', '-m', module, '--ros-args', *args])
+                for module, args in nodes]
+    print('children', *[child.pid for child in children], flush=True)
+    time.sleep(600)
+""")
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGKILL])
+def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain, sig):
+    # As ros2 launch started them: plain children, no preexec_fn.  A SIGTERM of ros2 launch
+    # cancels it without stopping them (launch's own "orphaned processes" warning); the
+    # node mains asked the kernel for SIGTERM on their parent's death, and save the table.
+    table = tmp_path / 'q.table'
+    log_path = tmp_path / 'nodes.log'
+    with open(log_path, 'w') as log:
+        parent = subprocess.Popen([str(VENV_PYTHON), '-c', PARENT, str(table)], stdout=log,
+                                  stderr=subprocess.STDOUT, env=ros_environment(ros_domain))
+
+    def up(text):
+        return 'subscribes transient local' in text and '[terrain_node]: terrain' in text
+    end = time.monotonic() + 90
+    while time.monotonic() < end and not up(log_path.read_text()):
+        assert parent.poll() is None, log_path.read_text()
+        time.sleep(0.2)
+    output = log_path.read_text()
+    assert up(output), output
+    children = [int(pid) for pid in output.split('children', 1)[1].split('\n')[0].split()]
+    parent.send_signal(sig)
+    parent.wait(10)
+    _assert_gone(children, timeout=30)
+    output = log_path.read_text()
+    assert 'saved' in output and 'on shutdown' in output and table.exists(), output
+    assert 'Traceback' not in output, output
+
+
+def test_the_transient_local_inputs_line_says_what_a_publisher_must_offer():
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from hexapod_msgs_py.node_tools import latched_inputs_line
+    from hexapod_msgs_py.qos import latched_qos, sensor_qos, step_qos
+    line = latched_inputs_line([('/hexapod/leg_state', step_qos()),
+                                ('/terrain/footprint_map', latched_qos()),
+                                ('/hexapod/joint_states', sensor_qos())])
+    assert line == ('subscribes transient local, reliable to /hexapod/leg_state, '
+                    '/terrain/footprint_map: a publisher must offer that (ros2 topic pub '
+                    '--qos-durability transient_local --qos-reliability reliable)')
+    assert latched_inputs_line([('/hexapod/odom', sensor_qos())]) == ''
+    best_effort = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    best_effort.reliability = 2  # BEST_EFFORT
+    assert '--qos-reliability' not in latched_inputs_line([('/x', best_effort)])

@@ -72,6 +72,11 @@ EVALUATE = [
     (['--terrain', 'flat:resolution=1e-5'], 'outside the accepted'),
     (['--terrain', 'minefield:density=1e7'], 'mines asked for'),
     (['--goal-x', '0.1'], 'lies behind or beside the start'),
+    # Issue 17 section 3.
+    (['--seeds', '1-99999999999'], 'seeds must be <= 2147483647'),
+    (['--seeds', '1-200000'], 'names more than 100,000 seeds'),
+    (['--seed', '-1'], 'argument --seed: expected a seed in 0..2147483647'),
+    (['--terrain', 'minefield:density=2,,,'], 'an empty item between commas'),
 ]
 
 
@@ -89,7 +94,12 @@ TRAIN = [
     (['--horizon', '0'], 'argument --horizon: expected an integer >= 1'),
     (['--family', '0'], 'argument --family: expected an integer >= 1'),
     (['--goal-x', 'nan'], 'argument --goal-x: expected a finite number'),
-    (['--out', '/proc/x'], 'cannot create the folder /proc/x'),
+    (['--out', '/proc/x'], '/proc/x: cannot create the folder'),
+    # Issue 17 section 3: outputs into missing folders are refused, never created silently.
+    (['--out', '/no/such/parent/out'], 'the folder /no/such/parent does not exist'),
+    (['--csv', '/no/such/folder/x.csv'], 'the folder /no/such/folder does not exist'),
+    (['--plot', '/no/such/folder/x.png'], 'the folder /no/such/folder does not exist'),
+    (['--terrain', 'minefield:density=2,,,'], 'an empty item between commas'),
     (['--terrain', 'flat:length=1e6'], 'more than the 4,000,000'),
     (['--start', '0.5,0.6,3.0'], 'lies behind or beside the start'),
 ]
@@ -151,6 +161,13 @@ def test_launcher_refuses_bad_arguments(capsys, monkeypatch, tmp_path):
         (['--hold', '-2'], 'argument --hold'),
         (['--start', '1.0,0.6,2.0', '--terrain', 'minefield:density=4'], 'behind or beside'),
         (['--start', '9,9'], 'lies outside the map'),
+        # Issue 17 section 3: found before any node starts.
+        (['--params', str(broken), '--method', 'heuristic'], 'not valid YAML at line 2'),
+        (['--params', str(broken), '--pretrain-passes', '0'], 'not valid YAML at line 2'),
+        (['--max-steps', '99999999999999999999'], 'expected at most 1,000,000 steps'),
+        (['--seed', '-1'], 'argument --seed: expected a seed in 0..2147483647'),
+        (['--report', str(tmp_path / 'missing' / 'report')], 'does not exist'),
+        (['--terrain', 'minefield:density=2,,,'], 'one key=value between each two commas'),
     ]
     for argv, problem in cases:
         report = [] if '--report' in argv else ['--report', str(tmp_path / 'report')]
@@ -159,6 +176,7 @@ def test_launcher_refuses_bad_arguments(capsys, monkeypatch, tmp_path):
         assert code == 2, argv
         assert problem in _one_error_line(stderr), argv
     assert existing.read_text() == 'x'
+    assert not (tmp_path / 'missing').exists()
 
 
 def test_each_console_script_gives_one_line_and_exit_2():
@@ -173,6 +191,73 @@ def test_each_console_script_gives_one_line_and_exit_2():
         _one_error_line(done.stderr)
 
 
+def _terrain_gen():
+    from hexapod_terrain.tools.terrain_gen import main
+    return main
+
+
+def _safety_audit():
+    from hexapod_learner.tools.safety_audit import main
+    return main
+
+
+def _echo():
+    from hexapod_msgs_py.echo import main
+    return main
+
+
+def test_terrain_gen_never_creates_a_missing_folder(capsys, tmp_path):
+    for argv, problem in (
+            (['flat', '-o', str(tmp_path / 'no' / 'x.yaml')], 'does not exist'),
+            (['flat', '-o', str(tmp_path / 'x.yaml'), '--png', str(tmp_path / 'no' / 'x.png')],
+             'does not exist'),
+            (['minefield:density=2,,,', '-o', str(tmp_path / 'x.yaml')], 'empty item'),
+            (['flat', '-o', str(tmp_path / 'x.yaml'), '--seed', '-1'], 'expected a seed')):
+        code, stderr = _run_main(_terrain_gen(), argv, capsys)
+        assert code == 2, argv
+        assert problem in _one_error_line(stderr), argv
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_safety_audit_refuses_a_start_without_its_terrain(capsys):
+    for argv, problem in ((['--start', '1,1'], '--start: only with --terrain'),
+                          (['--goal-x', '3'], '--goal-x: only with --terrain'),
+                          (['--terrain', TERRAIN, '--start', '9,9,0'], 'lies outside the map'),
+                          (['--seeds', '0-99999999999'], 'seeds must be <=')):
+        code, stderr = _run_main(_safety_audit(), ['--steps', '1', *argv], capsys)
+        assert code == 2, argv
+        assert problem in _one_error_line(stderr), argv
+
+
+def test_echo_refuses_a_bad_topic_name_and_a_bad_bag_with_exit_2(capsys, tmp_path):
+    not_a_bag = tmp_path / 'notes.mcap'
+    not_a_bag.write_text('my notes\n')
+    for argv, problem in (
+            (['/bad topic//'], 'is not a valid ROS topic name'),
+            (['/hexapod//leg_state'], 'is not a valid ROS topic name'),
+            (['/hexapod/leg_state/'], 'is not a valid ROS topic name'),
+            (['/9lives'], 'is not a valid ROS topic name'),
+            (['--bag', str(tmp_path / 'gone.mcap'), '/hexapod/leg_state'], 'gone.mcap'),
+            (['--bag', str(not_a_bag), '/hexapod/leg_state'], 'notes.mcap')):
+        code, stderr = _run_main(_echo(), argv, capsys)
+        assert code == 2, argv
+        assert problem in _one_error_line(stderr), argv
+    assert arguments.topic_name('hexapod/leg_state') == '/hexapod/leg_state'
+
+
+@pytest.mark.slow
+def test_echo_says_that_it_waits_for_a_publisher(ros_domain):
+    proc = subprocess.Popen([str(VENV_BIN / 'hexapod_echo'), '/notatopic'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stderr.readline()
+    finally:
+        proc.terminate()
+        rest = proc.communicate(timeout=20)[1]
+    assert 'waiting for a publisher of /notatopic' in line and '--timeout' in line
+    assert proc.returncode == 0, rest
+
+
 # -- the shared argument types and the walk check ----------------------------------------------
 def test_argument_types_accept_good_and_refuse_bad_values(tmp_path):
     assert arguments.positive_int('4') == 4
@@ -185,7 +270,10 @@ def test_argument_types_accept_good_and_refuse_bad_values(tmp_path):
                         (arguments.non_negative_int, '-1'), (arguments.finite_float, 'inf'),
                         (arguments.finite_float, 'x'), (arguments.positive_float, '0'),
                         (arguments.non_negative_float, '-0.1'), (arguments.seed_list, '-3'),
-                        (arguments.seed_list, '9-2'), (arguments.output_file, str(tmp_path))):
+                        (arguments.seed_list, '9-2'), (arguments.output_file, str(tmp_path)),
+                        (arguments.step_budget, '1000001'), (arguments.seed, '2147483648'),
+                        (arguments.topic_name, 'a b'), (arguments.terrain_argument, 'x:a=1,'),
+                        (arguments.output_folder, str(tmp_path / 'a' / 'b'))):
         with pytest.raises(argparse.ArgumentTypeError):
             parse(text)
     assert doctest.testmod(arguments).failed == 0

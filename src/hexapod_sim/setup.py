@@ -31,6 +31,7 @@ setup(
             'hexapod_urdf = hexapod_sim.bringup.urdf_tool:main',
             'hexapod_sim_bench = hexapod_sim.benchmarks.bench:main',
             'hexapod_launch = hexapod_sim.bringup.launcher:main',
+            'hexapod_walk_watch = hexapod_sim.bringup.walk_watch:main',
             'hexapod_graph_bench = hexapod_sim.benchmarks.graph_bench:main',
             'hexapod_turn_bench = hexapod_sim.benchmarks.turn_bench:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',

@@ -11,7 +11,7 @@ topics:
   /terrain/elevation:          {type: sensor_msgs/msg/Image, qos: latched, frame: map}
   /terrain/markers:            {type: visualization_msgs/msg/MarkerArray, qos: latched, frame: map}
   /hexapod/footholds:          {type: geometry_msgs/msg/PoseArray, qos: state, frame: map}
-  /hexapod/leg_state:          {type: diagnostic_msgs/msg/DiagnosticArray, qos: state, frame: base_link}
+  /hexapod/leg_state:          {type: diagnostic_msgs/msg/DiagnosticArray, qos: state, frame: map}
   /hexapod/admissible_actions: {type: diagnostic_msgs/msg/DiagnosticArray, qos: state, frame: base_link}
   /hexapod/gait_decision:      {type: diagnostic_msgs/msg/DiagnosticArray, qos: step, frame: map}
   /hexapod/step_outcome:       {type: diagnostic_msgs/msg/DiagnosticArray, qos: step, frame: map}
@@ -34,4 +34,4 @@ frames:
   map: map
   odom: odom
   base: base_link
-  feet: [r1_foot, l1_foot, r2_foot, l2_foot, r3_foot, l3_foot]
+  feet: [R1_foot_link, L1_foot_link, R2_foot_link, L2_foot_link, R3_foot_link, L3_foot_link]

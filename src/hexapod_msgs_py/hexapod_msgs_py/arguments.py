@@ -18,6 +18,17 @@ import argparse
 import math
 import os
 from pathlib import Path
+import re
+
+#: The most seeds one argument may name (a range beyond it is a typo, not a sweep).
+MAX_SEEDS: int = 100_000
+#: The largest seed: the terrain node's ``seed`` parameter and numpy's generators take it.
+MAX_SEED: int = 2**31 - 1
+#: The largest step budget the sim node's ``max_steps`` parameter accepts.
+MAX_STEPS: int = 1_000_000
+
+_TOPIC = re.compile(r'^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')
+_SPEC_ITEM = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*=[^=,\s]+$')
 
 
 def _integer(text: str) -> int:
@@ -42,6 +53,22 @@ def positive_int(text: str) -> int:
     value = _integer(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f'expected an integer >= 1, got {text!r}')
+    return value
+
+
+def step_budget(text: str) -> int:
+    """Parse a step budget: an integer in 1..:data:`MAX_STEPS` (the sim node's range)."""
+    value = positive_int(text)
+    if value > MAX_STEPS:
+        raise argparse.ArgumentTypeError(f'expected at most {MAX_STEPS:,} steps, got {text!r}')
+    return value
+
+
+def seed(text: str) -> int:
+    """Parse one seed: an integer in 0..:data:`MAX_SEED`."""
+    value = _integer(text)
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f'expected a seed in 0..{MAX_SEED}, got {text!r}')
     return value
 
 
@@ -90,8 +117,59 @@ def seed_list(text: str) -> list[int]:
         if last < first:
             raise argparse.ArgumentTypeError(
                 f'the range {part.strip()!r} is empty (write it low-high)')
+        if last > MAX_SEED:
+            raise argparse.ArgumentTypeError(f'seeds must be <= {MAX_SEED}, got {part.strip()!r}')
+        if len(seeds) + last - first + 1 > MAX_SEEDS:
+            raise argparse.ArgumentTypeError(
+                f'{text!r} names more than {MAX_SEEDS:,} seeds; give a smaller range')
         seeds.extend(range(first, last + 1))
     return seeds
+
+
+def pose(text: str) -> str:
+    """Check a pose ``'X,Y,YAW'`` (metres, radians; three finite numbers) and return it.
+
+    The text is returned unchanged, for the tools that hand it on (``Pose2D.parse``).
+    """
+    parts = text.split(',')
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f'expected X,Y,YAW (three numbers), got {text!r}')
+    for part in parts:
+        try:
+            value = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'expected X,Y,YAW (three numbers), got {text!r}'
+                                             ) from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f'expected finite X,Y,YAW, got {text!r}')
+    return text
+
+
+def topic_name(text: str) -> str:
+    """Parse a ROS topic name (``/hexapod/leg_state``; relative names get a leading ``/``)."""
+    if not _TOPIC.match(text):
+        raise argparse.ArgumentTypeError(
+            f'{text!r} is not a valid ROS topic name (letters, digits and _ between single '
+            "'/', no token starting with a digit, no '/' at the end)")
+    return text if text.startswith('/') else '/' + text
+
+
+def terrain_argument(text: str) -> str:
+    """Check the syntax of a terrain argument and return it unchanged.
+
+    A generator spec ``NAME:key=value,key=value`` must have one ``key=value`` between each
+    two commas (``minefield:density=2,,,`` is refused); a file path (it contains ``/`` or
+    ends in ``.yaml``) and a bare generator name pass, for the terrain loader to check.
+    """
+    if '/' in text or text.endswith(('.yaml', '.yml')) or ':' not in text:
+        return text
+    name, _, options = text.partition(':')
+    if not name or (options and not all(_SPEC_ITEM.match(item)
+                                        for item in options.split(','))):
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected a spec NAME:key=value,key=value (one key=value between '
+            'each two commas)')
+    return text
 
 
 def output_file(text: str) -> Path:
@@ -110,8 +188,9 @@ def output_file(text: str) -> Path:
 def output_file_problem(path: Path, *, create_folder: bool = False) -> str:
     """Return why ``path`` cannot be written as a file, or ''.
 
-    With ``create_folder`` a missing folder is created (as the tools that own an output
-    folder do); otherwise it is a problem.
+    With ``create_folder`` a missing folder is created, only in a folder that exists (as
+    the tools that own an output folder do, :func:`output_folder_problem`); otherwise it is
+    a problem.
     """
     if path.is_dir():
         return f'{path} is a folder, expected a file name'
@@ -119,10 +198,9 @@ def output_file_problem(path: Path, *, create_folder: bool = False) -> str:
         return f'{path} is not a regular file'
     folder = path.parent if str(path.parent) else Path('.')
     if create_folder:
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            return f'{path}: cannot create the folder {folder}: {error.strerror or error}'
+        problem = output_folder_problem(folder)
+        if problem:
+            return f'{path}: {problem}'
     if not folder.is_dir():
         return f'{path}: the folder {folder} does not exist'
     if not os.access(folder, os.W_OK | os.X_OK):
@@ -132,12 +210,34 @@ def output_file_problem(path: Path, *, create_folder: bool = False) -> str:
     return ''
 
 
-def output_folder_problem(path: Path) -> str:
-    """Return why ``path`` cannot be used (created if need be) as an output folder, or ''."""
+def output_folder(text: str) -> Path:
+    """Parse an output folder: an existing one, or a new one in an existing folder.
+
+    Nothing is created here (the tool creates it when it starts writing).
+    """
+    reason = output_folder_problem(Path(text), create=False)
+    if reason:
+        raise argparse.ArgumentTypeError(reason)
+    return Path(text)
+
+
+def output_folder_problem(path: Path, *, create: bool = True) -> str:
+    """Return why ``path`` cannot be used as an output folder, or ''; create it if asked.
+
+    Only the folder itself is created, in a folder that exists: a typo in a parent never
+    makes a tree of new folders (not at the filesystem root either).
+    """
     if path.exists() and not path.is_dir():
         return f'{path} exists and is not a folder'
+    parent = path.parent if str(path.parent) else Path('.')
+    if not path.exists() and not parent.is_dir():
+        return f'{path}: the folder {parent} does not exist (only the last folder is created)'
+    if not path.exists() and not os.access(parent, os.W_OK | os.X_OK):
+        return f'{path}: cannot create the folder: {parent} is not writable'
+    if not create:
+        return ''
     try:
-        path.mkdir(parents=True, exist_ok=True)
+        path.mkdir(exist_ok=True)
     except OSError as error:
         return f'{path}: cannot create the folder: {error.strerror or error}'
     if not os.access(path, os.W_OK | os.X_OK):

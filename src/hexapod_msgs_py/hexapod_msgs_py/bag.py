@@ -9,8 +9,11 @@ schema (for a type whose Python package is not installed, e.g. ``tf2_msgs/msg/TF
 ``mcap_ros2.writer.Writer`` has no way to take bytes that are already CDR (it encodes every
 message itself, from a dict or an object), so the channels, schemas and messages go through
 ``mcap.writer.Writer`` and only dict messages through ``mcap_ros2``'s encoder.
-Channels carry the ``offered_qos_profiles`` metadata rosbag2 reads, so ``ros2 bag play``
-re-publishes a latched topic latched.  The file is written under a temporary name and
+Channels carry the ``offered_qos_profiles`` and ``topic_type_hash`` metadata rosbag2 reads,
+so ``ros2 bag play`` re-publishes a latched topic latched, and the file ends with rosbag2's
+own ``rosbag2`` metadata record (``serialized_metadata``: the BagMetadata of metadata.yaml,
+version 9, with the ``ros_distro``; and ``ROS_DISTRO``), so ``ros2 bag info`` shows the
+distro and the topics as for a bag rosbag2 wrote.  The file is written under a temporary name and
 renamed on :meth:`BagWriter.close`, so a reader never sees half a bag.
 
 :func:`read_bag` is the reading side: every message decoded with ``mcap_ros2``'s decoder.
@@ -27,6 +30,11 @@ from hexapod_msgs_py.schemas import canonical_type, message_definition
 
 #: Profile, schema and message encodings of a ROS 2 MCAP bag.
 PROFILE, SCHEMA_ENCODING, MESSAGE_ENCODING = 'ros2', 'ros2msg', 'cdr'
+#: rosbag2's metadata version of Jazzy (``rosbag2_storage::BagMetadata``).
+ROSBAG2_METADATA_VERSION = 9
+#: The ROS distribution written into the metadata when ``ROS_DISTRO`` is not set (the pip
+#: wheels of this workspace are Jazzy's).
+DEFAULT_ROS_DISTRO = 'jazzy'
 
 
 @dataclass(frozen=True)
@@ -63,12 +71,19 @@ class BagWriter:
         self._channels: dict[str, tuple[int, str]] = {}
         self._encoders: dict[str, Any] = {}
         self._sequence: dict[str, int] = {}
+        self._topics: dict[str, dict[str, Any]] = {}
+        self._times: list[int] = []
         #: Messages written per topic.
         self.counts: dict[str, int] = {}
         self.closed = False
 
-    def add_topic(self, topic: str, type_name: str, qos: ChannelQos | None = None) -> None:
-        """Register a topic's channel and its type's schema (again: ValueError on a new type)."""
+    def add_topic(self, topic: str, type_name: str, qos: ChannelQos | None = None, *,
+                  type_hash: str = '') -> None:
+        """Register a topic's channel and its type's schema (again: ValueError on a new type).
+
+        ``type_hash`` is the type's ``RIHS01_...`` hash as the publisher advertised it
+        (rclpy's ``TopicEndpointInfo.topic_type_hash``); '' when it is not known.
+        """
         type_name = canonical_type(type_name)
         if topic in self._channels:
             if self._channels[topic][1] != type_name:
@@ -78,10 +93,15 @@ class BagWriter:
         if type_name not in self._schemas:
             self._schemas[type_name] = self._writer.register_schema(
                 type_name, SCHEMA_ENCODING, message_definition(type_name).encode())
-        metadata = {'offered_qos_profiles': (qos or ChannelQos()).to_yaml()}
+        qos_yaml = (qos or ChannelQos()).to_yaml()
+        metadata = {'offered_qos_profiles': qos_yaml, 'topic_type_hash': type_hash}
         channel = self._writer.register_channel(topic, MESSAGE_ENCODING,
                                                 self._schemas[type_name], metadata)
         self._channels[topic] = (channel, type_name)
+        self._topics[topic] = {'name': topic, 'type': type_name,
+                               'serialization_format': MESSAGE_ENCODING,
+                               'offered_qos_profiles': qos_yaml,
+                               'type_description_hash': type_hash}
         self.counts.setdefault(topic, 0)
 
     def write(self, topic: str, data: bytes, *, log_time_ns: int,
@@ -96,6 +116,11 @@ class BagWriter:
             publish_time=int(log_time_ns if publish_time_ns is None else publish_time_ns),
             sequence=sequence)
         self.counts[topic] += 1
+        if not self._times:
+            self._times = [int(log_time_ns), int(log_time_ns)]
+        else:
+            self._times = [min(self._times[0], int(log_time_ns)),
+                           max(self._times[1], int(log_time_ns))]
 
     def write_dict(self, topic: str, message: dict[str, Any], *, log_time_ns: int) -> None:
         """Write one message given as nested dicts, CDR-encoded with the topic's schema."""
@@ -112,10 +137,37 @@ class BagWriter:
         """Finish the file (summary and index) and move it to its name; return the path."""
         if not self.closed:
             self.closed = True
+            distro = os.environ.get('ROS_DISTRO') or DEFAULT_ROS_DISTRO
+            self._writer.add_metadata('rosbag2', {
+                'serialized_metadata': self.rosbag2_metadata(distro), 'ROS_DISTRO': distro})
             self._writer.finish()
             self._stream.close()
             os.replace(self._part, self.path)
         return self.path
+
+    def rosbag2_metadata(self, distro: str = DEFAULT_ROS_DISTRO) -> str:
+        """Return rosbag2's metadata of the bag so far (its metadata.yaml content)."""
+        import yaml
+
+        start, end = self._times or [0, 0]
+        starting = {'nanoseconds_since_epoch': start}
+        duration = {'nanoseconds': end - start}
+        total = sum(self.counts.values())
+        topics = [{'topic_metadata': {**info, 'offered_qos_profiles':
+                                      yaml.safe_load(info['offered_qos_profiles'])},
+                   'message_count': self.counts.get(topic, 0)}
+                  for topic, info in self._topics.items()]
+        document = {
+            'version': ROSBAG2_METADATA_VERSION, 'storage_identifier': 'mcap',
+            'duration': duration, 'starting_time': starting, 'message_count': total,
+            'topics_with_message_count': topics, 'compression_format': '',
+            'compression_mode': '', 'relative_file_paths': [self.path.name],
+            'files': [{'path': self.path.name, 'starting_time': starting,
+                       'duration': duration, 'message_count': total}],
+            'custom_data': {}, 'ros_distro': distro}
+        # rosbag2's MCAP plugin stores the BagMetadata node itself (metadata.yaml wraps the
+        # same node in ``rosbag2_bagfile_information``).
+        return yaml.safe_dump(document, sort_keys=False)
 
     def __enter__(self) -> 'BagWriter':
         """Return the writer itself."""

@@ -13,7 +13,10 @@ reliability and durability (so a transient-local map is received by a late echo)
 prints each message field by field in YAML, followed by ``---``.  Arrays of numbers are
 written on one line and cut after ``--truncate-length`` items (``'...'`` marks the cut)
 unless ``--full``.  Exit codes: 0 done or interrupted, 1 timed out or the type could not be
-loaded, 2 bad arguments.  ``ROS_AUTOMATIC_DISCOVERY_RANGE`` defaults to ``LOCALHOST``.
+loaded, 2 bad arguments (a topic name that is not one, a ``--bag`` that cannot be read or
+does not record the topic).  Without ``--timeout`` it waits for a publisher as long as it
+takes, and says so on stderr after :data:`WAIT_NOTICE_AFTER` seconds.
+``ROS_AUTOMATIC_DISCOVERY_RANGE`` defaults to ``LOCALHOST``.
 
 ``hexapod_echo --bag report/walk.mcap /hexapod/step_outcome`` prints the messages recorded
 on a topic of an MCAP bag (:mod:`hexapod_msgs_py.bag`) the same way, with no ROS graph: each
@@ -42,6 +45,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
+from hexapod_msgs_py.arguments import positive_float, positive_int, topic_name
+
 #: Items of an array and characters of a string shown before ``'...'``, unless ``--full``.
 DEFAULT_TRUNCATE_LENGTH: int = 128
 #: Seconds between two looks at the ROS graph while waiting for a publisher.
@@ -49,8 +54,12 @@ GRAPH_POLL_PERIOD: float = 0.1
 #: History depth of the subscription, at least; more when a latched publisher keeps more.
 MIN_DEPTH: int = 10
 
+#: Seconds without a publisher after which the echo says on stderr that it keeps waiting.
+WAIT_NOTICE_AFTER: float = 2.0
+
 EXIT_OK = 0
 EXIT_FAILURE = 1
+EXIT_USAGE = 2
 
 _TYPE_NAME = re.compile(r'^([A-Za-z][A-Za-z0-9_]*)/(?:msg/)?([A-Z][A-Za-z0-9_]*)$')
 _PLAIN = re.compile(r'^[A-Za-z_/][A-Za-z0-9_./+=()<>*~^-]*( [A-Za-z0-9_./+=()<>*~^-]+)*$')
@@ -246,12 +255,13 @@ def echo_bag(path: str, topic: str, *, count: int | None, out: TextIO,
     try:
         topics = bag_topics(path)
     except (OSError, ValueError) as error:
-        return _fail(f'--bag {path}: {error}')
+        return _fail(f'--bag {path}: {error}', EXIT_USAGE)
     except Exception as error:  # noqa: BLE001 - the mcap reader's own errors: not an MCAP file
-        return _fail(f'--bag {path}: not a readable MCAP file ({type(error).__name__}: {error})')
+        return _fail(f'--bag {path}: not a readable MCAP file ({type(error).__name__}: {error})',
+                     EXIT_USAGE)
     if topic not in topics:
         return _fail(f'--bag {path}: no topic {topic}; it records '
-                     f'{", ".join(sorted(topics)) or "nothing"}')
+                     f'{", ".join(sorted(topics)) or "nothing"}', EXIT_USAGE)
     try:
         message_class: type | None = import_message_type(topics[topic][0])
     except ValueError:
@@ -338,38 +348,25 @@ class EchoNode(Node):
 
 # Command line ------------------------------------------------------------------------------
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f'expected an integer >= 1, got {text!r}')
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0.0 or not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f'expected a number of seconds > 0, got {text!r}')
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``hexapod_echo``."""
     parser = argparse.ArgumentParser(
         prog='hexapod_echo',
         description='Print the messages of a ROS topic as YAML, like `ros2 topic echo`.',
         epilog='ROS_AUTOMATIC_DISCOVERY_RANGE defaults to LOCALHOST; set ROS_DOMAIN_ID as for '
-               'the nodes you inspect. Exit status 1 on timeout.')
-    parser.add_argument('topic', help='topic name, e.g. /hexapod/leg_state')
+               'the nodes you inspect. Without --timeout it waits for a publisher as long as '
+               'it takes. Exit status 1 on timeout, 2 on bad arguments or an unreadable bag.')
+    parser.add_argument('topic', type=topic_name, help='topic name, e.g. /hexapod/leg_state')
     how_many = parser.add_mutually_exclusive_group()
     how_many.add_argument('--once', action='store_true', help='print one message and exit')
-    how_many.add_argument('--count', type=_positive_int, metavar='N',
+    how_many.add_argument('--count', type=positive_int, metavar='N',
                           help='print N messages and exit')
-    parser.add_argument('--timeout', type=_positive_float, metavar='S',
+    parser.add_argument('--timeout', type=positive_float, metavar='S',
                         help='fail unless the topic has a publisher and the requested messages '
                              '(the first one without --once/--count) arrive within S seconds')
     parser.add_argument('--full', action='store_true',
                         help='print whole arrays and strings, never truncate')
-    parser.add_argument('--truncate-length', type=_positive_int, metavar='N',
+    parser.add_argument('--truncate-length', type=positive_int, metavar='N',
                         default=DEFAULT_TRUNCATE_LENGTH,
                         help='array items and string characters shown before "..." '
                              f'(default {DEFAULT_TRUNCATE_LENGTH})')
@@ -381,9 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _fail(message: str) -> int:
+def _fail(message: str, code: int = EXIT_FAILURE) -> int:
     print(f'hexapod_echo: {message}', file=sys.stderr)
-    return EXIT_FAILURE
+    return code
 
 
 def _timeout_message(node: EchoNode, timeout: float) -> str:
@@ -398,7 +395,7 @@ def main(args: list[str] | None = None) -> int:
     """Run ``hexapod_echo``; ``args`` are the command-line arguments without the program."""
     argv = ['hexapod_echo', *(sys.argv[1:] if args is None else args)]
     options = build_parser().parse_args(remove_ros_args(args=argv)[1:])
-    topic = options.topic if options.topic.startswith('/') else '/' + options.topic
+    topic = options.topic
     count = 1 if options.once else options.count
     limit = None if options.full else options.truncate_length
     if options.bag is not None:
@@ -415,10 +412,16 @@ def main(args: list[str] | None = None) -> int:
                     formatter=lambda msg: format_message(msg, truncate_length=limit))
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    deadline = None if options.timeout is None else time.monotonic() + options.timeout
+    began = time.monotonic()
+    deadline = None if options.timeout is None else began + options.timeout
+    notice = deadline is None
     status = EXIT_OK
     try:
         while not node.done:
+            if notice and not node.subscribed and time.monotonic() - began > WAIT_NOTICE_AFTER:
+                notice = False
+                print(f'hexapod_echo: waiting for a publisher of {topic} (none yet; Ctrl-C to '
+                      'stop, --timeout S to give up after S seconds)', file=sys.stderr)
             if node.error is not None:
                 status = _fail(node.error)
                 break
@@ -429,6 +432,11 @@ def main(args: list[str] | None = None) -> int:
             executor.spin_once(timeout_sec=GRAPH_POLL_PERIOD)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # SIGTERM or SIGINT shut the context down from rclpy's signal handler while the
+        # executor built its wait set (RCLError): a stop like any other.
+        if rclpy.ok():
+            raise
     except BrokenPipeError:
         # The reader went away (``hexapod_echo ... | head``): stop quietly.
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -9,7 +9,7 @@ topic                       type                                qos     frame
 /terrain/elevation          sensor_msgs/msg/Image (32FC1)       latched map
 /terrain/markers            visualization_msgs/msg/MarkerArray  latched map
 /hexapod/footholds          geometry_msgs/msg/PoseArray         state   map
-/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray state   base_link
+/hexapod/leg_state          diagnostic_msgs/msg/DiagnosticArray state   map
 /hexapod/admissible_actions diagnostic_msgs/msg/DiagnosticArray state   base_link
 /hexapod/gait_decision      diagnostic_msgs/msg/DiagnosticArray step    map
 /hexapod/step_outcome       diagnostic_msgs/msg/DiagnosticArray step    map
@@ -47,11 +47,12 @@ service                   type
 /hexapod/get_route        nav_msgs/srv/GetPlan
 ========================= =====================
 
-Frames: ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin), ``base_link``
-(the body), and one foot frame per leg, ``r1_foot`` .. ``l3_foot``:
+Frames (REP 105): ``map`` (the terrain), ``odom`` (the walk's dead-reckoning origin),
+``base_link`` (the body), and one foot frame per leg, the URDF's ``R1_foot_link`` ..
+``L3_foot_link`` (the centre of the foot sphere), as TF names them:
 
 >>> foot_frame('L2')
-'l2_foot'
+'L2_foot_link'
 >>> topic_spec(LEG_STATE_TOPIC).type_name
 'diagnostic_msgs/msg/DiagnosticArray'
 """
@@ -101,9 +102,9 @@ HARDWARE_ID: str = 'hexapod'
 
 
 def foot_frame(leg: str) -> str:
-    """Return the frame id of the foot of leg ``leg`` (``'R1'`` -> ``'r1_foot'``)."""
+    """Return the TF frame id of the foot of leg ``leg`` (``'R1'`` -> ``'R1_foot_link'``)."""
     leg_index(leg)
-    return f'{leg.lower()}_foot'
+    return f'{leg}_foot_link'
 
 
 #: Foot frame ids in leg order.
@@ -145,8 +146,8 @@ TOPICS: tuple[TopicSpec, ...] = (
               'mines as red cylinders for RViz'),
     TopicSpec(FOOTHOLDS_TOPIC, 'geometry_msgs/msg/PoseArray', 'state', MAP_FRAME,
               'six current foot positions in leg order, stamped with the stance'),
-    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state', BASE_FRAME,
-              'the 12-D state: p and r per leg'),
+    TopicSpec(LEG_STATE_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state', MAP_FRAME,
+              'the 12-D state: p and r per leg, with the feet and body in map coordinates'),
     TopicSpec(ADMISSIBLE_ACTIONS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'state',
               BASE_FRAME, 'the safe actions of the stance with their predicted advance'),
     TopicSpec(GAIT_DECISION_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'step', MAP_FRAME,

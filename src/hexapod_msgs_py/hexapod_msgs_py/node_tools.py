@@ -9,11 +9,13 @@ with a reason and the node keeps its old value.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 from dataclasses import dataclass
 import fcntl
 import os
 from pathlib import Path
 import signal
+import sys
 import tempfile
 import threading
 from typing import Any, Callable, Iterator, Sequence
@@ -29,6 +31,52 @@ def default_discovery_environment(env: dict[str, str] | None = None) -> dict[str
     if not target.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip():
         target['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     return target
+
+
+#: prctl option of <linux/prctl.h>: the signal a process gets when its parent dies.
+PR_SET_PDEATHSIG = 1
+#: What a node gets when the process that started it dies: rclpy shuts down cleanly on it.
+PARENT_DEATH_SIGNAL = signal.SIGTERM
+
+
+def _resolve_prctl() -> Callable[..., int] | None:
+    """Return libc's prctl, looked up now: a child after fork must not load libraries."""
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
+                      ctypes.c_ulong]
+    prctl.restype = ctypes.c_int
+    return prctl
+
+
+_PRCTL = _resolve_prctl()
+
+
+def die_with_parent_supported() -> bool:
+    """Return whether this platform can signal a process when its parent dies (Linux)."""
+    return _PRCTL is not None
+
+
+def die_with_parent(parent: int | None = None) -> bool:
+    """Ask the kernel for SIGTERM when this process's parent dies; return whether it could.
+
+    ``parent`` is the parent's pid as seen before the request (default: now); when the
+    parent is already gone (the process was re-parented), the signal is sent at once, since
+    the kernel would never send it.  Every node main calls this, whoever started it
+    (``hexapod_launch``, ``ros2 launch``, ``ros2 run``), so no node outlives its launcher.
+    """
+    if _PRCTL is None:
+        return False
+    parent = os.getppid() if parent is None else parent
+    if _PRCTL(PR_SET_PDEATHSIG, int(PARENT_DEATH_SIGNAL), 0, 0, 0) != 0:
+        return False
+    if os.getppid() != parent:
+        os.kill(os.getpid(), PARENT_DEATH_SIGNAL)
+    return True
 
 
 #: The ROS domain ids :func:`claim_domain_id` hands out.
@@ -234,6 +282,9 @@ def hold_signals() -> Callable[[], None]:
     Shutdown (above all a table save) then completes whole: a second Ctrl-C, or ros2 launch
     forwarding SIGINT after the terminal did, no longer raises KeyboardInterrupt halfway
     through it.  Only the main thread may change signal handlers; elsewhere this does nothing.
+    The restore puts back handlers installed from Python only: one installed outside Python
+    (rclpy's, gone after ``try_shutdown``) stays ignored, since restoring the default there
+    would let a late signal kill the ending process (exit -2 instead of 0).
     """
     if threading.current_thread() is not threading.main_thread():
         return lambda: None
@@ -241,8 +292,37 @@ def hold_signals() -> Callable[[], None]:
 
     def restore() -> None:
         for sig, handler in saved.items():
-            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+            if handler is not None:
+                signal.signal(sig, handler)
     return restore
+
+
+def latched_inputs_line(subscriptions: Sequence[tuple[str, Any]]) -> str:
+    """Return the INFO line naming the transient-local inputs of ``(topic, QoSProfile)``s.
+
+    '' when there is none.  A default-QoS ``ros2 topic pub`` (volatile) never matches such
+    a subscription and waits without a hint, so each node says once what to give.
+    """
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    latched = sorted({topic for topic, qos in subscriptions
+                      if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL})
+    if not latched:
+        return ''
+    reliable = all(qos.reliability == ReliabilityPolicy.RELIABLE
+                   for topic, qos in subscriptions if topic in latched)
+    options = '--qos-durability transient_local' + (
+        ' --qos-reliability reliable' if reliable else '')
+    return (f'subscribes transient local{", reliable" if reliable else ""} to '
+            f'{", ".join(latched)}: a publisher must offer that (ros2 topic pub {options})')
+
+
+def log_latched_inputs(node: Any) -> None:
+    """Log once at INFO which inputs of ``node`` are subscribed transient local (and how)."""
+    line = latched_inputs_line([(sub.topic_name, sub.qos_profile)
+                                for sub in getattr(node, 'subscriptions', ())])
+    if line:
+        node.get_logger().info(line)
 
 
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
@@ -254,10 +334,10 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     (ValueError, OSError or an rclpy parameter exception from its constructor) logs one FATAL
     line with the reason and returns 1.  SIGINT or SIGTERM ends the spin; the shutdown that
     follows (the node's ``close``, ``destroy_node``, ``try_shutdown``) ignores further
-    signals, and the exit code is 0.
+    signals, and the exit code is 0.  The node asks for SIGTERM when its parent dies
+    (:func:`die_with_parent`), so it never outlives the launcher that started it.
     """
-    import sys
-
+    parent = os.getppid()
     argv = list(sys.argv[1:] if args is None else args)
     own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
     if '-h' in own or '--help' in own:
@@ -267,6 +347,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     from rclpy.exceptions import InvalidParameterValueException, ParameterException
     from rclpy.executors import ExternalShutdownException
 
+    die_with_parent(parent)
     default_discovery_environment()
     rclpy.init(args=None if args is None else ['node', *argv])
     node = None
@@ -286,6 +367,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
             rclpy.logging.get_logger(name or 'node').fatal(f'cannot start: {reason}')
             code = 1
         else:
+            log_latched_inputs(node)
             rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -304,5 +386,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
                 node.destroy_node()
             rclpy.try_shutdown()
         finally:
+            # try_shutdown put rclpy's predecessors back (SIG_DFL for SIGTERM): hold again.
+            hold_signals()
             restore()
     return code

@@ -104,7 +104,7 @@ def test_echo_bag_prints_like_the_live_echo(tmp_path, capsys):
     out = io.StringIO()
     assert echo_bag(str(path), names.TF_TOPIC, count=1, out=out) == 0
     assert 'child_frame_id: odom' in out.getvalue() and 'nanosec: 3' in out.getvalue()
-    assert echo_bag(str(path), '/nope', count=None, out=out) == 1
+    assert echo_bag(str(path), '/nope', count=None, out=out) == 2  # bad input: exit 2
     assert 'no topic /nope' in capsys.readouterr().err
     (tmp_path / 'junk.mcap').write_bytes(b'not an mcap file')
-    assert echo_bag(str(tmp_path / 'junk.mcap'), names.ODOM_TOPIC, count=None, out=out) == 1
+    assert echo_bag(str(tmp_path / 'junk.mcap'), names.ODOM_TOPIC, count=None, out=out) == 2

@@ -80,7 +80,7 @@ def test_leg_state_layout_reads_well_in_topic_echo() -> None:
     state = LegState(step=9, stamp_ns=3_000_000_001, p=(0.12, 0.0, 0.1, 0.1, 0.1, 0.1),
                      r=(0.5,) * 6)
     msg = c.leg_state_to_msg(state)
-    assert msg.header.frame_id == 'base_link'
+    assert msg.header.frame_id == 'map'  # its feet and body are map coordinates
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (3, 1)
     assert [status.name for status in msg.status] == list(LEG_NAMES)
     first = msg.status[0]

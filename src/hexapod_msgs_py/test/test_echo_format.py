@@ -20,7 +20,7 @@ def test_diagnostic_array_reads_like_ros2_topic_echo() -> None:
     msg = leg_state_to_msg(LegState(step=3, stamp_ns=5, p=(0.12,) * 6, r=(0.5,) * 6))
     text = echo.format_message(msg)
     assert text.startswith(
-        'header:\n  stamp:\n    sec: 0\n    nanosec: 5\n  frame_id: base_link\n')
+        'header:\n  stamp:\n    sec: 0\n    nanosec: 5\n  frame_id: map\n')
     assert '\nstatus:\n- level: 0\n  name: R1\n  message: p=0.120 m r=0.50\n' in text
     assert "  values:\n  - key: p\n    value: '0.12'\n  - key: r\n" in text
     parsed = yaml.safe_load(text)

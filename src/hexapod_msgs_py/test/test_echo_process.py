@@ -67,7 +67,7 @@ def test_echo_once_prints_a_step_loop_message(
     assert stdout.count('\n---\n') == 1 and stdout.endswith('---\n')
     assert '  name: R1\n' in stdout and '  name: L3\n' in stdout
     assert '  - key: p\n' in stdout and '  message: p=0.120 m r=0.50\n' in stdout
-    assert '  frame_id: base_link\n' in stdout
+    assert '  frame_id: map\n' in stdout
 
 
 def test_echo_count_prints_that_many_messages(
@@ -146,7 +146,9 @@ def test_ctrl_c_exits_cleanly(ros_domain: int) -> None:
     process = subprocess.Popen([ECHO, '/hexapod/nobody'], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True,
                                env=rosenv.ros_environment(ros_domain))
-    time.sleep(2.0)
+    # Once it says it waits, it spins (a Ctrl-C during the imports of a loaded machine
+    # would test Python's start-up instead).
+    assert 'waiting for a publisher of /hexapod/nobody' in process.stderr.readline()
     assert process.poll() is None
     process.send_signal(signal.SIGINT)
     stdout, stderr = process.communicate(timeout=RUN_LIMIT)

@@ -33,7 +33,7 @@ def test_types_and_frames_of_the_brief() -> None:
     assert spec(names.ELEVATION_TOPIC).type_name == 'sensor_msgs/msg/Image'
     assert spec(names.FOOTHOLDS_TOPIC).frame_id == names.MAP_FRAME
     assert spec(names.ODOM_TOPIC).frame_id == names.ODOM_FRAME
-    assert spec(names.LEG_STATE_TOPIC).frame_id == names.BASE_FRAME
+    assert spec(names.LEG_STATE_TOPIC).frame_id == names.MAP_FRAME  # feet in map coordinates
     assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
             and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
                                names.JOINT_STATES_TOPIC, names.JOINT_TRAJECTORY_TOPIC,
@@ -43,8 +43,8 @@ def test_types_and_frames_of_the_brief() -> None:
 
 
 def test_foot_frames_follow_leg_order() -> None:
-    assert names.FOOT_FRAMES == tuple(f'{leg.lower()}_foot' for leg in LEG_NAMES)
-    assert names.foot_frame('R3') == 'r3_foot'
+    assert names.FOOT_FRAMES == tuple(f'{leg}_foot_link' for leg in LEG_NAMES)
+    assert names.foot_frame('R3') == 'R3_foot_link'
     with pytest.raises(ValueError, match='R7'):
         names.foot_frame('R7')
 

@@ -198,7 +198,7 @@ class SimNode(Node):
                                               z=report.body_position[2]))
         joint_names, positions = list(report.joint_names), list(report.joint_positions)
         if report.own_joints:
-            joints = JointState(header=header_to_msg(stamp_ns, names.BASE_FRAME))
+            joints = JointState(header=header_to_msg(stamp_ns, ''))  # no frame: joint angles
             joints.name, joints.position = joint_names, [float(a) for a in positions]
             self.joints_pub.publish(joints)
         if self.tf_pub is not None:

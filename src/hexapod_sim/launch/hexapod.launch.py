@@ -3,16 +3,39 @@
 On a full ROS 2 Jazzy install (launch and launch_ros present).  Arguments mirror the plain
 launcher ``hexapod_launch``: terrain, backend, method, max_steps, gui, params_file; and
 ``record:=true`` records every topic into ``record_path`` (MCAP) with ``hexapod_record``.
+
+It behaves like ``hexapod_launch``: a node that exits with an error (a bad parameter at
+start: one FATAL line) shuts the whole launch down; the launch ends when the walk does
+(``hexapod_walk_watch``) unless ``stop_at_goal:=false``; every node asks the kernel for
+SIGTERM when the launch process dies (``node_tools.die_with_parent``), so even a SIGTERM or
+SIGKILL of ``ros2 launch`` leaves no node running, and the learner saves its table then.
 """
 
 import os
+from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, SetEnvironmentVariable
+from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.actions import SetEnvironmentVariable
 from launch.conditions import IfCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import EnvironmentVariable, LaunchConfiguration
 from launch_ros.actions import Node
+
+
+def shutdown_on_error(event: Any, context: Any) -> list:
+    """Return the actions after a node exited: Shutdown if it failed, else nothing."""
+    if event.returncode in (0, None):
+        return []
+    return [EmitEvent(event=Shutdown(
+        reason=f'{event.process_name} exited with code {event.returncode}'))]
+
+
+def shutdown_after_walk(event: Any, context: Any) -> list:
+    """Return the actions after the walk watcher exited: always Shutdown."""
+    return [EmitEvent(event=Shutdown(reason='the walk ended (stop_at_goal)'))]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -36,6 +59,9 @@ def generate_launch_description() -> LaunchDescription:
                               description='record every topic into record_path (MCAP)'),
         DeclareLaunchArgument('record_path', default_value='walk.mcap',
                               description='the MCAP file of record:=true'),
+        DeclareLaunchArgument('stop_at_goal', default_value='true',
+                              description='shut the launch down when the walk ends (goal, '
+                                          'deadlock, step budget); false keeps it running'),
     ]
     # Stay on this machine unless the user chose a discovery range.
     discovery = SetEnvironmentVariable(
@@ -56,4 +82,10 @@ def generate_launch_description() -> LaunchDescription:
              condition=IfCondition(LaunchConfiguration('record')),
              parameters=[{'path': LaunchConfiguration('record_path')}]),
     ]
-    return LaunchDescription([*arguments, discovery, *nodes])
+    watcher = Node(package='hexapod_sim', executable='hexapod_walk_watch', output='screen',
+                   condition=IfCondition(LaunchConfiguration('stop_at_goal')))
+    handlers = [RegisterEventHandler(OnProcessExit(target_action=node, on_exit=shutdown_on_error))
+                for node in nodes]
+    handlers.append(RegisterEventHandler(OnProcessExit(target_action=watcher,
+                                                       on_exit=shutdown_after_walk)))
+    return LaunchDescription([*arguments, discovery, *nodes, watcher, *handlers])

@@ -860,7 +860,11 @@ def parse_spec(spec: str) -> tuple[str, dict[str, Any]]:
                          f'{", ".join(GENERATORS)} (or give a terrain .yaml file)')
     defaults = generator_parameters(name)
     params: dict[str, Any] = {}
-    for item in filter(None, (part.strip() for part in rest.split(','))):
+    items = [part.strip() for part in rest.split(',')] if rest.strip() else []
+    if '' in items:
+        raise ValueError(f'{spec!r}: an empty item between commas; expected '
+                         'NAME:key=value,key=value')
+    for item in items:
         key, equals, value = item.partition('=')
         key = key.strip()
         if not equals or not key or not value.strip():

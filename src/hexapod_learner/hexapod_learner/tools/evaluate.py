@@ -37,6 +37,7 @@ import sys
 from typing import Any, Sequence, TextIO
 
 from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
+from hexapod_msgs_py.arguments import seed as seed_number
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_terrain.walk_bounds import check_walk
 from .train import parse_overrides
@@ -287,7 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--terrain', action='append', default=None, metavar='FILE_OR_SPEC',
                         help='map_server YAML file or generator spec (repeatable; default '
                              'mixed and minefield)')
-    parser.add_argument('--seed', type=int, default=None, help='seed of generated terrains')
+    parser.add_argument('--seed', type=seed_number, default=None,
+                        help='seed of generated terrains')
     parser.add_argument('--seeds', type=seed_list, default=None, metavar='A-B',
                         help='evaluate each spec over several seeds, e.g. 100-109')
     parser.add_argument('--start', type=pose_argument, default=None, metavar='X,Y[,YAW]',

@@ -47,6 +47,7 @@ from hexapod_planner.model import Transition, WalkingModel, WalkState
 from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate, generator_parameters, GENERATORS
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
+from hexapod_terrain.walk_bounds import check_walk
 from ..episode import run_episode
 from ..factory import canonical_name, LEARNERS, make_policy
 from ..policies.oracle import OracleConfig, OraclePolicy
@@ -542,9 +543,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.json not in (None, '-') and not Path(args.json).parent.is_dir():
             raise ValueError(f'--json: folder {Path(args.json).parent} does not exist')
         single = args.terrain is not None
+        alone = [option for option, value in (('--start', args.start), ('--goal-x', args.goal_x))
+                 if value is not None]
+        if alone and not single:
+            raise ValueError(f'{" and ".join(alone)}: only with --terrain (one walk); the '
+                             'sweep walks each terrain from its own start')
         if single:
             policy = canonical_name(args.policy)
             terrain = generate(args.terrain)
+            check_walk(terrain.with_overrides(start=args.start, goal_x=args.goal_x))
     except ValueError as error:
         parser.error(str(error))
     progress = _progress_printer(None if args.quiet else sys.stderr, args.progress_every,

@@ -27,7 +27,8 @@ import sys
 import time
 from typing import Callable, Sequence
 
-from hexapod_msgs_py.arguments import output_file_problem, positive_int
+from hexapod_msgs_py.arguments import (output_file, output_file_problem, output_folder,
+                                       positive_int)
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.walk_bounds import check_walk
 from .progress import ProgressBar
@@ -255,12 +256,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help='override a parameter, e.g. qlearning.alpha0=0.3 (repeatable)')
     parser.add_argument('--learner-seed', type=int, default=0,
                         help='seed of the exploration (-1: from the operating system)')
-    parser.add_argument('--out', default='train_out', help='folder of the outputs')
+    parser.add_argument('--out', type=output_folder, default='train_out',
+                        help='folder of the outputs (created if missing, in a folder that '
+                             'exists)')
     parser.add_argument('--table', default=None,
                         help='table file (default OUT/METHOD.table); an existing table is '
                              'replaced unless --resume, any other existing file is refused')
-    parser.add_argument('--csv', default=None, help='CSV file (default OUT/METHOD_passes.csv)')
-    parser.add_argument('--plot', default=None, help='PNG file (default OUT/METHOD_curve.png)')
+    parser.add_argument('--csv', type=output_file, default=None,
+                        help='CSV file (default OUT/METHOD_passes.csv; in a folder that exists)')
+    parser.add_argument('--plot', type=output_file, default=None,
+                        help='PNG file (default OUT/METHOD_curve.png; in a folder that exists)')
     parser.add_argument('--resume', action='store_true',
                         help='start from the table file (if it exists)')
     parser.add_argument('--no-greedy', action='store_true',
@@ -313,8 +318,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     csv_path = Path(args.csv) if args.csv else out / f'{method}_passes.csv'
     plot_path = Path(args.plot) if args.plot else out / f'{method}_curve.png'
     # Checked before the training, so that a bad output never costs the passes.
+    # Only OUT itself is created (its parent exists: --out checked it); --table, --csv and
+    # --plot elsewhere must be in folders that exist.
     for option, path in (('--table', table_path), ('--csv', csv_path), ('--plot', plot_path)):
-        problem = output_file_problem(path, create_folder=True)
+        problem = output_file_problem(path, create_folder=path.parent == out)
         if problem:
             parser.error(f'{option}: {problem}')
     try:

@@ -139,7 +139,7 @@ def _stance_fields() -> set[str]:
     return {item.name for item in dataclasses.fields(LegState)} & {'feet', 'body'}
 
 
-def leg_state_to_msg(state: LegState, *, frame_id: str = BASE_FRAME) -> DiagnosticArray:
+def leg_state_to_msg(state: LegState, *, frame_id: str = MAP_FRAME) -> DiagnosticArray:
     """Return a LegState as a DiagnosticArray with one status per leg (see module docstring).
 
     When the state carries its stance, each leg status also has ``foot_x``, ``foot_y``,

@@ -31,7 +31,8 @@ import time
 from typing import Any, Sequence
 
 from hexapod_msgs_py.arguments import (finite_float, non_negative_float, non_negative_int,
-                                       output_folder_problem, positive_float, positive_int)
+                                       output_folder_problem, positive_float, seed,
+                                       step_budget, terrain_argument)
 from hexapod_msgs_py.node_tools import default_discovery_environment
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .walk_log import StepLog
@@ -67,20 +68,22 @@ def build_parser() -> argparse.ArgumentParser:
         prog='hexapod_launch', description=__doc__.split('\n\n')[1].replace('\n', ' '),
         epilog=__doc__.split('\n\n')[2].replace('\n', ' '),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument('--terrain', default='',
+    parser.add_argument('--terrain', type=terrain_argument, default='',
                         help='map_server YAML file or generator spec; '
                              "'' = the embedded mixed course")
-    parser.add_argument('--seed', type=int, default=7, help='seed of a generated terrain')
+    parser.add_argument('--seed', type=seed, default=7, help='seed of a generated terrain')
     parser.add_argument('--start', default='', help="start pose override 'X,Y,YAW'")
     parser.add_argument('--goal-x', type=finite_float, default=None,
                         help='goal line override (m)')
     parser.add_argument('--backend', choices=('pybullet', 'kinematic'), default='pybullet')
     parser.add_argument('--method', choices=('composed', 'heuristic', 'tmap', 'q', 'q3'),
                         default='composed', help='gait decision method of the learner')
-    parser.add_argument('--max-steps', type=positive_int, default=200,
+    parser.add_argument('--max-steps', type=step_budget, default=200,
                         help='step budget of the walk')
     parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI window')
-    parser.add_argument('--report', default='report', help='report folder ("" for none)')
+    parser.add_argument('--report', default='report',
+                        help='report folder ("" for none); created if missing, only in a '
+                             'folder that exists')
     parser.add_argument('--params', default=None, help='parameter file of the four nodes')
     parser.add_argument('--pretrain-passes', type=non_negative_int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
@@ -188,6 +191,11 @@ def run(args: argparse.Namespace) -> int:
     if not params_file.is_file():
         print(f'hexapod_launch: parameter file {params_file} does not exist', file=sys.stderr)
         return EXIT_USAGE
+    try:
+        read_params_file(params_file)
+    except ValueError as error:
+        print(f'hexapod_launch: {error}', file=sys.stderr)
+        return EXIT_USAGE
     from hexapod_terrain.generators import default_terrain_path, load_terrain_arg
     from hexapod_terrain.grid import Pose2D
     from hexapod_learner.factory import canonical_name
@@ -241,6 +249,7 @@ def run(args: argparse.Namespace) -> int:
     code = EXIT_NOT_REACHED
     started_at = time.monotonic()
     monitor = recorder = None
+    walked = False
     try:
         monitor = WalkMonitor(log, printer, context)
         executor = SingleThreadedExecutor(context=context)
@@ -256,14 +265,19 @@ def run(args: argparse.Namespace) -> int:
                 f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
                 f'max {args.max_steps} steps; parameters {params_file}')
         code = _follow(monitor, processes, args, started_at, printer, recorder)
+        walked = True
         if args.hold > 0:
             printer(f'hexapod_launch: holding the graph up for {args.hold:.0f} s')
             time.sleep(args.hold)
     except KeyboardInterrupt as stop:
         hold_stop_signals()  # at once: a second signal must not cut the shutdown short
-        code = getattr(stop, 'code', EXIT_INTERRUPTED)
-        printer(f'hexapod_launch: interrupted ({getattr(stop, "signal_name", "SIGINT")}), '
-                'stopping the nodes')
+        signal_name = getattr(stop, 'signal_name', 'SIGINT')
+        if walked:
+            # Only the --hold was cut short: the walk's own result stands.
+            printer(f'hexapod_launch: {signal_name} during --hold, stopping the nodes')
+        else:
+            code = getattr(stop, 'code', EXIT_INTERRUPTED)
+            printer(f'hexapod_launch: interrupted ({signal_name}), stopping the nodes')
     finally:
         hold_stop_signals()
         exits = stop_all(processes)
@@ -292,12 +306,10 @@ def run(args: argparse.Namespace) -> int:
 
 def plan_walk_route(terrain: Any, params_file: Path, printer: Any) -> Any:
     """Plan the walk's route with the graph's geometry; print it, or why there is none."""
-    import yaml
-
     from hexapod_planner.geometry import load_geometry
     from hexapod_planner.route import NoRouteError, plan_route
 
-    section = yaml.safe_load(params_file.read_text()).get('planner_node', {})
+    section = read_params_file(params_file).get('planner_node') or {}
     geometry = load_geometry((section.get('ros__parameters') or {}).get('geometry_file', ''))
     try:
         route = plan_route(terrain, geometry)
@@ -388,11 +400,10 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
             return EXIT_NOT_REACHED
 
 
-def pretrain_config(params_file: Path) -> Any:
-    """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
+def read_params_file(params_file: Path) -> dict:
+    """Return the parameter file as a mapping of node sections (ValueError: why not)."""
     import yaml
 
-    from hexapod_learner.learner_core import learner_config
     from hexapod_terrain.files import yaml_error_place
 
     try:
@@ -402,6 +413,18 @@ def pretrain_config(params_file: Path) -> Any:
     except yaml.YAMLError as error:
         raise ValueError(f'parameter file {params_file}: not valid YAML'
                          f'{yaml_error_place(error)}') from None
+    if not isinstance(document, dict) or not all(
+            isinstance(section, dict) for section in document.values()):
+        raise ValueError(f'parameter file {params_file}: expected node sections '
+                         '(NODE: ros__parameters: ...), as ros2 run --params-file reads')
+    return document
+
+
+def pretrain_config(params_file: Path) -> Any:
+    """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
+    from hexapod_learner.learner_core import learner_config
+
+    document = read_params_file(params_file)
     section = document.get('learner_node') if isinstance(document, dict) else None
     values = section.get('ros__parameters') if isinstance(section, dict) else None
     if not isinstance(values, dict):

@@ -8,7 +8,6 @@ node behind: rclpy handles that SIGTERM like Ctrl-C.
 
 from __future__ import annotations
 
-import ctypes
 from dataclasses import dataclass, field
 import os
 import signal
@@ -18,46 +17,21 @@ import threading
 import time
 from typing import Any, Callable, IO, Sequence
 
-
-#: prctl option of <linux/prctl.h>: the signal a process gets when its parent dies.
-PR_SET_PDEATHSIG = 1
-#: What a node gets when the launcher dies: rclpy shuts down cleanly on it.
-PARENT_DEATH_SIGNAL = signal.SIGTERM
-
-
-def _resolve_prctl() -> Callable[..., int] | None:
-    """Return libc's prctl, looked up now: the child after fork must not load libraries."""
-    if not sys.platform.startswith('linux'):
-        return None
-    try:
-        prctl = ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):
-        return None
-    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong,
-                      ctypes.c_ulong]
-    prctl.restype = ctypes.c_int
-    return prctl
-
-
-_PRCTL = _resolve_prctl()
+from hexapod_msgs_py import node_tools
 
 
 def die_with_parent() -> Callable[[], None] | None:
     """Return a ``preexec_fn`` that ties the child's life to this process (None off Linux).
 
     The kernel signals the child when the *thread* that forked it ends, so start children
-    from the main thread (the launcher does).
+    from the main thread (the launcher does).  The node mains ask for the same themselves
+    (:func:`hexapod_msgs_py.node_tools.die_with_parent`); asking here too covers the
+    child's start-up, before its main runs.
     """
-    if _PRCTL is None:
+    if not node_tools.die_with_parent_supported():
         return None
-    prctl, parent = _PRCTL, os.getpid()
-
-    def preexec() -> None:
-        prctl(PR_SET_PDEATHSIG, int(PARENT_DEATH_SIGNAL), 0, 0, 0)
-        if os.getppid() != parent:
-            # The parent died between fork and prctl: the signal will never come.
-            os.kill(os.getpid(), PARENT_DEATH_SIGNAL)
-    return preexec
+    parent = os.getpid()
+    return lambda: node_tools.die_with_parent(parent)
 
 
 @dataclass

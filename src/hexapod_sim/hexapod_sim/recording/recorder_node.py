@@ -49,6 +49,15 @@ def _channel_qos(profile: QoSProfile, depth: int) -> ChannelQos:
         else 'volatile', depth=depth)
 
 
+def _type_hash(publishers: list) -> str:
+    """Return the ``RIHS01_...`` type hash the publishers advertise ('' if none does)."""
+    for info in publishers:
+        value = str(getattr(info, 'topic_type_hash', '') or '')
+        if value.startswith('RIHS'):
+            return value
+    return ''
+
+
 class RecorderNode(Node):
     """Subscribes to every topic it discovers and writes what arrives into an MCAP file."""
 
@@ -90,7 +99,8 @@ class RecorderNode(Node):
                 qos.depth = max(qos.depth, DEPTH)
                 with self.lock:
                     self.writer.add_topic(topic, types[0], _channel_qos(qos, min(
-                        [p.qos_profile.depth for p in publishers] or [DEPTH])))
+                        [p.qos_profile.depth for p in publishers] or [DEPTH])),
+                        type_hash=_type_hash(publishers))
             except (ValueError, FileNotFoundError) as error:
                 self._skip(topic, str(error))
                 continue

@@ -14,7 +14,7 @@ from pathlib import Path
 import sys
 from typing import Sequence
 
-from hexapod_msgs_py.arguments import finite_float
+from hexapod_msgs_py.arguments import finite_float, output_file, seed
 from ..files import save_terrain, terrain_files
 from ..generators import describe_generators, load_terrain_arg, pose_argument
 from ..grid import Terrain
@@ -31,15 +31,17 @@ def build_parser() -> argparse.ArgumentParser:
                'see --list.  Exit status 2 on bad input.')
     parser.add_argument('spec', nargs='?', metavar='SPEC',
                         help='generator spec (or a terrain .yaml to re-save with overrides)')
-    parser.add_argument('-o', '--output', type=Path, metavar='OUT',
-                        help='output: the terrain .yaml to write, or the PNG with --render')
+    parser.add_argument('-o', '--output', type=output_file, metavar='OUT',
+                        help='output: the terrain .yaml to write, or the PNG with --render '
+                             '(in a folder that exists)')
     parser.add_argument('--render', metavar='FILE_OR_SPEC',
                         help='render this terrain file (or spec) to the PNG given by -o')
-    parser.add_argument('--png', type=Path, metavar='PREVIEW.png',
-                        help='also write a top-down preview with the complexity profile')
+    parser.add_argument('--png', type=output_file, metavar='PREVIEW.png',
+                        help='also write a top-down preview with the complexity profile (in a '
+                             'folder that exists)')
     parser.add_argument('--list', action='store_true',
                         help='list the generators and their parameters, then exit')
-    parser.add_argument('--seed', type=int, default=None, help='generator seed')
+    parser.add_argument('--seed', type=seed, default=None, help='generator seed')
     parser.add_argument('--start', type=pose_argument, metavar='X,Y[,YAW]', default=None,
                         help='start pose in the map frame (stored in the file)')
     parser.add_argument('--goal-x', type=finite_float, metavar='X', default=None,
