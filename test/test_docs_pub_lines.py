@@ -1,13 +1,18 @@
 """The ``ros2 topic pub`` lines of the README and docs/wire.md: right QoS, type and content.
 
-Each documented line is taken apart as ``ros2 topic pub`` would: its QoS flags must match
-the subscriptions' profile (``qos_for_topic``), its type the wire table, and its YAML must
-fill the message so that the workspace's own ``from_msg`` conversion accepts it.
+Each documented line is taken apart as ``ros2 topic pub`` would, after the shell variables
+the docs set (``$NOW``, ``$STEP``, ``$SEC``, ``$NSEC``) are filled in: its QoS flags must
+match the subscriptions' profile (``qos_for_topic``), its ``-w`` the topic's own
+subscription count, its type the wire table, its stamp the nodes' 5 s rule, and its YAML
+must fill the message so that the workspace's own ``from_msg`` conversion accepts it; the
+by-hand terrain must be one the robot walks.  The per-node form of ``ros2 param load`` is
+checked against a running node.
 """
 
 import importlib
 from pathlib import Path
 import shlex
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
@@ -18,6 +23,7 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (footholds_from_msg, gait_decision_from_msg,
                                          leg_state_from_msg, step_outcome_from_msg)
 from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.messages import terrain_from_msgs
 
 REPO = Path(__file__).resolve().parents[1]
@@ -25,7 +31,6 @@ REPO = Path(__file__).resolve().parents[1]
 INPUT_TOPICS = (names.GAIT_DECISION_TOPIC, names.LEG_STATE_TOPIC, names.STEP_OUTCOME_TOPIC,
                 names.FOOTHOLDS_TOPIC, names.JOINT_STATES_TOPIC, names.FOOTPRINT_MAP_TOPIC,
                 names.ELEVATION_TOPIC, names.MARKERS_TOPIC)
-STEP_LOOP_INPUTS = INPUT_TOPICS[:5]
 CONVERSIONS = {names.GAIT_DECISION_TOPIC: gait_decision_from_msg,
                names.LEG_STATE_TOPIC: leg_state_from_msg,
                names.STEP_OUTCOME_TOPIC: step_outcome_from_msg,
@@ -60,12 +65,31 @@ def fill(msg, data):
     return msg
 
 
-def message_of(words):
+def shell_values(now_s):
+    """Return the shell variables the docs set, as the shell would have them now."""
+    stance_ns = now_s * 10**9 - 250_000_000  # the current stance: made a moment ago
+    return {'NOW': str(now_s), 'STEP': '0', 'SEC': str(stance_ns // 10**9),
+            'NSEC': str(stance_ns % 10**9)}
+
+
+def expand(text, values):
+    """Expand ``$NAME`` and ``${NAME}`` as the shell does (ValueError for an unset one)."""
+    for name, value in values.items():
+        text = text.replace('${' + name + '}', value).replace('$' + name, value)
+    if '$' in text:
+        raise ValueError(f'an unset shell variable in {text[text.index("$"):][:20]!r}')
+    return text
+
+
+def message_of(words, values=None):
     """Return (topic, message) of one documented line, after checking its QoS flags."""
     option = {words[i]: words[i + 1] for i in range(3, len(words) - 1)
-              if words[i].startswith('--qos')}
+              if words[i].startswith('-')}
     topic, type_name, text = [w for i, w in enumerate(words[3:], 3)
                               if not w.startswith('-') and not words[i - 1].startswith('-')]
+    # Every subscription of the topic, not the first one to match.
+    assert option.get('-w') == f'$(subs {topic})', (topic, option.get('-w'))
+    text = expand(text, values or shell_values(int(time.time())))
     assert type_name == names.topic_spec(topic).type_name
     profile = qos_for_topic(topic)
     durability = ('transient_local' if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
@@ -78,12 +102,20 @@ def message_of(words):
     return topic, fill(message_class(), yaml.safe_load(text))
 
 
-@pytest.mark.parametrize('document,topics', [('docs/wire.md', INPUT_TOPICS),
-                                             ('README.md', STEP_LOOP_INPUTS)])
+# The README (the front door, being rewritten) points to docs/wire.md for these lines.
+@pytest.mark.parametrize('document,topics', [('docs/wire.md', INPUT_TOPICS)])
 def test_every_input_topic_has_a_pub_line_the_nodes_accept(document, topics):
     lines = pub_lines(REPO / document)
     assert set(topics) <= set(lines), sorted(set(topics) - set(lines))
-    messages = dict(message_of(words) for words in lines.values())
+    now_s = int(time.time())
+    messages = dict(message_of(words, shell_values(now_s)) for words in lines.values())
+    for topic, message in messages.items():
+        header = getattr(message, 'header', None) or getattr(
+            (getattr(message, 'markers', None) or [None])[0], 'header', None)
+        if header is not None and topic != names.JOINT_STATES_TOPIC:
+            stamp_ns = header.stamp.sec * 10**9 + header.stamp.nanosec
+            check_stamp_not_ahead(stamp_ns, now_s * 10**9, topic)
+            assert now_s * 10**9 - stamp_ns < 5 * 10**9, (topic, 'stamped long ago')
     for topic, convert in CONVERSIONS.items():
         if topic in messages:
             convert(messages[topic])
@@ -95,4 +127,41 @@ def test_every_input_topic_has_a_pub_line_the_nodes_accept(document, topics):
                                     messages[names.ELEVATION_TOPIC],
                                     messages[names.MARKERS_TOPIC])
         assert terrain.name == 'by-hand'
+        # A terrain that walks: the heuristic reaches its goal line on the walking model.
+        from hexapod_learner.episode import heuristic_steps
+        assert heuristic_steps(terrain, max_steps=50) is not None
+        grid = messages[names.FOOTPRINT_MAP_TOPIC]
+        assert grid.info.map_load_time == grid.header.stamp  # one walk epoch
+    if names.STEP_OUTCOME_TOPIC in messages:
+        outcome = step_outcome_from_msg(messages[names.STEP_OUTCOME_TOPIC])
+        assert int(outcome.extras['next_stamp_ns']) == outcome.stamp_ns
     assert isinstance(messages[names.GAIT_DECISION_TOPIC], DiagnosticArray)
+
+
+@pytest.mark.ros
+def test_ros2_param_load_takes_a_file_of_the_nodes_own_section(tmp_path, ros_domain, ros_probe):
+    # ros2 param load hands the file to rclpy's parameter_dict_from_yaml_file, which merges
+    # every node section of it: the graph's file gives the learner the other nodes'
+    # parameters (13 "undeclared" failures).  The per-node form (the file ros2 param dump
+    # writes: one section) loads whole.  This runs what ros2 param load runs.
+    from rclpy.parameter_client import AsyncParameterClient
+    from hexapod_learner.learner_node import LearnerNode
+    graph_file = REPO / 'src' / 'hexapod_sim' / 'config' / 'hexapod.yaml'
+    own = tmp_path / 'learner_node.yaml'
+    own.write_text(yaml.safe_dump({'learner_node': yaml.safe_load(
+        graph_file.read_text())['learner_node']}))
+    learner = LearnerNode(context=ros_probe.context)
+    ros_probe.executor.add_node(learner)
+    try:
+        client = AsyncParameterClient(ros_probe.node, 'learner_node')
+        assert ros_probe.spin_until(lambda: client.services_are_ready(), 20)
+
+        def failures(path):
+            future = client.load_parameter_file(str(path))
+            assert ros_probe.spin_until(future.done, 20)
+            return [r.reason for r in future.result().results if not r.successful]
+        assert failures(own) == []
+        assert len(failures(graph_file)) > 0
+    finally:
+        ros_probe.executor.remove_node(learner)
+        learner.destroy_node()

@@ -29,7 +29,7 @@ from hexapod_msgs_py.conversions import (gait_decision_to_msg, leg_state_from_ms
                                          step_outcome_from_msg)
 from hexapod_msgs_py.domain import GaitDecision
 from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run_node
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
@@ -54,7 +54,7 @@ class LearnerNode(Node):
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
         self.decision_pub = self.create_publisher(DiagnosticArray, names.GAIT_DECISION_TOPIC,
-                                                  qos_for_topic(names.GAIT_DECISION_TOPIC))
+                                                  publisher_qos(names.GAIT_DECISION_TOPIC))
         self.create_service(Trigger, names.DECIDE_NOW_SERVICE, self._decide_now)
         self.create_service(Trigger, names.SAVE_TABLES_SERVICE, self._save_tables)
         self.create_service(SetBool, names.SET_LEARNING_SERVICE, self._set_learning)

@@ -11,8 +11,11 @@ rclpy is imported inside each function, so this module imports where rclpy does 
   see.  Their subscribers keep 10 (:func:`qos_for_topic`), so that a burst of stances is
   queued, not cut; the replay to a late one is bounded by the publisher's 1.
 * :func:`step_qos` -- the events of the step loop (decisions, outcomes): reliable, transient
-  local, keep last 10.  The latest outcome names the stance to resume from; the short
-  history lets a monitor or recorder that joins a little late log the steps it missed.
+  local, keep last 10 for the subscribers; their publishers keep only the latest
+  (:func:`publisher_qos`), like the state topics, so ``ros2 topic echo --once
+  /hexapod/step_outcome`` prints the current ``next_step`` / ``next_stamp_ns`` and not the
+  oldest of ten.  The latest outcome names the stance to resume from, which is all a
+  restart needs; the launcher's monitor and recorder subscribe before the walk starts.
   Every message carries the stance's stamp and ``step``, so consumers drop what does not
   answer the current stance.
 * :func:`sensor_qos` -- ``/hexapod/odom``, ``/hexapod/joint_states`` and
@@ -52,10 +55,11 @@ def state_qos() -> QoSProfile:
 def publisher_qos(topic: str) -> QoSProfile:
     """Return the profile the publishers of ``topic`` use (ValueError if unknown).
 
-    The same as :func:`qos_for_topic` except for the state topics, whose publishers keep
-    only the current stance (:func:`state_qos`).
+    The same as :func:`qos_for_topic` except for the state and step topics, whose
+    publishers keep only the current stance's message (:func:`state_qos`): a late
+    subscriber gets the current value, never a stale one first.
     """
-    return state_qos() if topic_spec(topic).qos == 'state' else qos_for_topic(topic)
+    return state_qos() if topic_spec(topic).qos in ('state', 'step') else qos_for_topic(topic)
 
 
 def step_qos() -> QoSProfile:

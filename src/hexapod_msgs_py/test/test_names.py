@@ -96,14 +96,15 @@ def test_qos_profiles() -> None:
 
 def test_state_topics_replay_only_the_current_stance() -> None:
     from rclpy.qos import DurabilityPolicy
-    for topic in (names.LEG_STATE_TOPIC, names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC):
+    for topic in (names.LEG_STATE_TOPIC, names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC,
+                  names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC):
         profile = qos.publisher_qos(topic)
         assert (profile.durability, profile.depth) == (DurabilityPolicy.TRANSIENT_LOCAL, 1), topic
         # Subscribers queue a burst of stances; the replay is bounded by the publisher's 1.
         subscription = qos.qos_for_topic(topic)
         assert (subscription.durability, subscription.depth) == (
             DurabilityPolicy.TRANSIENT_LOCAL, 10), topic
-    for topic in (names.GAIT_DECISION_TOPIC, names.ODOM_TOPIC, names.FOOTPRINT_MAP_TOPIC):
+    for topic in (names.ODOM_TOPIC, names.FOOTPRINT_MAP_TOPIC):
         assert qos.publisher_qos(topic) == qos.qos_for_topic(topic)
     for topic in (names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC):
         assert qos.qos_for_topic(topic).depth == 10, topic

@@ -58,3 +58,18 @@ def test_late_subscribers_get_only_the_latest_stance(ros_domain, ros_probe):
     step_values = [line for line in out.splitlines() if "value: '" in line]
     assert 'key: step' in out and "value: '11'" in out, out
     assert "value: '0'" not in '\n'.join(step_values)
+
+
+@pytest.mark.parametrize('topic', [names.STEP_OUTCOME_TOPIC, names.GAIT_DECISION_TOPIC])
+def test_echo_once_of_a_step_topic_prints_the_current_step(ros_domain, ros_probe, topic):
+    # Issue 19: `ros2 topic echo --once /hexapod/step_outcome` printed step 28 when the last
+    # was 37, so a decision built from its next_step / next_stamp_ns was dropped.
+    publisher = ros_probe.node.create_publisher(DiagnosticArray, topic, publisher_qos(topic))
+    for step in range(12):
+        publisher.publish(_leg_state(step))  # any DiagnosticArray: only the replay counts
+    late = []
+    ros_probe.node.create_subscription(DiagnosticArray, topic, late.append,
+                                       qos_for_topic(topic))
+    assert rosenv.wait_for(lambda: late, ros_probe)
+    ros_probe.spin_for(0.5)
+    assert [leg_state_from_msg(m).step for m in late] == [11]

@@ -87,7 +87,7 @@ class SimNode(Node):
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
                                  qos_for_topic(names.LEG_STATE_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
-                                                 qos_for_topic(names.STEP_OUTCOME_TOPIC))
+                                                 publisher_qos(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
                                                    publisher_qos(names.FOOTHOLDS_TOPIC))
         self.odom_pub = self.create_publisher(Odometry, names.ODOM_TOPIC,

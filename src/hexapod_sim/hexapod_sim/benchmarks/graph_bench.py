@@ -17,22 +17,33 @@ in one ROS domain with localhost discovery:
   times the executed step outcomes it receives.  Target: at least 50 steps/s.
 
 Prints figures; asserts nothing.  The domain is ``--domain-id``, else ``ROS_DOMAIN_ID``, else
-one free id of 1..101 held with the same lock files as the workspace's tests.
+one free id of 1..101 held with the same lock files as the workspace's tests.  ``--json FILE``
+also writes the figures, each round trip beside the echo baseline of the same run as a
+ratio (issue 20's targets: the heuristic's round trip at most 1.5 x the echo, the kinematic
+graph at least 100 steps/s with the heuristic), with a ``measured`` record (date, machine,
+command) and the renderer of the docs block (:func:`render_figures`)::
+
+    hexapod_graph_bench --json docs/figures/graph_bench.json
 """
 
 from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+import datetime
+import json
 import math
 import os
 from pathlib import Path
+import platform
+import shlex
 import statistics
 import sys
 import threading
 import time
 from typing import Any, Callable, Sequence
 
+from hexapod_msgs_py.arguments import output_file
 from hexapod_msgs_py.node_tools import claim_domain_id, default_discovery_environment
 from ..bringup.launcher import default_params_file, NODES
 from ..bringup.processes import die_with_parent, NodeProcess, stop_all
@@ -398,6 +409,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--seed', type=int, default=7, help='seed of the generated terrains')
     parser.add_argument('--params', default=None, help='parameter file of the four nodes')
     parser.add_argument('--domain-id', type=int, default=None, help='ROS domain to run in')
+    parser.add_argument('--json', type=output_file, default=None, metavar='FILE',
+                        help='also write the figures as JSON (docs/figures/graph_bench.json)')
     parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
     return parser
 
@@ -413,9 +426,53 @@ def _print_trips(printer: Callable[[str], None], label: str, trips: RoundTrips) 
             f'(n={len(trips.samples)}{lost})')
 
 
+#: Issue 20's targets: round trip against the echo (heuristic), graph steps/s (heuristic).
+TARGET_ECHO_RATIO, TARGET_STEPS_PER_SECOND = 1.5, 100.0
+
+
+def _trip_figures(trips: RoundTrips, baseline: RoundTrips | None = None) -> dict[str, Any]:
+    figures = {'median_ms': round(trips.median * 1000, 3),
+               'p99_ms': round(trips.percentile(99) * 1000, 3), 'samples': len(trips.samples),
+               'lost': trips.lost}
+    if baseline is not None and baseline.median > 0:
+        figures['ratio_to_echo'] = round(trips.median / baseline.median, 3)
+    return figures
+
+
+def machine_description() -> str:
+    """Return a short description of this machine: platform, cores, memory, load."""
+    try:
+        memory = f', {os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2**30:.1f} GiB'
+    except (ValueError, OSError, AttributeError):
+        memory = ''
+    load = f', load {os.getloadavg()[0]:.1f}' if hasattr(os, 'getloadavg') else ''
+    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}{load}'
+
+
+def render_figures(data: dict) -> str:
+    """Return the markdown of a graph_bench.json: the round trips and the step rates."""
+    lines = ['| measurement | median | p99 | x echo |', '| --- | --- | --- | --- |']
+    for label, figures in data['round_trips'].items():
+        ratio = figures.get('ratio_to_echo', 1.0)
+        lines.append(f'| {label} | {figures["median_ms"]:.2f} ms | {figures["p99_ms"]:.2f} ms '
+                     f'| {ratio:.2f} |')
+    lines += ['', '| graph walk (kinematic) | steps/s (median) | walks |', '| --- | --- | --- |']
+    for method, figures in data['steps_per_second'].items():
+        walks = ', '.join(f'{rate:.1f}' for rate in figures['walks'])
+        lines.append(f'| {method} | {figures["median"]:.1f} | {walks} |')
+    measured, targets = data['measured'], data['targets']
+    lines += ['', f"Targets: the heuristic's round trip at most {targets['echo_ratio']} x the "
+              f"echo, at least {targets['steps_per_second']:.0f} steps/s with the heuristic. "
+              f"Measured {measured['date']} on {measured['machine']} with "
+              f"`{measured['command']}`."]
+    return '\n'.join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the three measurements and print the figures."""
     args = build_parser().parse_args(argv)
+    command = ' '.join(['hexapod_graph_bench',
+                        *map(shlex.quote, sys.argv[1:] if argv is None else argv)])
     if args.echo_node:
         return run_echo_node()
     lock = None
@@ -452,14 +509,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         model = WalkingModel(generate(args.decision_terrain, seed=args.seed))
         message = leg_state_message(model, model.initial_state(), step=0, stamp_ns=1)
         printer(f'round trips (one at a time, {args.samples} timed after {args.warmup} warm-up):')
-        _print_trips(printer, 'baseline: plain rclpy echo node',
-                     measure(bench_echo, message=message, samples=args.samples,
-                             warmup=args.warmup))
+        baseline = measure(bench_echo, message=message, samples=args.samples,
+                           warmup=args.warmup)
+        _print_trips(printer, 'baseline: plain rclpy echo node', baseline)
+        figures: dict[str, Any] = {
+            'round_trips': {'plain rclpy echo': _trip_figures(baseline)},
+            'steps_per_second': {},
+            'targets': {'echo_ratio': TARGET_ECHO_RATIO,
+                        'steps_per_second': TARGET_STEPS_PER_SECOND}}
         for method in args.methods:
             trips = measure(bench_decisions, terrain_spec=args.decision_terrain,
                             seed=args.seed, method=method, samples=args.samples,
                             warmup=args.warmup, params_file=params_file, printer=printer)
+            figures['round_trips'][f'leg state -> decision ({method})'] = _trip_figures(
+                trips, baseline)
+            ratio = trips.median / baseline.median if baseline.median > 0 else math.nan
             _print_trips(printer, f'leg state -> decision ({method})', trips)
+            printer(f'{"":38} {ratio:.2f} x the echo (target <= {TARGET_ECHO_RATIO})')
         printer('graph walk, kinematic backend (terrain, planner, learner, sim):')
         for method in args.steps_methods:
             rates = [measure(bench_steps, terrain_spec=args.steps_terrain, seed=args.seed,
@@ -468,10 +534,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             rate = sorted(rates, key=lambda r: (math.isnan(r.per_second), r.per_second))[
                 (len(rates) - 1) // 2]
             spread = ', '.join(f'{r.per_second:.1f}' for r in rates)
+            figures['steps_per_second'][method] = {
+                'median': round(rate.per_second, 2),
+                'walks': [round(r.per_second, 2) for r in rates], 'steps': rate.steps}
             printer(f'  {method:<10} {rate.per_second:8.1f} steps/s   median of {len(rates)} '
                     f'walks ({spread}); {rate.steps} steps in {rate.seconds:.2f} s, '
                     f'{rate.seconds_from_start:.2f} s from the start signal, '
                     f'{rate.distance:.2f} m walked, {rate.ended}')
+        if args.json is not None:
+            from hexapod_terrain.files import write_text_atomic
+            measured = {'date': datetime.datetime.now(datetime.timezone.utc).isoformat(
+                timespec='seconds'), 'machine': machine_description(), 'command': command}
+            figures = {'measured': measured,
+                       'renderer': 'hexapod_sim.benchmarks.graph_bench:render_figures',
+                       **figures}
+            write_text_atomic(args.json, json.dumps(figures, indent=2) + '\n')
+            printer(f'hexapod_graph_bench: figures written to {args.json}')
     finally:
         if lock is not None:
             lock.release()
