@@ -352,7 +352,8 @@ def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path
             def listening():
                 return all(proc.poll() is not None or 'subscribing to' in err.read_text()
                            for proc, _, err in echoes.values())
-            assert wait_for(listening, ros_probe, 30), {
+            # 17 echo processes start at once: on a loaded machine that takes a while.
+            assert wait_for(listening, ros_probe, 90), {
                 t: e.read_text() for t, (_, _, e) in echoes.items()}
             for _ in range(20):  # a loaded machine matches 17 echo processes slowly
                 if all(proc.poll() is not None for proc, _, _ in echoes.values()):

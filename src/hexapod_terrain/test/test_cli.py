@@ -20,6 +20,7 @@ def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
 
 def test_generate_then_render(tmp_path):
     out = tmp_path / 'maps' / 'mf.yaml'
+    out.parent.mkdir()  # -o never creates a missing folder (issue 17 section 3)
     done = _run('minefield:density=2', '--seed', '3', '-o', str(out), '--png',
                 str(tmp_path / 'mf.png'), '--start', '0.45,0.6,0', '--goal-x', '4.0')
     assert done.returncode == 0, done.stderr

@@ -72,8 +72,15 @@ def watch(args: Sequence[str] | None = None) -> int:
 
 
 def main(args: Sequence[str] | None = None) -> int:
-    """Entry point of ``hexapod_walk_watch``."""
-    return watch(args)
+    """Entry point of ``hexapod_walk_watch`` (``-h``/``--help``: the docstring, no ROS)."""
+    import sys
+
+    argv = list(sys.argv[1:] if args is None else args)
+    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
+    if '-h' in own or '--help' in own:
+        print('usage: hexapod_walk_watch [--ros-args ...]\n\n' + __doc__.strip())
+        return 0
+    return watch(None if args is None else ['hexapod_walk_watch', *argv])
 
 
 if __name__ == '__main__':
