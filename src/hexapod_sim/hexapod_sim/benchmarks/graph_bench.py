@@ -492,7 +492,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     def printer(line: str) -> None:
         print(line, flush=True)
     printer(f'hexapod_graph_bench: ROS domain {domain_id}, {os.cpu_count()} cores, nodes as '
-            f'separate processes; targets: decision median < 5 ms, >= 50 steps/s')
+            f'separate processes; targets: heuristic decision <= {TARGET_ECHO_RATIO} x the echo, '
+            f'>= {TARGET_STEPS_PER_SECOND:.0f} steps/s with the heuristic')
 
     def measure(bench: Callable[..., Any], **kwargs: Any) -> Any:
         # A fresh node per measurement: no subscription or latched publisher of an earlier
