@@ -12,6 +12,9 @@ them; the planner node latches it on /hexapod/route and the sim node follows it)
 launcher plans it first itself and stops before the walk when there is no route.
 ``--straight`` walks one straight line from the start pose instead.
 
+The preparation before the nodes start (the parameter file, the route, the pretraining)
+is in :mod:`.pretraining`; the report and the printed summary in :mod:`.summary`.
+
 Exit codes: 0 goal reached; 1 walk ended without reaching the goal (deadlock, step budget,
 refused decisions); 2 bad arguments; 3 a node failed or the graph did not come up;
 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM, 129 by SIGHUP: each stops the nodes
@@ -34,7 +37,9 @@ from hexapod_msgs_py.arguments import (finite_float, non_negative_float, non_neg
                                        output_folder_problem, positive_float, seed,
                                        step_budget, terrain_argument)
 from hexapod_msgs_py.node_tools import default_discovery_environment
+from .pretraining import plan_walk_route, pretrain, pretrain_config, PRETRAINED, read_params_file
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
+from .summary import heuristic_only_steps, make_printer, print_summary, write_report
 from .walk_log import StepLog
 
 NODES = (
@@ -44,8 +49,10 @@ NODES = (
     ('sim', 'hexapod_sim.sim_node'),
 )
 
-#: Methods whose Q-table the launcher trains before the walk.
-PRETRAINED = ('composed', 'q', 'q3')
+#: Names of the split modules that callers used to import from here.
+__all__ = ['build_parser', 'default_params_file', 'main', 'NODES', 'plan_walk_route',
+           'pretrain', 'pretrain_config', 'PRETRAINED', 'print_summary', 'read_params_file',
+           'run', 'WalkMonitor', 'write_report']
 
 EXIT_GOAL, EXIT_NOT_REACHED, EXIT_USAGE, EXIT_NODE_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -224,18 +231,18 @@ def run(args: argparse.Namespace) -> int:
     }
     route = None
     if not args.straight:
-        route = plan_walk_route(terrain, params_file, _printer())
+        route = plan_walk_route(terrain, params_file, make_printer())
         if route is None:
             return EXIT_NOT_REACHED
     if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
-        table = pretrain(terrain, args, report, params_file, _printer())
+        table = pretrain(terrain, args, report, params_file, make_printer())
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
     if report is not None and args.backend == 'pybullet' and not args.no_gif:
         frames = report / 'frames'
         frames.mkdir(exist_ok=True)
         overrides['sim'].append(f'frames_dir:={json.dumps(str(frames))}')
 
-    printer = _printer()
+    printer = make_printer()
     processes = [NodeProcess(name, module,
                              ros_args=['--params-file', str(params_file),
                                        *sum((['-p', o] for o in overrides[name]), [])],
@@ -297,32 +304,11 @@ def run(args: argparse.Namespace) -> int:
     if route is not None:
         summary['route'] = [[s.start.x, s.start.y, s.heading, s.length] for s in route.segments]
         summary['route_length'] = route.length
-    summary['heuristic_only_steps'] = _heuristic_only_steps(terrain, args.max_steps, route)
+    summary['heuristic_only_steps'] = heuristic_only_steps(terrain, args.max_steps, route)
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)
     return code
-
-
-def plan_walk_route(terrain: Any, params_file: Path, printer: Any) -> Any:
-    """Plan the walk's route with the graph's geometry; print it, or why there is none."""
-    from hexapod_planner.geometry import load_geometry
-    from hexapod_planner.route import NoRouteError, plan_route
-
-    section = read_params_file(params_file).get('planner_node') or {}
-    geometry = load_geometry((section.get('ros__parameters') or {}).get('geometry_file', ''))
-    try:
-        route = plan_route(terrain, geometry)
-    except NoRouteError as error:
-        printer(f'hexapod_launch: {error}; the walk does not start')
-        return None
-    straight = terrain.goal_line_x() - terrain.start_pose().x
-    turns = ', '.join(f'{math.degrees(t):+.0f} deg at ({s.start.x:.2f}, {s.start.y:.2f})'
-                      for t, s in zip(route.turns, route.segments[1:]))
-    printer(f'hexapod_launch: route of {len(route.segments)} segment(s), {route.length:.2f} m '
-            f'({route.length / straight:.2f} x the straight line), planned in '
-            f'{route.info.get("seconds", 0.0):.2f} s; turns: {turns or "none"}')
-    return route
 
 
 def _spin(executor: Any, context: Any) -> None:
@@ -398,168 +384,6 @@ def _follow(monitor: WalkMonitor, processes: Sequence[NodeProcess], args: argpar
         if now - started_at > args.timeout:
             printer(f'hexapod_launch: wall-clock limit of {args.timeout:.0f} s reached')
             return EXIT_NOT_REACHED
-
-
-def read_params_file(params_file: Path) -> dict:
-    """Return the parameter file as a mapping of node sections (ValueError: why not)."""
-    import yaml
-
-    from hexapod_terrain.files import yaml_error_place
-
-    try:
-        document = yaml.safe_load(params_file.read_text(encoding='utf-8'))
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f'parameter file {params_file}: cannot read it: {error}') from None
-    except yaml.YAMLError as error:
-        raise ValueError(f'parameter file {params_file}: not valid YAML'
-                         f'{yaml_error_place(error)}') from None
-    if not isinstance(document, dict) or not all(
-            isinstance(section, dict) for section in document.values()):
-        raise ValueError(f'parameter file {params_file}: expected node sections '
-                         '(NODE: ros__parameters: ...), as ros2 run --params-file reads')
-    return document
-
-
-def pretrain_config(params_file: Path) -> Any:
-    """Return the LearnerConfig of the file's ``learner_node`` section (ValueError: why not)."""
-    from hexapod_learner.learner_core import learner_config
-
-    document = read_params_file(params_file)
-    section = document.get('learner_node') if isinstance(document, dict) else None
-    values = section.get('ros__parameters') if isinstance(section, dict) else None
-    if not isinstance(values, dict):
-        raise ValueError(f'parameter file {params_file}: no learner_node: ros__parameters: '
-                         'mapping (the pretraining reads the learner configuration there)')
-    try:
-        return learner_config(values)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f'parameter file {params_file}: learner_node: {error}') from None
-
-
-def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
-             printer: Any) -> Path | None:
-    """Train Q on the terrain model before the walk; write the curve; return the table.
-
-    Each learner's table is trained by the learner that will use it: Alg. 3 (model
-    explorations eleven steps deep) and Alg. 2 by themselves, the composed controller by its
-    own Alg. 3 learner, with its exploration settings (a table trained with eleven-step
-    explorations misled its four-step ones: 40 straight steps against 38 without
-    pretraining on the walking model of the default course).  The passes start from stances spread
-    along the course (the table key, ``(p, r)``, does not depend on where the robot is), so
-    the Q-table has seen the complex stretches too.
-    """
-    from hexapod_learner.factory import make_policy, save_policy_tables
-    from hexapod_learner.tools.train import plot_learning_curve, train, write_csv
-    from hexapod_planner.model import WalkingModel
-    from hexapod_terrain.grid import Pose2D, TerrainError
-
-    config = pretrain_config(params_file)
-    if args.method == 'composed':
-        policy = make_policy('composed', config, seed=args.seed, learning=True).learner
-    else:
-        policy = make_policy('qlearning' if args.method == 'q' else 'stochastic', config,
-                             seed=args.seed)
-    start = terrain.start_pose()
-    length = terrain.goal_line_x() - start.x
-    models = []
-    for fraction in (0.0, 0.2, 0.4, 0.55, 0.7, 0.85):
-        pose = Pose2D(start.x + fraction * length, start.y, start.yaw)
-        try:
-            model = WalkingModel(terrain, start=pose)
-            model.initial_state()
-        except TerrainError:
-            continue  # no stable stance there: skip that start
-        models.append((f'x={pose.x:.1f}', model))
-    printer(f'hexapod_launch: pretraining {policy.name} for {args.pretrain_passes} passes from '
-            f'{len(models)} stances along the course')
-    last = {'t': 0.0}
-
-    def show(result: Any) -> None:
-        if time.monotonic() - last['t'] > 2.0 or result.index == args.pretrain_passes:
-            last['t'] = time.monotonic()
-            printer(f'  pass {result.index:4d}/{args.pretrain_passes}  {result.terrain:>7s}  '
-                    f'greedy {result.greedy_distance:5.2f} m  '
-                    f'oracle {result.oracle_distance:5.2f} m')
-    results = train(policy, models, passes=args.pretrain_passes, on_pass=show)
-    write_csv(report / 'learning_curve.csv', results)
-    plot_learning_curve(report / 'learning_curve.png', results,
-                        title=f'{policy.name} (pretraining for {args.method}) on {terrain.name}')
-    table = report / 'tables.hexq'
-    save_policy_tables(table, policy, models[0][1], meta={'pretrain_passes': args.pretrain_passes})
-    return table
-
-
-def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif: bool,
-                 printer: Any) -> None:
-    """Write the summary, the top-down walk picture and the GIF into the report folder."""
-    from ..physics.camera import write_gif, write_topdown
-    (report / 'summary.json').write_text(json.dumps(summary, indent=2, default=str) + '\n')
-    footholds, trail = [], []
-    for record in log.records:
-        state = record['state']
-        if state is not None and state['body'] is not None:
-            trail.append(state['body'][:2])
-        if record['outcome']['executed']:
-            for leg, point in enumerate(record['outcome']['actual_footholds'].values()):
-                if record['decision']['lift'][list(record['decision']['lift'])[leg]]:
-                    footholds.append((point[0], point[1], leg))
-    try:
-        turns = (f', {summary["turns"]} turns in {summary["turn_steps"]} steps'
-                 if summary.get('turns') else '')
-        write_topdown(terrain, report / 'walk.png', footholds=footholds, trail=trail,
-                      title=f'{terrain.name}: {summary["steps"]} steps{turns}, '
-                            f'{summary["forbidden_footholds"]} forbidden footholds',
-                      route=summary.get('route'))
-    except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
-        printer(f'hexapod_launch: could not draw the walk: {error}')
-    frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []
-    if gif and frames:
-        import imageio.v3 as iio
-        step = max(1, len(frames) // 300)
-        write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
-
-
-def _heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None) -> int | None:
-    """Return the straight steps of a heuristic-only walk of the course (the walking model)."""
-    from hexapod_learner.episode import heuristic_steps
-    try:
-        if route is not None and len(route.segments) > 1:
-            from hexapod_learner.policies.heuristic import HeuristicPolicy
-            from hexapod_learner.route_episode import run_route_episode
-            walked = run_route_episode(route, HeuristicPolicy(), terrain=terrain,
-                                       max_steps=max_steps)
-            return walked.steps if walked.reached_goal else None
-        return heuristic_steps(terrain, max_steps=max_steps)
-    except ValueError:  # a start the model cannot stand on: nothing to compare with
-        return None
-
-
-def print_summary(summary: dict, report: Path | None, printer: Any) -> None:
-    """Print the short summary of the walk."""
-    outcome = ('reached the goal' if summary['reached_goal'] else
-               'deadlocked' if summary['deadlock'] else 'did not reach the goal')
-    margin = summary['min_margin']
-    printer(f'summary: {outcome} in {summary["steps"]} steps, {summary["distance"]:.2f} m walked, '
-            f'{summary["forbidden_footholds"]} forbidden footholds, {summary["refused"]} refused '
-            f'decisions, minimum margin {margin if margin is None else round(margin, 3)} m, '
-            f'methods {summary["methods"]}')
-    if summary.get('heuristic_only_steps') is not None:
-        printer(f'steps: this walk {summary["steps"]}, a heuristic-only walk of the same course '
-                f'{summary["heuristic_only_steps"]} (walking model)')
-    if report is not None:
-        made = [name for name in ('steps.jsonl', 'summary.json', 'walk.png', 'learning_curve.png',
-                                  'walk.gif', 'tables.hexq', 'walk.mcap')
-                if (report / name).exists()]
-        printer(f'report: {report}/ ({", ".join(made)})')
-
-
-def _printer() -> Any:
-    lock = threading.Lock()
-
-    def emit(line: str) -> None:
-        with lock:
-            print(line, flush=True)
-    return emit
 
 
 def main(argv: Sequence[str] | None = None) -> int:
