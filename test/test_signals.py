@@ -1,7 +1,8 @@
 """Signals and processes: the launcher and the nodes stop cleanly and leave nothing behind.
 
 Process-level tests, each a short kinematic walk on a tiny terrain (or no walk at all):
-SIGTERM of ``hexapod_launch`` behaves like Ctrl-C (nodes stopped, report written, 143),
+SIGTERM of ``hexapod_launch`` behaves like Ctrl-C (nodes stopped, report written; during
+``--hold`` after the goal the goal stays the result, exit 0),
 SIGKILL leaves no node running (they die with their parent), SIGINT or SIGTERM during the
 pretraining stops without a traceback, a second signal during a node's shutdown does not cut
 it short, and a node with a bad start-up parameter logs one FATAL line and exits nonzero.
@@ -58,20 +59,21 @@ def _assert_gone(pids, timeout=15.0):
     assert not left, f'node processes left running: {left}'
 
 
-def test_sigterm_of_the_launcher_stops_the_nodes_and_writes_the_report(tmp_path, ros_domain):
+def test_sigterm_during_the_hold_stops_the_nodes_and_keeps_the_goal(tmp_path, ros_domain):
     proc = _start_launcher(tmp_path, ros_domain, '--pretrain-passes', '0', '--hold', '60')
     children = _wait_for_line(proc, tmp_path, 'holding the graph up')
     assert len(children) == 4
     proc.send_signal(signal.SIGTERM)
-    _wait_for_line(proc, tmp_path, 'interrupted (SIGTERM), stopping the nodes')
+    # The goal was reached before: only the --hold is cut short, the goal stays the result.
+    _wait_for_line(proc, tmp_path, 'SIGTERM during --hold, stopping the nodes')
     # A second signal (a Ctrl-C after the kill) must not cut the shutdown short.
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(40) == 143
+    assert proc.wait(40) == 0
     output = (tmp_path / 'launcher.log').read_text()
     assert 'SIGINT ignored, already stopping the nodes' in output
-    assert 'Traceback' not in output
+    assert 'Traceback' not in output and 'interrupted' not in output
     summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
-    assert summary['exit_code'] == 143 and summary['reached_goal']
+    assert summary['exit_code'] == 0 and summary['reached_goal']
     # Each node was stopped with SIGINT, shut down cleanly and exited 0.
     assert set(summary['node_exit_codes'].values()) == {0}
     _assert_gone(children)
@@ -167,3 +169,59 @@ def test_the_launcher_children_get_the_parent_death_signal():
     done = subprocess.run([sys.executable, '-c', probe], capture_output=True, text=True,
                           timeout=30, preexec_fn=die_with_parent())
     assert int(done.stdout) == signal.SIGTERM
+
+
+PARENT = textwrap.dedent("""
+    import subprocess, sys, time
+    table = sys.argv[1]
+    nodes = [('hexapod_terrain.terrain_node', ['-p', 'terrain:=flat:length=2']),
+             ('hexapod_learner.learner_node', ['-p', 'method:=q', '-p', f'table:={table}'])]
+    children = [subprocess.Popen([sys.executable, '-u', '-m', module, '--ros-args', *args])
+                for module, args in nodes]
+    print('children', *[child.pid for child in children], flush=True)
+    time.sleep(600)
+""")
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGKILL])
+def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain, sig):
+    # As ros2 launch started them: plain children, no preexec_fn.  A SIGTERM of ros2 launch
+    # cancels it without stopping them (launch's own "orphaned processes" warning); the
+    # node mains asked the kernel for SIGTERM on their parent's death, and save the table.
+    table = tmp_path / 'q.table'
+    log_path = tmp_path / 'nodes.log'
+    with open(log_path, 'w') as log:
+        parent = subprocess.Popen([str(VENV_PYTHON), '-c', PARENT, str(table)], stdout=log,
+                                  stderr=subprocess.STDOUT, env=ros_environment(ros_domain))
+
+    def up(text):
+        return 'subscribes transient local' in text and '[terrain_node]: terrain' in text
+    end = time.monotonic() + 90
+    while time.monotonic() < end and not up(log_path.read_text()):
+        assert parent.poll() is None, log_path.read_text()
+        time.sleep(0.2)
+    output = log_path.read_text()
+    assert up(output), output
+    children = [int(pid) for pid in output.split('children', 1)[1].split('\n')[0].split()]
+    parent.send_signal(sig)
+    parent.wait(10)
+    _assert_gone(children, timeout=30)
+    output = log_path.read_text()
+    assert 'saved' in output and 'on shutdown' in output and table.exists(), output
+    assert 'Traceback' not in output, output
+
+
+def test_the_transient_local_inputs_line_says_what_a_publisher_must_offer():
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from hexapod_msgs_py.node_tools import latched_inputs_line
+    from hexapod_msgs_py.qos import latched_qos, sensor_qos, step_qos
+    line = latched_inputs_line([('/hexapod/leg_state', step_qos()),
+                                ('/terrain/footprint_map', latched_qos()),
+                                ('/hexapod/joint_states', sensor_qos())])
+    assert line == ('subscribes transient local, reliable to /hexapod/leg_state, '
+                    '/terrain/footprint_map: a publisher must offer that (ros2 topic pub '
+                    '--qos-durability transient_local --qos-reliability reliable)')
+    assert latched_inputs_line([('/hexapod/odom', sensor_qos())]) == ''
+    best_effort = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    best_effort.reliability = 2  # BEST_EFFORT
+    assert '--qos-reliability' not in latched_inputs_line([('/x', best_effort)])

@@ -33,7 +33,7 @@ def test_types_and_frames_of_the_brief() -> None:
     assert spec(names.ELEVATION_TOPIC).type_name == 'sensor_msgs/msg/Image'
     assert spec(names.FOOTHOLDS_TOPIC).frame_id == names.MAP_FRAME
     assert spec(names.ODOM_TOPIC).frame_id == names.ODOM_FRAME
-    assert spec(names.LEG_STATE_TOPIC).frame_id == names.BASE_FRAME
+    assert spec(names.LEG_STATE_TOPIC).frame_id == names.MAP_FRAME  # feet in map coordinates
     assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
             and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
                                names.JOINT_STATES_TOPIC, names.JOINT_TRAJECTORY_TOPIC,
@@ -43,8 +43,8 @@ def test_types_and_frames_of_the_brief() -> None:
 
 
 def test_foot_frames_follow_leg_order() -> None:
-    assert names.FOOT_FRAMES == tuple(f'{leg.lower()}_foot' for leg in LEG_NAMES)
-    assert names.foot_frame('R3') == 'r3_foot'
+    assert names.FOOT_FRAMES == tuple(f'{leg}_foot_link' for leg in LEG_NAMES)
+    assert names.foot_frame('R3') == 'R3_foot_link'
     with pytest.raises(ValueError, match='R7'):
         names.foot_frame('R7')
 
@@ -96,14 +96,15 @@ def test_qos_profiles() -> None:
 
 def test_state_topics_replay_only_the_current_stance() -> None:
     from rclpy.qos import DurabilityPolicy
-    for topic in (names.LEG_STATE_TOPIC, names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC):
+    for topic in (names.LEG_STATE_TOPIC, names.FOOTHOLDS_TOPIC, names.ADMISSIBLE_ACTIONS_TOPIC,
+                  names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC):
         profile = qos.publisher_qos(topic)
         assert (profile.durability, profile.depth) == (DurabilityPolicy.TRANSIENT_LOCAL, 1), topic
         # Subscribers queue a burst of stances; the replay is bounded by the publisher's 1.
         subscription = qos.qos_for_topic(topic)
         assert (subscription.durability, subscription.depth) == (
             DurabilityPolicy.TRANSIENT_LOCAL, 10), topic
-    for topic in (names.GAIT_DECISION_TOPIC, names.ODOM_TOPIC, names.FOOTPRINT_MAP_TOPIC):
+    for topic in (names.ODOM_TOPIC, names.FOOTPRINT_MAP_TOPIC):
         assert qos.publisher_qos(topic) == qos.qos_for_topic(topic)
     for topic in (names.GAIT_DECISION_TOPIC, names.STEP_OUTCOME_TOPIC):
         assert qos.qos_for_topic(topic).depth == 10, topic

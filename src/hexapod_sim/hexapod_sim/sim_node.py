@@ -94,7 +94,7 @@ class SimNode(Node):
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
                                  qos_for_topic(names.LEG_STATE_TOPIC))
         self.outcome_pub = self.create_publisher(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
-                                                 qos_for_topic(names.STEP_OUTCOME_TOPIC))
+                                                 publisher_qos(names.STEP_OUTCOME_TOPIC))
         self.footholds_pub = self.create_publisher(PoseArray, names.FOOTHOLDS_TOPIC,
                                                    publisher_qos(names.FOOTHOLDS_TOPIC))
         self.odom_pub = self.create_publisher(Odometry, names.ODOM_TOPIC,
@@ -206,7 +206,7 @@ class SimNode(Node):
                                               z=report.body_position[2]))
         joint_names, positions = list(report.joint_names), list(report.joint_positions)
         if report.own_joints:
-            joints = JointState(header=header_to_msg(stamp_ns, names.BASE_FRAME))
+            joints = JointState(header=header_to_msg(stamp_ns, ''))  # no frame: joint angles
             joints.name, joints.position = joint_names, [float(a) for a in positions]
             self.joints_pub.publish(joints)
         if self.tf_pub is not None:

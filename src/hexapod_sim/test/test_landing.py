@@ -14,7 +14,7 @@ from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_planner.actions import TRIPOD_A
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_sim.bringup.launcher import footholds_text
+from hexapod_sim.bringup.summary import footholds_text
 from hexapod_sim.bringup.walk_log import StepLog
 from hexapod_sim.execution.backends import KinematicBackend
 from hexapod_sim.execution.landing import (check_landing, landing_figures, landing_stop,

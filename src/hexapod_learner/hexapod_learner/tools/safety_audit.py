@@ -48,6 +48,7 @@ from typing import Any, Sequence
 
 from hexapod_msgs_py.arguments import finite_float, positive_float, positive_int, seed_list
 from hexapod_terrain.generators import generate, GENERATORS
+from hexapod_terrain.walk_bounds import check_walk
 from .audit_report import figures, format_result, progress_printer, write_json
 from .audit_sweep import (  # noqa: F401 (the audit's names, importable from the tool)
     AUDIT_POLICIES, audit_route, audit_walk, audit_walks, AuditResult, MAX_STEPS,
@@ -142,9 +143,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.json not in (None, '-') and not Path(args.json).parent.is_dir():
             raise ValueError(f'--json: folder {Path(args.json).parent} does not exist')
         single = args.terrain is not None
+        alone = [option for option, value in (('--start', args.start), ('--goal-x', args.goal_x))
+                 if value is not None]
+        if alone and not single:
+            raise ValueError(f'{" and ".join(alone)}: only with --terrain (one walk); the '
+                             'sweep walks each terrain from its own start')
         if single:
             policy = canonical_name(args.policy)
             terrain = generate(args.terrain)
+            check_walk(terrain.with_overrides(start=args.start, goal_x=args.goal_x))
         result, chunks = _resumed(args)
     except ValueError as error:
         parser.error(str(error))
