@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Iterable
+from typing import Iterable, NamedTuple
 
 from hexapod_msgs_py.legs import action_names, NUM_LEGS, swing_legs
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
@@ -30,6 +30,7 @@ from .actions import stable_actions
 from .footholds import build_tracks, FootholdMap
 from .geometry import Geometry
 from .stability import convex_hull, edge_constraints
+from .stance_eval import StanceEvaluator
 
 
 #: Where a swing foot lands in its workspace after the body shift: the source's forward-most
@@ -41,17 +42,19 @@ class InadmissibleAction(ValueError):
     """An action that is not statically stable (or not in the stable set) in this stance."""
 
 
-@dataclass(frozen=True)
-class WalkState:
-    """A stance: body index and foot indices along the tracks (see module docstring)."""
+class WalkState(NamedTuple):
+    """A stance: body index and foot indices along the tracks (see module docstring).
+
+    A named tuple rather than a frozen dataclass: stances key every cache of the model and
+    the learners, and a tuple's construction, hash and equality run in C.
+    """
 
     body: int
     feet: tuple[int, ...]
 
 
-@dataclass(frozen=True)
-class Transition:
-    """The model's prediction of one step."""
+class Transition(NamedTuple):
+    """The model's prediction of one step (a named tuple, for the speed of :class:`WalkState`)."""
 
     action: int
     state: WalkState
@@ -121,7 +124,7 @@ class WalkingModel:
                  start: Pose2D | None = None, goal_x: float | None = None,
                  cache_size: int = 500_000, stop_distance: float | None = None,
                  footholds: FootholdMap | None = None,
-                 continuation: Pose2D | None = None) -> None:
+                 continuation: Pose2D | None = None, fast_evaluation: bool = True) -> None:
         """Sample every leg's footholds along its track from the start pose.
 
         ``stop_distance`` (m along the heading, default None: walk to the goal line) makes the
@@ -139,6 +142,9 @@ class WalkingModel:
         self.discretisation = discretisation or Discretisation()
         self.start = start or terrain.start_pose()
         self.goal_x = float(goal_x if goal_x is not None else terrain.goal_line_x())
+        #: Evaluate stances with :class:`~.stance_eval.StanceEvaluator` (False: the reference
+        #: path, :meth:`reference_evaluate_all`; both give equal transitions).
+        self.fast_evaluation = bool(fast_evaluation)
         pose = (self.start.x, self.start.y, self.start.yaw)
         if not all(math.isfinite(v) for v in (*pose, self.goal_x)):
             raise TerrainError(f'terrain {terrain.name!r}: start {self.start} and goal x '
@@ -187,6 +193,7 @@ class WalkingModel:
         self._foot_y = [g.side(leg) * g.foot_y for leg in range(NUM_LEGS)]
         self.cache_hits = 0
         self.cache_misses = 0
+        self._evaluator = StanceEvaluator(self, Transition, max_entries=cache_size)
 
     # -- layout ---------------------------------------------------------------------------------
     def _cells_ahead(self) -> int:
@@ -486,10 +493,17 @@ class WalkingModel:
         """Forget every cached step (so that a timed walk starts from a cold model)."""
         self._cache.clear()
         self._supports.clear()
+        self._evaluator.clear()
         self.cache_hits = self.cache_misses = 0
 
     def evaluate_all(self, state: WalkState) -> list[Transition]:
         """Return the transition of every admissible action from ``state``, in action order."""
+        if self.fast_evaluation:
+            return self._evaluator.evaluate(state, InadmissibleAction)
+        return self.reference_evaluate_all(state)
+
+    def reference_evaluate_all(self, state: WalkState) -> list[Transition]:
+        """Return :meth:`evaluate_all` by the reference path: :meth:`step` action by action."""
         return [self.step(state, a) for a in self.actions if self.admissible(state, a)]
 
     def is_deadlock(self, state: WalkState) -> bool:

@@ -19,18 +19,22 @@ def convex_hull(points: Sequence[Point]) -> list[Point]:
     pts = sorted(set(points))
     if len(pts) < 3:
         return pts
-
-    def cross(o: Point, a: Point, b: Point) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
+    # cross(o, a, b) = (a - o) x (b - o), written out: the walking model builds a hull for
+    # every action of every new stance, and a nested function call per test doubled its cost.
     lower: list[Point] = []
     for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-12:
+        while len(lower) >= 2:
+            (ox, oy), (ax, ay) = lower[-2], lower[-1]
+            if (ax - ox) * (p[1] - oy) - (ay - oy) * (p[0] - ox) > 1e-12:
+                break
             lower.pop()
         lower.append(p)
     upper: list[Point] = []
     for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-12:
+        while len(upper) >= 2:
+            (ox, oy), (ax, ay) = upper[-2], upper[-1]
+            if (ax - ox) * (p[1] - oy) - (ay - oy) * (p[0] - ox) > 1e-12:
+                break
             upper.pop()
         upper.append(p)
     return lower[:-1] + upper[:-1]

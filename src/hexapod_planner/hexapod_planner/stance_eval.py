@@ -1,0 +1,195 @@
+"""The fast path of the walking model's stance evaluation: every action of a stance at once.
+
+:meth:`WalkingModel.evaluate_all` asks, for each stance, every stable action for its
+support polygon, stroke, stability limit, landings and step.  Most of that depends on the
+stance only through the feet *relative to the body*: the support polygon of the stance legs,
+their stroke and the stability limit of the shift are the same for every stance whose feet
+sit at the same offsets from the body with the same lateral offsets on their tracks.  A
+:class:`StancePlan` holds those per-action figures for one such relative configuration,
+computed once and shared by every stance that has it; what is left per stance is the
+landing of each swing leg, looked up once per (leg, shift) along the leg's track arrays.
+
+The arithmetic is today's (the reference path :meth:`WalkingModel.reference_evaluate_all`)
+in the same order on the same values, so the fast path's transitions are equal to the
+reference's bit for bit (a property test compares them on random terrains and stances).
+Pure Python on purpose: a stance has at most a few dozen actions of at most six legs, where
+numpy's per-call overhead costs more than the arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+from operator import itemgetter
+from typing import Any, Callable
+
+from .stability import convex_hull, edge_constraints
+
+#: Per-action figures of one relative configuration: (action, swing legs, landing rule,
+#: shorter shift, shift limit before the stop, smallest margin by shift in samples).
+PlanEntry = tuple[int, tuple[int, ...], int, bool, int, tuple[float, ...]]
+_NEW = tuple.__new__
+
+
+class StanceEvaluator:
+    """Evaluates every admissible action of a stance with shared per-configuration plans."""
+
+    def __init__(self, model: Any, transition_type: type, *, max_entries: int) -> None:
+        """Bind the evaluator to a walking model (its tracks are read, never copied)."""
+        self.model = model
+        self._transition_type = transition_type
+        self.max_entries = max_entries
+        self._moves = tuple((action, model._stance[action], itemgetter(*model._stance[action]),
+                             model._swing[action], *model.move_rules(action)[1:])
+                            for action in model.actions)
+        self._backs = tuple(back for back, _ in model.workspace_cells)
+        self._fronts = tuple(front for _, front in model.workspace_cells)
+        self._plans: dict[tuple, tuple[PlanEntry, ...]] = {}
+        self._hulls: dict[tuple, tuple[tuple[tuple[float, float, float], ...], float]] = {}
+        self._stances: dict[Any, tuple] = {}
+        self.plan_hits = 0
+        self.plan_misses = 0
+
+    def clear(self) -> None:
+        """Forget every plan, support polygon and evaluated stance."""
+        self._plans.clear()
+        self._hulls.clear()
+        self._stances.clear()
+        self.plan_hits = self.plan_misses = 0
+
+    def _support(self, points: tuple[tuple[float, float], ...]
+                 ) -> tuple[tuple[tuple[float, float, float], ...], float]:
+        """Return (edge constraints, margin) of the support polygon of ``points`` (memo)."""
+        found = self._hulls.get(points)
+        if found is None:
+            hull = convex_hull(points)
+            edges = tuple(edge_constraints(hull)) if len(hull) >= 3 else ()
+            found = (edges, min(-c for _, _, c in edges) if edges else -math.inf)
+            if len(self._hulls) >= self.max_entries:
+                self._hulls.clear()
+            self._hulls[points] = found
+        return found
+
+    def _plan(self, relative: tuple[int, ...], lateral: tuple[float, ...]
+              ) -> tuple[PlanEntry, ...]:
+        """Return the per-action figures of a relative configuration of the feet."""
+        model = self.model
+        g, ds = model.geometry, model.step_size
+        minimum = g.stability_margin
+        foot_y = model._foot_y
+        # The reference's _local: (index - body) * step, side offset + lateral offset.
+        points = [(relative[leg] * ds, foot_y[leg] + lateral[leg]) for leg in range(len(relative))]
+        backs = self._backs
+        entries = []
+        for action, stance, pick, swing, rule, shorter in self._moves:
+            edges, start_margin = self._support(pick(points))
+            if not start_margin >= minimum - 1e-12:
+                continue  # not admissible (no polygon: -inf)
+            stroke = min(relative[j] - backs[j] for j in stance)
+            stable_shift = math.inf
+            for nx, _, c in edges:
+                if nx < -1e-12:
+                    stable_shift = min(stable_shift, (-c - minimum) / -nx)
+            limit = stroke
+            if stable_shift < math.inf:
+                limit = min(limit, int(math.floor(stable_shift / ds + 1e-9)))
+            # The smallest margin of a shift by each possible number of samples: edges whose
+            # normal does not point backwards never bring it below the margin at the start.
+            falling = tuple((nx, c) for nx, _, c in edges if nx < 0)
+            margins = tuple(min(start_margin, min((nx * advance - c for nx, c in falling),
+                                                  default=start_margin))
+                            for advance in (shift * ds for shift in range(max(limit, 0) + 1)))
+            entries.append((action, swing, rule, shorter, limit, margins))
+        return tuple(entries)
+
+    def evaluate(self, state: Any, error: Callable[[str], Exception]) -> list:
+        """Return the transition of every admissible action of ``state``, in action order."""
+        found = self._stances.get(state)
+        if found is not None:
+            return list(found)
+        model = self.model
+        body, feet = state.body, state.feet
+        lateral_tracks = model._lateral
+        # Six legs (hexapod_msgs_py.legs.NUM_LEGS), written out: this runs for every stance.
+        f0, f1, f2, f3, f4, f5 = feet
+        relative = (f0 - body, f1 - body, f2 - body, f3 - body, f4 - body, f5 - body)
+        lateral = (lateral_tracks[0][f0], lateral_tracks[1][f1], lateral_tracks[2][f2],
+                   lateral_tracks[3][f3], lateral_tracks[4][f4], lateral_tracks[5][f5])
+        key = relative + lateral
+        plan = self._plans.get(key)
+        if plan is None:
+            self.plan_misses += 1
+            plan = self._plan(relative, lateral)
+            if len(self._plans) >= self.max_entries:
+                self._plans.clear()
+            self._plans[key] = plan
+        else:
+            self.plan_hits += 1
+        ds = model.step_size
+        stop = model.stop_index
+        exponent = model.reward_exponent
+        backs, fronts = self._backs, self._fronts
+        prevs, elevs = model._prev, model._elev
+        last = model.track_length - 1
+        height = model.geometry.max_step_height + 1e-9
+        landings: dict[int, int] = {}
+        state_type = type(state)
+        transition_type = self._transition_type
+        result = []
+        append = result.append
+        for action, swing, rule, shorter, limit, margins in plan:
+            if stop is not None and stop - body < limit:
+                limit = stop - body
+            if limit < 0:
+                limit = 0
+            if shorter:
+                limit //= 2
+            for shift in range(limit, -1, -1):
+                chosen = []
+                for leg in swing:
+                    if rule:
+                        foot = feet[leg]
+                        base = body + shift
+                        k = model._ruled_landing(rule, leg, foot, max(foot, base + backs[leg]),
+                                                 base + fronts[leg],
+                                                 base + (backs[leg] + fronts[leg]) // 2)
+                    else:
+                        memo = leg * 4096 + shift
+                        k = landings.get(memo)
+                        if k is None:
+                            k = landings[memo] = self._landing(
+                                prevs[leg], elevs[leg], feet[leg],
+                                max(feet[leg], body + shift + backs[leg]),
+                                min(body + shift + fronts[leg], last), height)
+                    if k < 0:
+                        break
+                    chosen.append(k)
+                else:
+                    break
+            else:
+                raise error(f'action {action}: a swing foot has no foothold in its '
+                            f'workspace even without a body shift ({state})')
+            new_feet = list(feet)
+            progress = 0
+            for leg, k in zip(swing, chosen):
+                new_feet[leg] = k
+                progress += k - feet[leg]
+            advance = shift * ds
+            append(_NEW(transition_type, (
+                action, state, _NEW(state_type, (body + shift, tuple(new_feet))), advance,
+                advance ** exponent, margins[shift], progress * ds)))
+        if len(self._stances) >= self.max_entries:
+            self._stances.clear()
+        self._stances[state] = tuple(result)
+        return result
+
+    @staticmethod
+    def _landing(prev: list[int], elev: list[float], foot: int, low: int, high: int,
+                 height: float) -> int:
+        """Return the reference's landing: the forward-most foothold in [low, high] within step height of ``foot``, or -1."""  # noqa: E501 (one-line summary; shortening would reword it)
+        here = elev[foot]
+        k = prev[high] if high >= 0 else -1
+        while k >= low and k >= 0:
+            if abs(elev[k] - here) <= height:
+                return k
+            k = prev[k - 1] if k > 0 else -1
+        return -1
