@@ -133,6 +133,17 @@ def initial_value(config: Any, transition: Transition, reward_exponent: float = 
     return config.q_init
 
 
+def initial_bonus(config: Any) -> float | None:
+    """Return what :func:`initial_value` adds to a move's reward, or None for 'constant'.
+
+    ``initial_value(config, t) == t.reward + initial_bonus(config)`` to the bit (the same
+    operations in the same order), computed once per decision instead of once per move.
+    """
+    if getattr(config, 'q_init_mode', 'constant') != 'heuristic':
+        return None
+    return config.gamma * steady_walk(config, getattr(config, 'q_init_pace', 0.1))
+
+
 def goal_value(config: Any, model: WalkingModel) -> tuple[float, bool]:
     """Return ``(max Q', terminal)`` of a stance on the goal line.
 
@@ -192,7 +203,8 @@ def greedy_move(table: QTable, key: int, ranked: Sequence[Transition],
         return ranked[0]
     row = row or {}
     if heuristic:
-        return max(ranked, key=lambda t: row.get(t.action, initial_value(config, t)))
+        bonus = initial_bonus(config)
+        return max(ranked, key=lambda t: row.get(t.action, t.reward + bonus))
     q_init = table.q_init
     return max(ranked, key=lambda t: row.get(t.action, q_init))
 
@@ -234,9 +246,10 @@ class QUpdater:
             return goal_value(self.config, model)
         if not info.actions:
             return 0.0, True
-        if getattr(self.config, 'q_init_mode', 'constant') == 'heuristic':
-            values = (move_value(self.table, info.key, t, self.config) for t in info.ranked)
-            return max(values), False
+        bonus = initial_bonus(self.config)
+        if bonus is not None:
+            row = self.table.values.get(info.key) or {}
+            return max(row.get(t.action, t.reward + bonus) for t in info.ranked), False
         return self.table.best_value(info.key, info.actions), False
 
     def update(self, model: WalkingModel, state: WalkState, action: int, reward: float,

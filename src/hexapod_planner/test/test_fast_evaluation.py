@@ -1,0 +1,108 @@
+"""The fast stance evaluation against the reference path, transition by transition.
+
+:meth:`WalkingModel.evaluate_all` (shared per-configuration plans, stance_eval) must give the
+transitions :meth:`WalkingModel.reference_evaluate_all` (step by step, today's code) gives:
+the same actions, successor stances, advances, rewards, stability margins and foot progress,
+compared with ``==`` (floats equal to the bit, up to the sign of a zero), on random
+terrains (mines, elevation steps), geometries, stop distances and stances.
+"""
+
+from hypothesis import given, HealthCheck, settings, strategies as st
+import numpy as np
+
+from hexapod_planner.geometry import Geometry
+from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
+from hexapod_terrain.grid import TerrainError
+from planner_terrains import flat, random_minefield
+
+geometries = st.builds(
+    lambda front, ws, foot_y, margin, cells, metres, radius, reach, height: Geometry(
+        mount_x=(front, 0.0, -front), workspace_length=ws, foot_y=foot_y, stability_margin=margin,
+        safety_margin_cells=cells, safety_margin=metres, foot_radius=radius, lateral_reach=reach,
+        max_step_height=height),
+    front=st.floats(0.22, 0.34), ws=st.floats(0.10, 0.28), foot_y=st.floats(0.22, 0.34),
+    margin=st.floats(0.0, 0.06), cells=st.integers(0, 2), metres=st.floats(0.0, 0.04),
+    radius=st.floats(0.008, 0.04), reach=st.floats(0.0, 0.06), height=st.floats(0.01, 0.1))
+
+
+def terrain_of(seed: int, mines: int, steps: bool):
+    """Return a random minefield, with random elevation blocks when ``steps``."""
+    rng = np.random.default_rng(seed)
+    terrain = random_minefield(rng, mines, cols=160, rows=56)
+    if steps:
+        for _ in range(6):
+            col, row = int(rng.integers(40, 150)), int(rng.integers(0, 50))
+            terrain.elevation[row:row + 8, col:col + 6] += np.float32(rng.uniform(0.0, 0.12))
+    return terrain
+
+
+def both(model_fast: WalkingModel, model_ref: WalkingModel, state: WalkState):
+    """Return what each path answers for ``state``: its transitions, or the error class."""
+    answers = []
+    for model, evaluate in ((model_fast, model_fast.evaluate_all),
+                            (model_ref, model_ref.reference_evaluate_all)):
+        try:
+            answers.append(evaluate(state))
+        except InadmissibleAction:
+            answers.append(InadmissibleAction)
+    return answers
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), steps=st.booleans(),
+       geometry=geometries, stop=st.one_of(st.none(), st.floats(0.0, 2.5)), data=st.data())
+def test_fast_evaluation_equals_the_reference_on_random_walks(seed, mines, steps, geometry,
+                                                              stop, data):
+    terrain = terrain_of(seed, mines, steps)
+    fast = WalkingModel(terrain, geometry, stop_distance=stop)
+    reference = WalkingModel(terrain, geometry, stop_distance=stop, fast_evaluation=False,
+                             footholds=fast.footholds)
+    try:
+        state = fast.initial_state()
+    except TerrainError:
+        return
+    for _ in range(25):
+        found, expected = both(fast, reference, state)
+        assert found == expected
+        # Asked again: the memo answers the same.
+        assert both(fast, reference, state)[0] == expected
+        moves = [t for t in expected if t.moved] if expected is not InadmissibleAction else []
+        if not moves or fast.is_goal(state):
+            break
+        state = moves[data.draw(st.integers(0, len(moves) - 1))].next_state
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 30), steps=st.booleans(),
+       data=st.data())
+def test_fast_evaluation_equals_the_reference_on_random_stances(seed, mines, steps, data):
+    # Stances the walks may never reach: each foot on any foothold of its workspace.
+    terrain = terrain_of(seed, mines, steps)
+    fast = WalkingModel(terrain)
+    reference = WalkingModel(terrain, fast_evaluation=False, footholds=fast.footholds)
+    for _ in range(10):
+        body = fast.origin_index + data.draw(st.integers(0, 120))
+        feet = []
+        for leg, (back, front) in enumerate(fast.workspace_cells):
+            choices = [k for k in range(body + back, body + front + 1)
+                       if 0 <= k < fast.track_length and fast._valid[leg][k]]
+            if not choices:
+                break
+            feet.append(choices[data.draw(st.integers(0, len(choices) - 1))])
+        else:
+            state = WalkState(body, tuple(feet))
+            found, expected = both(fast, reference, state)
+            assert found == expected
+
+
+def test_the_memo_is_shared_between_stances_with_the_same_relative_feet():
+    model = WalkingModel(flat())
+    state = model.initial_state()
+    first = model.evaluate_all(state)
+    shifted = WalkState(state.body + 5, tuple(k + 5 for k in state.feet))
+    moved = model.evaluate_all(shifted)
+    assert model._evaluator.plan_hits == 1 and model._evaluator.plan_misses == 1
+    assert [t.advance for t in moved] == [t.advance for t in first]
+    assert moved == model.reference_evaluate_all(shifted)
+    model.clear_cache()
+    assert model._evaluator.plan_hits == 0 and model.evaluate_all(state) == first
