@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import hashlib
+from itertools import repeat
 import json
 import os
 from pathlib import Path
@@ -161,8 +162,8 @@ class QTable:
         row = self.values.get(key)
         if row is None:
             return self.q_init
-        q_init = self.q_init
-        return max((row.get(a, q_init) for a in actions), default=q_init)
+        # map over row.get runs in C: the learners ask this for every update they make.
+        return max(map(row.get, actions, repeat(self.q_init)), default=self.q_init)
 
     def set_entry(self, key: int, action: int, value: float, count: int) -> None:
         """Set an entry and its update count."""

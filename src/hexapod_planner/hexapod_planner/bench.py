@@ -1,89 +1,195 @@
-"""Benchmark of the walking model: transitions per second and full action evaluation time.
+"""``hexapod_model_bench``: the walking model's transition rate and full stance evaluation.
 
-Prints figures, asserts nothing.  Single core, one process; the baseline is a plain dict
-look-up of the same number of items, run in the same process, so the ratio travels
-between machines better than the raw rate.
+Prints figures, asserts nothing.  Single core, one process.  Every figure is the best of
+``--repeats`` passes in CPU time of the thread (``time.thread_time``, so time other processes
+hold the core does not count), and stands beside its baseline in the same run: the reference
+path (:meth:`WalkingModel.reference_evaluate_all`, today's step-by-step code) for the fast
+stance evaluation, a plain dict look-up for the transitions.  The stances are distinct ones
+from random admissible walks over the 6 m x 3 m map at 0.02 m (``mixed:width=3,ditch_stretch=0``).
+
+The fast path is measured three ways: a *new stance* on a model that has evaluated the
+other stances of the run (the situation of a walk: the per-configuration plans of earlier
+stances are reused where the feet sit alike relative to the body); *plans cold*, every plan
+cleared (support polygons still shared); and *all cold*, every memo of the model cleared
+before each stance.  ``--figures PATH`` writes the figures as a docs figure file.
 """
 
 from __future__ import annotations
 
 import argparse
+from datetime import datetime, timezone
+import json
+import os
+from pathlib import Path
+import platform
+import shlex
+import sys
 import time
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from hexapod_terrain.grid import Mine, Pose2D, Terrain
-from .model import WalkingModel
+from hexapod_terrain.files import atomic_write
+from .model import WalkingModel, WalkState
+
+#: The map of the benchmark: 6 m x 3 m at 0.02 m, the suite's timing map.
+BENCH_SPEC = 'mixed:width=3,ditch_stretch=0'
 
 
-def bench_terrain(seed: int = 1) -> Terrain:
-    """Return a 5 m x 1.2 m minefield (1.5 mines per m^2) built without the generators."""
-    rng = np.random.default_rng(seed)
-    rows, cols = 60, 250
-    terrain = Terrain(0.02, Pose2D(0.0, 0.0, 0.0), np.zeros((rows, cols), np.uint8),
-                      np.zeros((rows, cols), np.float32), name='bench-minefield')
-    terrain.mines = tuple(Mine(float(rng.uniform(1.2, 5.0)), float(rng.uniform(0, 1.2)), 0.04)
-                          for _ in range(9))
-    terrain.mark_mines()
-    return terrain
+def machine() -> str:
+    """Return a short description of this machine: platform, cores and memory."""
+    memory = ''
+    try:
+        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
+        memory = f', {pages / 2 ** 30:.0f} GB'
+    except (ValueError, OSError, AttributeError):
+        pass
+    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}'
 
 
-def _random_walk_states(model: WalkingModel, count: int, rng: np.random.Generator) -> list:
-    """Collect distinct stances by random admissible walks from the start."""
-    states, state = [], model.initial_state()
-    while len(states) < count:
-        actions = model.admissible_actions(state)
-        step = model.step(state, actions[int(rng.integers(len(actions)))])
-        states.append(state)
-        state = step.next_state if step.moved and not model.is_goal(step.next_state) \
-            else model.initial_state()
-    return states
+def write_figure_file(path: str | Path, figures: dict[str, Any], *, renderer: str) -> Path:
+    """Write ``figures`` as a docs figure file (atomically) with its ``measured`` stamp."""
+    command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
+    data = {'measured': {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
+                         'machine': machine(), 'command': command},
+            'renderer': renderer, **figures}
+    text = json.dumps(data, indent=2) + '\n'
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return atomic_write(path, lambda stream: stream.write(text.encode()))
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the model benchmark and print its figures."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--states', type=int, default=2000, help='distinct stances to evaluate')
-    parser.add_argument('--seed', type=int, default=1)
-    args = parser.parse_args(argv)
-    model = WalkingModel(bench_terrain(args.seed))
-    states = _random_walk_states(model, args.states, np.random.default_rng(args.seed))
-    pairs = [(s, a) for s in states for a in model.admissible_actions(s)]
+def random_walk_states(model: WalkingModel, count: int, rng: np.random.Generator,
+                       *, walks: int = 10_000) -> list[WalkState]:
+    """Return up to ``count`` distinct stances met by random admissible walks from the start."""
+    seen: dict[WalkState, None] = {}
+    state = model.initial_state()
+    for _ in range(walks * 50):
+        if len(seen) >= count:
+            break
+        seen.setdefault(state, None)
+        moves = [t for t in model.reference_evaluate_all(state) if t.moved]
+        if not moves or model.is_goal(state):
+            state = model.initial_state()
+            continue
+        state = moves[int(rng.integers(len(moves)))].next_state
+    return list(seen)
 
-    fresh = WalkingModel(model.terrain)
-    start = time.perf_counter()
+
+def best_time(work: Callable[[], Any], prepare: Callable[[], Any], repeats: int) -> float:
+    """Return the least CPU time of ``work()`` over ``repeats`` runs, each after ``prepare()``."""
+    best = float('inf')
+    for _ in range(repeats):
+        prepare()
+        begin = time.thread_time()
+        work()
+        best = min(best, time.thread_time() - begin)
+    return best
+
+
+def bench(*, states: int, seed: int, repeats: int, spec: str = BENCH_SPEC) -> dict[str, Any]:
+    """Run every measurement; return the figures by name."""
+    from hexapod_terrain.generators import generate
+
+    terrain = generate(spec, seed=seed)
+    model = WalkingModel(terrain, fast_evaluation=False)
+    stances = random_walk_states(model, states, np.random.default_rng(seed))
+    pairs = [(s, a) for s in stances for a in model.admissible_actions(s)]
+    n = len(stances)
+
+    reference = WalkingModel(terrain, fast_evaluation=False, footholds=model.footholds)
+
+    def reference_each() -> None:
+        for s in stances:
+            reference.clear_cache()
+            reference.evaluate_all(s)
+
+    fast = WalkingModel(terrain, footholds=model.footholds)
+    evaluator = fast._evaluator
+    expected = [reference.reference_evaluate_all(s) for s in stances]
+    mismatches = sum(fast.evaluate_all(s) != e for s, e in zip(stances, expected))
+
+    def fast_all() -> None:
+        for s in stances:
+            fast.evaluate_all(s)
+
+    def fast_each_cold() -> None:
+        for s in stances:
+            fast.clear_cache()
+            fast.evaluate_all(s)
+
+    figures: dict[str, Any] = {'terrain': terrain.name, 'stable_actions': len(model.actions),
+                               'stances': n, 'transitions': len(pairs),
+                               'mismatches': mismatches}
+    figures['reference_ms'] = best_time(reference_each, lambda: None, repeats) / n * 1e3
+    figures['fast_new_stance_ms'] = best_time(fast_all, evaluator._stances.clear,
+                                              repeats) / n * 1e3
+    fast.clear_cache()
+    fast_all()
+    figures['plan_hit_rate'] = evaluator.plan_hits / max(n, 1)
+
+    def plans_cold() -> None:
+        evaluator._stances.clear()
+        evaluator._plans.clear()
+
+    figures['fast_plans_cold_ms'] = best_time(fast_all, plans_cold, repeats) / n * 1e3
+    figures['fast_all_cold_ms'] = best_time(fast_each_cold, lambda: None, repeats) / n * 1e3
+    for name in ('new_stance', 'plans_cold', 'all_cold'):
+        figures[f'speedup_{name}'] = figures['reference_ms'] / figures[f'fast_{name}_ms']
+
+    fresh = WalkingModel(terrain, fast_evaluation=False, footholds=model.footholds)
+    figures['transitions_per_s_uncached'] = len(pairs) / best_time(
+        lambda: [fresh._compute_step(s, a) for s, a in pairs], lambda: None, repeats)
     for s, a in pairs:
-        fresh._compute_step(s, a)
-    uncached = len(pairs) / (time.perf_counter() - start)
-
-    start = time.perf_counter()
-    for _ in range(3):
-        for s, a in pairs:
-            fresh.step(s, a)
-    cached = 3 * len(pairs) / (time.perf_counter() - start)
-
+        fresh.step(s, a)
+    figures['transitions_per_s_cached'] = len(pairs) / best_time(
+        lambda: [fresh.step(s, a) for s, a in pairs], lambda: None, repeats)
     table = {i: i for i in range(len(pairs))}
-    start = time.perf_counter()
-    for i in range(len(pairs)):
-        table.get(i)
-    baseline = len(pairs) / (time.perf_counter() - start)
+    figures['baseline_dict_gets_per_s'] = len(pairs) / best_time(
+        lambda: [table.get(i) for i in range(len(pairs))], lambda: None, repeats)
+    return figures
 
-    evaluator = WalkingModel(model.terrain, cache_size=0)
-    start = time.perf_counter()
-    for s in states:
-        evaluator._cache.clear()
-        evaluator.evaluate_all(s)
-    full_eval_ms = (time.perf_counter() - start) / len(states) * 1e3
 
-    print(f'terrain: {model.terrain.name}, stable actions: {len(model.actions)}, '
-          f'stances: {len(states)}, transitions: {len(pairs)}')
-    print(f'model transitions/s, uncached:     {uncached:12,.0f}  (target >= 50,000)')
-    print(f'model transitions/s, cached:       {cached:12,.0f}')
-    print(f'baseline dict look-ups/s:          {baseline:12,.0f}  '
-          f'(uncached transition = {baseline / uncached:.0f} look-ups)')
-    print(f'evaluate every admissible action:  {full_eval_ms:12.3f} ms per stance  '
-          '(target < 0.5 ms)')
-    return 0
+def render_markdown(data: dict[str, Any]) -> str:
+    """Return the model figures as a markdown table (the renderer of model_bench.json)."""
+    rows = [
+        ('reference path (step by step), every memo cleared', data['reference_ms'], 1.0),
+        ('fast path, a new stance in a walk', data['fast_new_stance_ms'],
+         data['speedup_new_stance']),
+        ('fast path, every plan cleared', data['fast_plans_cold_ms'], data['speedup_plans_cold']),
+        ('fast path, every memo cleared', data['fast_all_cold_ms'], data['speedup_all_cold']),
+    ]
+    lines = [f'{data["stances"]} distinct stances of random walks on `{data["terrain"]}` '
+             f'({data["stable_actions"]} stable actions, {data["transitions"]} transitions; '
+             f'{data["mismatches"]} stances whose transitions differ between the paths; a plan '
+             f'built for an earlier stance served {data["plan_hit_rate"]:.0%} of them).', '',
+             '| full evaluation of a stance | ms (CPU) | speed-up |', '| --- | ---: | ---: |']
+    lines += [f'| {label} | {ms:.4f} | {ratio:.1f}x |' for label, ms, ratio in rows]
+    lines += ['', '| model step | per second |', '| --- | ---: |',
+              f'| uncached transition (reference) | {data["transitions_per_s_uncached"]:,.0f} |',
+              f'| cached transition | {data["transitions_per_s_cached"]:,.0f} |',
+              f'| baseline: dict look-up | {data["baseline_dict_gets_per_s"]:,.0f} |']
+    return '\n'.join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the model benchmark and print its figures."""
+    parser = argparse.ArgumentParser(prog='hexapod_model_bench',
+                                     description=__doc__.split('\n\n')[0])
+    parser.add_argument('--states', type=int, default=1000, help='distinct stances to evaluate')
+    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--repeats', type=int, default=7, help='passes; the best one counts')
+    parser.add_argument('--figures', default='', help='write the figures to this JSON file')
+    args = parser.parse_args(argv)
+    if args.states < 1 or args.repeats < 1:
+        parser.error('--states and --repeats must be >= 1')
+    print(f'hexapod_model_bench: evaluating {args.states} stances, {args.repeats} passes...',
+          file=sys.stderr)
+    figures = bench(states=args.states, seed=args.seed, repeats=args.repeats)
+    print(render_markdown(figures))
+    if args.figures:
+        write_figure_file(args.figures, figures, renderer='hexapod_planner.bench:render_markdown')
+    return 1 if figures['mismatches'] else 0
 
 
 if __name__ == '__main__':

@@ -25,8 +25,9 @@ from typing import Any, Callable
 from .stability import convex_hull, edge_constraints
 
 #: Per-action figures of one relative configuration: (action, swing legs, landing rule,
-#: shorter shift, shift limit before the stop, smallest margin by shift in samples).
-PlanEntry = tuple[int, tuple[int, ...], int, bool, int, tuple[float, ...]]
+#: shorter shift, shift limit before the stop, margin at the start, (nx, c) of the edges
+#: whose normal points backwards).
+PlanEntry = tuple[int, tuple[int, ...], int, bool, int, float, tuple[tuple[float, float], ...]]
 _NEW = tuple.__new__
 
 
@@ -38,9 +39,8 @@ class StanceEvaluator:
         self.model = model
         self._transition_type = transition_type
         self.max_entries = max_entries
-        self._moves = tuple((action, model._stance[action], itemgetter(*model._stance[action]),
-                             model._swing[action], *model.move_rules(action)[1:])
-                            for action in model.actions)
+        self._moves = tuple((action, itemgetter(*model._stance[action]), model._swing[action],
+                             *model.move_rules(action)[1:]) for action in model.actions)
         self._backs = tuple(back for back, _ in model.workspace_cells)
         self._fronts = tuple(front for _, front in model.workspace_cells)
         self._plans: dict[tuple, tuple[PlanEntry, ...]] = {}
@@ -78,27 +78,29 @@ class StanceEvaluator:
         foot_y = model._foot_y
         # The reference's _local: (index - body) * step, side offset + lateral offset.
         points = [(relative[leg] * ds, foot_y[leg] + lateral[leg]) for leg in range(len(relative))]
-        backs = self._backs
+        slack = tuple(relative[leg] - back for leg, back in enumerate(self._backs))
         entries = []
-        for action, stance, pick, swing, rule, shorter in self._moves:
+        for action, pick, swing, rule, shorter in self._moves:
             edges, start_margin = self._support(pick(points))
             if not start_margin >= minimum - 1e-12:
                 continue  # not admissible (no polygon: -inf)
-            stroke = min(relative[j] - backs[j] for j in stance)
+            # Stance feet stay in their workspace: the body may advance until one reaches its
+            # back limit; the stability limit is where the margin, linear per edge along the
+            # shift, reaches the minimum.
+            stroke = min(pick(slack))
             stable_shift = math.inf
+            falling = []
             for nx, _, c in edges:
                 if nx < -1e-12:
                     stable_shift = min(stable_shift, (-c - minimum) / -nx)
+                if nx < 0:
+                    # Edges whose normal does not point backwards never bring the margin
+                    # below its value at the start.
+                    falling.append((nx, c))
             limit = stroke
             if stable_shift < math.inf:
                 limit = min(limit, int(math.floor(stable_shift / ds + 1e-9)))
-            # The smallest margin of a shift by each possible number of samples: edges whose
-            # normal does not point backwards never bring it below the margin at the start.
-            falling = tuple((nx, c) for nx, _, c in edges if nx < 0)
-            margins = tuple(min(start_margin, min((nx * advance - c for nx, c in falling),
-                                                  default=start_margin))
-                            for advance in (shift * ds for shift in range(max(limit, 0) + 1)))
-            entries.append((action, swing, rule, shorter, limit, margins))
+            entries.append((action, swing, rule, shorter, limit, start_margin, tuple(falling)))
         return tuple(entries)
 
     def evaluate(self, state: Any, error: Callable[[str], Exception]) -> list:
@@ -136,7 +138,7 @@ class StanceEvaluator:
         transition_type = self._transition_type
         result = []
         append = result.append
-        for action, swing, rule, shorter, limit, margins in plan:
+        for action, swing, rule, shorter, limit, start_margin, falling in plan:
             if stop is not None and stop - body < limit:
                 limit = stop - body
             if limit < 0:
@@ -174,9 +176,14 @@ class StanceEvaluator:
                 new_feet[leg] = k
                 progress += k - feet[leg]
             advance = shift * ds
+            margin = start_margin
+            for nx, c in falling:
+                value = nx * advance - c
+                if value < margin:
+                    margin = value
             append(_NEW(transition_type, (
                 action, state, _NEW(state_type, (body + shift, tuple(new_feet))), advance,
-                advance ** exponent, margins[shift], progress * ds)))
+                advance ** exponent, margin, progress * ds)))
         if len(self._stances) >= self.max_entries:
             self._stances.clear()
         self._stances[state] = tuple(result)

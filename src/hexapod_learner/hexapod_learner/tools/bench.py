@@ -18,13 +18,16 @@ import sys
 import time
 from typing import Any, Callable, Sequence
 
-from hexapod_planner.model import WalkingModel, WalkState
+from hexapod_planner.bench import write_figure_file
+from hexapod_planner.model import Transition, WalkingModel, WalkState
+from ..config import LearnerConfig
 from ..episode import run_episode
+from ..factory import make_policy
 from ..policies.heuristic import HeuristicPolicy
 from ..policies.qlearning import greedy_move, QLearningConfig, QLearningPolicy
 from ..policies.stochastic import StochasticConfig, StochasticQPolicy
 from ..policies.tmap import TMapPolicy
-from ..policy import cache_for
+from ..policy import cache_for, Decision, prepare_for
 from ..tables import bytes_per_entry
 
 
@@ -192,6 +195,134 @@ def bench(terrain_spec: str, *, seed: int | None, states: int, repeats: int,
     return figures
 
 
+class TimedPolicy:
+    """A policy whose decisions (and learning from them) are timed in CPU time of the thread."""
+
+    def __init__(self, policy: Any) -> None:
+        """Wrap ``policy``; every decision adds one time and one action."""
+        self.policy = policy
+        self.name = policy.name
+        self.times: list[float] = []
+        self.actions: list[int | None] = []
+
+    def decide(self, model: WalkingModel, state: WalkState) -> Decision:
+        """Time the wrapped policy's decision."""
+        begin = time.thread_time()
+        decision = self.policy.decide(model, state)
+        self.times.append(time.thread_time() - begin)
+        self.actions.append(decision.action)
+        return decision
+
+    def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
+        """Time the wrapped policy's learning, as part of the decision's time (as the suite)."""
+        begin = time.thread_time()
+        self.policy.learn(model, transition, next_state)
+        self.times[-1] += time.thread_time() - begin
+
+    def reset(self) -> None:
+        """Reset the wrapped policy."""
+        self.policy.reset()
+
+    def prepare(self, model: WalkingModel) -> None:
+        """Let the wrapped policy prepare for the terrain (not timed, as in the nodes)."""
+        prepare_for(self.policy, model)
+
+
+def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: int = 400,
+                   passes: int = 20, progress: Callable[[str], None] | None = None
+                   ) -> dict[str, Any]:
+    """Return the composed controller's decision times and steps, reference and fast path.
+
+    On each terrain the controller (suite settings, an empty table, learning) walks once with
+    the reference and once with the fast stance evaluation.  The same decisions must come out
+    of both (the walk's actions are compared).  The Alg. 3 training throughput (default
+    settings, a new model, ``passes`` passes of K = 11 steps) is measured on the first terrain
+    of each family the same two ways.
+    """
+    from hexapod_terrain.generators import generate
+    from ..formulation import make_model
+    from .suite import LEARNER_SETTINGS
+
+    config = LearnerConfig().updated(LEARNER_SETTINGS)
+    rows: list[dict[str, Any]] = []
+    throughput: list[dict[str, Any]] = []
+    for family in families:
+        for index, seed in enumerate(seeds):
+            terrain = generate(family, seed=seed)
+            row: dict[str, Any] = {'family': family, 'seed': seed}
+            actions = {}
+            for path, fast in (('reference', False), ('fast', True)):
+                model = make_model(terrain, 'source', fast_evaluation=fast)
+                policy = TimedPolicy(make_policy('composed', config, seed=0, learning=True))
+                episode = run_episode(model, policy, max_steps=max_steps, learn=True,
+                                      record=False, check_footholds=True)
+                row[f'{path}_steps'] = episode.summary.steps
+                row[f'{path}_goal'] = episode.summary.reached_goal
+                row[f'{path}_median_ms'] = statistics.median(policy.times) * 1e3
+                row[f'{path}_mean_ms'] = statistics.mean(policy.times) * 1e3
+                actions[path] = policy.actions
+            row['same_decisions'] = actions['reference'] == actions['fast']
+            rows.append(row)
+            if progress is not None:
+                progress(f'{family} seed {seed}: {row["reference_median_ms"]:.2f} -> '
+                         f'{row["fast_median_ms"]:.2f} ms, steps {row["reference_steps"]} / '
+                         f'{row["fast_steps"]}')
+            if index == 0:
+                item: dict[str, Any] = {'family': family, 'seed': seed}
+                for path, fast in (('reference', False), ('fast', True)):
+                    model = make_model(terrain, 'source', fast_evaluation=fast)
+                    learner = StochasticQPolicy(StochasticConfig(seed=0))
+                    begin = time.thread_time()
+                    for _ in range(passes):
+                        run_episode(model, learner, max_steps=11, learn=True, record=False,
+                                    check_footholds=False)
+                    elapsed = time.thread_time() - begin
+                    item[f'{path}_transitions_per_s'] = learner.updater.updates / elapsed
+                    item[f'{path}_updates'] = learner.updater.updates
+                item['speedup'] = (item['fast_transitions_per_s']
+                                   / item['reference_transitions_per_s'])
+                throughput.append(item)
+    summary = []
+    for family in families:
+        mine = [r for r in rows if r['family'] == family]
+        summary.append({
+            'family': family, 'terrains': len(mine),
+            'reference_median_ms': statistics.median(r['reference_median_ms'] for r in mine),
+            'fast_median_ms': statistics.median(r['fast_median_ms'] for r in mine),
+            'worst_fast_median_ms': max(r['fast_median_ms'] for r in mine),
+            'reference_steps_mean': statistics.mean(r['reference_steps'] for r in mine),
+            'fast_steps_mean': statistics.mean(r['fast_steps'] for r in mine),
+            'same_decisions': sum(r['same_decisions'] for r in mine)})
+    return {'seeds': [min(seeds), max(seeds)], 'summary': summary, 'throughput': throughput,
+            'terrains': rows}
+
+
+def render_decisions(data: dict[str, Any]) -> str:
+    """Return the decision figures as markdown tables (the renderer of decision_bench.json)."""
+    low, high = data['seeds']
+    lines = [f'Composed controller, suite settings, empty table learning online, seeds '
+             f'{low}-{high} of each family; median over the terrains of the median decision '
+             'time of each walk (CPU time, stance evaluation and learning included).', '',
+             '| family | terrains | reference ms | fast ms | speed-up | worst fast ms | '
+             'steps (reference / fast) | same decisions |',
+             '| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |']
+    for row in data['summary']:
+        lines.append(f'| {row["family"]} | {row["terrains"]} | {row["reference_median_ms"]:.3f} '
+                     f'| {row["fast_median_ms"]:.3f} | '
+                     f'{row["reference_median_ms"] / row["fast_median_ms"]:.1f}x | '
+                     f'{row["worst_fast_median_ms"]:.3f} | {row["reference_steps_mean"]:.2f} / '
+                     f'{row["fast_steps_mean"]:.2f} | {row["same_decisions"]} of '
+                     f'{row["terrains"]} |')
+    lines += ['', 'Alg. 3 training throughput (default settings, a new model, K = 11 passes), '
+              'model transitions learnt from per CPU second:', '',
+              '| terrain | reference | fast | speed-up |', '| --- | ---: | ---: | ---: |']
+    for row in data['throughput']:
+        lines.append(f'| {row["family"]} seed {row["seed"]} | '
+                     f'{row["reference_transitions_per_s"]:,.0f} | '
+                     f'{row["fast_transitions_per_s"]:,.0f} | {row["speedup"]:.1f}x |')
+    return '\n'.join(lines)
+
+
 def report(figures: dict[str, float]) -> str:
     """Return the figures as readable lines."""
     us = 1e6
@@ -241,9 +372,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--repeats', type=int, default=5, help='repeats of each timing')
     parser.add_argument('--passes', type=int, default=50, help='training passes timed')
     parser.add_argument('--json', action='store_true', help='print the figures as JSON')
+    parser.add_argument('--decisions', default='',
+                        help='instead: decision times of the composed controller with the '
+                             'reference and the fast stance evaluation on these families '
+                             '(e.g. ditches,clusters)')
+    parser.add_argument('--seeds', default='700-719', help='seeds of --decisions (A-B or A,B,..)')
+    parser.add_argument('--figures', default='', help='write the --decisions figures here')
     args = parser.parse_args(argv)
     if args.states < 1 or args.repeats < 1 or args.passes < 1:
         parser.error('--states, --repeats and --passes must be >= 1')
+    if args.decisions:
+        from .evaluate import parse_seeds
+
+        families = [f.strip() for f in args.decisions.split(',') if f.strip()]
+        try:
+            seeds = parse_seeds(args.seeds)
+        except ValueError as error:
+            parser.error(str(error))
+        try:
+            data = decision_bench(families, seeds, passes=args.passes,
+                                  progress=lambda line: print(line, file=sys.stderr))
+        except ValueError as error:
+            parser.error(str(error))
+        print(json.dumps(data, indent=1) if args.json else render_decisions(data))
+        if args.figures:
+            write_figure_file(args.figures, data,
+                              renderer='hexapod_learner.tools.bench:render_decisions')
+        return 0 if all(r['same_decisions'] for r in data['terrains']) else 1
     try:
         figures = bench(args.terrain, seed=args.seed, states=args.states,
                         repeats=args.repeats, passes=args.passes)
