@@ -82,6 +82,26 @@ def test_bench_prints_figures():
     assert 'T-map hit' in result.stdout and 'transitions' in result.stdout
 
 
+@pytest.mark.slow
+def test_bench_times_decisions_with_both_stance_evaluations(tmp_path):
+    figures = tmp_path / 'decision_bench.json'
+    result = run('hexapod_learner.tools.bench', '--decisions', 'minefield:length=2,density=2',
+                 '--seeds', '3', '--passes', '1', '--figures', str(figures))
+    assert 'reference ms' in result.stdout and '1 of 1' in result.stdout  # same decisions
+    data = json.loads(figures.read_text())
+    assert data['measured']['command'].startswith('bench.py --decisions')
+    from hexapod_learner.tools.bench import render_decisions
+    assert render_decisions(data) in result.stdout
+    row = data['terrains'][0]
+    assert row['reference_steps'] == row['fast_steps'] and row['same_decisions']
+
+
+def test_bench_refuses_bad_seeds():
+    result = subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.bench', '--decisions',
+                             'flat', '--seeds', 'x'], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and '--seeds' in result.stderr.splitlines()[-1]
+
+
 def test_train_family_takes_terrain_files(tmp_path):
     files = []
     for seed in (1, 2):

@@ -133,7 +133,9 @@ class StanceEvaluator:
         prevs, elevs = model._prev, model._elev
         last = model.track_length - 1
         height = model.geometry.max_step_height + 1e-9
-        landings: dict[int, int] = {}
+        # The landing of each leg by body shift, looked up once per stance: the actions
+        # share their swing legs' landings.
+        landings: tuple[dict[int, int], ...] = ({}, {}, {}, {}, {}, {})
         state_type = type(state)
         transition_type = self._transition_type
         result = []
@@ -146,35 +148,32 @@ class StanceEvaluator:
             if shorter:
                 limit //= 2
             for shift in range(limit, -1, -1):
-                chosen = []
+                new_feet = list(feet)
+                progress = 0
                 for leg in swing:
+                    foot = feet[leg]
                     if rule:
-                        foot = feet[leg]
                         base = body + shift
                         k = model._ruled_landing(rule, leg, foot, max(foot, base + backs[leg]),
                                                  base + fronts[leg],
                                                  base + (backs[leg] + fronts[leg]) // 2)
                     else:
-                        memo = leg * 4096 + shift
-                        k = landings.get(memo)
+                        memo = landings[leg]
+                        k = memo.get(shift)
                         if k is None:
-                            k = landings[memo] = self._landing(
-                                prevs[leg], elevs[leg], feet[leg],
-                                max(feet[leg], body + shift + backs[leg]),
+                            k = memo[shift] = self._landing(
+                                prevs[leg], elevs[leg], foot,
+                                max(foot, body + shift + backs[leg]),
                                 min(body + shift + fronts[leg], last), height)
                     if k < 0:
                         break
-                    chosen.append(k)
+                    new_feet[leg] = k
+                    progress += k - foot
                 else:
                     break
             else:
                 raise error(f'action {action}: a swing foot has no foothold in its '
                             f'workspace even without a body shift ({state})')
-            new_feet = list(feet)
-            progress = 0
-            for leg, k in zip(swing, chosen):
-                new_feet[leg] = k
-                progress += k - feet[leg]
             advance = shift * ds
             margin = start_margin
             for nx, c in falling:

@@ -372,10 +372,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--repeats', type=int, default=5, help='repeats of each timing')
     parser.add_argument('--passes', type=int, default=50, help='training passes timed')
     parser.add_argument('--json', action='store_true', help='print the figures as JSON')
-    parser.add_argument('--decisions', default='',
+    parser.add_argument('--decisions', nargs='+', default=[], metavar='FAMILY',
                         help='instead: decision times of the composed controller with the '
-                             'reference and the fast stance evaluation on these families '
-                             '(e.g. ditches,clusters)')
+                             'reference and the fast stance evaluation on these terrain '
+                             'families or generator specs (e.g. ditches clusters)')
     parser.add_argument('--seeds', default='700-719', help='seeds of --decisions (A-B or A,B,..)')
     parser.add_argument('--figures', default='', help='write the --decisions figures here')
     args = parser.parse_args(argv)
@@ -384,7 +384,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.decisions:
         from .evaluate import parse_seeds
 
-        families = [f.strip() for f in args.decisions.split(',') if f.strip()]
+        families = args.decisions
         try:
             seeds = parse_seeds(args.seeds)
         except ValueError as error:

@@ -1,0 +1,29 @@
+"""Smoke test of hexapod_model_bench on a tiny budget: figures, the figure file, no mismatch."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from hexapod_planner.bench import render_markdown
+
+
+@pytest.mark.slow
+def test_model_bench_writes_its_figure_file(tmp_path):
+    figures = tmp_path / 'model_bench.json'
+    result = subprocess.run([sys.executable, '-m', 'hexapod_planner.bench', '--states', '15',
+                             '--repeats', '1', '--figures', str(figures)],
+                            capture_output=True, text=True, timeout=240)
+    assert result.returncode == 0, result.stderr[-2000:]
+    data = json.loads(figures.read_text())
+    assert data['mismatches'] == 0 and data['stances'] == 15
+    assert set(data['measured']) == {'date', 'machine', 'command'}
+    assert data['renderer'] == 'hexapod_planner.bench:render_markdown'
+    assert render_markdown(data) in result.stdout
+
+
+def test_model_bench_refuses_a_bad_budget():
+    result = subprocess.run([sys.executable, '-m', 'hexapod_planner.bench', '--states', '0'],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and 'must be >= 1' in result.stderr.splitlines()[-1]
