@@ -11,8 +11,11 @@ TERRAIN = 'minefield:length=2.5,density=2'
 
 
 def run(*args, timeout=120):
-    result = subprocess.run([sys.executable, '-m', *args], capture_output=True, text=True,
-                            timeout=timeout)
+    # In-process sweeps: Ray's start-up would cost seconds per tool run (test_sweep.py runs
+    # one sweep on Ray).
+    sweeps = args[0].rsplit('.', 1)[-1] in ('train', 'evaluate', 'suite')
+    result = subprocess.run([sys.executable, '-m', *args, *(['--workers', '1'] if sweeps else [])],
+                            capture_output=True, text=True, timeout=timeout)
     assert result.returncode == 0, result.stderr[-3000:]
     return result
 
@@ -125,16 +128,20 @@ def test_eval_suite_writes_json_markdown_and_picture(tmp_path):
 def test_eval_suite_headroom_and_the_free_formulation(tmp_path):
     out = tmp_path / 'headroom'
     result = run('hexapod_learner.tools.suite', '--headroom', '--families', 'flat:length=2',
-                 '--test-seeds', '50', '--formulations', 'source,free', '--horizon', '3',
-                 '--beam', '50', '--headroom-cycles', '2', '--quiet', '--out', str(out))
-    rows = json.loads((out / 'headroom.json').read_text())
-    assert len(rows) == 2 and {r['step'] for r in rows} == {0, 3}
-    for row in rows:
-        # The free formulation's moves include the source's, so its oracle is never behind
-        # (its beam keeps the furthest stances, and flat ground needs no more than that).
-        assert row['free'] >= row['source'] - 1e-9 >= row['heuristic'] - 2e-9
-        assert row['source_exact']
-    assert '| flat:length=2 | 2 |' in result.stdout
+                 '--basic-test-seeds', '50', '--beam', '50', '--quiet', '--out', str(out))
+    table = json.loads((out / 'references.json').read_text())
+    entry = table['flat:length=2/50']
+    steps = [entry[name] for name in ('rh11', 'rh15', 'block11', 'block15', 'beam')]
+    assert None not in steps and entry['best'] == min(steps)
+    # Every reference is a walk, so none can take fewer steps than the proven bound.
+    assert 1 <= entry['lower_bound'] <= entry['best']
+    assert '| flat:length=2 | 1 |' in result.stdout
+    # A second run reads every reference from the cache (references.jsonl) and runs nothing.
+    cached = (out / 'references.jsonl').read_text()
+    again = run('hexapod_learner.tools.suite', '--headroom', '--families', 'flat:length=2',
+                '--basic-test-seeds', '50', '--beam', '50', '--out', str(out))
+    assert (out / 'references.jsonl').read_text() == cached
+    assert '5/5 units already done' in again.stderr
     suite = tmp_path / 'free'
     run('hexapod_learner.tools.suite', '--families', 'flat:length=2', '--train-seeds', '1',
         '--basic-test-seeds', '5', '--learners', 'composed', '--modes', 'fresh',

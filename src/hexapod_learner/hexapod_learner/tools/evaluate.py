@@ -34,12 +34,13 @@ import json
 import math
 from pathlib import Path
 import sys
-from typing import Any, Sequence, TextIO
+from typing import Any, Mapping, Sequence, TextIO
 
 from hexapod_msgs_py.arguments import finite_float, output_file, positive_int, seed_list
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_terrain.walk_bounds import check_walk
-from .train import parse_overrides
+from .common import json_ready, parse_overrides
+from .sweep import add_sweep_arguments, run_sweep, SweepError, SweepOptions, Unit
 from ..config import LearnerConfig, load_learner_config
 from ..episode import Episode, run_episode
 from ..factory import canonical_name, LEARNERS, make_policy
@@ -177,6 +178,37 @@ def evaluate_route_policy(name: str, terrain: Any, route: Any, terrain_name: str
     return row
 
 
+def evaluate_terrain(shared: Mapping[str, Any], *, label: str, spec: str,
+                     seed: int | None) -> list[dict[str, Any]]:
+    """Sweep unit: every policy on one terrain (loaded anew from its spec or file)."""
+    from hexapod_terrain.generators import load_terrain_arg
+
+    s = shared
+    terrain = load_terrain_arg(spec, start=s['start'], goal_x=s['goal_x'], seed=seed)
+    model = make_model(terrain, s['formulation'])
+    oracle = OracleCache(s['horizon'])
+    route, no_route = None, ''
+    if not s['straight']:
+        from hexapod_planner.route import NoRouteError, plan_route
+        try:
+            route = plan_route(model.terrain, model.geometry, model.start, model.goal_x,
+                               footholds=model.footholds)
+        except NoRouteError as error:
+            no_route = str(error)
+    rows = []
+    common = {'config': s['config'], 'tables': s['tables'], 'oracle': oracle,
+              'max_steps': s['max_steps'], 'learn': s['learn'], 'seed': s['learner_seed']}
+    for name in s['names']:
+        if s['straight']:
+            rows.append(evaluate_policy(name, model, label, cycles=s['cycles'], **common))
+        elif route is None:
+            rows.append(no_route_row(name, label, no_route))
+        else:
+            rows.append(evaluate_route_policy(name, model.terrain, route, label,
+                                              model_class=type(model), **common))
+    return rows
+
+
 def format_route_summary(rows: Sequence[dict[str, Any]]) -> str:
     """Return one line per policy on its routes: goal, route length ratio, turns, margins."""
     lines = []
@@ -217,16 +249,6 @@ def _copied(table_file: TableFile) -> dict[str, Any]:
     data = encode_tables(table_file.tables, discretisation=table_file.discretisation,
                          actions=table_file.actions)
     return decode_tables(data).tables
-
-
-def parse_seeds(text: str | None) -> list[int | None]:
-    """Parse ``--seeds`` such as ``'3'``, ``'100-109'`` or ``'1,4,7'`` (ValueError if bad)."""
-    if not text:
-        return [None]
-    try:
-        return list(seed_list(text))
-    except argparse.ArgumentTypeError as error:
-        raise ValueError(f'--seeds: {error}') from None
 
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
@@ -318,6 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="write machine-readable results ('-' for stdout)")
     parser.add_argument('--log', type=output_file, default=None, metavar='FILE',
                         help='write every step as a JSON line')
+    add_sweep_arguments(parser)
     return parser
 
 
@@ -340,6 +363,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error('--policies: give at least one policy')
     specs = args.terrain or ['mixed', 'minefield']
     terrains = []
+    jobs: list[Unit] = []
     for spec in specs:
         for seed in seeds:
             seed = args.seed if seed is None else seed
@@ -353,6 +377,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 parser.error(f'--terrain {spec!r}: {error}')
             label = spec if seed is None else f'{spec}#seed={seed}'
             terrains.append((label, model))
+            jobs.append(Unit(label, {'label': label, 'spec': spec, 'seed': seed}))
     tables = []
     for path in args.table:
         try:
@@ -361,10 +386,35 @@ def main(argv: Sequence[str] | None = None) -> int:
         except ValueError as error:
             print(f'hexapod_evaluate: {error}', file=sys.stderr)
             return 2
+    if args.resume and (not args.json or str(args.json) == '-'):
+        parser.error('--resume: needs --json FILE (the finished terrains are kept beside it)')
+    options = SweepOptions.from_args(args)
     log = open(args.log, 'w') if args.log else None
     rows = []
+    # Every terrain is one sweep unit; a step log is one stream, so it is written in-process.
+    sweep = log is None and len(terrains) > 1
     try:
-        for label, model in terrains:
+        if sweep:
+            shared = {'names': names, 'config': config, 'tables': tables,
+                      'max_steps': args.max_steps, 'horizon': args.horizon,
+                      'learn': not args.no_learn, 'cycles': args.cycles,
+                      'learner_seed': None if args.learner_seed < 0 else args.learner_seed,
+                      'straight': args.straight, 'start': args.start, 'goal_x': args.goal_x,
+                      'formulation': args.formulation}
+            record = Path(f'{args.json}.units.jsonl') if args.json and str(args.json) != '-' \
+                else None
+            try:
+                found = run_sweep(evaluate_terrain, jobs, path=record, options=options,
+                                  shared=shared, label='hexapod_evaluate')
+            except SweepError as error:
+                print(f'hexapod_evaluate: {error}', file=sys.stderr)
+                return 1
+            except KeyboardInterrupt:
+                print('hexapod_evaluate: interrupted; run again with --resume to keep the '
+                      'finished terrains', file=sys.stderr)
+                return 130
+            rows = [row for unit in jobs for row in found[unit.key]]
+        for label, model in ([] if sweep else terrains):
             oracle = OracleCache(args.horizon)
             route, no_route = None, ''
             if not args.straight:
@@ -425,17 +475,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _number(value: float | None) -> str:
     """Format a ratio, or '-' when there is none."""
     return '-' if value is None else f'{value:.3f}'
-
-
-def json_ready(value: Any) -> Any:
-    """Return a JSON-friendly copy: NaN and infinities as None, tuples as lists."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
-    return value
 
 
 if __name__ == '__main__':

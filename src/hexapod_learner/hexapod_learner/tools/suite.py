@@ -5,54 +5,60 @@ For each terrain family (complex: ``ditches``, ``clusters``; basic: ``minefield`
 ``rich``: :class:`~hexapod_learner.formulation.RichKeyModel`; ``free``, on request: the rich
 key with richer moves, :class:`~hexapod_learner.formulation.FreeGaitModel`, scored against
 the source's receding-horizon oracle because its own is too large to search), every
-learner (T-map, Alg. 2,
-Alg. 3, composed) is trained online over whole walks on the training seeds A, then walks
-each held-out seed B three ways:
+learner (T-map, Alg. 2, Alg. 3, composed) is trained online over whole walks on the
+training seeds A, then walks each held-out seed B three ways:
 
 * ``frozen``: the trained tables, learning off;
 * ``online``: the trained tables, learning on while it walks;
 * ``fresh``: an empty table learning online (what the learner does with no training).
 
-The heuristic is the baseline and the receding-horizon oracle (plan K steps, take the
-first, plan again) the limit.  Scores, all capped at the goal line: steps to the goal, the
-per-cycle ratio of each K-step cycle's distance to the oracle's best from the cycle's first
-stance (mean and minimum), the fraction of terrains where a policy beats, ties or loses to
-the heuristic in steps, and the fraction of the heuristic's gap to the receding-horizon
-oracle it closes.  Decision times are measured separately on cold models of a 6 m x 3 m
-map at 0.02 m (``mixed:width=3,ditch_stretch=0``), stance evaluation included.
+The heuristic is the baseline; the receding-horizon oracle (plan K steps, take the first,
+plan again) is walked on every terrain, and with ``--references FOLDER`` the strong
+references and the proven lower bound of ``--headroom`` (:mod:`.headroom`) are read from
+that folder's cache, so that every policy's steps sit between a proven bound and the best
+known walk.  Scores, all capped at the goal line: steps to the goal, the per-cycle ratio of
+each K-step cycle's distance to the oracle's best from the cycle's first stance (mean and
+minimum), the fraction of terrains where a policy beats, ties or loses to the heuristic in
+steps, and the fraction of the heuristic's gap to the best reference it closes.  Decision
+times are measured separately on cold models of a 6 m x 3 m map at 0.02 m
+(``mixed:width=3,ditch_stretch=0``), stance evaluation included.
 
-Writes ``suite.json``, ``suite.md`` and ``suite.png`` to ``--out``; never tunes anything on
-seeds B (the learner settings are fixed in :data:`LEARNER_SETTINGS`).
-
-The default seeds are those of the learner README (training 0-19, held-out 300-319, basic
-held-out 300-309).  The whole run takes about an hour on a 2-core machine, most of it the
-receding-horizon oracle's walks (0.5-2 s a decision), which are kept in
-``horizon_oracle_walks.json`` in ``--out`` and not walked again.
+The sweep's independent units (one training run per family x formulation x learner, one
+receding-horizon oracle walk per terrain, then one terrain's walks of every policy and mode)
+run as Ray tasks (:mod:`.sweep`: ``--workers``, ``--ray-address``, ``--resume`` from
+``units_*.jsonl`` in ``--out``).  Writes ``suite.json``, ``suite.md`` and ``suite.png`` to
+``--out``; never tunes anything on seeds B (the learner settings are fixed in
+:data:`LEARNER_SETTINGS`, or come from ``--config``, the parameter file ``hexapod_tune``
+writes).
 
 Example::
 
-    hexapod_eval_suite --out report/suite
+    hexapod_eval_suite --out report/suite --config report/tune/tuned.yaml
 """
 
 from __future__ import annotations
 
 import argparse
+import base64
 import copy
+import copyreg
+import io
 import json
-import math
 from pathlib import Path
-import statistics
+import pickle
 import sys
 import time
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
+import weakref
 
 from hexapod_msgs_py.arguments import positive_int
-from hexapod_terrain.files import write_text_atomic
 from hexapod_terrain.generators import generate
-from .evaluate import cycle_ratios, json_ready, OracleCache, parse_seeds
+from .common import json_ready, parse_overrides, parse_seeds, split_names, write_json
+from .evaluate import cycle_ratios, OracleCache
 from .progress import ProgressBar
-from .train import parse_overrides
-from ..config import LearnerConfig
+from .suite_report import combine, LEARNERS, MODES, write_outputs
+from .sweep import add_sweep_arguments, run_sweep, SweepError, SweepOptions, Unit
+from ..config import LearnerConfig, load_learner_config
 from ..episode import run_episode
 from ..factory import canonical_name, make_policy
 from ..formulation import FORMULATIONS, make_model
@@ -61,15 +67,26 @@ from ..policy import clear_caches
 #: The families of the suite: the complex ones (where the heuristic is myopic) first.
 COMPLEX_FAMILIES = ('ditches', 'clusters')
 BASIC_FAMILIES = ('minefield', 'holes', 'stones', 'rough')
-LEARNERS = ('tmap', 'qlearning', 'stochastic', 'composed')
-MODES = ('frozen', 'online', 'fresh')
-#: The learner settings of the suite (fixed on the training seeds and on validation seeds
-#: 100-119 before any test seed was walked): Q starts from the heuristic's one-step value,
-#: Alg. 2 explores per state; Alg. 3 explores every move 11 steps deep and greedily after
-#: the first move (e0 = 0: the explorations value walks the learner would make), updates
-#: with a0 = 1 (the model is deterministic), backs its explorations up twice and leaves the
-#: heuristic's move only for a gain of 0.03; the composed controller runs with its defaults
-#: (explorations 4 steps deep).
+#: Training seeds A of every family.
+TRAIN_SEEDS = '0-19'
+#: Validation seeds: the only seeds besides A that settings may be chosen on (``hexapod_tune``).
+VALIDATION_SEEDS = '100-119'
+#: Held-out seeds B, chosen on 2026-12-19 before any tuning with ``hexapod_tune``: no tool
+#: of the project had walked them (the git history holds no figure of seeds 5200-5219), and
+#: they are walked once, at the end, with the tuned settings.  The earlier held-out seeds
+#: 300-319 (basic 300-309) are burnt: their figures were published, and the composed and
+#: Alg. 3 settings changed twice after that, so they are no longer held out.
+HELD_OUT_SEEDS = '5200-5219'
+#: Held-out seeds B of the basic families (chosen with :data:`HELD_OUT_SEEDS`).
+BASIC_HELD_OUT_SEEDS = '5200-5209'
+#: Seeds that must never be tuned on: the held-out ones and the burnt ones.
+BURNT_SEEDS = '300-319'
+#: The learner settings of the suite before ``hexapod_tune`` (fixed by hand on the training
+#: and validation seeds, and on the burnt seeds 300-319): Q starts from the heuristic's
+#: one-step value, Alg. 2 explores per state; Alg. 3 explores every move 11 steps deep and
+#: greedily after the first move (e0 = 0), updates with a0 = 1 (the model is deterministic),
+#: backs its explorations up twice and leaves the heuristic's move only for a gain of 0.03;
+#: the composed controller runs with its defaults (explorations 4 steps deep).
 LEARNER_SETTINGS = {
     'qlearning.q_init_mode': 'heuristic', 'qlearning.temperature_schedule': 'state',
     'qlearning.temperature_decay': 0.99, 'stochastic.q_init_mode': 'heuristic',
@@ -98,6 +115,11 @@ def walk(model: Any, policy: Any, *, learn: bool, max_steps: int, oracle: Oracle
     return row
 
 
+def suite_config(settings: Mapping[str, Any]) -> LearnerConfig:
+    """Return the learner configuration of the suite's parameters (as ``--set`` would)."""
+    return LearnerConfig.from_mapping(settings)
+
+
 def train_learner(name: str, config: LearnerConfig, models: Sequence[Any], *, epochs: int,
                   max_steps: int) -> Any:
     """Return a learner trained online over whole walks of the models, ``epochs`` times."""
@@ -109,92 +131,130 @@ def train_learner(name: str, config: LearnerConfig, models: Sequence[Any], *, ep
     return policy
 
 
-def run_family(family: str, formulation: str, *, config: LearnerConfig, learners: Sequence[str],
-               modes: Sequence[str], train_seeds: Sequence[int], test_seeds: Sequence[int],
-               epochs: int, horizon: int, max_steps: int, cycles: Sequence[str],
-               rh_cache: dict[str, Any], bar: ProgressBar | None = None) -> list[dict[str, Any]]:
-    """Train on the family's seeds A and walk every policy on its seeds B; one row per walk."""
-    train_models = [make_model(generate(family, seed=seed), formulation) for seed in train_seeds]
-    trained = {}
-    for name in learners:
-        begin = time.perf_counter()
-        trained[name] = train_learner(name, config, train_models, epochs=epochs,
-                                      max_steps=max_steps)
-        trained[name + '#seconds'] = time.perf_counter() - begin
-    rows = []
-    for seed in test_seeds:
-        terrain = generate(family, seed=seed)
-        model = make_model(terrain, formulation)
-        oracle = OracleCache(horizon)
+def train_unit(*, family: str, formulation: str, learner: str, train_seeds: Sequence[int],
+               epochs: int, max_steps: int, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """Sweep unit: train one learner on a family's seeds A; the policy comes back pickled."""
+    begin = time.perf_counter()
+    models = [make_model(generate(family, seed=seed), formulation) for seed in train_seeds]
+    policy = train_learner(learner, suite_config(settings), models, epochs=epochs,
+                           max_steps=max_steps)
+    for model in models:
+        clear_caches(model)
+    return {'policy': dumps_policy(policy), 'seconds': time.perf_counter() - begin}
 
-        def scored(name: str) -> OracleCache | None:
-            return oracle if name in cycles else None
-        base = {'family': family, 'formulation': formulation, 'seed': seed,
-                'terrain': terrain.name}
-        heuristic = walk(model, make_policy('heuristic'), learn=False, max_steps=max_steps,
-                         oracle=scored('heuristic'), horizon=horizon)
-        rows.append({**base, 'policy': 'heuristic', 'mode': '-', **heuristic})
-        label = f'{terrain.name}/K={horizon}'
-        if label not in rh_cache:
-            # The free formulation's moves make an exact search far too large (a few hundred
-            # thousand stances per level): its limit is the source's receding-horizon oracle.
-            limit_model = model if formulation != 'free' else make_model(terrain, 'source')
-            rh_cache[label] = walk(limit_model, make_policy('horizon_oracle'), learn=False,
-                                   max_steps=max_steps, oracle=scored('horizon_oracle'),
-                                   horizon=horizon)
-        rows.append({**base, 'policy': 'horizon_oracle', 'mode': '-', **rh_cache[label]})
-        for name in learners:
-            for mode in modes:
-                if mode == 'fresh':
-                    policy = make_policy(name, config, seed=0, learning=True)
-                else:
-                    policy = copy.deepcopy(trained[name])
-                    policy.learning = mode == 'online'
-                learn = mode != 'frozen'
-                rows.append({**base, 'policy': name, 'mode': mode,
-                             'train_seconds': trained[name + '#seconds'],
-                             **walk(model, policy, learn=learn, max_steps=max_steps,
-                                    oracle=scored(name), horizon=horizon)})
-        if bar is not None:
-            bar.update(bar.done + 1, f'{family}/{formulation} seed {seed}')
+
+def dumps_policy(policy: Any) -> str:
+    """Return a trained policy pickled (base64 text), its per-model memos left behind.
+
+    A weak-keyed memo (the composed controller's complexity profiles by model) holds only
+    entries for the training terrains, which no later walk sees, and cannot be pickled: it is
+    sent empty, which is what a fresh copy of it would find on a new terrain anyway.
+    """
+    buffer = io.BytesIO()
+    pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    pickler.dispatch_table = {**copyreg.dispatch_table,
+                              weakref.WeakKeyDictionary: lambda _: (weakref.WeakKeyDictionary,
+                                                                    ())}
+    pickler.dump(policy)
+    return base64.b64encode(buffer.getvalue()).decode('ascii')
+
+
+def oracle_unit(*, family: str, seed: int, horizon: int, max_steps: int,
+                cycles: bool) -> dict[str, Any]:
+    """Sweep unit: the receding-horizon oracle's walk of one terrain (the source's moves).
+
+    The rich key changes no move and the free formulation's exact search is far too large
+    (a few hundred thousand stances per level), so one walk serves every formulation.
+    """
+    model = make_model(generate(family, seed=seed), 'source')
+    return walk(model, make_policy('horizon_oracle'), learn=False, max_steps=max_steps,
+                oracle=OracleCache(horizon) if cycles else None, horizon=horizon)
+
+
+def walk_unit(trained: Mapping[str, str], *, family: str, formulation: str, seed: int,
+              learners: Sequence[str], modes: Sequence[str], horizon: int, max_steps: int,
+              cycles: Sequence[str], settings: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Sweep unit: one held-out terrain walked by the heuristic and every learner and mode."""
+    terrain = generate(family, seed=seed)
+    model = make_model(terrain, formulation)
+    oracle = OracleCache(horizon)
+    config = suite_config(settings)
+
+    def scored(name: str) -> OracleCache | None:
+        return oracle if name in cycles else None
+    base = {'family': family, 'formulation': formulation, 'seed': seed,
+            'terrain': terrain.name}
+    rows = [{**base, 'policy': 'heuristic', 'mode': '-',
+             **walk(model, make_policy('heuristic'), learn=False, max_steps=max_steps,
+                    oracle=scored('heuristic'), horizon=horizon)}]
+    for name in learners:
+        pickled = trained[training_key(family, formulation, name)]
+        for mode in modes:
+            if mode == 'fresh':
+                policy = make_policy(name, config, seed=0, learning=True)
+            else:
+                policy = pickle.loads(base64.b64decode(pickled))
+                policy.learning = mode == 'online'
+            rows.append({**base, 'policy': name, 'mode': mode,
+                         **walk(model, policy, learn=mode != 'frozen', max_steps=max_steps,
+                                oracle=scored(name), horizon=horizon)})
     return rows
 
 
-def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Return one line per (family, formulation, policy, mode) against the heuristic."""
-    heuristic = {(r['family'], r['formulation'], r['seed']): r for r in rows
-                 if r['policy'] == 'heuristic'}
-    limit = {(r['family'], r['formulation'], r['seed']): r for r in rows
-             if r['policy'] == 'horizon_oracle'}
-    groups: dict[tuple, list[dict[str, Any]]] = {}
-    for row in rows:
-        groups.setdefault((row['family'], row['formulation'], row['policy'], row['mode']),
-                          []).append(row)
-    lines = []
-    for (family, formulation, policy, mode), items in groups.items():
-        steps = [r['steps'] for r in items]
-        base = [heuristic[(family, formulation, r['seed'])]['steps'] for r in items]
-        best = [limit[(family, formulation, r['seed'])]['steps'] for r in items]
-        diffs = [s - b for s, b in zip(steps, base)]
-        gap = statistics.mean(base) - statistics.mean(best)
-        means = [r['cycle_mean'] for r in items if r.get('cycle_mean') is not None]
-        lows = [r['cycle_min'] for r in items if r.get('cycle_min') is not None]
-        lines.append({
-            'family': family, 'formulation': formulation, 'policy': policy, 'mode': mode,
-            'terrains': len(items), 'goals': sum(r['goal'] for r in items),
-            'steps_mean': statistics.mean(steps), 'heuristic_steps_mean': statistics.mean(base),
-            'oracle_steps_mean': statistics.mean(best),
-            'gap_closed': (statistics.mean(base) - statistics.mean(steps)) / gap
-            if gap > 1e-9 else None,
-            'worst_vs_heuristic': max(diffs),
-            'beats': sum(d < 0 for d in diffs) / len(diffs),
-            'ties': sum(d == 0 for d in diffs) / len(diffs),
-            'loses': sum(d > 0 for d in diffs) / len(diffs),
-            'cycle_mean': statistics.mean(means) if means else None,
-            'cycle_min': min(lows) if lows else None,
-            'time_median_ms': 1e3 * statistics.median(r['time_median'] for r in items),
-            'forbidden_footholds': sum(r['forbidden_footholds'] for r in items)})
-    return lines
+def training_key(family: str, formulation: str, learner: str) -> str:
+    """Return the sweep key of one training run."""
+    return f'train/{family}/{formulation}/{learner}'
+
+
+def suite_unit(*, kind: str, **args: Any) -> Any:
+    """Run one unit of the suite's first stage (training runs and oracle walks)."""
+    return {'train': train_unit, 'oracle': oracle_unit}[kind](**args)
+
+
+def run_suite(*, families: Sequence[str], formulations: Sequence[str], learners: Sequence[str],
+              modes: Sequence[str], train_seeds: Sequence[int], test_seeds: Sequence[int],
+              basic_seeds: Sequence[int], epochs: int, horizon: int, max_steps: int,
+              cycles: Sequence[str], settings: Mapping[str, Any], out: Path,
+              options: SweepOptions) -> list[dict[str, Any]]:
+    """Run the suite's two sweeps (training and oracle walks, then the walks); return rows."""
+    def seeds_of(family: str) -> Sequence[int]:
+        return test_seeds if family in COMPLEX_FAMILIES else basic_seeds
+
+    common = {'horizon': horizon, 'max_steps': max_steps}
+    first = [Unit(training_key(family, formulation, learner),
+                  {'kind': 'train', 'family': family, 'formulation': formulation,
+                   'learner': learner, 'train_seeds': list(train_seeds), 'epochs': epochs,
+                   'max_steps': max_steps, 'settings': dict(settings)})
+             for family in families for formulation in formulations for learner in learners]
+    first += [Unit(f'oracle/{family}/{seed}',
+                   {'kind': 'oracle', 'family': family, 'seed': seed,
+                    'cycles': 'horizon_oracle' in cycles, **common})
+              for family in families for seed in seeds_of(family)]
+    done = run_sweep(suite_unit, first, path=out / 'units_train.jsonl', options=options,
+                     label='suite training and oracle walks')
+    trained = {key: value['policy'] for key, value in done.items() if key.startswith('train/')}
+    seconds = {key: value['seconds'] for key, value in done.items() if key.startswith('train/')}
+    second = [Unit(f'walk/{family}/{formulation}/{seed}',
+                   {'family': family, 'formulation': formulation, 'seed': seed,
+                    'learners': list(learners), 'modes': list(modes), 'cycles': list(cycles),
+                    'settings': dict(settings), **common})
+              for family in families for formulation in formulations
+              for seed in seeds_of(family)]
+    walks = run_sweep(walk_unit, second, path=out / 'units_walk.jsonl', shared=trained,
+                      options=options, label='suite walks')
+    rows: list[dict[str, Any]] = []
+    for unit in second:
+        a = unit.args
+        found = walks[unit.key]
+        rows.append(found[0])
+        terrain = {key: found[0][key] for key in ('family', 'formulation', 'seed', 'terrain')}
+        rows.append({**terrain, 'policy': 'horizon_oracle', 'mode': '-',
+                     **done[f'oracle/{a["family"]}/{a["seed"]}']})
+        for row in found[1:]:
+            row['train_seconds'] = seconds[training_key(a['family'], a['formulation'],
+                                                        row['policy'])]
+            rows.append(row)
+    return rows
 
 
 def timing(config: LearnerConfig, policies: Sequence[str], *, spec: str, seed: int,
@@ -223,12 +283,27 @@ CURVES = (
 )
 
 
+def first_pass_beating_heuristic(results: Sequence[Any]) -> int | None:
+    """Return the first pass whose greedy walk goes further than the heuristic's (or None)."""
+    for result in results:
+        if result.greedy_distance > result.heuristic_distance + 1e-9:
+            return result.index
+    return None
+
+
+def passes_below_heuristic(results: Sequence[Any]) -> int:
+    """Return how many passes' greedy walks fell short of the heuristic's distance."""
+    return sum(r.greedy_distance < r.heuristic_distance - 1e-9 for r in results)
+
+
 def curves(out: Path, *, horizon: int, quiet: bool,
            only: Sequence[str] = ()) -> list[dict[str, Any]]:
     """Train Alg. 2 and Alg. 3 on single complex terrains (training seeds); write the curves.
 
     With ``only`` (file stems of :data:`CURVES`) just those are trained again; the other
-    entries of an existing ``curves.json`` in ``out`` are kept.
+    entries of an existing ``curves.json`` in ``out`` are kept.  Each curve reports the first
+    pass whose greedy walk beats the heuristic and how many passes fell below it: "0.95 of
+    the oracle" is met before any learning wherever the heuristic already scores 0.95.
     """
     from .train import first_pass_reaching, plot_learning_curve, train, write_csv
 
@@ -253,149 +328,16 @@ def curves(out: Path, *, horizon: int, quiet: bool,
                       'oracle': results[0].oracle_distance,
                       'heuristic': results[0].heuristic_distance,
                       'first_pass_95': first_pass_reaching(results, 0.95),
+                      'first_pass_beating_heuristic': first_pass_beating_heuristic(results),
+                      'passes_below_heuristic': passes_below_heuristic(results),
                       'best_ratio': max(ratios), 'final_ratio': ratios[-1]})
     written = found
     if only and (out / 'curves.json').exists():
         fresh = {entry['curve']: entry for entry in found}
         kept = json.loads((out / 'curves.json').read_text())
         written = [fresh.pop(entry['curve'], entry) for entry in kept] + list(fresh.values())
-    write_text_atomic(out / 'curves.json', json.dumps(json_ready(written), indent=1) + '\n')
+    write_json(out / 'curves.json', written)
     return found
-
-
-def headroom(families: Sequence[str], formulations: Sequence[str], seeds: Sequence[int], *,
-             horizon: int, beam: int, cycles: int,
-             bar: ProgressBar | None = None) -> list[dict[str, Any]]:
-    """Return the heuristic's K-step distance against each formulation's oracle, per cycle.
-
-    From the first stance of each of the first ``cycles`` K-step cycles of the heuristic's
-    walk (the same stances for every formulation: the source's moves are among the free
-    formulation's), each formulation's oracle searches K steps, exactly for the source's moves
-    and with at most ``beam`` stances per level for the free formulation's (whose levels
-    would hold hundreds of thousands), so the latter is a lower bound of its limit.
-    """
-    from ..policies.oracle import best_distance, capped_advance, OracleConfig
-
-    exact = OracleConfig().max_states
-    found = []
-    for family in families:
-        for seed in seeds:
-            terrain = generate(family, seed=seed)
-            models = {name: make_model(terrain, name) for name in formulations}
-            source = models.get('source') or make_model(terrain, 'source')
-            episode = run_episode(source, make_policy('heuristic'), max_steps=400, learn=False,
-                                  record=False, check_footholds=False)
-            starts = list(range(0, len(episode.states) - 1, horizon))[:cycles]
-            for start in starts:
-                first = episode.states[start]
-                end = episode.states[min(start + horizon, len(episode.states) - 1)]
-                walked = capped_advance(source, first, end)
-                row = {'family': family, 'seed': seed, 'step': start, 'heuristic': walked}
-                for name, model in models.items():
-                    begin = time.perf_counter()
-                    result = best_distance(model, first, horizon=horizon,
-                                           max_states=beam if name == 'free' else exact)
-                    row[name] = result.distance
-                    row[name + '_exact'] = result.exact
-                    row[name + '_seconds'] = time.perf_counter() - begin
-                found.append(row)
-                if bar is not None:
-                    bar.update(bar.done + 1, f'{family} seed {seed} step {start}')
-    return found
-
-
-def headroom_markdown(rows: Sequence[dict[str, Any]], formulations: Sequence[str]) -> str:
-    """Return the headroom per family and formulation as a Markdown table."""
-    out = ['| family | cycles | heuristic m | ' + ' | '.join(
-        f'{name} oracle m (heuristic / oracle, exact searches)' for name in formulations) + ' |',
-        '| --- | --- | --- | ' + ' | '.join('---' for _ in formulations) + ' |']
-    for family in dict.fromkeys(r['family'] for r in rows):
-        items = [r for r in rows if r['family'] == family]
-        heuristic = statistics.mean(r['heuristic'] for r in items)
-        cells = []
-        for name in formulations:
-            best = statistics.mean(r[name] for r in items)
-            exact = sum(r[name + '_exact'] for r in items)
-            cells.append(f'{best:.3f} ({heuristic / best:.3f}, {exact}/{len(items)})')
-        out.append(f'| {family} | {len(items)} | {heuristic:.3f} | ' + ' | '.join(cells) + ' |')
-    return '\n'.join(out) + '\n'
-
-
-def _number(value: Any, digits: int = 3) -> str:
-    """Format a number for the Markdown table ('-' for None)."""
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return '-'
-    return f'{value:.{digits}f}' if isinstance(value, float) else str(value)
-
-
-def markdown(lines: Sequence[dict[str, Any]], times: Sequence[dict[str, Any]]) -> str:
-    """Return the summary as Markdown tables."""
-    out = ['| family | formulation | policy | mode | steps to goal | heuristic | '
-           'RH oracle | gap closed | beats / ties / loses | worst vs heur. | '
-           'cycle ratio mean / min | median ms |',
-           '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
-    for r in lines:
-        if r['policy'] == 'heuristic':
-            continue
-        out.append(
-            f'| {r["family"]} | {r["formulation"]} | {r["policy"]} | {r["mode"]} | '
-            f'{r["steps_mean"]:.2f} | {r["heuristic_steps_mean"]:.2f} | '
-            f'{r["oracle_steps_mean"]:.2f} | {_number(r["gap_closed"], 2)} | '
-            f'{r["beats"]:.2f} / {r["ties"]:.2f} / {r["loses"]:.2f} | '
-            f'{r["worst_vs_heuristic"]:+d} | {_number(r["cycle_mean"])} / '
-            f'{_number(r["cycle_min"])} | {r["time_median_ms"]:.2f} |')
-    if times:
-        out += ['', '| policy (cold model, ' + times[0]['terrain'] + ') | steps | '
-                'median ms | mean ms |', '| --- | --- | --- | --- |']
-        out += [f'| {t["policy"]} | {t["steps"]} | {t["time_median_ms"]:.3f} | '
-                f'{t["time_mean_ms"]:.3f} |' for t in times]
-    return '\n'.join(out) + '\n'
-
-
-def plot(path: Path, lines: Sequence[dict[str, Any]]) -> None:
-    """Draw steps to the goal relative to the heuristic per family, policy and mode (PNG)."""
-    import matplotlib
-
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    families = list(dict.fromkeys(r['family'] for r in lines))
-    formulations = list(dict.fromkeys(r['formulation'] for r in lines))
-    fig, axes = plt.subplots(len(formulations), 1, figsize=(10.0, 3.4 * len(formulations)),
-                             dpi=110, squeeze=False)
-    labels = [('horizon_oracle', '-')] + [(p, m) for p in LEARNERS for m in MODES]
-    colours = plt.get_cmap('tab20').colors
-    # Alg. 2 exploring on a live walk loses tens of steps: clip the axis so that the small
-    # differences stay readable, and write the clipped values on their bars.
-    top, bottom = 10.0, -5.0
-    for ax, formulation in zip(axes[:, 0], formulations):
-        width = 0.8 / len(labels)
-        for index, (policy, mode) in enumerate(labels):
-            values = []
-            for family in families:
-                match = [r for r in lines if (r['family'], r['formulation'], r['policy'],
-                                              r['mode']) == (family, formulation, policy, mode)]
-                values.append(match[0]['steps_mean'] - match[0]['heuristic_steps_mean']
-                              if match else math.nan)
-            xs = [k + (index - len(labels) / 2 + 0.5) * width for k in range(len(families))]
-            ax.bar(xs, [min(max(v, bottom), top) for v in values], width,
-                   color=colours[index % len(colours)],
-                   label=policy if mode == '-' else f'{policy} {mode}')
-            for x, value in zip(xs, values):
-                if math.isfinite(value) and value > top:
-                    ax.text(x, top, f'+{value:.0f}', rotation=90, ha='center', va='top',
-                            fontsize=6)
-        ax.axhline(0.0, color='k', lw=0.8)
-        ax.set_ylim(bottom, top)
-        ax.set_xticks(range(len(families)), families)
-        ax.set_ylabel('steps to goal - heuristic')
-        ax.set_title(f'held-out seeds, {formulation} formulation (below 0: fewer steps)')
-        ax.grid(axis='y', alpha=0.3)
-    axes[0, 0].legend(fontsize=6, ncol=1, loc='upper left', bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -405,18 +347,20 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--families', default=','.join(COMPLEX_FAMILIES + BASIC_FAMILIES),
                         help='comma-separated generator names')
-    parser.add_argument('--basic-test-seeds', default='300-309',
+    parser.add_argument('--basic-test-seeds', default=BASIC_HELD_OUT_SEEDS,
                         help='held-out seeds B of the basic families')
-    parser.add_argument('--train-seeds', default='0-19', help='training seeds A')
-    parser.add_argument('--test-seeds', default='300-319',
+    parser.add_argument('--train-seeds', default=TRAIN_SEEDS, help='training seeds A')
+    parser.add_argument('--test-seeds', default=HELD_OUT_SEEDS,
                         help='held-out seeds B of the complex families')
     parser.add_argument('--formulations', default='source,rich',
                         help=f'comma-separated, of {", ".join(FORMULATIONS)}')
     parser.add_argument('--learners', default=','.join(LEARNERS))
     parser.add_argument('--modes', default=','.join(MODES))
-    parser.add_argument('--epochs', type=int, default=1, help='training walks per seed A')
-    parser.add_argument('--horizon', type=int, default=11, help='K')
-    parser.add_argument('--max-steps', type=int, default=400, help='step budget of a walk')
+    parser.add_argument('--epochs', type=positive_int, default=1,
+                        help='training walks per seed A')
+    parser.add_argument('--horizon', type=positive_int, default=11, help='K')
+    parser.add_argument('--max-steps', type=positive_int, default=400,
+                        help='step budget of a walk')
     parser.add_argument('--cycle-policies', default='heuristic,composed,stochastic',
                         help='policies whose walks are also scored per K-step cycle against '
                              'the oracle (a K-step search per cycle; "" for none)')
@@ -428,22 +372,37 @@ def build_parser() -> argparse.ArgumentParser:
                         help='with --curves: only this curve (repeatable); the others in '
                              'curves.json are kept')
     parser.add_argument('--headroom', action='store_true',
-                        help="only measure the heuristic against each formulation's K-step "
-                             'oracle from the cycle starts of its walks on --test-seeds '
-                             '(headroom.json, headroom.md in --out)')
+                        help='only compute the strong references (receding-horizon and block '
+                             'oracles, beam search) and the lower bound of every test terrain '
+                             'into --out (cached in references.jsonl)')
+    parser.add_argument('--references', default=None, metavar='FOLDER',
+                        help='score the suite against the --headroom cache in FOLDER')
     parser.add_argument('--beam', type=positive_int, default=2000,
-                        help='stances per search level of --headroom (beyond: a lower bound)')
-    parser.add_argument('--headroom-cycles', type=positive_int, default=3,
-                        help='cycles per terrain of --headroom')
+                        help='stances per level of the --headroom beam search')
     parser.add_argument('--combine', nargs='+', default=None, metavar='SUITE_JSON',
                         help='only combine the suite.json files of earlier runs into --out')
+    parser.add_argument('--config', default=None, metavar='YAML',
+                        help='learner parameter file (e.g. the one hexapod_tune writes) '
+                             'instead of the suite settings')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a learner parameter (on top of the suite settings)')
     parser.add_argument('--timing-map', default='mixed:width=3,ditch_stretch=0',
                         help='map of the decision-time measurement ("" to skip)')
     parser.add_argument('--out', default='report/suite', help='folder of the outputs')
-    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    add_sweep_arguments(parser)
     return parser
+
+
+def settings_of(config_path: str | None, overrides: Sequence[str]) -> dict[str, Any]:
+    """Return the suite's learner parameters: the suite settings or a file, then ``--set``."""
+    if config_path:
+        base = load_learner_config(config_path).to_parameters()
+    else:
+        base = LearnerConfig().updated(LEARNER_SETTINGS).to_parameters()
+    settings = {**base, **parse_overrides(overrides)}
+    LearnerConfig.from_mapping(settings)
+    return settings
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -451,16 +410,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        families = [f.strip() for f in args.families.split(',') if f.strip()]
+        families = split_names(args.families)
         for family in families:
             generate(family, seed=0)
-        formulations = [f.strip() for f in args.formulations.split(',') if f.strip()]
+        formulations = split_names(args.formulations)
         for formulation in formulations:
             if formulation not in FORMULATIONS:
                 raise ValueError(f'--formulations: unknown {formulation!r}; known: '
                                  f'{", ".join(FORMULATIONS)}')
-        learners = [canonical_name(n) for n in args.learners.split(',') if n.strip()]
-        modes = [m.strip() for m in args.modes.split(',') if m.strip()]
+        learners = [canonical_name(n) for n in split_names(args.learners)]
+        modes = split_names(args.modes)
         if any(m not in MODES for m in modes):
             raise ValueError(f'--modes: expected some of {", ".join(MODES)}')
         train_seeds = parse_seeds(args.train_seeds)
@@ -468,93 +427,58 @@ def main(argv: Sequence[str] | None = None) -> int:
         basic_seeds = parse_seeds(args.basic_test_seeds)
         if set(train_seeds) & (set(test_seeds) | set(basic_seeds)):
             raise ValueError('--train-seeds and the test seeds must not overlap')
-        config = LearnerConfig().updated({**LEARNER_SETTINGS, **parse_overrides(args.set)})
-        cycles = [canonical_name(n) for n in args.cycle_policies.split(',') if n.strip()]
-    except ValueError as error:
+        settings = settings_of(args.config, args.set)
+        cycles = [canonical_name(n) for n in split_names(args.cycle_policies)]
+    except (ValueError, OSError) as error:
         parser.error(str(error))
-    if args.combine:
-        return combine(args.combine, Path(args.out))
-    if args.headroom:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        bar = ProgressBar(len(families) * len(test_seeds) * args.headroom_cycles,
-                          label='headroom ', enabled=not args.quiet)
-        rows = headroom(families, formulations, test_seeds, horizon=args.horizon,
-                        beam=args.beam, cycles=args.headroom_cycles, bar=bar)
-        bar.close()
-        write_text_atomic(out / 'headroom.json', json.dumps(json_ready(rows), indent=1) + '\n')
-        text = headroom_markdown(rows, formulations)
-        write_text_atomic(out / 'headroom.md', text)
-        print(text)
-        return 0
-    if args.curves:
-        Path(args.out).mkdir(parents=True, exist_ok=True)
-        for found in curves(Path(args.out), horizon=args.horizon, quiet=args.quiet,
-                            only=args.curve):
-            print(f'{found["curve"]}: heuristic {found["heuristic"]:.2f} m, oracle '
-                  f'{found["oracle"]:.2f} m; first pass >= 95%: {found["first_pass_95"]}; '
-                  f'best {found["best_ratio"]:.3f}, final {found["final_ratio"]:.3f}')
-        return 0
-    if args.epochs < 1:
-        parser.error('--epochs must be >= 1')
+    options = SweepOptions.from_args(args)
     out = Path(args.out)
+    if args.combine:
+        return combine(args.combine, out)
     out.mkdir(parents=True, exist_ok=True)
-    cache_path = out / 'horizon_oracle_walks.json'
-    rh_cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
-    work = sum(len(test_seeds if f in COMPLEX_FAMILIES else basic_seeds) for f in families)
-    bar = ProgressBar(work * len(formulations), label='suite ', enabled=not args.quiet)
-    rows: list[dict[str, Any]] = []
-    begin = time.perf_counter()
-    for family in families:
-        seeds = test_seeds if family in COMPLEX_FAMILIES else basic_seeds
-        for formulation in formulations:
-            rows += run_family(family, formulation, config=config, learners=learners,
-                               modes=modes, train_seeds=train_seeds, test_seeds=seeds,
-                               epochs=args.epochs, horizon=args.horizon,
-                               max_steps=args.max_steps, cycles=cycles,
-                               rh_cache=rh_cache, bar=bar)
-            write_text_atomic(cache_path, json.dumps(json_ready(rh_cache)))
-    bar.close()
+    try:
+        if args.headroom:
+            from .headroom import run_headroom
+
+            run_headroom(families, test_seeds, basic_seeds, complex_families=COMPLEX_FAMILIES,
+                         beam=args.beam, max_steps=args.max_steps, out=out, options=options)
+            return 0
+        if args.curves:
+            for found in curves(out, horizon=args.horizon, quiet=args.quiet, only=args.curve):
+                print(f'{found["curve"]}: heuristic {found["heuristic"]:.2f} m, oracle '
+                      f'{found["oracle"]:.2f} m; first pass >= 95%: {found["first_pass_95"]}; '
+                      f'first pass beating the heuristic: '
+                      f'{found["first_pass_beating_heuristic"]}; passes below it: '
+                      f'{found["passes_below_heuristic"]}; best {found["best_ratio"]:.3f}, '
+                      f'final {found["final_ratio"]:.3f}')
+            return 0
+        begin = time.perf_counter()
+        rows = run_suite(families=families, formulations=formulations, learners=learners,
+                         modes=modes, train_seeds=train_seeds, test_seeds=test_seeds,
+                         basic_seeds=basic_seeds, epochs=args.epochs, horizon=args.horizon,
+                         max_steps=args.max_steps, cycles=cycles, settings=settings, out=out,
+                         options=options)
+        references = None
+        if args.references:
+            from .headroom import load_references
+
+            references = load_references(Path(args.references))
+    except SweepError as error:
+        print(f'hexapod_eval_suite: {error}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print('hexapod_eval_suite: interrupted; the finished units are kept: run again with '
+              '--resume', file=sys.stderr)
+        return 130
+    config = LearnerConfig.from_mapping(settings)
     times = (timing(config, ('heuristic', 'tmap', 'composed', 'stochastic', 'qlearning'),
                     spec=args.timing_map, seed=7, max_steps=args.max_steps)
              if args.timing_map else [])
     write_outputs(out, rows, times, {
-        'settings': LEARNER_SETTINGS, 'overrides': args.set, 'train_seeds': train_seeds,
-        'test_seeds': test_seeds, 'basic_test_seeds': basic_seeds, 'epochs': args.epochs,
-        'horizon': args.horizon, 'seconds': time.perf_counter() - begin})
-    return 0
-
-
-def write_outputs(out: Path, rows: list[dict[str, Any]], times: list[dict[str, Any]],
-                  facts: dict[str, Any]) -> None:
-    """Write suite.json, suite.md and suite.png and print the Markdown."""
-    lines = summarise(rows)
-    document = {**facts, 'summary': lines, 'timing': times, 'rows': rows}
-    write_text_atomic(out / 'suite.json', json.dumps(json_ready(document), indent=1) + '\n')
-    text = markdown(lines, times)
-    write_text_atomic(out / 'suite.md', text)
-    plot(out / 'suite.png', lines)
-    print(text)
-    print(f'wrote {out / "suite.json"}, {out / "suite.md"}, {out / "suite.png"}')
-
-
-def combine(paths: Sequence[str], out: Path) -> int:
-    """Combine the rows and timings of several suite.json files into one set of outputs."""
-    rows: list[dict[str, Any]] = []
-    times: list[dict[str, Any]] = []
-    facts: dict[str, Any] = {'combined': list(paths)}
-    for path in paths:
-        try:
-            document = json.loads(Path(path).read_text())
-            rows += document['rows']
-            times += document.get('timing', [])
-        except (OSError, ValueError, KeyError) as error:
-            print(f'hexapod_eval_suite: {path}: not a suite result ({error})', file=sys.stderr)
-            return 2
-        for key in ('settings', 'train_seeds', 'test_seeds', 'basic_test_seeds', 'epochs'):
-            facts.setdefault(key, document.get(key))
-    out.mkdir(parents=True, exist_ok=True)
-    write_outputs(out, rows, times, facts)
+        'settings': json_ready(copy.deepcopy(settings)), 'config': args.config,
+        'overrides': args.set, 'train_seeds': train_seeds, 'test_seeds': test_seeds,
+        'basic_test_seeds': basic_seeds, 'epochs': args.epochs, 'horizon': args.horizon,
+        'seconds': time.perf_counter() - begin}, references=references)
     return 0
 
 

@@ -25,12 +25,14 @@ import math
 from pathlib import Path
 import sys
 import time
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from hexapod_msgs_py.arguments import output_file_problem, positive_int
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.walk_bounds import check_walk
+from .common import parse_overrides
 from .progress import ProgressBar
+from .sweep import add_sweep_arguments, run_sweep, SweepError, SweepOptions, Unit
 from ..config import LearnerConfig, load_learner_config
 from ..episode import run_episode
 from ..factory import canonical_name, load_policy_tables, make_policy, save_policy_tables
@@ -80,24 +82,41 @@ def table_entries(policy: Policy) -> int:
     return sum(len(t) for t in policy_tables(policy).values())
 
 
+def reference_distances(model: WalkingModel, *, horizon: int,
+                        oracle: bool = True) -> tuple[float, float]:
+    """Return the oracle's (NaN if skipped) and the heuristic's K-step distances from the start."""
+    from ..policies.heuristic import HeuristicPolicy
+
+    best = (best_distance(model, model.initial_state(), horizon=horizon).distance if oracle
+            else math.nan)
+    walked = run_episode(model, HeuristicPolicy(), max_steps=horizon, record=False,
+                         check_footholds=False, horizon=horizon).summary.distance_in_horizon
+    return best, walked
+
+
 def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes: int,
           horizon: int = 11, greedy: bool = True, oracle: bool = True,
-          on_pass: Callable[[PassResult], None] | None = None) -> list[PassResult]:
-    """Run ``passes`` learning passes over the models in turn; return one result per pass."""
+          on_pass: Callable[[PassResult], None] | None = None,
+          references: Sequence[tuple[float, float]] | None = None) -> list[PassResult]:
+    """Run ``passes`` learning passes over the models in turn; return one result per pass.
+
+    ``references`` (one ``(oracle, heuristic)`` pair per model, from
+    :func:`reference_distances`, e.g. computed by a sweep) spares their searches here.
+    """
     oracles: dict[int, float] = {}
     heuristics: dict[int, float] = {}
+    for (_, model), (best, walked) in zip(models, references or ()):
+        if oracle:
+            oracles[id(model)] = best
+        heuristics[id(model)] = walked
     results = []
     for index in range(passes):
         name, model = models[index % len(models)]
-        if oracle and id(model) not in oracles:
-            oracles[id(model)] = best_distance(model, model.initial_state(),
-                                               horizon=horizon).distance
         if id(model) not in heuristics:
-            from ..policies.heuristic import HeuristicPolicy
-
-            heuristics[id(model)] = run_episode(
-                model, HeuristicPolicy(), max_steps=horizon, record=False,
-                check_footholds=False, horizon=horizon).summary.distance_in_horizon
+            best, heuristics[id(model)] = reference_distances(model, horizon=horizon,
+                                                              oracle=oracle)
+            if oracle:
+                oracles[id(model)] = best
         before = learner_transitions(policy)
         begin = time.perf_counter()
         episode = run_episode(model, policy, max_steps=horizon, learn=True, record=False,
@@ -125,6 +144,15 @@ def train(policy: Policy, models: Sequence[tuple[str, WalkingModel]], *, passes:
         if on_pass is not None:
             on_pass(result)
     return results
+
+
+def reference_unit(*, spec: str, seed: int | None, start: Any, goal_x: float | None,
+                   horizon: int, oracle: bool) -> list[float]:
+    """Sweep unit: one family terrain's oracle and heuristic K-step distances."""
+    from hexapod_terrain.generators import load_terrain_arg
+
+    model = WalkingModel(load_terrain_arg(spec, start=start, goal_x=goal_x, seed=seed))
+    return list(reference_distances(model, horizon=horizon, oracle=oracle))
 
 
 def first_pass_reaching(results: Sequence[PassResult], fraction: float) -> int | None:
@@ -205,19 +233,6 @@ def plot_learning_curve(path: Path, results: Sequence[PassResult], *, title: str
     plt.close(fig)
 
 
-def parse_overrides(items: Sequence[str]) -> dict[str, object]:
-    """Parse ``--set section.name=value`` items (values as YAML scalars)."""
-    import yaml
-
-    values: dict[str, object] = {}
-    for item in items:
-        key, equals, text = item.partition('=')
-        if not equals or not key.strip():
-            raise ValueError(f'--set: expected section.name=value, got {item!r}')
-        values[key.strip()] = yaml.safe_load(text)
-    return values
-
-
 def parse_family(values: Sequence[str] | None) -> tuple[int, list[str]]:
     """Return ``(N, [])`` for ``--family N`` or ``(0, terrains)`` for files or specs."""
     if not values:
@@ -268,6 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--no-oracle', action='store_true', help='skip the oracle search')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
     add_terrain_arguments(parser, default='mixed')
+    # The passes learn one after the other; what is independent is each family terrain's
+    # oracle search and heuristic walk, which run as sweep units before the passes.
+    add_sweep_arguments(parser, resume=False)
     return parser
 
 
@@ -293,6 +311,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as error:
         parser.error(str(error))
     models = []
+    units: list[Unit] = []
     jobs = ([(args.terrain, None if args.seed is None and count == 1 else (args.seed or 0) + k)
              for k in range(count)] if not family_terrains
             else [(item, args.seed) for item in family_terrains])
@@ -307,6 +326,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f'{option} {spec!r}: {error}')
         label = terrain.name if len(jobs) == 1 or seed is None else f'{terrain.name}#seed={seed}'
         models.append((label, model))
+        units.append(Unit(f'{len(units)}:{label}', {
+            'spec': spec, 'seed': seed, 'start': args.start, 'goal_x': args.goal_x,
+            'horizon': args.horizon, 'oracle': not args.no_oracle}))
     family = len(models)
     out = Path(args.out)
     table_path = Path(args.table) if args.table else out / f'{method}.table'
@@ -338,8 +360,20 @@ def main(argv: Sequence[str] | None = None) -> int:
                    f' oracle={result.oracle_distance:.2f} entries={result.entries}')
 
     begin = time.perf_counter()
+    references = None
+    if len(units) > 1:
+        # Nothing is recorded (path None), so the table's --resume does not touch the sweep.
+        options = SweepOptions.from_args(args)
+        try:
+            found = run_sweep(reference_unit, units, path=None, options=options,
+                              label='family references')
+        except SweepError as error:
+            print(f'hexapod_train: {error}', file=sys.stderr)
+            return 1
+        references = [tuple(found[unit.key]) for unit in units]
     results = train(policy, models, passes=args.passes, horizon=args.horizon,
-                    greedy=not args.no_greedy, oracle=not args.no_oracle, on_pass=show)
+                    greedy=not args.no_greedy, oracle=not args.no_oracle, on_pass=show,
+                    references=references)
     bar.close()
     elapsed = time.perf_counter() - begin
     save_policy_tables(table_path, policy, models[0][1], meta={
