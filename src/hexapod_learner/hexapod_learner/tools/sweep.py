@@ -42,7 +42,8 @@ from typing import Any, Callable, Iterable, Mapping, Sequence, TextIO
 
 #: Keys of a unit's result that hold timings: left out when results are compared.
 TIMING_KEYS = ('seconds', 'time_median', 'time_mean', 'time_median_ms', 'time_mean_ms',
-               'train_seconds', 'decision_time_mean', 'decision_time_median')
+               'train_seconds', 'decision_time_mean', 'decision_time_median',
+               'decision_time_max')
 
 
 @dataclass(frozen=True)
