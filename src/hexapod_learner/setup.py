@@ -33,6 +33,8 @@ setup(
             'hexapod_bench = hexapod_learner.tools.bench:main',
             'hexapod_safety_audit = hexapod_learner.tools.safety_audit:main',
             'hexapod_eval_suite = hexapod_learner.tools.suite:main',
+            'hexapod_tune = hexapod_learner.tools.tune:main',
+            'hexapod_sweep_bench = hexapod_learner.tools.sweep_bench:main',
         ],
     },
 )

@@ -31,6 +31,7 @@ unit needs (put into Ray's object store once, not once per unit).
 from __future__ import annotations
 
 import argparse
+import contextlib
 from dataclasses import dataclass, field
 import hashlib
 import json
@@ -38,7 +39,7 @@ import os
 from pathlib import Path
 import sys
 import time
-from typing import Any, Callable, Iterable, Mapping, Sequence, TextIO
+from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence, TextIO
 
 #: Keys of a unit's result that hold timings: left out when results are compared.
 TIMING_KEYS = ('seconds', 'time_median', 'time_mean', 'time_median_ms', 'time_mean_ms',
@@ -266,6 +267,40 @@ def run_sweep(function: Callable[..., Any], units: Iterable[Unit], *, path: Path
         record.close()
 
 
+@contextlib.contextmanager
+def ray_session(options: SweepOptions) -> Iterator[None]:
+    """Keep one Ray instance (or cluster connection) up across several sweeps, if any."""
+    if not options.uses_ray:
+        yield
+        return
+    import ray
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        _init_ray(options)
+    try:
+        yield
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def _init_ray(options: SweepOptions) -> None:
+    """Connect to the cluster at ``options.address`` or start a local instance."""
+    import ray
+
+    try:
+        if options.address:
+            ray.init(address=options.address, logging_level='WARNING', log_to_driver=False)
+        else:
+            ray.init(num_cpus=options.workers, include_dashboard=False,
+                     logging_level='WARNING', log_to_driver=False)
+    except Exception as error:  # Ray raises plain Exceptions for a node that never came up
+        where = f'the Ray cluster at {options.address}' if options.address else 'local Ray'
+        raise SweepError(f'{where} did not start ({error}); --workers 1 runs without '
+                         'Ray') from error
+
+
 def _run_on_ray(function: Callable[..., Any], units: Sequence[Unit], shared: Any,
                 options: SweepOptions, record: ResultsFile | MemoryRecord,
                 progress: Progress) -> None:
@@ -274,12 +309,7 @@ def _run_on_ray(function: Callable[..., Any], units: Sequence[Unit], shared: Any
 
     started_here = not ray.is_initialized()
     if started_here:
-        if options.address:
-            ray.init(address=options.address, logging_level='WARNING',
-                     log_to_driver=False)
-        else:
-            ray.init(num_cpus=options.workers, include_dashboard=False,
-                     logging_level='WARNING', log_to_driver=False)
+        _init_ray(options)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_call)
         shared_ref = ray.put(shared)
