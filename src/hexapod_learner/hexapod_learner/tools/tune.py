@@ -231,9 +231,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        families = split_names(args.families)
-        for family in families:
-            generate(family, seed=0)
         seeds = [s for s in parse_seeds(args.seeds) if s is not None]
         if not seeds:
             raise ValueError('--seeds: give the validation seeds')
@@ -241,6 +238,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if seen:
             raise ValueError(f'--seeds: {seen[:5]} are held-out or burnt seeds of the suite; '
                              'tune on training and validation seeds only')
+        families = split_names(args.families)
+        for family in families:
+            generate(family, seed=0)
     except ValueError as error:
         parser.error(str(error))
     options = SweepOptions.from_args(args)
