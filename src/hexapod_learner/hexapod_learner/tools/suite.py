@@ -188,7 +188,7 @@ def walk_unit(trained: Mapping[str, str], *, family: str, formulation: str, seed
              **walk(model, make_policy('heuristic'), learn=False, max_steps=max_steps,
                     oracle=scored('heuristic'), horizon=horizon)}]
     for name in learners:
-        pickled = trained[training_key(family, formulation, name)]
+        pickled = trained.get(training_key(family, formulation, name))
         for mode in modes:
             if mode == 'fresh':
                 policy = make_policy(name, config, seed=0, learning=True)
@@ -215,8 +215,12 @@ def run_suite(*, families: Sequence[str], formulations: Sequence[str], learners:
               modes: Sequence[str], train_seeds: Sequence[int], test_seeds: Sequence[int],
               basic_seeds: Sequence[int], epochs: int, horizon: int, max_steps: int,
               cycles: Sequence[str], settings: Mapping[str, Any], out: Path,
-              options: SweepOptions) -> list[dict[str, Any]]:
-    """Run the suite's two sweeps (training and oracle walks, then the walks); return rows."""
+              options: SweepOptions, horizon_oracle: bool = True) -> list[dict[str, Any]]:
+    """Run the suite's two sweeps (training and oracle walks, then the walks); return rows.
+
+    Learners are trained only for the frozen and online modes; without ``horizon_oracle``
+    the receding-horizon oracle is not walked (the best known walk is then the suite's own).
+    """
     def seeds_of(family: str) -> Sequence[int]:
         return test_seeds if family in COMPLEX_FAMILIES else basic_seeds
 
@@ -225,11 +229,12 @@ def run_suite(*, families: Sequence[str], formulations: Sequence[str], learners:
                   {'kind': 'train', 'family': family, 'formulation': formulation,
                    'learner': learner, 'train_seeds': list(train_seeds), 'epochs': epochs,
                    'max_steps': max_steps, 'settings': dict(settings)})
-             for family in families for formulation in formulations for learner in learners]
+             for family in families for formulation in formulations for learner in learners
+             if set(modes) - {'fresh'}]
     first += [Unit(f'oracle/{family}/{seed}',
                    {'kind': 'oracle', 'family': family, 'seed': seed,
                     'cycles': 'horizon_oracle' in cycles, **common})
-              for family in families for seed in seeds_of(family)]
+              for family in families for seed in seeds_of(family) if horizon_oracle]
     done = run_sweep(suite_unit, first, path=out / 'units_train.jsonl', options=options,
                      label='suite training and oracle walks')
     trained = {key: value['policy'] for key, value in done.items() if key.startswith('train/')}
@@ -248,11 +253,12 @@ def run_suite(*, families: Sequence[str], formulations: Sequence[str], learners:
         found = walks[unit.key]
         rows.append(found[0])
         terrain = {key: found[0][key] for key in ('family', 'formulation', 'seed', 'terrain')}
-        rows.append({**terrain, 'policy': 'horizon_oracle', 'mode': '-',
-                     **done[f'oracle/{a["family"]}/{a["seed"]}']})
+        if horizon_oracle:
+            rows.append({**terrain, 'policy': 'horizon_oracle', 'mode': '-',
+                         **done[f'oracle/{a["family"]}/{a["seed"]}']})
         for row in found[1:]:
-            row['train_seconds'] = seconds[training_key(a['family'], a['formulation'],
-                                                        row['policy'])]
+            row['train_seconds'] = seconds.get(training_key(a['family'], a['formulation'],
+                                                            row['policy']), 0.0)
             rows.append(row)
     return rows
 
@@ -388,6 +394,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help='override a learner parameter (on top of the suite settings)')
     parser.add_argument('--timing-map', default='mixed:width=3,ditch_stretch=0',
                         help='map of the decision-time measurement ("" to skip)')
+    parser.add_argument('--no-horizon-oracle', action='store_true',
+                        help='do not walk the receding-horizon oracle (its walks cost the most)')
+    parser.add_argument('--figure', default=None, metavar='JSON',
+                        help='also write the summary as a docs figure file (e.g. '
+                             'docs/figures/suite_heldout.json)')
     parser.add_argument('--out', default='report/suite', help='folder of the outputs')
     parser.add_argument('--quiet', action='store_true', help='no progress on stderr')
     add_sweep_arguments(parser)
@@ -457,7 +468,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                          modes=modes, train_seeds=train_seeds, test_seeds=test_seeds,
                          basic_seeds=basic_seeds, epochs=args.epochs, horizon=args.horizon,
                          max_steps=args.max_steps, cycles=cycles, settings=settings, out=out,
-                         options=options)
+                         options=options, horizon_oracle=not args.no_horizon_oracle)
         references = None
         if args.references:
             from .headroom import load_references
@@ -479,6 +490,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         'overrides': args.set, 'train_seeds': train_seeds, 'test_seeds': test_seeds,
         'basic_test_seeds': basic_seeds, 'epochs': args.epochs, 'horizon': args.horizon,
         'seconds': time.perf_counter() - begin}, references=references)
+    if args.figure:
+        from .suite_report import write_figure
+
+        write_figure(args.figure, rows, times, references=references,
+                     command=['hexapod_eval_suite', *(sys.argv[1:] if argv is None else argv)],
+                     facts={'config': args.config, 'test_seeds': test_seeds,
+                            'basic_test_seeds': basic_seeds, 'families': families,
+                            'formulations': formulations})
     return 0
 
 

@@ -53,6 +53,9 @@ def summarise(rows: Sequence[dict[str, Any]],
                  if r['policy'] == 'heuristic'}
     limit = {(r['family'], r['formulation'], r['seed']): r for r in rows
              if r['policy'] == 'horizon_oracle'}
+    if not limit:
+        # Without the receding-horizon oracle's walks its line reads the heuristic's.
+        limit = heuristic
     known = best_known(rows, references)
     groups: dict[tuple, list[dict[str, Any]]] = {}
     for row in rows:
@@ -180,6 +183,33 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], times: list[dict[str, A
     plot(out / 'suite.png', lines)
     print(text)
     print(f'wrote {out / "suite.json"}, {out / "suite.md"}, {out / "suite.png"}')
+
+
+def render(data: dict[str, Any]) -> str:
+    """Return a suite figure file's summary as Markdown (the docs' generated block)."""
+    head = (f'Held-out seeds {data["test_seeds"]} (basic {data["basic_test_seeds"]}), '
+            f'families {", ".join(data["families"])}, formulations '
+            f'{", ".join(data["formulations"])}, settings {data["config"] or "of the suite"}; '
+            f'{data["measured"]["machine"]}.')
+    return head + '\n\n' + markdown(data['summary'], data['timing'])
+
+
+def write_figure(path: str | Path, rows: Sequence[dict[str, Any]],
+                 times: Sequence[dict[str, Any]], *, command: Sequence[str],
+                 facts: dict[str, Any],
+                 references: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+    """Write the suite's summary as a docs figure file (measured block, renderer)."""
+    import shlex
+
+    from .sweep_bench import machine
+    from .common import write_json
+    from datetime import datetime, timezone
+
+    write_json(path, {
+        'measured': {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
+                     'machine': machine(), 'command': shlex.join(command)},
+        'renderer': 'hexapod_learner.tools.suite_report:render', **facts,
+        'summary': summarise(rows, references), 'timing': list(times)})
 
 
 def combine(paths: Sequence[str], out: Path) -> int:

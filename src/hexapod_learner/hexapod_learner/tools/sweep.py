@@ -293,7 +293,8 @@ def _init_ray(options: SweepOptions) -> None:
         if options.address:
             ray.init(address=options.address, logging_level='WARNING', log_to_driver=False)
         else:
-            ray.init(num_cpus=options.workers, include_dashboard=False,
+            # 'local': a new instance of our own, even where another cluster runs here.
+            ray.init(address='local', num_cpus=options.workers, include_dashboard=False,
                      logging_level='WARNING', log_to_driver=False)
     except Exception as error:  # Ray raises plain Exceptions for a node that never came up
         where = f'the Ray cluster at {options.address}' if options.address else 'local Ray'
