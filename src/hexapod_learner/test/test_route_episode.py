@@ -50,7 +50,7 @@ def test_evaluate_reports_no_route_and_routes():
     result = subprocess.run(
         [sys.executable, '-m', 'hexapod_learner.tools.evaluate', '--policies', 'heuristic',
          '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
-         '--max-steps', '400', '--json', '-'],
+         '--max-steps', '400', '--json', '-', '--workers', '1'],
         capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert 'no route' in result.stderr

@@ -414,6 +414,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                       'finished terrains', file=sys.stderr)
                 return 130
             rows = [row for unit in jobs for row in found[unit.key]]
+            for label in dict.fromkeys(r['terrain'] for r in rows
+                                       if str(r['end_reason']).startswith('no route')):
+                reason = next(r['end_reason'] for r in rows if r['terrain'] == label)
+                print(f'  {label}: {reason}', file=sys.stderr)
         for label, model in ([] if sweep else terrains):
             oracle = OracleCache(args.horizon)
             route, no_route = None, ''
