@@ -53,9 +53,6 @@ def summarise(rows: Sequence[dict[str, Any]],
                  if r['policy'] == 'heuristic'}
     limit = {(r['family'], r['formulation'], r['seed']): r for r in rows
              if r['policy'] == 'horizon_oracle'}
-    if not limit:
-        # Without the receding-horizon oracle's walks its line reads the heuristic's.
-        limit = heuristic
     known = best_known(rows, references)
     groups: dict[tuple, list[dict[str, Any]]] = {}
     for row in rows:
@@ -65,11 +62,13 @@ def summarise(rows: Sequence[dict[str, Any]],
     for (family, formulation, policy, mode), items in groups.items():
         steps = [r['steps'] for r in items]
         base = [heuristic[(family, formulation, r['seed'])]['steps'] for r in items]
-        rh = [limit[(family, formulation, r['seed'])]['steps'] for r in items]
+        # Without the receding-horizon oracle's walks (--no-horizon-oracle) its figures are None.
+        rh = [limit[(family, formulation, r['seed'])]['steps'] for r in items
+              if (family, formulation, r['seed']) in limit]
         best = [known.get((family, r['seed']), b) for r, b in zip(items, base)]
         diffs = [s - b for s, b in zip(steps, base)]
         gap = statistics.mean(base) - statistics.mean(best)
-        rh_gap = statistics.mean(base) - statistics.mean(rh)
+        rh_gap = statistics.mean(base) - statistics.mean(rh) if rh else 0.0
         gained = statistics.mean(base) - statistics.mean(steps)
         means = [r['cycle_mean'] for r in items if r.get('cycle_mean') is not None]
         lows = [r['cycle_min'] for r in items if r.get('cycle_min') is not None]
@@ -77,7 +76,7 @@ def summarise(rows: Sequence[dict[str, Any]],
             'family': family, 'formulation': formulation, 'policy': policy, 'mode': mode,
             'terrains': len(items), 'goals': sum(r['goal'] for r in items),
             'steps_mean': statistics.mean(steps), 'heuristic_steps_mean': statistics.mean(base),
-            'oracle_steps_mean': statistics.mean(rh),
+            'oracle_steps_mean': statistics.mean(rh) if rh else None,
             'best_known_steps_mean': statistics.mean(best),
             'gap_closed': gained / gap if gap > 1e-9 else None,
             'rh_gap_closed': gained / rh_gap if rh_gap > 1e-9 else None,
@@ -110,7 +109,7 @@ def markdown(lines: Sequence[dict[str, Any]], times: Sequence[dict[str, Any]]) -
         out.append(
             f'| {r["family"]} | {r["formulation"]} | {r["policy"]} | {r["mode"]} | '
             f'{r["steps_mean"]:.2f} | {r["heuristic_steps_mean"]:.2f} | '
-            f'{r["oracle_steps_mean"]:.2f} | {r["best_known_steps_mean"]:.2f} | '
+            f'{_number(r["oracle_steps_mean"], 2)} | {r["best_known_steps_mean"]:.2f} | '
             f'{_number(r.get("lower_bound_mean"), 2)} | {_number(r["gap_closed"], 2)} | '
             f'{r["beats"]:.2f} / {r["ties"]:.2f} / {r["loses"]:.2f} | '
             f'{r["worst_vs_heuristic"]:+d} | {_number(r["cycle_mean"])} / '
