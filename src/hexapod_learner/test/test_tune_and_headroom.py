@@ -65,3 +65,10 @@ def test_the_beam_search_walks_no_more_steps_than_the_heuristic_on_flat_ground()
                             record=False, check_footholds=False).summary.steps_to_goal
     steps = beam_walk(model, width=200, max_steps=100)
     assert lower_bound_steps(model) <= steps <= heuristic
+
+
+def test_the_figure_renderer_writes_seed_ranges_compactly():
+    from hexapod_learner.tools.suite_report import seed_ranges
+
+    assert seed_ranges([7, 1, 2, 3]) == '1-3, 7'
+    assert seed_ranges(range(5200, 5220)) == '5200-5219'

@@ -184,10 +184,24 @@ def write_outputs(out: Path, rows: list[dict[str, Any]], times: list[dict[str, A
     print(f'wrote {out / "suite.json"}, {out / "suite.md"}, {out / "suite.png"}')
 
 
+def seed_ranges(seeds: Sequence[int]) -> str:
+    """Write seeds compactly: ``[1, 2, 3, 7]`` as ``'1-3, 7'``."""
+    parts: list[str] = []
+    for seed in sorted(seeds):
+        if parts and '-' in parts[-1] and int(parts[-1].split('-')[1]) == seed - 1:
+            parts[-1] = f'{parts[-1].split("-")[0]}-{seed}'
+        elif parts and '-' not in parts[-1] and int(parts[-1]) == seed - 1:
+            parts[-1] = f'{parts[-1]}-{seed}'
+        else:
+            parts.append(str(seed))
+    return ', '.join(parts)
+
+
 def render(data: dict[str, Any]) -> str:
     """Return a suite figure file's summary as Markdown (the docs' generated block)."""
-    head = (f'Held-out seeds {data["test_seeds"]} (basic {data["basic_test_seeds"]}), '
-            f'families {", ".join(data["families"])}, formulations '
+    head = (f'Held-out seeds {seed_ranges(data["test_seeds"])} of the complex families, '
+            f'{seed_ranges(data["basic_test_seeds"])} of the basic ones; families '
+            f'{", ".join(data["families"])}, formulations '
             f'{", ".join(data["formulations"])}, settings {data["config"] or "of the suite"}; '
             f'{data["measured"]["machine"]}.')
     return head + '\n\n' + markdown(data['summary'], data['timing'])
