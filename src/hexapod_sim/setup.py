@@ -35,6 +35,7 @@ setup(
             'hexapod_turn_bench = hexapod_sim.benchmarks.turn_bench:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',
             'hexapod_bag_render = hexapod_sim.recording.render:main',
+            'hexapod_docs = hexapod_sim.docs.tool:main',
         ],
     },
 )

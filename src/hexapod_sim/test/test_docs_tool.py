@@ -1,0 +1,163 @@
+"""The docs tool: blocks rewritten from their figure files, and the check that catches drift."""
+
+import json
+
+import pytest
+
+from hexapod_sim.docs import blocks, figures, render, renderers, tool
+from hexapod_sim.docs.measure import count_tests
+
+STAMP = {'date': '2026-12-19T20:00:00+00:00', 'machine': 'Linux x86_64, 2 cores, 23 GB',
+         'command': 'demo_tool --out docs/figures/demo.json'}
+
+
+def _repo(tmp_path, page_text, data=None, name='demo'):
+    """Make a minimal repository: README.md, src/, a page under docs/ and one figure file."""
+    (tmp_path / 'src').mkdir()
+    (tmp_path / 'docs' / 'figures').mkdir(parents=True)
+    (tmp_path / 'README.md').write_text('# demo\n')
+    page = tmp_path / 'docs' / 'page.md'
+    page.write_text(page_text)
+    if data is not None:
+        (tmp_path / 'docs' / 'figures' / f'{name}.json').write_text(json.dumps(data))
+    return page
+
+
+PAGE = ('# Page\n\nBefore.\n\n<!-- generated: docs/figures/demo.json -->\nstale 41 steps\n'
+        '<!-- end -->\n\nAfter.\n')
+
+
+def test_rewrite_then_check_passes_and_keeps_the_prose(tmp_path):
+    page = _repo(tmp_path, PAGE, {'measured': STAMP, 'steps': 38, 'margin': 0.034})
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 1
+    assert tool.main(['--root', str(tmp_path)]) == 0
+    text = page.read_text()
+    assert 'stale' not in text and '| steps | 38 |' in text
+    assert text.startswith('# Page\n\nBefore.\n\n') and text.endswith('<!-- end -->\n\nAfter.\n')
+    assert 'Measured 2026-12-19T20:00:00+00:00 on Linux x86_64, 2 cores' in text
+    assert '`demo_tool --out docs/figures/demo.json`' in text
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 0
+    assert tool.main(['--root', str(tmp_path)]) == 0 and page.read_text() == text
+
+
+def test_a_hand_edited_block_fails_the_check(tmp_path, capsys):
+    page = _repo(tmp_path, PAGE, {'measured': STAMP, 'steps': 38})
+    tool.main(['--root', str(tmp_path)])
+    page.write_text(page.read_text().replace('| steps | 38 |', '| steps | 37 |'))
+    capsys.readouterr()
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert 'docs/page.md:5: block differs from docs/figures/demo.json' in err
+
+
+def test_the_named_renderer_is_used(tmp_path):
+    data = {'measured': STAMP, 'renderer': 'hexapod_sim.docs.renderers:test_count',
+            'tests': 12, 'by_folder': {'hexapod_sim': 10, 'test/': 2}}
+    page = _repo(tmp_path, PAGE, data)
+    assert tool.main(['--root', str(tmp_path)]) == 0
+    assert 'The suite holds **12 tests** (`hexapod_sim` 10, `test/` 2).' in page.read_text()
+
+
+@pytest.mark.parametrize('data, message', [
+    (None, 'figure file missing'),
+    ({'steps': 3}, '"measured" must be an object'),
+    ({'measured': {**STAMP, 'machine': ''}}, '"measured" must be an object'),
+    ({'measured': STAMP, 'renderer': 'no_such_module:render'}, 'cannot import no_such_module'),
+    ({'measured': STAMP, 'renderer': 'hexapod_sim.docs.renderers:nothing'}, 'has no function'),
+    ({'measured': STAMP, 'renderer': 'hexapod_sim.docs.renderers:main_job'}, 'failed: KeyError'),
+])
+def test_a_bad_figure_file_is_one_line_and_the_block_is_kept(tmp_path, capsys, data, message):
+    page = _repo(tmp_path, PAGE, data)
+    capsys.readouterr()
+    assert tool.main(['--root', str(tmp_path)]) == 1
+    err = [line for line in capsys.readouterr().err.splitlines() if message in line]
+    assert len(err) == 1 and err[0].startswith('hexapod_docs: docs/page.md:5:')
+    assert page.read_text() == PAGE
+
+
+def test_broken_json_is_named(tmp_path, capsys):
+    _repo(tmp_path, PAGE)
+    (tmp_path / 'docs' / 'figures' / 'demo.json').write_text('{"measured": ')
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 1
+    assert 'not JSON' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('text, message', [
+    ('<!-- generated: docs/figures/a.json -->\nbody\n', 'has no <!-- end -->'),
+    ('body\n<!-- end -->\n', 'without a generated block'),
+    ('<!-- generated: docs/figures/a.json -->\n<!-- generated: docs/figures/b.json -->\n'
+     '<!-- end -->\n', 'before the next block'),
+])
+def test_markers_that_do_not_pair_up(text, message):
+    with pytest.raises(blocks.BlockError, match=message):
+        blocks.find_blocks(text, 'page.md')
+
+
+def test_markers_in_code_are_examples_not_blocks():
+    text = ('```markdown\n<!-- generated: docs/figures/a.json -->\n<!-- end -->\n```\n'
+            'Write `<!-- generated: docs/figures/a.json -->` on a line of its own.\n')
+    assert blocks.find_blocks(text, 'page.md') == []
+
+
+def test_missing_pictures_and_docs_pages_are_reported(tmp_path, capsys):
+    page = _repo(tmp_path, '![walk](figures/walk.png) see [model](model.md) and '
+                           '[x](https://example.org/a.png), `![code](nowhere.png)`\n')
+    (tmp_path / 'README.md').write_text('[the model](docs/model.md) [page](docs/page.md)\n')
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert 'docs/page.md: references figures/walk.png, which is missing' in err
+    assert 'README.md: references docs/model.md, which is missing' in err
+    assert 'page.md' not in err.replace('docs/page.md: references', '')
+    assert 'example.org' not in err and 'nowhere' not in err
+    (tmp_path / 'docs' / 'figures' / 'walk.png').write_bytes(b'png')
+    (tmp_path / 'docs' / 'model.md').write_text('# model\n')
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 0
+    assert page.exists()
+
+
+def test_write_figures_adds_the_contract_and_round_trips(tmp_path):
+    path = figures.write_figures(tmp_path / 'x.json', {'value': 1.5}, command=['tool', '--a b'],
+                                 renderer='pkg.mod:fn')
+    data = figures.load_figures(path)
+    assert data['value'] == 1.5 and data['renderer'] == 'pkg.mod:fn'
+    assert data['measured']['command'] == "tool '--a b'"
+    assert set(data['measured']) == {'date', 'machine', 'command'}
+
+
+def test_generic_renderer_tables_lists_of_objects():
+    text = render.generic({'measured': STAMP, 'total': 1064907, 'gap': 0.02,
+                           'rows': [{'policy': 'heuristic', 'steps': 118323},
+                                    {'policy': 'random', 'steps': 344385, 'note': True}]})
+    assert '| total | 1,064,907 |' in text and '| gap | 0.02 |' in text
+    assert '| policy | steps | note |' in text and '| random | 344,385 | yes |' in text
+    assert 'measured' not in text
+
+
+def test_main_job_renderer_says_steps_and_turns():
+    summary = {'steps': 44, 'turns': 2, 'turn_steps': 6, 'reached_goal': True, 'deadlock': False,
+               'goal_x': 7.0, 'distance': 6.34, 'route': [[0, 0, 0, 1]] * 3, 'route_length': 6.34,
+               'forbidden_footholds': 0, 'refused': 0, 'min_margin': 0.034,
+               'turn_min_margin': 0.0437, 'methods': {'heuristic': 4, 'q': 27},
+               'heuristic_only_steps': 37, 'wall_time_s': 36.2, 'backend': 'pybullet',
+               'method': 'composed', 'terrain': 'mixed'}
+    text = renderers.main_job({'measured': STAMP, 'summary': summary})
+    assert 'reached the goal (x = 7.00 m) in **44 steps**' in text
+    assert '2 turns of 6 steps in all' in text and '3 segments, 6.34 m' in text
+    assert '34.0 mm (minimum 30 mm); turn steps 43.7 mm' in text and 'heuristic 4, q 27' in text
+
+
+def test_count_tests_by_folder():
+    out = ('src/hexapod_sim/test/test_a.py::test_x\nsrc/hexapod_sim/test/test_a.py::test_y[1]\n'
+           'test/test_graph.py::test_z\n\n3 tests collected in 1.0s\n')
+    assert count_tests(out) == {'hexapod_sim': 2, 'test/': 1}
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['--measure', 'everything'], "unknown measurement 'everything'"),
+    (['--check', '--measure', 'tests'], '--check measures nothing'),
+    (['--root', '/'], 'is not the repository'),
+])
+def test_bad_arguments_are_one_line(argv, message, capsys):
+    with pytest.raises(SystemExit) as stop:
+        tool.main(argv)
+    assert stop.value.code == 2 and message in capsys.readouterr().err
