@@ -10,12 +10,12 @@ import pytest
 from hexapod_terrain.files import default_terrain_path, load_terrain, save_terrain
 from hexapod_terrain.footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from hexapod_terrain.footholds import track_reports
-from hexapod_terrain.generators import add_terrain_arguments, generate, GENERATORS
+from hexapod_terrain.generators import generate, GENERATORS
 from hexapod_terrain.generators import GOAL_BAND, load_terrain_arg, mixed_course
 from hexapod_terrain.generators import parse_spec, ROUTE_FAMILIES, START_CLEARANCE
 from hexapod_terrain.generators import stepping_stones
-from hexapod_terrain.generators import terrain_from_args
 from hexapod_terrain.grid import CellClass, disc_mask, Pose2D, Terrain
+from hexapod_terrain.tools.terrain_args import add_terrain_arguments, terrain_from_args
 
 NAMES = [name for name in GENERATORS if name not in ROUTE_FAMILIES]
 RANDOM_NAMES = [name for name in NAMES if name != 'flat']
@@ -327,3 +327,18 @@ def test_bad_terrain_arguments_exit_with_status_2(capsys):
     assert '--start' in capsys.readouterr().err
     with pytest.raises(ValueError):
         terrain_from_args(parser.parse_args(['--terrain', 'lava']))
+
+
+def test_the_old_import_paths_still_work():
+    from hexapod_terrain import generators
+    from hexapod_terrain.tools import terrain_args
+    assert generators.terrain_from_args is terrain_args.terrain_from_args
+    assert generators.add_terrain_arguments is terrain_args.add_terrain_arguments
+    assert generators.pose_argument is terrain_args.pose_argument
+    with pytest.raises(AttributeError, match='no attribute'):
+        generators.no_such_name  # noqa: B018 (the lookup itself is the test)
+
+
+def test_the_registry_keeps_the_families_in_their_order():
+    assert list(GENERATORS) == ['flat', 'rough', 'minefield', 'holes', 'stones', 'mixed',
+                                'dense_minefield', 'mine_band', 'ditches', 'clusters']

@@ -13,6 +13,8 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 
 from hexapod_terrain import generators, grid
+from hexapod_terrain.generators.canvas import _canvas
+from hexapod_terrain.generators.features import _rectangle_touches
 from hexapod_terrain.grid import CellClass, Pose2D, Terrain
 
 
@@ -99,10 +101,10 @@ def test_generated_mines_are_marked_conservatively():
        resolution=st.sampled_from([0.01, 0.02, 0.05]))
 def test_a_rubble_block_never_overhangs_a_cell_outside_its_mask(
         angle, aspect, size, offset, resolution):
-    canvas = generators._canvas(length=3.0, width=1.2, resolution=resolution, seed=1)
+    canvas = _canvas(length=3.0, width=1.2, resolution=resolution, seed=1)
     x, y = 1.5 + offset[0], 0.6 + offset[1]
     half_x, half_y = size / math.hypot(1, aspect), size * aspect / math.hypot(1, aspect)
-    mask = generators._rectangle_touches(canvas, x, y, angle, half_x, half_y)
+    mask = _rectangle_touches(canvas, x, y, angle, half_x, half_y)
     # Points of the rectangle, its corners and edges included, must all fall in marked cells.
     a, b = np.meshgrid(np.linspace(-1, 1, 41), np.linspace(-1, 1, 41))
     px = x + math.cos(angle) * a * half_x - math.sin(angle) * b * half_y

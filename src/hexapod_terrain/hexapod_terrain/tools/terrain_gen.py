@@ -15,8 +15,9 @@ import sys
 from typing import Sequence
 
 from hexapod_msgs_py.arguments import finite_float
+from .terrain_args import pose_argument
 from ..files import save_terrain, terrain_files
-from ..generators import describe_generators, load_terrain_arg, pose_argument
+from ..generators import describe_generators, load_terrain_arg
 from ..grid import Terrain
 from ..walk_bounds import check_walk
 
