@@ -236,7 +236,8 @@ def test_a_seeded_bug_fails_the_property(monkeypatch, name):
                 break
     else:
         if name == 'margin':
-            monkeypatch.setattr(turning, 'turn_margin', lambda *args: math.inf)
+            # Where the search looks it up: turning.search holds the planner.
+            monkeypatch.setattr(turning.search, 'turn_margin', lambda *args: math.inf)
         else:
             monkeypatch.setattr(FootholdMap, 'points_ok',
                                 lambda self, x, y: np.ones(np.shape(x), dtype=bool))

@@ -1,0 +1,281 @@
+"""The corridor search: a lattice of body positions and headings, searched with Dijkstra."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from hexapod_msgs_py.legs import NUM_LEGS
+from hexapod_terrain.grid import Pose2D, Terrain
+from .segment import _wrap
+from ..footholds import FootholdMap
+from ..geometry import Geometry
+
+
+@dataclass(frozen=True)
+class RouteConfig:
+    """How the planner searches; lengths in metres, angles in radians."""
+
+    #: Spacing of the body-position lattice.
+    lattice_spacing: float = 0.10
+    #: Headings as lattice vectors (forward, left) relative to the start heading.
+    directions: tuple[tuple[int, int], ...] = ((1, 0), (3, 1), (2, 1), (1, 1), (1, 2), (0, 1),
+                                               (3, -1), (2, -1), (1, -1), (1, -2), (0, -1))
+    #: Longest distance between two footholds along a foot track that a step may bridge.
+    max_gap: float = 0.30
+    #: Cost of one turn, in metres of walking.
+    turn_cost: float = 0.4
+    #: Cost of each radian turned, in metres of walking.
+    turn_angle_cost: float = 0.3
+    #: Extra cost per metre for a track window without any foothold (scaled by the share
+    #: of samples that are not footholds): prefers open ground.
+    clutter_cost: float = 1.0
+    #: How many candidate routes the walking-model check may reject before giving up.
+    max_candidates: int = 60
+    #: Wall-clock budget of the whole planning, seconds.
+    time_limit: float = 5.0
+    #: Most greedy steps per metre of segment (a guard; a step advances a few centimetres).
+    steps_per_metre: int = 200
+    #: Search budget handed to the turn planner (``budget`` of ``plan_turn``): a turn the
+    #: planner does not find within it counts as impossible here, which keeps a hopeless
+    #: turn from eating the planning time (the walk itself plans turns with the default).
+    turn_budget: int = 300
+
+    def __post_init__(self) -> None:
+        """Reject values that cannot plan anything."""
+        for name in ('lattice_spacing', 'max_gap', 'time_limit'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f'route.{name}: expected a number > 0, got {value!r}')
+        for name in ('turn_cost', 'turn_angle_cost', 'clutter_cost'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f'route.{name}: expected a number >= 0, got {value!r}')
+        if not self.directions or any(len(d) != 2 or d == (0, 0) or d[0] < 0
+                                      for d in self.directions):
+            raise ValueError('route.directions: expected non-zero (forward >= 0, left) pairs, '
+                             f'got {self.directions!r}')
+        if (1, 0) not in self.directions:
+            raise ValueError('route.directions: must contain (1, 0), the start heading')
+        if int(self.max_candidates) != self.max_candidates or self.max_candidates < 1:
+            raise ValueError(f'route.max_candidates: expected an integer >= 1, '
+                             f'got {self.max_candidates!r}')
+
+
+class _Lattice:
+    """Body-position lattice, per-heading track windows and the search graph."""
+
+    def __init__(self, terrain: Terrain, geometry: Geometry, start: Pose2D, goal_x: float,
+                 footholds: FootholdMap, config: RouteConfig) -> None:
+        self.terrain, self.geometry, self.start = terrain, geometry, start
+        self.goal_x, self.config = goal_x, config
+        d = config.lattice_spacing
+        res = terrain.resolution
+        self.headings = [start.yaw + math.atan2(b, a) for a, b in config.directions]
+        self.step_lengths = [math.hypot(a, b) * d for a, b in config.directions]
+        c0, s0 = math.cos(start.yaw), math.sin(start.yaw)
+        # Lattice extent: the grid's corners in the lattice frame.
+        corners = []
+        width, height = terrain.size_m
+        co, so = math.cos(terrain.origin.yaw), math.sin(terrain.origin.yaw)
+        for gx, gy in ((0, 0), (width, 0), (0, height), (width, height)):
+            x = terrain.origin.x + co * gx - so * gy - start.x
+            y = terrain.origin.y + so * gx + co * gy - start.y
+            corners.append((c0 * x + s0 * y, -s0 * x + c0 * y))
+        along = [p[0] for p in corners]
+        across = [p[1] for p in corners]
+        self.i_range = (math.floor(min(along) / d), math.ceil(max(along) / d))
+        self.j_range = (math.floor(min(across) / d), math.ceil(max(across) / d))
+        ni = self.i_range[1] - self.i_range[0] + 1
+        nj = self.j_range[1] - self.j_range[0] + 1
+        self.shape = (len(self.headings), ni, nj)
+        i, j = np.meshgrid(np.arange(self.i_range[0], self.i_range[1] + 1),
+                           np.arange(self.j_range[0], self.j_range[1] + 1), indexing='ij')
+        self.i, self.j = i, j
+        self.x = start.x + (c0 * i - s0 * j) * d
+        self.y = start.y + (s0 * i + c0 * j) * d
+        # How far the feet reach ahead of and behind the body along the track.
+        reach = max(max(abs(b), abs(f)) for b, f in
+                    (geometry.workspace(leg) for leg in range(NUM_LEGS)))
+        self.reach_cells = int(math.ceil(reach / res))
+        self.max_run = max(0, int(math.floor(config.max_gap / res + 1e-9)) - 1)
+        self.lateral_cells = int(math.floor(geometry.lateral_reach / res + 1e-9))
+        # Each leg's workspace along the track in samples, right legs then left legs.
+        sides: dict[bool, list[tuple[int, int]]] = {False: [], True: []}
+        for leg in range(NUM_LEGS):
+            back, front = geometry.workspace(leg)
+            sides[geometry.side(leg) > 0].append((int(math.ceil(back / res - 1e-9)),
+                                                  int(math.floor(front / res + 1e-9))))
+        self.workspace_cells = sides
+        self.track_cells = geometry.foot_y / res
+        self.footholds = footholds
+        self.removed_steps: set[tuple[int, int, int]] = set()
+        self.removed_turns: set[tuple[int, int, int, int]] = set()
+        self._windows = [self._heading_windows(h) for h in range(len(self.headings))]
+
+    def _heading_windows(self, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return (step_ok, stance_ok, clutter) over the lattice for heading ``h``."""
+        res = self.terrain.resolution
+        yaw = self.headings[h]
+        e = np.array([math.cos(yaw), math.sin(yaw)])
+        n = np.array([-e[1], e[0]])
+        rel_x, rel_y = self.x - self.start.x, self.y - self.start.y
+        s_node = (rel_x * e[0] + rel_y * e[1]) / res
+        u_node = (rel_x * n[0] + rel_y * n[1]) / res
+        step_cells = self.step_lengths[h] / res
+        pad = self.reach_cells + int(math.ceil(step_cells)) + 2
+        s_lo = int(math.floor(s_node.min())) - pad
+        s_hi = int(math.ceil(s_node.max())) + pad
+        u_pad = int(math.ceil(self.track_cells)) + self.lateral_cells + 2
+        u_lo = int(math.floor(u_node.min())) - u_pad
+        u_hi = int(math.ceil(u_node.max())) + u_pad
+        s = np.arange(s_lo, s_hi + 1) * res
+        u = np.arange(u_lo, u_hi + 1) * res
+        px = self.start.x + e[0] * s[None, :] + n[0] * u[:, None]
+        py = self.start.y + e[1] * s[None, :] + n[1] * u[:, None]
+        valid = self._cell_ok(px, py)
+        if self.lateral_cells:
+            # A foot may land up to lateral_reach beside its nominal line.
+            valid = ndimage.maximum_filter1d(valid.astype(np.uint8), 2 * self.lateral_cells + 1,
+                                             axis=0).astype(bool)
+        columns = np.arange(valid.shape[1])
+        last_valid = np.maximum.accumulate(np.where(valid, columns[None, :], -10 ** 6), axis=1)
+        run = columns[None, :] - last_valid  # non-footholds ending at each sample
+        window = 2 * self.reach_cells + int(math.ceil(step_cells)) + 1
+        offsets = np.arange(window)
+        s0 = np.rint(s_node).astype(int) - self.reach_cells - s_lo
+        cols = s0[..., None] + offsets  # (ni, nj, window)
+        worst = np.zeros(s_node.shape, dtype=int)
+        stance = np.ones(s_node.shape, dtype=bool)
+        empty = np.zeros(s_node.shape)
+        centre = np.rint(s_node).astype(int) - s_lo
+        for side in (-1.0, 1.0):
+            rows = np.rint(u_node + side * self.track_cells).astype(int) - u_lo
+            runs = run[rows[..., None], cols]
+            # A run that began before the window counts only from the window's start.
+            runs = np.minimum(runs, offsets + 1)
+            worst = np.maximum(worst, runs.max(axis=-1))
+            empty += (runs > 0).mean(axis=-1) / 2
+            # A stance here: every leg of this side has a foothold in its workspace (the
+            # interval [back, front] is not one run of non-footholds).
+            for back, front in self.workspace_cells[side > 0]:
+                stance &= run[rows, centre + front] < front - back + 1
+        return worst <= self.max_run, stance, empty
+
+    def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return the foothold test of the cell under each point (centre-of-cell answer).
+
+        The corridor is a pre-filter; the walking-model check that follows uses the exact
+        test at each foot, so the cheaper per-cell answer (computed once per map) does here.
+        """
+        terrain = self.terrain
+        gc, gr = terrain.world_to_grid(x, y)
+        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
+        inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
+        result = np.zeros(np.shape(x), dtype=bool)
+        result[inside] = self.footholds.ok[row[inside], col[inside]]
+        return result
+
+    # -- the graph ------------------------------------------------------------------------
+    def node(self, h: int, i: int, j: int) -> int:
+        """Return the graph index of the lattice position (i, j) at heading h."""
+        _, ni, nj = self.shape
+        return (h * ni + (i - self.i_range[0])) * nj + (j - self.j_range[0])
+
+    def unpack(self, index: int) -> tuple[int, int, int]:
+        """Return (h, i, j) of a graph index."""
+        _, ni, nj = self.shape
+        h, rest = divmod(int(index), ni * nj)
+        a, b = divmod(rest, nj)
+        return h, a + self.i_range[0], b + self.j_range[0]
+
+    def search(self) -> tuple[list[tuple[int, int, int]] | None, float]:
+        """Return the cheapest (h, i, j) path from the start to the goal line, and its cost."""
+        config = self.config
+        hs, ni, nj = self.shape
+        count = hs * ni * nj
+        sources, targets, costs = [], [], []
+        flat_index = np.arange(ni * nj).reshape(ni, nj)
+        for h, (a, b) in enumerate(config.directions):
+            step_ok, _, clutter = self._windows[h]
+            ok = step_ok.copy()
+            # The step must land on the lattice.
+            ok[max(0, ni - a):, :] = False
+            if b > 0:
+                ok[:, nj - b:] = False
+            elif b < 0:
+                ok[:, :-b] = False
+            for (rh, ri, rj) in self.removed_steps:
+                if rh == h:
+                    ok[ri - self.i_range[0], rj - self.j_range[0]] = False
+            src = flat_index[ok]
+            ia, ja = np.nonzero(ok)
+            dst = (ia + a) * nj + (ja + b)
+            sources.append(h * ni * nj + src)
+            targets.append(h * ni * nj + dst)
+            costs.append(self.step_lengths[h] * (1.0 + config.clutter_cost * clutter[ok]))
+        for h in range(hs):
+            for g in range(hs):
+                if g == h:
+                    continue
+                # The feet stand on footholds at every heading the body sweeps through: the
+                # straight-walk stance of each lattice heading between the two must exist.
+                both = self._windows[h][1] & self._windows[g][1]
+                for k in self._between(h, g):
+                    both = both & self._windows[k][1]
+                for (rh, rg, ri, rj) in self.removed_turns:
+                    if (rh, rg) == (h, g):
+                        both[ri - self.i_range[0], rj - self.j_range[0]] = False
+                angle = abs(_wrap(self.headings[g] - self.headings[h]))
+                src = flat_index[both]
+                sources.append(h * ni * nj + src)
+                targets.append(g * ni * nj + src)
+                costs.append(np.full(src.shape, config.turn_cost
+                                     + config.turn_angle_cost * angle))
+        # The goal: one sink reached from every node on or past the goal line.
+        sink = count
+        at_goal = flat_index[self.x >= self.goal_x - 1e-9]
+        for h in range(hs):
+            if math.cos(self.headings[h]) > 1e-9:
+                sources.append(h * ni * nj + at_goal)
+                targets.append(np.full(at_goal.shape, sink))
+                costs.append(np.full(at_goal.shape, 1e-9))
+        src = np.concatenate(sources)
+        dst = np.concatenate(targets)
+        weight = np.concatenate(costs)
+        graph = coo_matrix((weight, (src, dst)), shape=(count + 1, count + 1)).tocsr()
+        start = self.node(0, 0, 0)
+        dist, pred = dijkstra(graph, directed=True, indices=start, return_predecessors=True)
+        self.reached = np.isfinite(dist[:count]).reshape(hs, ni, nj).any(axis=0)
+        if not np.isfinite(dist[sink]):
+            return None, math.inf
+        path = []
+        k = pred[sink]
+        while k >= 0:
+            path.append(self.unpack(k))
+            k = pred[k]
+        return path[::-1], float(dist[sink])
+
+    def _between(self, h: int, g: int) -> list[int]:
+        """Return the lattice headings strictly between h and g, the short way round."""
+        turn = _wrap(self.headings[g] - self.headings[h])
+        inside = []
+        for k, heading in enumerate(self.headings):
+            part = _wrap(heading - self.headings[h])
+            if k not in (h, g) and (0 < part < turn or turn < part < 0):
+                inside.append(k)
+        return inside
+
+    def farthest_reached(self) -> float:
+        """Return the largest body x the last search reached."""
+        return float(self.x[self.reached].max()) if self.reached.any() else self.start.x
+
+    def pose(self, h: int, i: int, j: int) -> Pose2D:
+        """Return the body pose of a lattice state."""
+        a, b = i - self.i_range[0], j - self.j_range[0]
+        return Pose2D(float(self.x[a, b]), float(self.y[a, b]), self.headings[h])
