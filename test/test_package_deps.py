@@ -1,4 +1,8 @@
-"""Every third-party import of a package is declared in its package.xml (as rosdep sees it).
+"""Every package imports only the floors below it, and declares every third-party import.
+
+The five packages stand on five floors (:data:`FLOORS`): a package's modules and tests may
+import its own package and the ones below, never one above (docs/architecture.md).  Every
+third-party import of a package is declared in its package.xml (as rosdep sees it).
 
 The imports of each package's modules and tests are read with ``ast`` (function-local ones
 too); the standard library, the workspace's own packages and test helpers are left out, and
@@ -17,6 +21,9 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 PACKAGES = sorted(p.parent for p in (REPO / 'src').glob('*/package.xml'))
 
+#: The floors, lowest first: each package may import only itself and the ones before it.
+FLOORS = ('hexapod_msgs_py', 'hexapod_terrain', 'hexapod_planner', 'hexapod_learner',
+          'hexapod_sim')
 #: Import name -> rosdep key, for everything that is not a ROS package of the same name.
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy',
@@ -38,9 +45,8 @@ ROSDEP_KEYS = {
 WORKSPACE_TEST_HELPERS = {p.stem for p in (REPO / 'test').glob('*.py')}
 
 
-def third_party_imports(package: Path) -> dict[str, set[str]]:
-    """Return ``{module: files}`` of the top-level modules a package's code and tests import."""
-    local = {p.stem for p in package.rglob('*.py')} | WORKSPACE_TEST_HELPERS
+def imported_modules(package: Path) -> dict[str, set[str]]:
+    """Return ``{top-level module: files}`` of every absolute import of a package's files."""
     found: dict[str, set[str]] = {}
     for folder in (package / package.name, package / 'test', package / 'launch'):
         for path in folder.rglob('*.py'):
@@ -52,12 +58,24 @@ def third_party_imports(package: Path) -> dict[str, set[str]]:
                 else:
                     continue
                 for module in modules:
-                    top = module.split('.')[0]
-                    if top in sys.stdlib_module_names or top.startswith('hexapod_') \
-                            or top in local:
-                        continue
-                    found.setdefault(top, set()).add(str(path.relative_to(package.parent)))
+                    found.setdefault(module.split('.')[0], set()).add(
+                        str(path.relative_to(package.parent)))
     return found
+
+
+def third_party_imports(package: Path) -> dict[str, set[str]]:
+    """Return ``{module: files}`` of the top-level modules a package's code and tests import."""
+    local = {p.stem for p in package.rglob('*.py')} | WORKSPACE_TEST_HELPERS
+    return {top: files for top, files in imported_modules(package).items()
+            if top not in sys.stdlib_module_names and not top.startswith('hexapod_')
+            and top not in local}
+
+
+def imports_above(package: Path) -> dict[str, set[str]]:
+    """Return ``{package: files}`` of the workspace packages imported from a floor above."""
+    allowed = set(FLOORS[:FLOORS.index(package.name) + 1])
+    return {top: files for top, files in imported_modules(package).items()
+            if top.startswith('hexapod_') and top not in allowed}
 
 
 def declared_keys(package: Path) -> set[str]:
@@ -65,6 +83,16 @@ def declared_keys(package: Path) -> set[str]:
     root = ElementTree.parse(package / 'package.xml').getroot()
     return {element.text.strip() for element in root
             if element.tag.endswith('depend') and element.text}
+
+
+def test_the_floors_are_the_workspace_packages():
+    assert sorted(FLOORS) == [p.name for p in PACKAGES]
+
+
+@pytest.mark.parametrize('package', PACKAGES, ids=[p.name for p in PACKAGES])
+def test_no_import_runs_up_a_floor(package):
+    above = {f'{top} (in {sorted(files)[0]})' for top, files in imports_above(package).items()}
+    assert not above, f'{package.name} imports from a floor above it: {sorted(above)}'
 
 
 @pytest.mark.parametrize('package', PACKAGES, ids=[p.name for p in PACKAGES])
@@ -83,3 +111,15 @@ def test_the_scan_sees_imports_inside_functions(tmp_path):
         'import os\nfrom . import sibling\n\ndef f():\n    import yaml.constructor\n'
         '    from tf2_msgs.msg import TFMessage\n')
     assert set(third_party_imports(package)) == {'yaml', 'tf2_msgs'}
+
+
+def test_the_floor_scan_sees_an_import_running_up(tmp_path):
+    package = tmp_path / 'hexapod_terrain'
+    (package / 'hexapod_terrain').mkdir(parents=True)
+    (package / 'hexapod_terrain' / 'mod.py').write_text(
+        'from hexapod_msgs_py import names\n\ndef f():\n    import hexapod_learner.policy\n')
+    (package / 'test').mkdir()
+    (package / 'test' / 'test_mod.py').write_text('from hexapod_sim.docs import tool\n')
+    assert imports_above(package) == {
+        'hexapod_learner': {'hexapod_terrain/hexapod_terrain/mod.py'},
+        'hexapod_sim': {'hexapod_terrain/test/test_mod.py'}}
