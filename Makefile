@@ -1,4 +1,5 @@
-# The two commands of the README: `make run` (the main job) and `make test` (the whole suite).
+# The two commands of the README: `make run` (the main job) and `make test` (the whole suite);
+# `make docs` reruns the docs' cheap measurements and rewrites their generated blocks.
 # Both create or reuse .venv, install the pinned requirements and the five packages into it,
 # and reinstall nothing when the requirement files and package manifests have not changed.
 
@@ -13,12 +14,13 @@ PACKAGES := hexapod_msgs_py hexapod_terrain hexapod_planner hexapod_learner hexa
 # Keep every run on this machine unless the user has chosen otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: run test venv clean help
+.PHONY: run test docs venv clean help
 .DEFAULT_GOAL := help
 
 help:
 	@echo "make run   - set up .venv and run the main job (the walk over the default terrain)"
 	@echo "make test  - set up .venv and run the whole test suite (colcon build included)"
+	@echo "make docs  - rerun the cheap measurements (main job, test count), rewrite the docs' figures"
 
 venv: $(STAMP)
 
@@ -38,6 +40,9 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(VPY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
+
+docs: $(STAMP)
+	$(VENV)/bin/hexapod_docs --measure all
 
 clean:
 	rm -rf build install log .pytest_cache

@@ -1,4 +1,4 @@
-"""The ``ros2 topic pub`` lines of the README and docs/wire.md: right QoS, type and content.
+"""The ``ros2 topic pub`` lines of docs/graph.md and docs/wire.md: right QoS, type and content.
 
 Each documented line is taken apart as ``ros2 topic pub`` would: its QoS flags must match
 the subscriptions' profile (``qos_for_topic``), its type the wire table, and its YAML must
@@ -79,7 +79,7 @@ def message_of(words):
 
 
 @pytest.mark.parametrize('document,topics', [('docs/wire.md', INPUT_TOPICS),
-                                             ('README.md', STEP_LOOP_INPUTS)])
+                                             ('docs/graph.md', STEP_LOOP_INPUTS)])
 def test_every_input_topic_has_a_pub_line_the_nodes_accept(document, topics):
     lines = pub_lines(REPO / document)
     assert set(topics) <= set(lines), sorted(set(topics) - set(lines))

@@ -141,9 +141,9 @@ def test_main_job_renderer_says_steps_and_turns():
                'heuristic_only_steps': 37, 'wall_time_s': 36.2, 'backend': 'pybullet',
                'method': 'composed', 'terrain': 'mixed'}
     text = renderers.main_job({'measured': STAMP, 'summary': summary})
-    assert 'reached the goal (x = 7.00 m) in **44 steps**' in text
-    assert '2 turns of 6 steps in all' in text and '3 segments, 6.34 m' in text
-    assert '34.0 mm (minimum 30 mm); turn steps 43.7 mm' in text and 'heuristic 4, q 27' in text
+    assert 'reached the goal (x = 7.00 m) in **44 straight steps**' in text
+    assert '| turns in place | 2, of 6 steps in all |' in text and '3 segments, 6.34 m' in text
+    assert '34.0 mm; turn steps 43.7 mm' in text and 'heuristic 4, q 27' in text
 
 
 def test_count_tests_by_folder():

@@ -27,14 +27,19 @@ class FigureError(ValueError):
 
 
 def machine() -> str:
-    """Return a short description of this machine: platform, cores and memory."""
+    """Return a short description of this machine: platform, cores, memory and load."""
     memory = ''
     try:
         pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
         memory = f', {pages / 2 ** 30:.0f} GB'
     except (ValueError, OSError, AttributeError):
         pass
-    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}'
+    load = ''
+    try:
+        load = f', load {os.getloadavg()[0]:.1f}'  # a loaded machine slows every timing
+    except OSError:
+        pass
+    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}{load}'
 
 
 def measured(command: str | list[str] | None = None) -> dict[str, str]:

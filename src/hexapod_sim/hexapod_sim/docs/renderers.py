@@ -21,20 +21,21 @@ def main_job(data: dict[str, Any]) -> str:
     rows = [
         ('walk', f'{data.get("walk_command", "make run")}: {s["backend"]}, {s["method"]}, '
                  f'terrain `{s["terrain"]}`'),
-        ('outcome', f'{outcome} (x = {s["goal_x"]:.2f} m) in **{s["steps"]} steps**'),
-        ('turns', f'{s.get("turns") or 0} turns of {turn_steps} steps in all'
-                  if s.get('turns') else 'none'),
+        ('outcome', f'{outcome} (x = {s["goal_x"]:.2f} m) in **{s["steps"]} straight steps**'),
+        ('turns in place', f'{s["turns"]}, of {turn_steps} steps in all' if s.get('turns')
+         else 'none'),
         ('route', f'{len(route)} segments, {s["route_length"]:.2f} m'
                   if route else 'the straight line'),
         ('distance walked', f'{s["distance"]:.2f} m'),
         ('forbidden footholds', str(s['forbidden_footholds'])),
         ('refused decisions', str(s['refused'])),
-        ('smallest stability margin', f'{_margin_mm(s["min_margin"])} (minimum 30 mm); '
+        ('smallest stability margin', f'{_margin_mm(s["min_margin"])}; '
                                       f'turn steps {_margin_mm(s.get("turn_min_margin"))}'),
-        ('decided by', methods or '-'),
+        ('straight steps decided by', methods or '-'),
         ('heuristic-only walk of the same course', '-' if s.get('heuristic_only_steps') is None
-         else f'{s["heuristic_only_steps"]} steps (walking model)'),
-        ('wall time', f'{s["wall_time_s"]:.0f} s, pretraining included'),
+         else f'{s["heuristic_only_steps"]} straight steps (walking model)'),
+        ('wall time of the walk', f'{s["wall_time_s"]:.0f} s (graph start to goal, without the '
+                                  'pretraining)'),
     ]
     lines = ['| main job | measured |', '| --- | --- |']
     lines += [f'| {name} | {value} |' for name, value in rows]
