@@ -5,7 +5,7 @@ import json
 import pytest
 
 from hexapod_sim.docs import blocks, figures, render, renderers, tool
-from hexapod_sim.docs.measure import count_tests
+from hexapod_sim.docs.measure import count_tests, transcript
 
 STAMP = {'date': '2026-12-19T20:00:00+00:00', 'machine': 'Linux x86_64, 2 cores, 23 GB',
          'command': 'demo_tool --out docs/figures/demo.json'}
@@ -161,3 +161,16 @@ def test_bad_arguments_are_one_line(argv, message, capsys):
     with pytest.raises(SystemExit) as stop:
         tool.main(argv)
     assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_the_transcript_keeps_the_launchers_lines_and_the_first_steps():
+    printed = ['hexapod_launch: route of 3 segment(s)', '[sim] [INFO] ready',
+               'step    0  x  0.45 m', 'step    1  x  0.55 m', 'step    2  x  0.75 m',
+               'step    3  x  0.95 m', 'summary: reached the goal in 38 steps',
+               'steps: this walk 38']
+    assert transcript(printed) == ['hexapod_launch: route of 3 segment(s)', 'step    0  x  0.45 m',
+                                   'step    1  x  0.55 m', '...',
+                                   'summary: reached the goal in 38 steps', 'steps: this walk 38']
+    text = renderers.transcript({'measured': STAMP, 'lines': ['a', 'b']})
+    assert text == '```text\na\nb\n```'
+    assert blocks.find_blocks(f'<!-- generated: x.json -->\n{text}\n<!-- end -->\n', 'p')

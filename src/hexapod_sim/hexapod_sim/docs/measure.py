@@ -38,17 +38,48 @@ def main_job(root: Path, command: str, printer: Printer,
         report = Path(folder) / 'report'
         argv = [executable, '--report', str(report), '--no-gif', '--no-record']
         printer(f'hexapod_docs: main job: {" ".join(argv[1:])} (a few minutes)')
-        done = subprocess.run(argv, cwd=root, env=_env(), stdout=sys.stderr, check=False)
+        lines, code = _run_echoed(argv, root)
         summary_file = report / 'summary.json'
         if not summary_file.is_file():
-            raise RuntimeError(f'the main job wrote no summary (exit code {done.returncode})')
+            raise RuntimeError(f'the main job wrote no summary (exit code {code})')
         summary = json.loads(summary_file.read_text())
         if (report / 'walk.png').is_file():
             shutil.copyfile(report / 'walk.png', figures / 'main_job_walk.png')
+    lines = [line.replace(f'{root}/', '') for line in transcript(lines)]
+    write_figures(figures / 'main_job_transcript.json', {'lines': lines},
+                  command=command, renderer='hexapod_sim.docs.renderers:transcript')
     return write_figures(figures / 'main_job.json',
                          {'walk_command': 'make run', 'summary': summary,
                           'picture': 'docs/figures/main_job_walk.png'},
                          command=command, renderer='hexapod_sim.docs.renderers:main_job')
+
+
+def _run_echoed(argv: list[str], root: Path) -> tuple[list[str], int]:
+    """Run a child, echoing its output on stderr; return its output lines and exit code."""
+    with subprocess.Popen(argv, cwd=root, env=_env(), stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True) as child:
+        assert child.stdout is not None
+        lines = []
+        for line in child.stdout:
+            sys.stderr.write(line)
+            lines.append(line.rstrip('\n'))
+    return lines, child.returncode
+
+
+def transcript(lines: list[str], *, steps: int = 2) -> list[str]:
+    """Return what the launcher prints, shortened: its own lines and the first steps."""
+    kept: list[str] = []
+    shown = 0
+    for line in lines:
+        if line.startswith('step '):
+            shown += 1
+            if shown <= steps:
+                kept.append(line)
+            elif shown == steps + 1:
+                kept.append('...')
+        elif line.startswith(('hexapod_launch:', 'summary:', 'steps:')):
+            kept.append(line)
+    return kept
 
 
 def count_tests(collected: str) -> dict[str, int]:

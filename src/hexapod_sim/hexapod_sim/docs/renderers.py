@@ -46,3 +46,8 @@ def test_count(data: dict[str, Any]) -> str:
     """Render the suite's size (``docs/figures/tests.json``): the total and per folder."""
     folders = ', '.join(f'`{folder}` {count}' for folder, count in data['by_folder'].items())
     return f'The suite holds **{data["tests"]} tests** ({folders}).'
+
+
+def transcript(data: dict[str, Any]) -> str:
+    """Render what a command printed (``lines``) as a text block."""
+    return '```text\n' + '\n'.join(data['lines']) + '\n```'
