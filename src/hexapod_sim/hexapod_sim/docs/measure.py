@@ -1,4 +1,4 @@
-"""The cheap measurements ``make docs`` reruns: the main job's walk and the suite's size.
+"""The cheap measurements ``make docs`` reruns: the main job, the suite's size, turns, routes.
 
 Each writes one figure file under docs/figures/ (atomically) and reports its progress on
 stderr; the slow figures (the safety audit, the held-out suite) are rerun by their own
@@ -109,4 +109,27 @@ def test_count(root: Path, command: str, printer: Printer) -> Path:
                          command=command, renderer='hexapod_sim.docs.renderers:test_count')
 
 
-MEASUREMENTS = {'main_job': main_job, 'tests': test_count}
+def turns(root: Path, command: str, printer: Printer) -> Path:
+    """Plan the flat-ground turns of ``hexapod_turn_bench`` (45, 90, 180 deg); write turns.json."""
+    from hexapod_planner.geometry import Geometry
+    from ..benchmarks.turn_bench import flat_figures
+
+    printer("hexapod_docs: planning the flat-ground turns (hexapod_turn_bench's first figures)")
+    return write_figures(root / 'docs' / 'figures' / 'turns.json',
+                         {'lines': [line.strip() for line in flat_figures(Geometry())]},
+                         command=command, renderer='hexapod_sim.docs.renderers:transcript')
+
+
+def routes(root: Path, command: str, printer: Printer) -> Path:
+    """Run ``hexapod_route_bench`` (20 held-out seeds); write its summary lines as routes.json."""
+    executable = shutil.which('hexapod_route_bench', path=str(Path(sys.executable).parent))
+    printer('hexapod_docs: hexapod_route_bench (planning on 20 dense minefields, a minute or two)')
+    lines, code = _run_echoed([executable or 'hexapod_route_bench'], root)
+    kept = [line for line in lines if line.startswith(('map ', 'planning:', 'no route'))]
+    if code != 0 or not kept:
+        raise RuntimeError(f'hexapod_route_bench failed (exit code {code})')
+    return write_figures(root / 'docs' / 'figures' / 'routes.json', {'lines': kept},
+                         command=command, renderer='hexapod_sim.docs.renderers:transcript')
+
+
+MEASUREMENTS = {'main_job': main_job, 'tests': test_count, 'turns': turns, 'routes': routes}
