@@ -1,4 +1,4 @@
-"""The ``ros2 topic pub`` lines of the README and docs/wire.md: right QoS, type and content.
+"""The ``ros2 topic pub`` lines of docs/graph.md and docs/wire.md: right QoS, type and content.
 
 Each documented line is taken apart as ``ros2 topic pub`` would, after the shell variables
 the docs set (``$NOW``, ``$STEP``, ``$SEC``, ``$NSEC``) are filled in: its QoS flags must

@@ -38,6 +38,7 @@ setup(
             'hexapod_safety_audit_pybullet = hexapod_sim.benchmarks.pybullet_audit:main',
             'hexapod_record = hexapod_sim.recording.recorder_node:main',
             'hexapod_bag_render = hexapod_sim.recording.render:main',
+            'hexapod_docs = hexapod_sim.docs.tool:main',
         ],
     },
 )

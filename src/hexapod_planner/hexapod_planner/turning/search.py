@@ -1,28 +1,4 @@
-"""Turning in place: statically stable steps that turn the body about its centre.
-
-The straight walk keeps each foot on its track, so it cannot change the heading.  A turn is a
-sequence of :class:`TurnStep`: a set of legs lifts (at least three stay down, with the
-stability margin of the straight walk), the body rotates about its centre while they swing,
-and each swing foot lands on a foothold of the same :class:`~.footholds.FootholdMap` the
-walking model uses, inside its 2-D leg workspace (:meth:`~.geometry.Geometry.turn_workspace`)
-of the body's new pose and within the step height of where it lifted.  The stance feet stay
-inside their workspaces during the whole rotation; that is checked exactly over the arc each
-stance foot describes in the body frame (a foot can leave a rectangle between two poses that
-both hold it), and the stability margin is checked at poses no more than a degree apart
-(with the centre of mass at the body centre, as the walking model takes it, a pure rotation
-keeps the margin; the poses matter where the interlock starts from a measured pose a few
-millimetres off the planned centre).
-
-:func:`plan_turn` searches these steps depth first, greedily (the largest rotation first,
-each swing foot where it allows the most further rotation, landing on its final foothold as
-soon as that holds for the rest of the turn; then a gentler stride, then steps that only
-move feet) and backtracks on a dead end: the short way round with steps of at most
-:data:`MAX_ROTATION`, then with steps as large as the workspace allows, then the long way
-round; a leg whose workspace holds no foothold over more headings than one step can cross
-rules a variant out before its search.  The turn ends in the stance the walking model of the
-new heading starts from, so the next straight segment starts from it:
-``WalkingModel(terrain, geometry, start=Pose2D(x, y, target_yaw)).initial_state()``.
-"""
+"""The search for a turn: depth first and greedy over statically stable turn steps."""
 
 from __future__ import annotations
 
@@ -34,19 +10,14 @@ import numpy as np
 
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS, swing_legs
 from hexapod_terrain.grid import CELL_EPS, Pose2D, Terrain, TerrainError
-from .actions import stable_actions
-from .footholds import FootholdMap
-from .geometry import Geometry
-from .stability import stability_margin
+from .steps import Point3, TurnError, TurnStep
+from .sweep import sweep_excess, to_body, to_map, TOLERANCE, turn_margin, workspace_excess
+from ..actions import stable_actions
+from ..footholds import FootholdMap
+from ..geometry import Geometry
+from ..stability import stability_margin
 
-Point3 = tuple[float, float, float]
-#: Largest rotation between two poses at which the margin is evaluated, radians.
-MARGIN_SAMPLE_ANGLE = math.radians(1.0)
-#: Largest body translation between two such poses, metres (the interlock's measured start
-#: pose may be a few millimetres from the planned centre).
-MARGIN_SAMPLE_DISTANCE = 0.005
-#: Numerical slack on the workspace and margin tests, metres.
-TOLERANCE = 1e-9
+
 #: Default largest body rotation of one turn step, radians.  The 2-D workspace allows about
 #: 25 degrees; in PyBullet the stance feet slip by about 9 mm over such a step and 7 mm
 #: over 20 degrees (turn_bench), for no more steps in a quarter turn.
@@ -58,97 +29,6 @@ FULL_ROTATION = math.radians(45.0)
 START_TOLERANCE = 0.01
 
 
-@dataclass(frozen=True)
-class TurnStep:
-    """One step of a turn in place (map frame; legs in the order R1, L1, R2, L2, R3, L3)."""
-
-    #: Leg indices that swing (sorted); the others carry the body.
-    lifted: tuple[int, ...]
-    body_before: Pose2D
-    #: The body rotates about its centre: x and y as before.
-    body_after: Pose2D
-    feet_before: tuple[Point3, ...]
-    feet_after: tuple[Point3, ...]
-    #: Smallest static stability margin of the stance feet during the step, metres.
-    margin: float
-
-    @property
-    def rotation(self) -> float:
-        """Signed body rotation of the step (the short way round), radians."""
-        return math.remainder(self.body_after.yaw - self.body_before.yaw, math.tau)
-
-
-class TurnError(ValueError):
-    """No safe, statically stable turn exists (message says why)."""
-
-
-# -- frames and the 2-D workspace --------------------------------------------------------------
-def to_body(point: Sequence[float], body: Pose2D) -> tuple[float, float]:
-    """Return a map point's (x, y) in the body frame of ``body``."""
-    dx, dy = point[0] - body.x, point[1] - body.y
-    cos, sin = math.cos(body.yaw), math.sin(body.yaw)
-    return cos * dx + sin * dy, -sin * dx + cos * dy
-
-
-def to_map(local: Sequence[float], body: Pose2D) -> tuple[float, float]:
-    """Return a body-frame point's (x, y) in the map frame."""
-    cos, sin = math.cos(body.yaw), math.sin(body.yaw)
-    return body.x + cos * local[0] - sin * local[1], body.y + sin * local[0] + cos * local[1]
-
-
-def workspace_excess(geometry: Geometry, leg: int, local: Sequence[float]) -> float:
-    """Return how far a body-frame foot lies outside its leg's turn workspace (0 inside), metres."""  # noqa: E501 (one-line summary; shortening would reword it)
-    x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
-    return max(0.0, x_min - local[0], local[0] - x_max, y_min - local[1], local[1] - y_max)
-
-
-def sweep_excess(geometry: Geometry, leg: int, point: Sequence[float], body: Pose2D,
-                 yaw_end: float) -> float:
-    """Return the largest workspace excess of a fixed map foot while the body turns to ``yaw_end``.
-
-    The body turns the short way round (yaws are taken modulo a full turn).  Exact: in the body frame the foot moves on a circle about the body centre, so each
-    coordinate is a sinusoid of the rotation; its extremes over the turn lie at the two ends
-    or where the foot crosses a body axis, and those poses are all evaluated.
-    """  # noqa: E501 (summary line; shortening would reword it)
-    qx, qy = to_body(point, body)
-    turn = math.remainder(yaw_end - body.yaw, math.tau)
-    angles = [0.0, turn]
-    phase = math.atan2(qy, qx)
-    low, high = min(0.0, turn), max(0.0, turn)
-    # The body-frame angle of the foot is phase - theta; critical where it is k * pi / 2.
-    first = math.ceil((phase - high) / (math.pi / 2))
-    last = math.floor((phase - low) / (math.pi / 2))
-    angles += [phase - k * math.pi / 2 for k in range(first, last + 1)]
-    return max(workspace_excess(geometry, leg, to_body(point, Pose2D(body.x, body.y,
-                                                                     body.yaw + theta)))
-               for theta in angles)
-
-
-def turn_poses(start: Pose2D, end: Pose2D) -> list[Pose2D]:
-    """Return poses from ``start`` to ``end`` (both included) at most a degree and 5 mm apart.
-
-    The body turns the short way round; the last pose is ``end`` itself.
-    """
-    dx, dy = end.x - start.x, end.y - start.y
-    turn = math.remainder(end.yaw - start.yaw, math.tau)
-    count = max(1, math.ceil(abs(turn) / MARGIN_SAMPLE_ANGLE),
-                math.ceil(math.hypot(dx, dy) / MARGIN_SAMPLE_DISTANCE))
-    return [Pose2D(start.x + dx * k / count, start.y + dy * k / count,
-                   start.yaw + turn * k / count) for k in range(count)] + [end]
-
-
-def turn_margin(stance: Sequence[Sequence[float]], start: Pose2D, end: Pose2D) -> float:
-    """Return the smallest stability margin of the body centre over fixed stance feet along the turn.
-
-    The centre of mass is taken at the body centre, as the walking model takes it; the
-    margin is evaluated at every pose of :func:`turn_poses` (the body may also translate a
-    little when the start pose is a measured one).
-    """  # noqa: E501 (summary line; shortening would reword it)
-    points = [(float(p[0]), float(p[1])) for p in stance]
-    return min(stability_margin(points, (pose.x, pose.y)) for pose in turn_poses(start, end))
-
-
-# -- the planner ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Node:
     """A stance of the search: how far the body has turned and where the feet are."""
@@ -211,7 +91,7 @@ class _TurnPlanner:
             self.grids.append((gx.ravel(), gy.ravel()))
 
     def _final_feet(self) -> tuple[Point3, ...]:
-        from .model import WalkingModel  # the model imports this package's modules too
+        from ..model import WalkingModel  # the model imports this package's modules too
 
         start = Pose2D(self.body.x, self.body.y, self.target_yaw)
         try:
@@ -525,7 +405,3 @@ def plan_turn(terrain: Terrain, geometry: Geometry, body: Pose2D,
             except TurnError as error:
                 first = first or error
     raise TurnError(f'{first} (nor the long way round, nor with larger steps)')
-
-
-__all__ = ['TurnError', 'TurnStep', 'plan_turn', 'sweep_excess', 'to_body', 'to_map',
-           'turn_margin', 'turn_poses', 'workspace_excess']
