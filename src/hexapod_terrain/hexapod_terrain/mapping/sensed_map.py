@@ -135,8 +135,12 @@ class SensedMap:
         """Return ``q_c`` of every cell (:mod:`.risk`)."""
         return self.risk.cell_risk(self.probability())
 
-    def classes(self) -> np.ndarray:
-        """Return the sensed foothold class of every cell (see the module docstring)."""
+    def classes(self, *, optimistic: bool = False) -> np.ndarray:
+        """Return the sensed foothold class of every cell (see the module docstring).
+
+        ``optimistic`` counts only reported mines (cells above their prior) in the risk,
+        and leaves unswept ground SAFE (for planning routes).
+        """
         swept = self.swept()
         classes = np.full(swept.shape, CellClass.SAFE, dtype=np.uint8)
         mean = self.elevation.mean()
@@ -145,8 +149,13 @@ class SensedMap:
         step = self.config.step_limit
         classes[swept & (mean < reference - step)] = CellClass.HOLE
         classes[swept & (mean > reference + step)] = CellClass.OBSTACLE
-        classes[self.mine_risk() > self.risk.threshold] = CellClass.MINE
-        classes[~swept] = CellClass.UNKNOWN
+        probability = self.probability()
+        if optimistic:
+            # Only evidence of a mine (a report raised the cell above its prior) counts;
+            # ground swept too few times yet is assumed to clear, as unswept ground is.
+            probability = np.where(probability > self.prior * (1 + 1e-9), probability, 0.0)
+        classes[self.risk.cell_risk(probability) > self.risk.threshold] = CellClass.MINE
+        classes[~swept] = CellClass.SAFE if optimistic else CellClass.UNKNOWN
         return classes
 
     def terrain(self) -> Terrain:
@@ -160,17 +169,16 @@ class SensedMap:
     def optimistic(self, body: Pose2D | None = None, near: float = 0.0) -> Terrain:
         """Return the sensed terrain with unswept ground SAFE (for planning routes).
 
-        Within ``near`` metres of ``body`` unswept ground stays UNKNOWN: the robot plans its
+        Within ``near`` metres of ``body`` the terrain is the sensed one: the robot plans its
         next turn on ground it knows.
         """
         sensed = self.terrain()
-        classes = sensed.classes.copy()
-        unknown = classes == CellClass.UNKNOWN
+        classes = self.classes(optimistic=True)
         if body is not None and near > 0:
             row, col = np.mgrid[0:self.grid.rows, 0:self.grid.cols]
             x, y = self.grid.cell_center(row + 0.0, col + 0.0)
-            unknown &= np.hypot(x - body.x, y - body.y) > near
-        classes[unknown] = CellClass.SAFE
+            close = np.hypot(x - body.x, y - body.y) <= near
+            classes[close] = sensed.classes[close]
         return replace(sensed, classes=classes, elevation=sensed.elevation.copy(),
                        metadata={})
 

@@ -84,6 +84,8 @@ class Detection:
     confidence: float = 1.0
     #: Truth, for evaluation only (never published): the report is a false alarm.
     false_alarm: bool = False
+    #: Truth, for evaluation only: index of the true mine reported (-1: a false alarm).
+    source: int = -1
 
 
 @dataclass
@@ -144,7 +146,7 @@ class MineDetector:
                 0.0, 0.0)
             estimate = max(0.005, radius + float(rng.normal(0.0, config.radius_sigma)))
             detections.append(Detection(float(self._x[index] + dx), float(self._y[index] + dy),
-                                        estimate, confidence=pd))
+                                        estimate, confidence=pd, source=int(index)))
         count = int(rng.poisson(config.false_alarm_rate * footprint.area))
         cos, sin = math.cos(body.yaw), math.sin(body.yaw)
         low, high = config.false_alarm_radius

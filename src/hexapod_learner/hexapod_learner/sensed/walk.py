@@ -1,0 +1,379 @@
+"""The sensed walk: scan, fuse, replan and decide on the map as sensed (no ROS).
+
+At the start pose and after every executed step (a straight step, or a whole turn in place)
+the detector and the depth sensor scan the truth and the :class:`SensedMap` fuses them.  The
+route planner (:func:`hexapod_planner.route.plan_route`) plans on the optimistic map
+(unswept ground counts as safe, except within ``near`` metres of the body, where the robot
+plans its next turn on ground it knows); the policy decides every step on a walking model of
+the sensed map, so every foothold it chooses lies on swept safe cells.  A route is replanned
+at the end of each segment and whenever a cell its corridor relied on becomes forbidden.
+
+When no step is possible the walk waits: it scans again where it stands (up to
+``max_waits`` sweeps), then replans; it ends with 'no safe route' and the reason when the
+planner finds no route, or after ``max_stuck`` sweeps without progress.  Before a step is
+made every swing foot is checked against the plain sensed foothold map (no forced planted
+points, see :mod:`.planted`) and the swept cells; a step that fails the check is refused
+and counted (must be 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from hexapod_planner.footholds import FootholdMap
+from hexapod_planner.geometry import Geometry
+from hexapod_planner.model import WalkingModel
+from hexapod_planner.route import NoRouteError, plan_route, Route
+from hexapod_terrain.grid import CellClass, Pose2D, Terrain, TerrainError
+from hexapod_terrain.mapping import DetectorModel, SensedMap, SensedMapConfig
+from hexapod_terrain.sensing import (DepthConfig, DepthSensor, DetectorConfig, MineDetector,
+                                     Scan)
+from hexapod_terrain.sensing.footprint import Footprint
+from ..policy import Policy, prepare_for
+from .metrics import TruthGauge
+from .planted import PlantedFootholds
+
+#: Ground around the start pose that counts as cleared (the robot was set down on it).
+START_AREA = Footprint(near=-0.50, far=0.50, half_width=0.50)
+
+
+@dataclass(frozen=True)
+class SensedWalkConfig:
+    """Sensors, map and waiting rules of a sensed walk."""
+
+    detector: DetectorConfig = field(default_factory=DetectorConfig)
+    depth: DepthConfig = field(default_factory=DepthConfig)
+    #: The map's settings; None: matched to ``detector`` (:func:`matched_map_config`).
+    mapping: SensedMapConfig | None = None
+    #: Seed of the sensors' noise.
+    seed: int = 0
+    #: Sweeps in place before the route is replanned.
+    max_waits: int = 3
+    #: Sweeps without progress before the walk ends with 'no safe route'.
+    max_stuck: int = 12
+    #: Unswept ground within this distance of the body is not assumed safe by the planner, m.
+    near: float = 0.5
+
+    def map_config(self, truth: Terrain | None = None) -> SensedMapConfig:
+        """Return the map's settings (matched to the detector and the field's survey)."""
+        if self.mapping is not None:
+            return self.mapping
+        return matched_map_config(self.detector, **({} if truth is None
+                                                    else field_survey(truth)))
+
+
+def field_survey(terrain: Terrain) -> dict[str, float]:
+    """Return what is known of a field's kind before any sweep: mine density and largest radius.
+
+    Read from the generator's parameters (the kind of field, as a survey states it), never
+    from the mines' positions; fields of unknown kind get the densest defaults.
+    """
+    params = dict(terrain.metadata.get('params', {}))
+    kind = terrain.metadata.get('generator')
+    try:
+        if kind == 'minefield':
+            return {'prior_density': float(params['density']),
+                    'max_mine_radius': float(params['radius'])}
+        if kind == 'dense_minefield':
+            low, high = float(params['radius_min']), float(params['radius_max'])
+            area = math.pi * (low * low + low * high + high * high) / 3
+            return {'prior_density': float(params['cover']) / area, 'max_mine_radius': high}
+        if kind == 'mixed':
+            return {'prior_density': float(params['mine_density_max']),
+                    'max_mine_radius': float(params['mine_radius'])}
+    except (KeyError, TypeError, ValueError):
+        pass
+    return {}
+
+
+def matched_map_config(detector: DetectorConfig, **options: Any) -> SensedMapConfig:
+    """Return a map configuration whose detector model is the detector's parameters."""
+    model = DetectorModel(detection_probability=detector.detection_probability,
+                          position_sigma=detector.position_sigma,
+                          false_alarm_rate=detector.false_alarm_rate)
+    return SensedMapConfig(detector=model, **options)
+
+
+@dataclass
+class SensedWalkResult:
+    """What a sensed walk did, and how it measured against the truth."""
+
+    reached_goal: bool = False
+    end_reason: str = ''
+    #: Straight steps, turn steps, sweeps in place (waits) and all sweeps.
+    steps: int = 0
+    turn_steps: int = 0
+    waits: int = 0
+    sweeps: int = 0
+    replans: int = 0
+    #: Steps refused because a swing foot failed the plain sensed-map check (must be 0).
+    refused: int = 0
+    #: Smallest predicted stability margin over every straight and turn step, metres.
+    min_margin: float = math.inf
+    #: Body poses (x, y, yaw) after each executed step, the start first.
+    path: list[tuple[float, float, float]] = field(default_factory=list)
+    #: Every foot landing (x, y), the start stance first.
+    landings: list[tuple[float, float]] = field(default_factory=list)
+    #: Landings on a cell that was never swept when the foot landed (must be 0).
+    unswept_landings: int = 0
+    #: Truth measures (:class:`~.metrics.TruthGauge`).
+    truth: dict[str, Any] = field(default_factory=dict)
+    #: Seconds spent deciding (policy) and in total.
+    decision_time: float = 0.0
+    seconds: float = 0.0
+    #: The robot's map at the end (for pictures), not serialised.
+    sensed: SensedMap | None = field(default=None, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the result as plain JSON values."""
+        skip = {'sensed', 'path', 'landings'}
+        values = {k: v for k, v in self.__dict__.items() if k not in skip}
+        values['min_margin'] = self.min_margin if math.isfinite(self.min_margin) else None
+        return values
+
+
+def _wrap(angle: float) -> float:
+    return math.remainder(angle, math.tau)
+
+
+def corridor_mask(terrain: Terrain, route: Route, half_width: float) -> np.ndarray:
+    """Return the cells within ``half_width`` of the route's segments."""
+    row, col = np.mgrid[0:terrain.rows, 0:terrain.cols]
+    x, y = terrain.cell_center(row + 0.0, col + 0.0)
+    mask = np.zeros(terrain.classes.shape, dtype=bool)
+    for segment in route.segments:
+        cos, sin = math.cos(segment.heading), math.sin(segment.heading)
+        dx, dy = x - segment.start.x, y - segment.start.y
+        along = np.clip(cos * dx + sin * dy, 0.0, segment.length)
+        px, py = segment.start.x + cos * along, segment.start.y + sin * along
+        mask |= np.hypot(x - px, y - py) <= half_width
+    return mask
+
+
+class SensedWalk:
+    """One sensed walk of one truth terrain (see the module docstring)."""
+
+    def __init__(self, truth: Terrain, policy: Policy, *, geometry: Geometry | None = None,
+                 config: SensedWalkConfig | None = None, learn: bool = False,
+                 model_class: type = WalkingModel,
+                 progress: Callable[[str], None] | None = None) -> None:
+        """Set up the sensors on the truth and an empty map with the truth's geometry only."""
+        self.geometry = geometry or Geometry()
+        self.config = config or SensedWalkConfig()
+        self.policy = policy
+        self.learn = learn
+        self.model_class = model_class
+        self.progress = progress
+        seed = self.config.seed
+        self.detector = MineDetector(truth, self.config.detector, seed=seed)
+        self.depth = DepthSensor(truth, self.config.depth, seed=None if seed is None
+                                 else seed + 1)
+        self.gauge = TruthGauge(truth, self.detector.mines, foot_radius=self.geometry.foot_radius)
+        self.map = SensedMap(truth, self.config.map_config(truth))
+        self.start = truth.start_pose()
+        self.goal_x = truth.goal_line_x()
+        self.body = self.start
+        self.feet: list[tuple[float, float, float]] | None = None
+        self.result = SensedWalkResult(sensed=self.map)
+        self.scans: list[Scan] = []
+
+    # -- sensing ----------------------------------------------------------------------------
+    def sense(self) -> None:
+        """Sweep both sensors at the current body pose and fuse them."""
+        scan = self.detector.scan(self.body)
+        self.map.add_sweep(scan.scanned, [(d.x, d.y, d.radius) for d in scan.detections])
+        samples = self.depth.scan(self.body)
+        self.map.add_depth(samples.x, samples.y, samples.z)
+        self.gauge.add_scan(scan)
+        self.result.sweeps += 1
+
+    def wait(self) -> None:
+        """Sweep again in place (a step that only scans)."""
+        self.result.waits += 1
+        self.sense()
+
+    def _land(self, points: list[tuple[float, float, float]],
+              before: list[tuple[float, float, float]] | None) -> None:
+        """Record the feet that moved (all of them when ``before`` is None)."""
+        swept = self.map.swept()
+        grid = self.map.grid
+        for leg, point in enumerate(points):
+            if before is not None and math.hypot(point[0] - before[leg][0],
+                                                 point[1] - before[leg][1]) < 1e-9:
+                continue
+            self.result.landings.append((point[0], point[1]))
+            self.gauge.add_landing(point[0], point[1])
+            cell = grid.cell_of(point[0], point[1])
+            if cell is None or not swept[cell]:
+                self.result.unswept_landings += 1
+
+    # -- planning ---------------------------------------------------------------------------
+    def plan(self) -> Route:
+        """Plan a route from the body on the optimistic map; NoRouteError if there is none."""
+        optimistic = self.map.optimistic(self.body, self.config.near)
+        route = plan_route(optimistic, self.geometry, self.body, self.goal_x)
+        self.result.replans += 1
+        self._planned_forbidden = optimistic.classes != CellClass.SAFE
+        reach = self.geometry.foot_y + self.geometry.lateral_reach + 0.08
+        self._corridor = corridor_mask(self.map.grid, route, reach)
+        return route
+
+    def route_broken(self) -> bool:
+        """Return whether a cell the route's corridor relied on has become forbidden."""
+        now = self.map.classes(optimistic=True)
+        newly = (now != CellClass.SAFE) & ~self._planned_forbidden
+        return bool(np.any(newly & self._corridor))
+
+    def _model(self, start: Pose2D, stop: float | None) -> WalkingModel:
+        sensed = self.map.terrain()
+        footholds = PlantedFootholds(sensed, self.geometry, heading=start.yaw,
+                                     feet=self.feet or [])
+        return self.model_class(sensed, self.geometry, start=start, goal_x=self.goal_x,
+                                stop_distance=stop, footholds=footholds)
+
+    def _turn(self, heading: float) -> str:
+        """Turn in place to ``heading`` on the sensed map; return '' or why it failed."""
+        from hexapod_planner.turning import plan_turn
+
+        sensed = self.map.terrain()
+        try:
+            steps = plan_turn(sensed, self.geometry, self.body, self.feet,
+                              heading, footholds=FootholdMap(sensed, self.geometry))
+        except (ValueError, TerrainError) as error:
+            return f'turn failed: {error}'
+        for step in steps:
+            self._land(list(step.feet_after), list(step.feet_before))
+            self.result.min_margin = min(self.result.min_margin, step.margin)
+            self.result.turn_steps += 1
+        if steps:
+            self.feet = [tuple(p) for p in steps[-1].feet_after]
+        self.body = Pose2D(self.body.x, self.body.y, heading)
+        self.result.path.append((self.body.x, self.body.y, self.body.yaw))
+        self.sense()
+        return ''
+
+    def _swing_ok(self, model: WalkingModel, points: list[tuple[float, float, float]]) -> bool:
+        """Return whether every foot that moves lands on the plain sensed map, swept."""
+        swept = self.map.swept()
+        plain = FootholdMap.points_ok
+        for leg, point in enumerate(points):
+            if self.feet is not None and math.hypot(point[0] - self.feet[leg][0],
+                                                    point[1] - self.feet[leg][1]) < 1e-9:
+                continue
+            cell = self.map.grid.cell_of(point[0], point[1])
+            if cell is None or not swept[cell]:
+                return False
+            if not plain(model.footholds, np.array([point[0]]), np.array([point[1]]))[0]:
+                return False
+        return True
+
+    # -- the loop ---------------------------------------------------------------------------
+    def run(self, max_steps: int = 600) -> SensedWalkResult:
+        """Walk until the goal, 'no safe route' or ``max_steps`` executed steps and sweeps."""
+        began = time.perf_counter()
+        result = self.result
+        self.map.clear_area(START_AREA.cells(self.map.grid, self.start))
+        self.sense()
+        self.policy.reset()
+        result.path.append((self.body.x, self.body.y, self.body.yaw))
+        route: Route | None = None
+        segment_start, stop = self.start, None
+        stuck, reason = 0, ''
+        while result.steps + result.turn_steps + result.waits < max_steps:
+            if stuck >= self.config.max_stuck:
+                result.end_reason = f'no safe route: {reason or "no safe foothold ahead"}'
+                break
+            if route is None or (stuck and stuck % self.config.max_waits == 0):
+                try:
+                    route = self.plan()
+                except NoRouteError as error:
+                    reason = str(error)
+                    stuck += 1
+                    if stuck >= self.config.max_stuck or self.feet is None and stuck > 3:
+                        result.end_reason = f'no safe route: {reason}'
+                        break
+                    self.wait()
+                    continue
+                first = route.segments[0]
+                if self.feet is not None and abs(_wrap(first.heading - self.body.yaw)) > 1e-6:
+                    failure = self._turn(first.heading)
+                    if failure:
+                        reason = failure
+                        stuck += 1
+                        route = None
+                        self.wait()
+                        continue
+                segment_start = Pose2D(self.body.x, self.body.y, first.heading)
+                stop = None if len(route.segments) == 1 else first.length
+            try:
+                model = self._model(segment_start, stop)
+                if self.feet is None:
+                    state = model.initial_state()
+                    self.feet = list(model.feet_points(state))
+                    self._land(self.feet, None)
+                else:
+                    state = model.state_from_feet((self.body.x, self.body.y), self.feet)
+            except (ValueError, TerrainError) as error:
+                reason = str(error)
+                stuck += 1
+                self.wait()
+                continue
+            if model.is_goal(state):
+                if stop is None:
+                    result.reached_goal = True
+                    result.end_reason = 'goal'
+                    break
+                route = None
+                continue
+            tick = time.perf_counter()
+            prepare_for(self.policy, model)
+            decision = self.policy.decide(model, state)
+            transition = decision.transition
+            result.decision_time += time.perf_counter() - tick
+            if transition is None or not transition.moved:
+                reason = str(decision.info.get('reason', 'no safe step ahead'))
+                stuck += 1
+                self.wait()
+                continue
+            points = list(model.feet_points(transition.next_state))
+            if not self._swing_ok(model, points):
+                result.refused += 1
+                stuck += 1
+                self.wait()
+                continue
+            if self.learn:
+                self.policy.learn(model, transition, transition.next_state)
+            self._land(points, self.feet)
+            self.feet = points
+            self.body = model.body_pose(transition.next_state)
+            result.steps += 1
+            result.min_margin = min(result.min_margin, transition.margin)
+            result.path.append((self.body.x, self.body.y, self.body.yaw))
+            stuck, reason = 0, ''
+            self.sense()
+            if model.is_goal(transition.next_state):
+                if stop is None:
+                    result.reached_goal = True
+                    result.end_reason = 'goal'
+                    break
+                route = None
+            elif self.route_broken():
+                route = None
+            if self.progress is not None and result.steps % 20 == 0:
+                self.progress(f'sensed walk: {result.steps} steps, x={self.body.x:.2f} m')
+        else:
+            result.end_reason = 'max_steps'
+        result.truth = self.gauge.summary()
+        result.seconds = time.perf_counter() - began
+        return result
+
+
+def run_sensed_walk(truth: Terrain, policy: Policy, *, max_steps: int = 600,
+                    **options: Any) -> SensedWalkResult:
+    """Walk ``policy`` on ``truth`` as sensed (see :class:`SensedWalk`)."""
+    return SensedWalk(truth, policy, **options).run(max_steps)

@@ -1,0 +1,299 @@
+"""Measure the sensed walk and the risk bound; write docs/figures/sensing_*.json.
+
+``walks``: sensed against known walks of held-out seeds (goals, steps, feet within the margin
+of a true mine, measured with the truth).  ``sweep``: over a grid of Pd and sigma, sweep
+fields straight along the start line at a walk's step, fuse, and count the footholds the
+sensed map allows whose margin disc holds a true mine, against the bound; a setting the
+detector's sweeps cannot clear is reported before it is walked.
+
+    hexapod_sensing_figures walks --out docs/figures/sensing_walks.json
+    hexapod_sensing_figures sweep --out docs/figures/sensing_sweep.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import os
+import platform
+import shlex
+import sys
+from typing import Any, Sequence
+
+import numpy as np
+
+from hexapod_planner.footholds import FootholdMap
+from hexapod_planner.geometry import Geometry
+from hexapod_terrain.files import atomic_write
+from hexapod_terrain.grid import Pose2D
+from hexapod_terrain.sensing import DetectorConfig, MineDetector
+from ..sensed.metrics import TruthGauge
+from ..sensed.walk import field_survey, matched_map_config, SensedWalkConfig
+
+#: Held-out families and seeds (named in docs/sensing.md before they were walked).
+HELD_OUT = (('dense_minefield', range(7100, 7120)),
+            ('minefield:density=16,radius=0.02', range(7100, 7120)))
+#: Sweep grid of the risk measurement.
+PD_VALUES = (0.90, 0.95, 0.98, 0.999)
+SIGMA_VALUES = (0.0, 0.01, 0.02, 0.03)
+#: Fields of the sweep (not the held-out seeds), and the body advance between sweeps.
+SWEEP_FIELD = 'minefield:density=16,radius=0.02'
+SWEEP_STEP = 0.08
+
+
+def measured(argv: Sequence[str]) -> dict[str, str]:
+    """Return the 'measured' block: date, machine and the command line."""
+    memory = ''
+    try:
+        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
+        memory = f', {pages / 2 ** 30:.0f} GiB'
+    except (ValueError, OSError, AttributeError):
+        pass
+    return {'date': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
+            'machine': f'{platform.system()} {platform.machine()}, nproc {os.cpu_count()}'
+                       f'{memory}',
+            'command': 'hexapod_sensing_figures ' + shlex.join(list(argv))}
+
+
+def write_json(path: str, document: dict[str, Any]) -> None:
+    """Write a figure file atomically."""
+    text = json.dumps(document, indent=1) + '\n'
+    atomic_write(path, lambda stream: stream.write(text.encode()))
+
+
+def _progress(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+# -- walks ----------------------------------------------------------------------------------
+def known_walk(terrain: Any, policy_name: str, max_steps: int) -> dict[str, Any]:
+    """Walk a route planned on the truth (today's full-knowledge walk)."""
+    from hexapod_planner.route import NoRouteError, plan_route
+    from ..config import LearnerConfig
+    from ..factory import make_policy
+    from ..route_episode import run_route_episode
+
+    try:
+        route = plan_route(terrain)
+    except NoRouteError as error:
+        return {'reached_goal': False, 'steps': None, 'end_reason': str(error)}
+    policy = make_policy(policy_name, LearnerConfig())
+    result = run_route_episode(route, policy, terrain=terrain, max_steps=max_steps)
+    return {'reached_goal': result.reached_goal, 'end_reason': result.end_reason,
+            'steps': result.steps + sum(result.turn_steps)}
+
+
+def sensed_walk(terrain: Any, policy_name: str, max_steps: int, seed: int) -> dict[str, Any]:
+    """Walk the field as sensed with the default detector."""
+    from ..config import LearnerConfig
+    from ..factory import make_policy
+    from ..sensed.walk import run_sensed_walk
+
+    policy = make_policy(policy_name, LearnerConfig())
+    result = run_sensed_walk(terrain, policy, max_steps=max_steps,
+                             config=SensedWalkConfig(seed=seed))
+    values = result.to_json()
+    values['all_steps'] = result.steps + result.turn_steps + result.waits
+    return values
+
+
+def run_walks(args: argparse.Namespace) -> dict[str, Any]:
+    """Walk every held-out seed sensed and known."""
+    from hexapod_terrain.generators import load_terrain_arg
+
+    rows = []
+    for family, seeds in HELD_OUT:
+        for seed in seeds[:args.limit]:
+            terrain = load_terrain_arg(family, seed=seed)
+            known = known_walk(terrain, args.policy, args.max_steps)
+            sensed = sensed_walk(terrain, args.policy, args.max_steps, seed)
+            rows.append({'family': family, 'seed': seed, 'known': known, 'sensed': sensed})
+            _progress(f'{family} seed {seed}: known {known["reached_goal"]} '
+                      f'({known["steps"]} steps), sensed {sensed["reached_goal"]} '
+                      f'({sensed["all_steps"]} steps, {sensed["end_reason"]})')
+    return {'policy': args.policy, 'rows': rows, 'summary': summarise_walks(rows),
+            'renderer': 'hexapod_learner.tools.sensing_figures:render_walks'}
+
+
+def summarise_walks(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Return per family: goals known and sensed, steps overhead, truth measures."""
+    out = []
+    for family in dict.fromkeys(r['family'] for r in rows):
+        mine = [r for r in rows if r['family'] == family]
+        both = [r for r in mine if r['known']['reached_goal'] and r['sensed']['reached_goal']]
+        ratio = ([r['sensed']['all_steps'] / r['known']['steps'] for r in both
+                  if r['known']['steps']])
+        gaps = [r['sensed']['truth']['min_true_gap'] for r in mine
+                if r['sensed']['truth']['min_true_gap'] is not None]
+        out.append({
+            'family': family, 'walks': len(mine),
+            'known_goals': sum(r['known']['reached_goal'] for r in mine),
+            'sensed_goals': sum(r['sensed']['reached_goal'] for r in mine),
+            'steps_ratio_mean': float(np.mean(ratio)) if ratio else None,
+            'waits': sum(r['sensed']['waits'] for r in mine),
+            'landings': sum(r['sensed']['truth']['landings'] for r in mine),
+            'feet_within_margin': sum(r['sensed']['truth']['feet_within_margin']
+                                      for r in mine),
+            'unswept_landings': sum(r['sensed']['unswept_landings'] for r in mine),
+            'min_true_gap': min(gaps) if gaps else None,
+            'detections': sum(r['sensed']['truth']['detections'] for r in mine),
+            'false_alarms': sum(r['sensed']['truth']['false_alarms'] for r in mine),
+            'missed_mines': sum(r['sensed']['truth']['missed_mines'] for r in mine),
+            'no_safe_route': sum(r['sensed']['end_reason'].startswith('no safe route')
+                                 for r in mine)})
+    return out
+
+
+def _fmt(value: Any, digits: int = 3) -> str:
+    if value is None:
+        return '-'
+    if isinstance(value, float):
+        return f'{value:.{digits}f}'
+    return str(value)
+
+
+def render_walks(data: dict[str, Any]) -> str:
+    """Render the walks figure as a markdown table."""
+    lines = [f'Policy `{data["policy"]}`, default detector; measured with the truth.', '',
+             '| family | walks | goals known | goals sensed | steps sensed / known | '
+             'feet within 0.02 m of a true mine | smallest true gap (m) | unswept landings | '
+             'detections | false alarms | missed mines | no safe route |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
+    for s in data['summary']:
+        lines.append(f'| `{s["family"]}` | {s["walks"]} | {s["known_goals"]} | '
+                     f'{s["sensed_goals"]} | {_fmt(s["steps_ratio_mean"], 2)} | '
+                     f'{s["feet_within_margin"]} of {s["landings"]} | '
+                     f'{_fmt(s["min_true_gap"])} | {s["unswept_landings"]} | '
+                     f'{s["detections"]} | {s["false_alarms"]} | {s["missed_mines"]} | '
+                     f'{s["no_safe_route"]} |')
+    return '\n'.join(lines)
+
+
+# -- the sweep ------------------------------------------------------------------------------
+def sweep_setting(pd: float, sigma: float, seeds: Sequence[int],
+                  geometry: Geometry) -> dict[str, Any]:
+    """Sweep fields with one detector setting and count allowed footholds near true mines."""
+    from hexapod_terrain.generators import load_terrain_arg
+    from hexapod_terrain.mapping import SensedMap
+
+    detector = DetectorConfig(detection_probability=pd, position_sigma=sigma)
+    footholds = violations = 0
+    smallest = math.inf
+    for seed in seeds:
+        truth = load_terrain_arg(SWEEP_FIELD, seed=seed)
+        config = matched_map_config(detector, **field_survey(truth))
+        sensed = SensedMap(truth, config)
+        sensor = MineDetector(truth, detector, seed=seed)
+        start = truth.start_pose()
+        x = start.x
+        while x < truth.goal_line_x():
+            scan = sensor.scan(Pose2D(x, start.y, 0.0))
+            sensed.add_sweep(scan.scanned, [(d.x, d.y, d.radius) for d in scan.detections])
+            x += SWEEP_STEP
+        # The depth map is the truth's elevation: this measures the mine map alone.
+        row, col = np.nonzero(sensed.mines.scans > 0)
+        cx, cy = truth.cell_center(row + 0.0, col + 0.0)
+        sensed.add_depth(cx, cy, truth.elevation[row, col])
+        allowed = FootholdMap(sensed.terrain(), geometry).ok
+        gauge = TruthGauge(truth, sensor.mines, foot_radius=geometry.foot_radius)
+        ar, ac = np.nonzero(allowed)
+        px, py = truth.cell_center(ar + 0.0, ac + 0.0)
+        for fx, fy in zip(np.ravel(px), np.ravel(py)):
+            gap = gauge.gap(float(fx), float(fy))
+            smallest = min(smallest, gap)
+            violations += gap < geometry.safety_margin - 1e-9
+        footholds += int(ar.size)
+    return {'pd': pd, 'sigma': sigma, 'fields': len(seeds), 'footholds': footholds,
+            'violations': int(violations),
+            'fraction': violations / footholds if footholds else None,
+            'min_true_gap': smallest if math.isfinite(smallest) else None}
+
+
+def run_sweep(args: argparse.Namespace) -> dict[str, Any]:
+    """Run the Pd x sigma grid."""
+    from hexapod_terrain.generators import load_terrain_arg
+    from hexapod_terrain.mapping import RiskBound
+
+    geometry = Geometry()
+    probe = load_terrain_arg(SWEEP_FIELD, seed=args.first_seed)
+    survey = field_survey(probe)
+    config = matched_map_config(DetectorConfig(), **survey)
+    from hexapod_terrain.mapping.occupancy import cell_prior
+    prior = cell_prior(config.prior_density, probe.resolution)
+    bound = RiskBound(probe.resolution, config.risk_per_foothold,
+                      max_mine_radius=config.max_mine_radius)
+    footprint = DetectorConfig().footprint
+    available = int((footprint.far - footprint.near) / SWEEP_STEP)
+    seeds = range(args.first_seed, args.first_seed + args.fields)
+    rows = []
+    for pd in PD_VALUES:
+        needed = bound.scans_needed(prior, pd)
+        why = bound.explain(prior, pd, available)
+        if why:
+            _progress(f'Pd {pd}: {why}')
+        for sigma in SIGMA_VALUES:
+            row = sweep_setting(pd, sigma, seeds, geometry)
+            row.update({'scans_needed': needed, 'scans_available': available,
+                        'reachable': not why})
+            rows.append(row)
+            _progress(f'Pd {pd} sigma {sigma}: {row["violations"]} of {row["footholds"]} '
+                      'footholds within the margin of a true mine')
+    return {'field': SWEEP_FIELD, 'seeds': [seeds.start, seeds.stop - 1],
+            'sweep_step': SWEEP_STEP, 'risk_per_foothold': config.risk_per_foothold,
+            'prior': prior, 'threshold': bound.threshold, 'rows': rows,
+            'renderer': 'hexapod_learner.tools.sensing_figures:render_sweep'}
+
+
+def render_sweep(data: dict[str, Any]) -> str:
+    """Render the sweep figure as a markdown table."""
+    lines = [f'Field `{data["field"]}` seeds {data["seeds"][0]}-{data["seeds"][1]}, a sweep '
+             f'every {data["sweep_step"]} m; bound {data["risk_per_foothold"]:g} per foothold '
+             f'(cell prior {data["prior"]:.4f}, threshold on q {data["threshold"]:.3g}).', '',
+             '| Pd | sigma (m) | sweeps needed / given | footholds allowed | with a true mine '
+             'within the margin | fraction | bound | smallest true gap (m) |',
+             '|---|---|---|---|---|---|---|---|']
+    for r in data['rows']:
+        fraction = '-' if r['fraction'] is None else f'{r["fraction"]:.2g}'
+        lines.append(f'| {r["pd"]} | {r["sigma"]} | {_fmt(r["scans_needed"])} / '
+                     f'{r["scans_available"]} | {r["footholds"]} | {r["violations"]} | '
+                     f'{fraction} | {data["risk_per_foothold"]:g} | '
+                     f'{_fmt(r["min_true_gap"])} |')
+    return '\n'.join(lines)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command-line parser."""
+    parser = argparse.ArgumentParser(prog='hexapod_sensing_figures', description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest='what', required=True)
+    walks = sub.add_parser('walks', help='held-out walks, sensed against known')
+    walks.add_argument('--policy', default='heuristic')
+    walks.add_argument('--max-steps', type=int, default=600)
+    walks.add_argument('--limit', type=int, default=20, help='seeds per family')
+    walks.add_argument('--out', required=True)
+    sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
+    sweep.add_argument('--fields', type=int, default=12)
+    sweep.add_argument('--first-seed', type=int, default=8000)
+    sweep.add_argument('--out', required=True)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the tool."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    if args.what == 'walks':
+        document = run_walks(args)
+    else:
+        document = run_sweep(args)
+    renderer = document.pop('renderer')
+    document = {'measured': measured(argv), 'renderer': renderer, **document}
+    write_json(args.out, document)
+    print(render_walks(document) if args.what == 'walks' else render_sweep(document))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
