@@ -33,6 +33,7 @@ setup(
             'hexapod_bench = hexapod_learner.tools.bench:main',
             'hexapod_safety_audit = hexapod_learner.tools.safety_audit:main',
             'hexapod_eval_suite = hexapod_learner.tools.suite:main',
+            'hexapod_sensing_figures = hexapod_learner.tools.sensing_figures:main',
         ],
     },
 )

@@ -6,7 +6,8 @@ route planner (:func:`hexapod_planner.route.plan_route`) plans on the optimistic
 (unswept ground counts as safe, except within ``near`` metres of the body, where the robot
 plans its next turn on ground it knows); the policy decides every step on a walking model of
 the sensed map, so every foothold it chooses lies on swept safe cells.  A route is replanned
-at the end of each segment and whenever a cell its corridor relied on becomes forbidden.
+at the end of each segment and when a cell its corridor relied on has become forbidden
+(at most every ``replan_interval`` steps).
 
 When no step is possible the walk waits: it scans again where it stands (up to
 ``max_waits`` sweeps), then replans; it ends with 'no safe route' and the reason when the
@@ -58,6 +59,9 @@ class SensedWalkConfig:
     max_stuck: int = 12
     #: Unswept ground within this distance of the body is not assumed safe by the planner, m.
     near: float = 0.5
+    #: Fewest steps between two replans that a changed corridor asks for (a stuck walk and
+    #: the end of a segment replan at once): false alarms on the corridor are frequent.
+    replan_interval: int = 6
 
     def map_config(self, truth: Terrain | None = None) -> SensedMapConfig:
         """Return the map's settings (matched to the detector and the field's survey)."""
@@ -218,6 +222,7 @@ class SensedWalk:
         optimistic = self.map.optimistic(self.body, self.config.near)
         route = plan_route(optimistic, self.geometry, self.body, self.goal_x)
         self.result.replans += 1
+        self._planned_at = self.result.steps
         self._planned_forbidden = optimistic.classes != CellClass.SAFE
         reach = self.geometry.foot_y + self.geometry.lateral_reach + 0.08
         self._corridor = corridor_mask(self.map.grid, route, reach)
@@ -362,7 +367,8 @@ class SensedWalk:
                     result.end_reason = 'goal'
                     break
                 route = None
-            elif self.route_broken():
+            elif (result.steps - self._planned_at >= self.config.replan_interval
+                  and self.route_broken()):
                 route = None
             if self.progress is not None and result.steps % 20 == 0:
                 self.progress(f'sensed walk: {result.steps} steps, x={self.body.x:.2f} m')

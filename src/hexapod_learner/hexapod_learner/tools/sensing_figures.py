@@ -99,22 +99,43 @@ def sensed_walk(terrain: Any, policy_name: str, max_steps: int, seed: int) -> di
     return values
 
 
-def run_walks(args: argparse.Namespace) -> dict[str, Any]:
-    """Walk every held-out seed sensed and known."""
+def _walk_task(task: tuple[str, int, str, int]) -> dict[str, Any]:
+    """Walk one held-out seed sensed and known (a worker's job)."""
     from hexapod_terrain.generators import load_terrain_arg
 
-    rows = []
-    for family, seeds in HELD_OUT:
-        for seed in seeds[:args.limit]:
-            terrain = load_terrain_arg(family, seed=seed)
-            known = known_walk(terrain, args.policy, args.max_steps)
-            sensed = sensed_walk(terrain, args.policy, args.max_steps, seed)
-            rows.append({'family': family, 'seed': seed, 'known': known, 'sensed': sensed})
-            _progress(f'{family} seed {seed}: known {known["reached_goal"]} '
+    family, seed, policy, max_steps = task
+    terrain = load_terrain_arg(family, seed=seed)
+    known = known_walk(terrain, policy, max_steps)
+    sensed = sensed_walk(terrain, policy, max_steps, seed)
+    return {'family': family, 'seed': seed, 'known': known, 'sensed': sensed}
+
+
+def run_walks(args: argparse.Namespace, argv: Sequence[str]) -> dict[str, Any]:
+    """Walk every held-out seed sensed and known; rewrite the figure after each walk."""
+    import multiprocessing
+
+    # Families interleaved, so that a partial figure covers both.
+    tasks = [(family, seeds[index], args.policy, args.max_steps)
+             for index in range(min(args.limit, min(len(s) for _, s in HELD_OUT)))
+             for family, seeds in HELD_OUT]
+    rows: list[dict[str, Any]] = []
+
+    def document(complete: bool) -> dict[str, Any]:
+        ordered = sorted(rows, key=lambda r: (r['family'], r['seed']))
+        return {'measured': measured(argv),
+                'renderer': 'hexapod_learner.tools.sensing_figures:render_walks',
+                'policy': args.policy, 'complete': complete, 'planned_walks': len(tasks),
+                'rows': ordered, 'summary': summarise_walks(ordered)}
+
+    with multiprocessing.get_context('spawn').Pool(max(1, args.jobs)) as pool:
+        for row in pool.imap_unordered(_walk_task, tasks):
+            rows.append(row)
+            known, sensed = row['known'], row['sensed']
+            _progress(f'{row["family"]} seed {row["seed"]}: known {known["reached_goal"]} '
                       f'({known["steps"]} steps), sensed {sensed["reached_goal"]} '
                       f'({sensed["all_steps"]} steps, {sensed["end_reason"]})')
-    return {'policy': args.policy, 'rows': rows, 'summary': summarise_walks(rows),
-            'renderer': 'hexapod_learner.tools.sensing_figures:render_walks'}
+            write_json(args.out, document(False))
+    return document(True)
 
 
 def summarise_walks(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -156,7 +177,9 @@ def _fmt(value: Any, digits: int = 3) -> str:
 
 def render_walks(data: dict[str, Any]) -> str:
     """Render the walks figure as a markdown table."""
-    lines = [f'Policy `{data["policy"]}`, default detector; measured with the truth.', '',
+    done = '' if data.get('complete') else (f' (partial: {len(data["rows"])} of '
+                                            f'{data["planned_walks"]} walks)')
+    lines = [f'Policy `{data["policy"]}`, default detector; measured with the truth{done}.', '',
              '| family | walks | goals known | goals sensed | steps sensed / known | '
              'feet within 0.02 m of a true mine | smallest true gap (m) | unswept landings | '
              'detections | false alarms | missed mines | no safe route |',
@@ -272,6 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
     walks.add_argument('--policy', default='heuristic')
     walks.add_argument('--max-steps', type=int, default=600)
     walks.add_argument('--limit', type=int, default=20, help='seeds per family')
+    walks.add_argument('--jobs', type=int, default=2, help='walks in parallel')
     walks.add_argument('--out', required=True)
     sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
     sweep.add_argument('--fields', type=int, default=12)
@@ -285,11 +309,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     if args.what == 'walks':
-        document = run_walks(args)
+        document = run_walks(args, argv)
     else:
         document = run_sweep(args)
-    renderer = document.pop('renderer')
-    document = {'measured': measured(argv), 'renderer': renderer, **document}
+        renderer = document.pop('renderer')
+        document = {'measured': measured(argv), 'renderer': renderer, **document}
     write_json(args.out, document)
     print(render_walks(document) if args.what == 'walks' else render_sweep(document))
     return 0

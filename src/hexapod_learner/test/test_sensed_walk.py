@@ -1,0 +1,84 @@
+"""The sensed walk: footholds only on swept safe ground, never near a true mine."""
+
+from __future__ import annotations
+
+from hypothesis import given, HealthCheck, settings, strategies as st
+
+from hexapod_learner.config import LearnerConfig
+from hexapod_learner.factory import make_policy
+from hexapod_learner.sensed.planted import PlantedFootholds
+from hexapod_learner.sensed.walk import (field_survey, run_sensed_walk, SensedWalk,
+                                         SensedWalkConfig)
+from hexapod_planner.footholds import FootholdMap
+from hexapod_planner.geometry import Geometry
+from hexapod_terrain.footholds import SAFETY_MARGIN
+from hexapod_terrain.generators import generate
+from hexapod_terrain.grid import CellClass
+
+
+def walk(spec: str, **options):
+    terrain = generate(spec)
+    policy = make_policy('heuristic', LearnerConfig())
+    return terrain, SensedWalk(terrain, policy, **options)
+
+
+def test_sensed_walk_of_a_sparse_minefield_reaches_the_goal_safely():
+    terrain, walker = walk('minefield:length=2.6,density=3,radius=0.03,seed=2')
+    result = walker.run(300)
+    assert result.reached_goal, result.end_reason
+    assert result.unswept_landings == 0 and result.refused == 0
+    assert result.truth['feet_within_margin'] == 0
+    assert result.truth['landings'] == len(result.landings) > 6
+    # A sweep at the start and after every step, turn and wait.
+    assert result.sweeps >= 1 + result.steps + result.waits
+    # Every body pose stays on the grid and ends past the goal line.
+    assert result.path[-1][0] >= terrain.goal_line_x() - 1e-9
+
+
+@settings(max_examples=2, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), pd=st.sampled_from([0.9, 0.98]))
+def test_no_foot_on_unswept_ground_nor_within_the_margin_of_a_true_mine(seed, pd):
+    from hexapod_terrain.sensing import DetectorConfig
+
+    config = SensedWalkConfig(detector=DetectorConfig(detection_probability=pd), seed=seed)
+    terrain, walker = walk(f'minefield:length=2.2,density=8,radius=0.02,seed={seed}',
+                           config=config)
+    result = walker.run(120)
+    assert result.unswept_landings == 0 and result.refused == 0
+    gaps = walker.gauge.gaps
+    assert all(gap >= SAFETY_MARGIN - 1e-9 for gap in gaps), min(gaps)
+
+
+def test_a_field_blocked_wall_to_wall_ends_with_no_safe_route():
+    terrain = generate('flat:length=2.4,seed=1')
+    terrain.classes[:, 70:74] = CellClass.MINE
+    config = SensedWalkConfig(max_waits=2, max_stuck=4)
+    result = run_sensed_walk(terrain, make_policy('heuristic', LearnerConfig()),
+                             max_steps=200, config=config)
+    assert not result.reached_goal
+    assert result.end_reason.startswith('no safe route'), result.end_reason
+    assert result.truth['feet_within_margin'] == 0 and result.unswept_landings == 0
+
+
+def test_planted_feet_stay_representable_when_the_map_forbids_them():
+    terrain = generate('flat:length=2.0,seed=1')
+    geometry = Geometry()
+    x, y = terrain.cell_center(30, 40)
+    terrain.classes[30, 41] = CellClass.MINE
+    plain = FootholdMap(terrain, geometry)
+    planted = PlantedFootholds(terrain, geometry, heading=0.0, feet=[(x, y, 0.0)])
+    assert not plain.is_foothold(x, y) and planted.is_foothold(x, y)
+    # Other lateral offsets at the same sample are not: the track keeps the foot's point.
+    assert not planted.is_foothold(x, y + 0.02)
+
+
+def test_field_survey_reads_the_kind_of_field_not_its_mines():
+    survey = field_survey(generate('minefield:density=16,radius=0.02,seed=1'))
+    assert survey == {'prior_density': 16.0, 'max_mine_radius': 0.02}
+    assert field_survey(generate('flat:length=2.0')) == {}
+    dense = generate('flat:length=2.0')
+    dense.metadata = {'generator': 'dense_minefield',
+                      'params': {'cover': 0.08, 'radius_min': 0.02, 'radius_max': 0.06}}
+    survey = field_survey(dense)
+    assert survey['max_mine_radius'] == 0.06 and 10 < survey['prior_density'] < 20
