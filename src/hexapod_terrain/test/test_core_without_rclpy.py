@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 CORE = ['grid', 'masks', 'footholds', 'noise', 'files', 'generators', 'complexity', 'render',
+        'sensing.detector', 'sensing.depth', 'mapping.sensed_map', 'mapping.risk',
         'tools.terrain_gen', 'map_guard']
 
 SCRIPT = f"""

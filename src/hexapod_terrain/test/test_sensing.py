@@ -28,7 +28,6 @@ def test_footprint_cells_are_the_centres_inside_the_rectangle():
 
 
 def test_footprint_turns_with_the_body():
-    terrain = field()
     footprint = Footprint(near=0.2, far=0.4, half_width=0.1)
     x, y = footprint.polygon(Pose2D(0.5, 0.5, np.pi / 2))[0]
     assert (x, y) == pytest.approx((0.6, 0.7))
@@ -78,9 +77,9 @@ def test_same_seed_same_sweeps():
     assert a.scan(Pose2D(0.3, 0.5)).detections == b.scan(Pose2D(0.3, 0.5)).detections
 
 
-@pytest.mark.parametrize('bad', [dict(detection_probability=1.5), dict(position_sigma=-1),
-                                 dict(false_alarm_rate=float('nan')),
-                                 dict(false_alarm_radius=(0.0, 0.1))])
+@pytest.mark.parametrize('bad', [{'detection_probability': 1.5}, {'position_sigma': -1},
+                                 {'false_alarm_rate': float('nan')},
+                                 {'false_alarm_radius': (0.0, 0.1)}])
 def test_bad_detector_parameters_are_refused(bad):
     with pytest.raises(ValueError):
         DetectorConfig(**bad)

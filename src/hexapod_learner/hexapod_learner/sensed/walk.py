@@ -35,9 +35,9 @@ from hexapod_terrain.mapping import DetectorModel, SensedMap, SensedMapConfig
 from hexapod_terrain.sensing import (DepthConfig, DepthSensor, DetectorConfig, MineDetector,
                                      Scan)
 from hexapod_terrain.sensing.footprint import Footprint
-from ..policy import Policy, prepare_for
 from .metrics import TruthGauge
 from .planted import PlantedFootholds
+from ..policy import Policy, prepare_for
 
 #: Ground around the start pose that counts as cleared (the robot was set down on it).
 START_AREA = Footprint(near=-0.50, far=0.50, half_width=0.50)

@@ -84,11 +84,11 @@ class MineMap:
         self.scans = np.zeros(grid.classes.shape, dtype=np.int32)
 
     def probability(self) -> np.ndarray:
-        """Return the mine probability of every cell."""
+        """Return the mine probability of each cell."""
         return 1.0 / (1.0 + np.exp(-self.log_odds))
 
     def clear(self, mask: np.ndarray) -> None:
-        """Mark cells as known clear (the start area the robot was set down on)."""
+        """Mark cells as known to hold no mine (the start area the robot was set down on)."""
         self.log_odds[mask] = -LOG_ODDS_LIMIT
         self.scans[mask] = np.maximum(self.scans[mask], 1)
 
@@ -135,7 +135,7 @@ class MineMap:
         """Fuse one sweep: the cells it scanned and the positions it reported."""
         scanned = np.asarray(scanned, dtype=bool)
         if scanned.shape != self.log_odds.shape:
-            raise ValueError(f'scanned mask: shape {scanned.shape} differs from the map\'s '
+            raise ValueError(f"scanned mask: shape {scanned.shape} differs from the map's "
                              f'{self.log_odds.shape}')
         ratio = self.likelihood_ratio(scanned, list(points))
         with np.errstate(divide='ignore'):

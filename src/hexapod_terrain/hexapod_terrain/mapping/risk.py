@@ -45,8 +45,8 @@ import math
 
 import numpy as np
 
-from ..footholds import FOOT_RADIUS, SAFETY_MARGIN
 from .occupancy import logit
+from ..footholds import FOOT_RADIUS, SAFETY_MARGIN
 
 #: The largest mine radius the default fields hold (dense_minefield's radius_max), metres.
 MAX_MINE_RADIUS = 0.06

@@ -23,10 +23,10 @@ from typing import Iterable
 
 import numpy as np
 
-from ..grid import CellClass, Mine, Pose2D, Terrain
 from .elevation import ElevationMap
 from .occupancy import cell_prior, DetectorModel, MineMap
 from .risk import RiskBound
+from ..grid import CellClass, Mine, Pose2D, Terrain
 
 
 @dataclass(frozen=True)

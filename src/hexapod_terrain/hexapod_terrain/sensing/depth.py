@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from ..grid import Pose2D, Terrain
 from .footprint import Footprint
+from ..grid import Pose2D, Terrain
 
 #: The default depth footprint: from behind the rear feet to past the detector's far edge.
 DEPTH_FOOTPRINT = Footprint(near=-0.45, far=1.00, half_width=0.55)

@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from ..grid import CellClass, Mine, Pose2D, Terrain, disc_mask
 from .footprint import Footprint
+from ..grid import CellClass, disc_mask, Mine, Pose2D, Terrain
 
 #: The default detector footprint (see the module docstring).
 DETECTOR_FOOTPRINT = Footprint(near=0.35, far=0.90, half_width=0.50)
