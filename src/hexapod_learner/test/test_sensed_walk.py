@@ -82,3 +82,18 @@ def test_field_survey_reads_the_kind_of_field_not_its_mines():
                       'params': {'cover': 0.08, 'radius_min': 0.02, 'radius_max': 0.06}}
     survey = field_survey(dense)
     assert survey['max_mine_radius'] == 0.06 and 10 < survey['prior_density'] < 20
+
+
+def test_evaluate_walks_the_sensed_map_and_refuses_bad_detector_arguments(capsys):
+    import pytest
+
+    from hexapod_learner.tools.evaluate import main
+
+    assert main(['--map', 'sensed', '--policies', 'heuristic', '--seed', '2', '--terrain',
+                 'minefield:length=2.6,density=3,radius=0.03', '--pd', '0.99']) == 0
+    out = capsys.readouterr().out
+    assert 'heuristic' in out and 'goal' in out
+    with pytest.raises(SystemExit) as stop:
+        main(['--map', 'sensed', '--pd', '1.5'])
+    assert stop.value.code == 2
+    assert 'probability' in capsys.readouterr().err

@@ -314,6 +314,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--straight', action='store_true',
                         help='walk one straight line from the start pose (default: walk a '
                              'planned route, turning where segments meet)')
+    from ..sensed.options import add_sensing_arguments
+    add_sensing_arguments(parser)
     parser.add_argument('--json', type=output_file, default=None, metavar='FILE',
                         help="write machine-readable results ('-' for stdout)")
     parser.add_argument('--log', type=output_file, default=None, metavar='FILE',
@@ -361,6 +363,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except ValueError as error:
             print(f'hexapod_evaluate: {error}', file=sys.stderr)
             return 2
+    if args.map == 'sensed':
+        return _sensed_main(args, names, terrains, config)
     log = open(args.log, 'w') if args.log else None
     rows = []
     try:
@@ -415,6 +419,30 @@ def main(argv: Sequence[str] | None = None) -> int:
                     'learn': not args.no_learn, 'tables': args.table, 'results': rows,
                     'summary': summary}
         text = json.dumps(json_ready(document), indent=1)
+        if str(args.json) == '-':
+            print(text)
+        else:
+            Path(args.json).write_text(text + '\n')
+    return 0
+
+
+def _sensed_main(args: argparse.Namespace, names: Sequence[str],
+                 terrains: Sequence[tuple[str, WalkingModel]], config: LearnerConfig) -> int:
+    """Walk every policy on every terrain as sensed (``--map sensed``) and print the rows."""
+    from ..sensed.options import format_sensed, sensed_row, sensing_config
+
+    walk = sensing_config(args)
+    rows = []
+    for label, model in terrains:
+        for name in names:
+            seed = None if args.learner_seed < 0 else args.learner_seed
+            rows.append(sensed_row(name, model.terrain, label, config=config,
+                                   max_steps=args.max_steps, learn=not args.no_learn,
+                                   seed=seed, walk=walk, model_class=type(model)))
+            print(f'  {label}: {name} done (sensed)', file=sys.stderr)
+    print(format_sensed(rows))
+    if args.json:
+        text = json.dumps(json_ready({'map': 'sensed', 'results': rows}), indent=1)
         if str(args.json) == '-':
             print(text)
         else:
