@@ -8,6 +8,7 @@ detector's sweeps cannot clear is reported before it is walked.
 
     hexapod_sensing_figures walks --out docs/figures/sensing_walks.json
     hexapod_sensing_figures sweep --out docs/figures/sensing_sweep.json
+    hexapod_sensing_figures picture --terrain minefield:seed=3 --out docs/sensing_walk.png
 """
 
 from __future__ import annotations
@@ -286,6 +287,22 @@ def render_sweep(data: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
+def draw_picture(args: argparse.Namespace) -> int:
+    """Walk one terrain as sensed and draw it against the truth."""
+    from hexapod_terrain.generators import load_terrain_arg
+    from ..config import LearnerConfig
+    from ..factory import make_policy
+    from ..sensed.picture import render_sensed_walk
+    from ..sensed.walk import SensedWalk
+
+    terrain = load_terrain_arg(args.terrain)
+    walk = SensedWalk(terrain, make_policy(args.policy, LearnerConfig()), progress=_progress)
+    walk.run(args.max_steps)
+    summary = render_sensed_walk(walk, args.out, title=f'{args.terrain}, {args.policy}:')
+    print(json.dumps(summary))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     parser = argparse.ArgumentParser(prog='hexapod_sensing_figures', description=__doc__,
@@ -297,6 +314,11 @@ def build_parser() -> argparse.ArgumentParser:
     walks.add_argument('--limit', type=int, default=20, help='seeds per family')
     walks.add_argument('--jobs', type=int, default=2, help='walks in parallel')
     walks.add_argument('--out', required=True)
+    picture = sub.add_parser('picture', help='a sensed walk drawn against the truth')
+    picture.add_argument('--terrain', default='minefield:seed=3')
+    picture.add_argument('--policy', default='heuristic')
+    picture.add_argument('--max-steps', type=int, default=600)
+    picture.add_argument('--out', required=True, help='PNG file')
     sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
     sweep.add_argument('--fields', type=int, default=12)
     sweep.add_argument('--first-seed', type=int, default=8000)
@@ -308,6 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the tool."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    if args.what == 'picture':
+        return draw_picture(args)
     if args.what == 'walks':
         document = run_walks(args, argv)
     else:
