@@ -59,6 +59,16 @@ class TruthGauge:
         d = np.hypot(self._centres[near, 0] - x, self._centres[near, 1] - y)
         return float(np.min(d - self._radii[near])) - self.foot_radius
 
+    def gaps_of(self, x: np.ndarray, y: np.ndarray, neighbours: int = 8) -> np.ndarray:
+        """Return :meth:`gap` of many pads at once (the nearest ``neighbours`` centres each)."""
+        x, y = np.ravel(np.asarray(x, dtype=float)), np.ravel(np.asarray(y, dtype=float))
+        if self._tree is None or x.size == 0:
+            return np.full(x.shape, math.inf)
+        k = min(neighbours, len(self.mines))
+        distance, index = self._tree.query(np.column_stack([x, y]), k=k)
+        distance, index = distance.reshape(x.size, k), index.reshape(x.size, k)
+        return np.min(distance - self._radii[index], axis=1) - self.foot_radius
+
     def add_landing(self, x: float, y: float) -> None:
         """Measure one foot landing."""
         self.gaps.append(self.gap(x, y))

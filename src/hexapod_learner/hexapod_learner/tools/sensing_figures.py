@@ -19,6 +19,7 @@ import json
 import math
 import os
 import platform
+import re
 import shlex
 import sys
 from typing import Any, Sequence
@@ -224,10 +225,10 @@ def sweep_setting(pd: float, sigma: float, seeds: Sequence[int],
         gauge = TruthGauge(truth, sensor.mines, foot_radius=geometry.foot_radius)
         ar, ac = np.nonzero(allowed)
         px, py = truth.cell_center(ar + 0.0, ac + 0.0)
-        for fx, fy in zip(np.ravel(px), np.ravel(py)):
-            gap = gauge.gap(float(fx), float(fy))
-            smallest = min(smallest, gap)
-            violations += gap < geometry.safety_margin - 1e-9
+        gaps = gauge.gaps_of(px, py)
+        if gaps.size:
+            smallest = min(smallest, float(gaps.min()))
+        violations += int(np.count_nonzero(gaps < geometry.safety_margin - 1e-9))
         footholds += int(ar.size)
     return {'pd': pd, 'sigma': sigma, 'fields': len(seeds), 'footholds': footholds,
             'violations': int(violations),
@@ -235,7 +236,7 @@ def sweep_setting(pd: float, sigma: float, seeds: Sequence[int],
             'min_true_gap': smallest if math.isfinite(smallest) else None}
 
 
-def run_sweep(args: argparse.Namespace) -> dict[str, Any]:
+def run_sweep(args: argparse.Namespace, argv: Sequence[str]) -> dict[str, Any]:
     """Run the Pd x sigma grid."""
     from hexapod_terrain.generators import load_terrain_arg
     from hexapod_terrain.mapping import RiskBound
@@ -251,7 +252,15 @@ def run_sweep(args: argparse.Namespace) -> dict[str, Any]:
     footprint = DetectorConfig().footprint
     available = int((footprint.far - footprint.near) / SWEEP_STEP)
     seeds = range(args.first_seed, args.first_seed + args.fields)
-    rows = []
+    rows: list[dict[str, Any]] = []
+
+    def document(complete: bool) -> dict[str, Any]:
+        return {'measured': measured(argv),
+                'renderer': 'hexapod_learner.tools.sensing_figures:render_sweep',
+                'field': SWEEP_FIELD, 'seeds': [seeds.start, seeds.stop - 1],
+                'sweep_step': SWEEP_STEP, 'risk_per_foothold': config.risk_per_foothold,
+                'prior': prior, 'threshold': bound.threshold, 'complete': complete,
+                'rows': list(rows)}
     for pd in PD_VALUES:
         needed = bound.scans_needed(prior, pd)
         why = bound.explain(prior, pd, available)
@@ -264,15 +273,15 @@ def run_sweep(args: argparse.Namespace) -> dict[str, Any]:
             rows.append(row)
             _progress(f'Pd {pd} sigma {sigma}: {row["violations"]} of {row["footholds"]} '
                       'footholds within the margin of a true mine')
-    return {'field': SWEEP_FIELD, 'seeds': [seeds.start, seeds.stop - 1],
-            'sweep_step': SWEEP_STEP, 'risk_per_foothold': config.risk_per_foothold,
-            'prior': prior, 'threshold': bound.threshold, 'rows': rows,
-            'renderer': 'hexapod_learner.tools.sensing_figures:render_sweep'}
+            write_json(args.out, document(False))
+    return document(True)
 
 
 def render_sweep(data: dict[str, Any]) -> str:
     """Render the sweep figure as a markdown table."""
-    lines = [f'Field `{data["field"]}` seeds {data["seeds"][0]}-{data["seeds"][1]}, a sweep '
+    partial = '' if data.get('complete') else '(partial) '
+    first, last = data['seeds']
+    lines = [partial + f'Field `{data["field"]}` seeds {first}-{last}, a sweep '
              f'every {data["sweep_step"]} m; bound {data["risk_per_foothold"]:g} per foothold '
              f'(cell prior {data["prior"]:.4f}, threshold on q {data["threshold"]:.3g}).', '',
              '| Pd | sigma (m) | sweeps needed / given | footholds allowed | with a true mine '
@@ -303,6 +312,31 @@ def draw_picture(args: argparse.Namespace) -> int:
     return 0
 
 
+BLOCK = re.compile(r'(<!-- generated: (?P<file>[^ ]+) -->\n)(?P<body>.*?)(\n<!-- end -->)', re.S)
+
+
+def render_block(figure: dict[str, Any]) -> str:
+    """Return a figure file's markdown through its renderer."""
+    module, function = figure['renderer'].split(':')
+    import importlib
+
+    return getattr(importlib.import_module(module), function)(figure)
+
+
+def rewrite_blocks(page: str, root: str = '.') -> bool:
+    """Rewrite the generated blocks of a markdown page from their figure files; True if changed."""  # noqa: E501 (one-line summary; shortening would reword it)
+    text = open(page, encoding='utf-8').read()
+
+    def body(match: re.Match) -> str:
+        with open(os.path.join(root, match['file']), encoding='utf-8') as stream:
+            figure = json.load(stream)
+        return match.group(1) + render_block(figure) + match.group(4)
+    new = BLOCK.sub(body, text)
+    if new != text:
+        atomic_write(page, lambda stream: stream.write(new.encode()))
+    return new != text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     parser = argparse.ArgumentParser(prog='hexapod_sensing_figures', description=__doc__,
@@ -319,6 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
     picture.add_argument('--policy', default='heuristic')
     picture.add_argument('--max-steps', type=int, default=600)
     picture.add_argument('--out', required=True, help='PNG file')
+    blocks = sub.add_parser('blocks', help='rewrite the generated blocks of a docs page')
+    blocks.add_argument('page', nargs='+')
     sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
     sweep.add_argument('--fields', type=int, default=12)
     sweep.add_argument('--first-seed', type=int, default=8000)
@@ -330,14 +366,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the tool."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    if args.what == 'blocks':
+        for page in args.page:
+            print(f'{page}: {"rewritten" if rewrite_blocks(page) else "up to date"}')
+        return 0
     if args.what == 'picture':
         return draw_picture(args)
     if args.what == 'walks':
         document = run_walks(args, argv)
     else:
-        document = run_sweep(args)
-        renderer = document.pop('renderer')
-        document = {'measured': measured(argv), 'renderer': renderer, **document}
+        document = run_sweep(args, argv)
     write_json(args.out, document)
     print(render_walks(document) if args.what == 'walks' else render_sweep(document))
     return 0
