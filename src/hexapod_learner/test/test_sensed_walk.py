@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from hypothesis import given, HealthCheck, settings, strategies as st
+import pytest
 
 from hexapod_learner.config import LearnerConfig
 from hexapod_learner.factory import make_policy
@@ -85,8 +86,6 @@ def test_field_survey_reads_the_kind_of_field_not_its_mines():
 
 
 def test_evaluate_walks_the_sensed_map_and_refuses_bad_detector_arguments(capsys):
-    import pytest
-
     from hexapod_learner.tools.evaluate import main
 
     assert main(['--map', 'sensed', '--policies', 'heuristic', '--seed', '2', '--terrain',
@@ -97,3 +96,17 @@ def test_evaluate_walks_the_sensed_map_and_refuses_bad_detector_arguments(capsys
         main(['--map', 'sensed', '--pd', '1.5'])
     assert stop.value.code == 2
     assert 'probability' in capsys.readouterr().err
+
+
+def test_truth_gauge_measures_pad_to_mine_gaps_by_hand():
+    from hexapod_learner.sensed.metrics import TruthGauge
+    from hexapod_terrain.grid import Mine
+
+    terrain = generate('flat:length=2.0')
+    gauge = TruthGauge(terrain, [Mine(1.0, 0.6, 0.03), Mine(1.5, 0.6, 0.05)], foot_radius=0.02)
+    assert gauge.gap(1.1, 0.6) == pytest.approx(0.1 - 0.03 - 0.02)
+    gauge.add_landing(1.0, 0.66)
+    gauge.add_landing(1.3, 0.6)
+    summary = gauge.summary()
+    assert summary['feet_within_margin'] == 1
+    assert summary['min_true_gap'] == pytest.approx(0.06 - 0.03 - 0.02)

@@ -10,14 +10,13 @@ import math
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from hexapod_terrain.footholds import SAFETY_MARGIN
 from hexapod_terrain.grid import Mine, Terrain
 from hexapod_terrain.sensing import Scan
 
-#: Mines farther than this from a foot centre are not searched (they cannot be near), m.
-SEARCH_RADIUS = 0.5
+#: Pads measured at once (a block of pads times every mine stays small in memory).
+BLOCK = 2048
 
 
 class TruthGauge:
@@ -32,7 +31,6 @@ class TruthGauge:
         self.safety_margin = safety_margin
         self._centres = np.array([(m.x, m.y) for m in self.mines]).reshape(-1, 2)
         self._radii = np.array([m.radius for m in self.mines])
-        self._tree = cKDTree(self._centres) if self.mines else None
         self.detected = np.zeros(len(self.mines), dtype=bool)
         self.swept = np.zeros(truth.classes.shape, dtype=bool)
         self.detections = 0
@@ -51,23 +49,20 @@ class TruthGauge:
 
     def gap(self, x: float, y: float) -> float:
         """Return the gap from a pad at ``(x, y)`` to the nearest true mine disc, metres."""
-        if self._tree is None:
-            return math.inf
-        near = self._tree.query_ball_point((x, y), SEARCH_RADIUS)
-        if not near:
-            return SEARCH_RADIUS
-        d = np.hypot(self._centres[near, 0] - x, self._centres[near, 1] - y)
-        return float(np.min(d - self._radii[near])) - self.foot_radius
+        return float(self.gaps_of(np.array([x]), np.array([y]))[0])
 
-    def gaps_of(self, x: np.ndarray, y: np.ndarray, neighbours: int = 8) -> np.ndarray:
-        """Return :meth:`gap` of many pads at once (the nearest ``neighbours`` centres each)."""
+    def gaps_of(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return :meth:`gap` of many pads at once."""
         x, y = np.ravel(np.asarray(x, dtype=float)), np.ravel(np.asarray(y, dtype=float))
-        if self._tree is None or x.size == 0:
+        if not self.mines or x.size == 0:
             return np.full(x.shape, math.inf)
-        k = min(neighbours, len(self.mines))
-        distance, index = self._tree.query(np.column_stack([x, y]), k=k)
-        distance, index = distance.reshape(x.size, k), index.reshape(x.size, k)
-        return np.min(distance - self._radii[index], axis=1) - self.foot_radius
+        out = np.empty(x.shape)
+        mx, my = self._centres[:, 0], self._centres[:, 1]
+        for start in range(0, x.size, BLOCK):
+            bx, by = x[start:start + BLOCK, None], y[start:start + BLOCK, None]
+            edge = np.hypot(bx - mx, by - my) - self._radii
+            out[start:start + BLOCK] = edge.min(axis=1) - self.foot_radius
+        return out
 
     def add_landing(self, x: float, y: float) -> None:
         """Measure one foot landing."""
