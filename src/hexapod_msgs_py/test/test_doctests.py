@@ -9,7 +9,8 @@ MODULES = [
     'hexapod_msgs_py.legs', 'hexapod_msgs_py.names', 'hexapod_msgs_py.validation',
     'hexapod_msgs_py.conversions.stamps', 'hexapod_msgs_py.conversions.diagnostics',
     'hexapod_msgs_py.conversions.geometry', 'hexapod_msgs_py.conversions.grids',
-    'hexapod_msgs_py.conversions.markers', 'hexapod_msgs_py.echo',
+    'hexapod_msgs_py.conversions.markers', 'hexapod_msgs_py.conversions.sensing',
+    'hexapod_msgs_py.echo',
 ]
 
 
