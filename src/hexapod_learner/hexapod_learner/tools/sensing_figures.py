@@ -312,7 +312,9 @@ def draw_picture(args: argparse.Namespace) -> int:
     return 0
 
 
-BLOCK = re.compile(r'(<!-- generated: (?P<file>[^ ]+) -->\n)(?P<body>.*?)(\n<!-- end -->)', re.S)
+#: A generated block: its marker line, its body (never another block's marker) and its end.
+BLOCK = re.compile(r'(<!-- generated: (?P<file>[^ \n]+) -->\n)'
+                   r'(?P<body>(?:(?!<!-- generated:).)*?)(\n?<!-- end -->)', re.S)
 
 
 def render_block(figure: dict[str, Any]) -> str:
@@ -330,7 +332,7 @@ def rewrite_blocks(page: str, root: str = '.') -> bool:
     def body(match: re.Match) -> str:
         with open(os.path.join(root, match['file']), encoding='utf-8') as stream:
             figure = json.load(stream)
-        return match.group(1) + render_block(figure) + match.group(4)
+        return match.group(1) + render_block(figure) + '\n<!-- end -->'
     new = BLOCK.sub(body, text)
     if new != text:
         atomic_write(page, lambda stream: stream.write(new.encode()))
