@@ -42,3 +42,19 @@ def test_blocks_are_rewritten_from_their_figure_files(tmp_path, monkeypatch):
     assert text.count(render_walks(figure)) == 2 and 'stale' not in text
     assert 'middle' in text and text.endswith('end\n')
     assert not rewrite_blocks(str(page))
+
+
+def test_bad_arguments_are_one_line_and_exit_2(capsys):
+    import pytest
+
+    from hexapod_learner.tools.sensing_figures import main
+
+    for argv, problem in ((['walks', '--out', '/no/such/folder/x.json'], 'does not exist'),
+                          (['walks', '--out', 'x.json', '--jobs', '0'], 'integer >= 1'),
+                          (['walks', '--out', 'x.json', '--policy', 'nope'], 'unknown policy'),
+                          (['picture', '--out', 'x.png', '--terrain', 'nope:x=1'], 'nope')):
+        with pytest.raises(SystemExit) as stop:
+            main(argv)
+        assert stop.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert problem in err[-1] and 'Traceback' not in '\n'.join(err)

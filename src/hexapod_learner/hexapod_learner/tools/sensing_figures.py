@@ -26,6 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from hexapod_msgs_py.arguments import output_file, positive_int
 from hexapod_planner.footholds import FootholdMap
 from hexapod_planner.geometry import Geometry
 from hexapod_terrain.files import atomic_write
@@ -346,28 +347,38 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='what', required=True)
     walks = sub.add_parser('walks', help='held-out walks, sensed against known')
     walks.add_argument('--policy', default='heuristic')
-    walks.add_argument('--max-steps', type=int, default=600)
-    walks.add_argument('--limit', type=int, default=20, help='seeds per family')
-    walks.add_argument('--jobs', type=int, default=2, help='walks in parallel')
-    walks.add_argument('--out', required=True)
+    walks.add_argument('--max-steps', type=positive_int, default=600)
+    walks.add_argument('--limit', type=positive_int, default=20, help='seeds per family')
+    walks.add_argument('--jobs', type=positive_int, default=2, help='walks in parallel')
+    walks.add_argument('--out', type=output_file, required=True)
     picture = sub.add_parser('picture', help='a sensed walk drawn against the truth')
     picture.add_argument('--terrain', default='minefield:seed=3')
     picture.add_argument('--policy', default='heuristic')
-    picture.add_argument('--max-steps', type=int, default=600)
-    picture.add_argument('--out', required=True, help='PNG file')
+    picture.add_argument('--max-steps', type=positive_int, default=600)
+    picture.add_argument('--out', type=output_file, required=True, help='PNG file')
     blocks = sub.add_parser('blocks', help='rewrite the generated blocks of a docs page')
     blocks.add_argument('page', nargs='+')
     sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
-    sweep.add_argument('--fields', type=int, default=12)
+    sweep.add_argument('--fields', type=positive_int, default=12)
     sweep.add_argument('--first-seed', type=int, default=8000)
-    sweep.add_argument('--out', required=True)
+    sweep.add_argument('--out', type=output_file, required=True)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the tool."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.what in ('walks', 'picture'):
+        from ..factory import canonical_name
+        try:
+            canonical_name(args.policy)
+            if args.what == 'picture':
+                from hexapod_terrain.generators import load_terrain_arg
+                load_terrain_arg(args.terrain)
+        except (ValueError, OSError) as error:
+            parser.error(str(error))
     if args.what == 'blocks':
         for page in args.page:
             print(f'{page}: {"rewritten" if rewrite_blocks(page) else "up to date"}')
