@@ -35,6 +35,7 @@ setup(
             'hexapod_eval_suite = hexapod_learner.tools.suite:main',
             'hexapod_tune = hexapod_learner.tools.tune:main',
             'hexapod_sweep_bench = hexapod_learner.tools.sweep_bench:main',
+            'hexapod_sensing_figures = hexapod_learner.tools.sensing_figures:main',
         ],
     },
 )
