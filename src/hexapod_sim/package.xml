@@ -11,6 +11,7 @@
   <depend>hexapod_terrain</depend>
   <depend>hexapod_planner</depend>
   <depend>hexapod_learner</depend>
+  <depend>std_srvs</depend>
   <depend>rclpy</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
