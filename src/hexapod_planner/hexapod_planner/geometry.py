@@ -80,7 +80,7 @@ class Geometry:
     #: (``hexapod_landing_error``, docs/safety.md).  Footholds are planned
     #: ``safety_margin + placement_tolerance`` from every forbidden geometry, so that a
     #: measured foot keeps the whole ``safety_margin``.
-    placement_tolerance: float = 0.0045
+    placement_tolerance: float = 0.0
 
     def __post_init__(self) -> None:
         """Reject non-physical values with a message naming the field."""

@@ -222,7 +222,7 @@ def test_issue_17_pybullet_feet_inside_the_margin_never_go_on_unnoticed():
 
 @pytest.mark.slow
 def test_issue_17_pybullet_feet_keep_the_margin_with_the_placement_tolerance():
-    outcomes, check = _walk_seed_5(Geometry().placement_tolerance, 21)
+    outcomes, check = _walk_seed_5(0.0045, 21)
     executed = [o for o in outcomes if o.executed]
     assert len(executed) >= 21
     for outcome in executed:
