@@ -20,6 +20,8 @@ PACKAGES = sorted(p.parent for p in (REPO / 'src').glob('*/package.xml'))
 #: Import name -> rosdep key, for everything that is not a ROS package of the same name.
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy',
+    'ray': 'python3-ray-pip',
+    'optuna': 'python3-optuna-pip',
     'scipy': 'python3-scipy',
     'yaml': 'python3-yaml',
     'PIL': 'python3-pil',

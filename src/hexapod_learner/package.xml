@@ -18,6 +18,8 @@
   <!-- Gymnasium is not packaged by Debian/Ubuntu: pip, through rosdep. -->
   <depend>python3-gymnasium-pip</depend>
   <depend>python3-matplotlib</depend>
+  <exec_depend>python3-ray-pip</exec_depend>
+  <exec_depend>python3-optuna-pip</exec_depend>
 
 
   <test_depend>python3-pytest</test_depend>
