@@ -27,6 +27,8 @@ FLOORS = ('hexapod_msgs_py', 'hexapod_terrain', 'hexapod_planner', 'hexapod_lear
 #: Import name -> rosdep key, for everything that is not a ROS package of the same name.
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy',
+    'ray': 'python3-ray-pip',
+    'optuna': 'python3-optuna-pip',
     'scipy': 'python3-scipy',
     'yaml': 'python3-yaml',
     'PIL': 'python3-pil',
