@@ -195,7 +195,9 @@ def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain,
                                   stderr=subprocess.STDOUT, env=ros_environment(ros_domain))
 
     def up(text):
-        return 'subscribes transient local' in text and '[terrain_node]: terrain' in text
+        # Both nodes spinning: each logs its transient-local inputs just before it spins.
+        return all(f'[{node}]: subscribes transient local' in text
+                   for node in ('terrain_node', 'learner_node'))
     end = time.monotonic() + 90
     while time.monotonic() < end and not up(log_path.read_text()):
         assert parent.poll() is None, log_path.read_text()

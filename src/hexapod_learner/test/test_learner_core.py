@@ -253,3 +253,13 @@ def test_a_policy_that_prepares_is_prepared_when_the_terrain_is_in(terrain):
     # The complexity profile is built before any decision was asked for.
     assert core.loop.decisions == 0
     assert core.policy.complexity._memo.get(core.model) is not None
+
+
+def test_the_learner_core_refuses_a_run_time_change_of_the_shared_model():
+    from hexapod_learner.learner_core import LearnerCore
+    from hexapod_learner.node_params import PARAMS
+    from hexapod_terrain.messages import TerrainAssembler
+    values = {p.name: p.default for p in PARAMS}
+    core = LearnerCore(values, TerrainAssembler())
+    assert 'p_levels: the walking model' in core.check_params({'p_levels': 7})
+    assert core.check_params({'p_levels': values['p_levels']}) == ''

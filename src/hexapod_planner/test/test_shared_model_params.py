@@ -15,13 +15,3 @@ def test_a_changed_discretisation_is_refused_with_the_reason_and_an_equal_value_
     assert shared_change_refusal(DEFAULTS, {'method': 'tmap'}) == ''
     both = shared_change_refusal(DEFAULTS, {'r_levels': 9, 'geometry_file': '/g.yaml'})
     assert both.startswith('geometry_file, r_levels:')
-
-
-def test_the_learner_core_and_the_sim_loop_refuse_it_too():
-    from hexapod_learner.learner_core import LearnerCore
-    from hexapod_learner.node_params import PARAMS
-    from hexapod_terrain.messages import TerrainAssembler
-    values = {p.name: p.default for p in PARAMS}
-    core = LearnerCore(values, TerrainAssembler())
-    assert 'p_levels: the walking model' in core.check_params({'p_levels': 7})
-    assert core.check_params({'p_levels': values['p_levels']}) == ''

@@ -382,7 +382,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.states < 1 or args.repeats < 1 or args.passes < 1:
         parser.error('--states, --repeats and --passes must be >= 1')
     if args.decisions:
-        from .evaluate import parse_seeds
+        from .common import parse_seeds
 
         families = args.decisions
         try:
