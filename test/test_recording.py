@@ -108,20 +108,24 @@ def test_message_counts_match_the_step_log(walk):
 def test_a_decoded_message_equals_what_was_published(walk):
     path = walk['report'] / 'walk.mcap'
     recorded = list(read_bag(path, [names.STEP_OUTCOME_TOPIC]))
-    assert walk['heard'], walk['log']
-    assert len(recorded) == len(walk['heard'])
-    for record, heard in zip(recorded, walk['heard']):
-        assert deserialize_message(record.data, DiagnosticArray) == heard
+    heard = walk['heard']
+    assert heard, walk['log']
+    decoded = [deserialize_message(record.data, DiagnosticArray) for record in recorded]
+    # The step topics keep only their latest message, so a probe that joined late heard the
+    # walk's last outcomes only: what it heard is the recording's tail, message for message.
+    assert len(heard) <= len(decoded)
+    assert decoded[len(decoded) - len(heard):] == heard
+    for record, message in zip(recorded, decoded):
         # The schema decoding (what Foxglove does) gives the same fields.
-        assert [s.name for s in record.message.status] == [s.name for s in heard.status]
+        assert [s.name for s in record.message.status] == [s.name for s in message.status]
         assert [(v.key, v.value) for v in record.message.status[0].values] == [
-            (v.key, v.value) for v in heard.status[0].values]
+            (v.key, v.value) for v in message.status[0].values]
     echo = subprocess.run([str(VENV_BIN / 'hexapod_echo'), '--bag', str(path),
                            names.STEP_OUTCOME_TOPIC, '--full'], capture_output=True, text=True,
                           timeout=60, env=dict(os.environ))
     assert echo.returncode == 0, echo.stderr
     assert echo.stdout == ''.join(format_message(m, truncate_length=None) + '\n---\n'
-                                  for m in walk['heard'])
+                                  for m in decoded)
 
 
 def test_recorded_tf_puts_every_foot_on_its_foothold(walk):
