@@ -20,7 +20,7 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.conversions import (gait_decision_from_msg, leg_state_from_msg,
                                          step_outcome_from_msg)
 from hexapod_msgs_py.legs import LEG_NAMES
-from hexapod_msgs_py.qos import qos_for_topic
+from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.bringup.walk_log import read_log
 from hexapod_terrain.generators import generate
@@ -128,9 +128,11 @@ def _check_log_against_messages(records, listener):
     logged = [r['step'] for r in records if r['outcome']['executed']]
     heard = [o.step for o in executed]
     # A listener that matched late (a loaded machine, a fast walk) hears the step topics' kept
-    # history, the last 10 messages, and all that follows: a contiguous tail of the log.
+    # history (their QoS depth: the current message only) and all that follows: a contiguous
+    # tail of the log.
+    kept = publisher_qos(names.STEP_OUTCOME_TOPIC).depth
     assert heard and heard == logged[len(logged) - len(heard):], (heard, logged)
-    assert len(heard) >= min(len(logged), 10)
+    assert len(heard) >= min(len(logged), kept)
     resets = [o for o in listener.outcomes if o.reason.startswith('reset')]
     if heard[0] == logged[0]:
         assert resets, 'the reset outcome (the initial stance) never arrived'
