@@ -19,9 +19,7 @@ from __future__ import annotations
 import argparse
 from datetime import datetime, timezone
 import json
-import os
 from pathlib import Path
-import platform
 import shlex
 import sys
 import time
@@ -29,29 +27,18 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from hexapod_terrain.files import atomic_write
+from hexapod_terrain.files import atomic_write, machine_description
 from .model import WalkingModel, WalkState
 
 #: The map of the benchmark: 6 m x 3 m at 0.02 m, the suite's timing map.
 BENCH_SPEC = 'mixed:width=3,ditch_stretch=0'
 
 
-def machine() -> str:
-    """Return a short description of this machine: platform, cores and memory."""
-    memory = ''
-    try:
-        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
-        memory = f', {pages / 2 ** 30:.0f} GB'
-    except (ValueError, OSError, AttributeError):
-        pass
-    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}'
-
-
 def write_figure_file(path: str | Path, figures: dict[str, Any], *, renderer: str) -> Path:
     """Write ``figures`` as a docs figure file (atomically) with its ``measured`` stamp."""
     command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
     data = {'measured': {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-                         'machine': machine(), 'command': command},
+                         'machine': machine_description(), 'command': command},
             'renderer': renderer, **figures}
     text = json.dumps(data, indent=2) + '\n'
     path = Path(path)

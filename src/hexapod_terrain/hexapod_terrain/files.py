@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+import platform
 import tempfile
 from typing import Any, Callable, IO
 import urllib.parse
@@ -382,6 +383,25 @@ def yaml_error_place(error: Exception) -> str:
 
 
 # -- saving ------------------------------------------------------------------------------------
+def machine_description() -> str:
+    """Return a short description of this machine for a figure file: platform, cores, memory, load.
+
+    Every tool that writes a docs figure file stamps it with this line, so that a reader sees
+    what each figure was measured on (the load too: a loaded machine slows every timing).
+    """
+    memory = ''
+    try:
+        memory = f', {os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2 ** 30:.0f} GB'
+    except (ValueError, OSError, AttributeError):
+        pass
+    load = ''
+    try:
+        load = f', load {os.getloadavg()[0]:.1f}'
+    except (OSError, AttributeError):
+        pass
+    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}{load}'
+
+
 def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None], *,
                  mode: int | None = 0o644) -> Path:
     """Write a file through a temporary file in the same folder and rename it into place.

@@ -11,13 +11,11 @@ from __future__ import annotations
 import datetime
 import json
 import math
-import os
-import platform
 import sys
 import time
 from typing import Any, Callable, Sequence, TextIO
 
-from hexapod_terrain.files import write_text_atomic
+from hexapod_terrain.files import machine_description, write_text_atomic
 from .audit_sweep import AuditResult
 
 
@@ -45,19 +43,10 @@ def format_result(result: AuditResult) -> str:
     return '\n'.join(lines)
 
 
-def machine() -> str:
-    """Return a short description of the computer: platform, cores, memory."""
-    try:
-        memory = f', {os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30:.0f} GiB'
-    except (ValueError, OSError, AttributeError):
-        memory = ''
-    return f'{platform.system()} {platform.machine()}, nproc {os.cpu_count()}{memory}'
-
-
 def measured_block(command: str) -> dict[str, str]:
     """Return the ``measured`` block of a docs/figures file: date, machine, command."""
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')
-    return {'date': now, 'machine': machine(), 'command': command}
+    return {'date': now, 'machine': machine_description(), 'command': command}
 
 
 def figures(result: AuditResult, command: str, chunks: Sequence[str] = (), *,

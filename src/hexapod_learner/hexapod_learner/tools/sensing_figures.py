@@ -18,7 +18,6 @@ import datetime
 import json
 import math
 import os
-import platform
 import re
 import shlex
 import sys
@@ -29,7 +28,7 @@ import numpy as np
 from hexapod_msgs_py.arguments import output_file, positive_int
 from hexapod_planner.footholds import FootholdMap
 from hexapod_planner.geometry import Geometry
-from hexapod_terrain.files import atomic_write
+from hexapod_terrain.files import atomic_write, machine_description
 from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.sensing import DetectorConfig, MineDetector
 from ..sensed.metrics import TruthGauge
@@ -48,15 +47,8 @@ SWEEP_STEP = 0.08
 
 def measured(argv: Sequence[str]) -> dict[str, str]:
     """Return the 'measured' block: date, machine and the command line."""
-    memory = ''
-    try:
-        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
-        memory = f', {pages / 2 ** 30:.0f} GiB'
-    except (ValueError, OSError, AttributeError):
-        pass
     return {'date': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
-            'machine': f'{platform.system()} {platform.machine()}, nproc {os.cpu_count()}'
-                       f'{memory}',
+            'machine': machine_description(),
             'command': 'hexapod_sensing_figures ' + shlex.join(list(argv))}
 
 

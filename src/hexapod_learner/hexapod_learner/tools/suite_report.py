@@ -16,7 +16,7 @@ import statistics
 import sys
 from typing import Any, Mapping, Sequence
 
-from hexapod_terrain.files import write_text_atomic
+from hexapod_terrain.files import machine_description, write_text_atomic
 from .common import json_ready, number as _number
 
 LEARNERS = ('tmap', 'qlearning', 'stochastic', 'composed')
@@ -214,13 +214,12 @@ def write_figure(path: str | Path, rows: Sequence[dict[str, Any]],
     """Write the suite's summary as a docs figure file (measured block, renderer)."""
     import shlex
 
-    from .sweep_bench import machine
     from .common import write_json
     from datetime import datetime, timezone
 
     write_json(path, {
         'measured': {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-                     'machine': machine(), 'command': shlex.join(command)},
+                     'machine': machine_description(), 'command': shlex.join(command)},
         'renderer': 'hexapod_learner.tools.suite_report:render', **facts,
         'summary': summarise(rows, references), 'timing': list(times)})
 

@@ -21,14 +21,13 @@ from __future__ import annotations
 import argparse
 from datetime import datetime, timezone
 import json
-import os
-import platform
 import shlex
 import sys
 import time
 from typing import Any, Sequence
 
 from hexapod_msgs_py.arguments import positive_int
+from hexapod_terrain.files import machine_description
 from hexapod_terrain.generators import generate
 from .common import write_json
 from .sweep import ray_session, run_sweep, SweepOptions, Unit, unit_seed, without_timings
@@ -52,18 +51,6 @@ def audit_unit(*, family: str, index: int, walks: int, max_steps: int) -> dict[s
             goals += summary.reached_goal
     return {'steps': steps, 'forbidden_footholds': forbidden, 'goals': goals,
             'seconds': time.perf_counter() - begin}
-
-
-def machine() -> str:
-    """Describe this machine in a few words: platform, cores, memory, load."""
-    try:
-        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
-        memory = f', {pages / 2 ** 30:.0f} GiB'
-    except (ValueError, OSError, AttributeError):
-        memory = ''
-    load = os.getloadavg()[0] if hasattr(os, 'getloadavg') else float('nan')
-    return (f'{platform.system()} {platform.machine()}, nproc {os.cpu_count()}{memory}, '
-            f'load {load:.1f} at the start')
 
 
 def timed_run(units: Sequence[Unit],
@@ -126,7 +113,7 @@ def render(data: dict[str, Any]) -> str:
 def measured(argv: Sequence[str]) -> dict[str, str]:
     """Return the ``measured`` block of a figure file: date, machine, command line."""
     return {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-            'machine': machine(),
+            'machine': machine_description(),
             'command': shlex.join(['hexapod_sweep_bench', *argv])}
 
 

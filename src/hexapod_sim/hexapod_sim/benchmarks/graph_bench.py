@@ -35,7 +35,6 @@ import json
 import math
 import os
 from pathlib import Path
-import platform
 import shlex
 import statistics
 import sys
@@ -439,16 +438,6 @@ def _trip_figures(trips: RoundTrips, baseline: RoundTrips | None = None) -> dict
     return figures
 
 
-def machine_description() -> str:
-    """Return a short description of this machine: platform, cores, memory, load."""
-    try:
-        memory = f', {os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2**30:.1f} GiB'
-    except (ValueError, OSError, AttributeError):
-        memory = ''
-    load = f', load {os.getloadavg()[0]:.1f}' if hasattr(os, 'getloadavg') else ''
-    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}{load}'
-
-
 def render_figures(data: dict) -> str:
     """Return the markdown of a graph_bench.json: the round trips and the step rates."""
     lines = ['| measurement | median | p99 | x echo |', '| --- | --- | --- | --- |']
@@ -543,7 +532,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f'{rate.seconds_from_start:.2f} s from the start signal, '
                     f'{rate.distance:.2f} m walked, {rate.ended}')
         if args.json is not None:
-            from hexapod_terrain.files import write_text_atomic
+            from hexapod_terrain.files import machine_description, write_text_atomic
             measured = {'date': datetime.datetime.now(datetime.timezone.utc).isoformat(
                 timespec='seconds'), 'machine': machine_description(), 'command': command}
             figures = {'measured': measured,

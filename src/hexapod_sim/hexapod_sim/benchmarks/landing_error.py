@@ -31,7 +31,6 @@ import datetime
 import json
 import math
 import os
-import platform
 import sys
 import time
 from typing import Any, Sequence
@@ -43,7 +42,7 @@ from hexapod_msgs_py.legs import NUM_LEGS
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import NoRouteError, plan_route
-from hexapod_terrain.files import write_text_atomic
+from hexapod_terrain.files import machine_description, write_text_atomic
 from hexapod_terrain.generators import generate
 from ..execution.backends import Backend, BACKENDS, make_backend
 from ..execution.walk import run_route
@@ -194,16 +193,6 @@ def render(data: dict[str, Any]) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def machine() -> str:
-    """Return a short description of this machine."""
-    try:
-        memory = os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30
-        mem = f', {memory:.0f} GiB'
-    except (ValueError, OSError, AttributeError):
-        mem = ''
-    return f'{platform.system()} {platform.machine()}, nproc {os.cpu_count()}{mem}'
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     parser = argparse.ArgumentParser(
@@ -253,7 +242,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                   f'({time.perf_counter() - began:.0f} s)', file=sys.stderr, flush=True)
     summary = summarise(cases, geometry)
     data = {'measured': {'date': datetime.datetime.now(datetime.timezone.utc).isoformat(
-                timespec='seconds'), 'machine': machine(),
+                timespec='seconds'), 'machine': machine_description(),
                 'command': 'hexapod_landing_error ' + ' '.join(
                     sys.argv[1:] if argv is None else argv)},
             'renderer': 'hexapod_sim.benchmarks.landing_error:render',

@@ -22,7 +22,6 @@ from datetime import datetime, timezone
 import json
 import os
 from pathlib import Path
-import platform
 import random
 import sys
 import threading
@@ -30,6 +29,7 @@ import time
 from typing import Any, Callable, Sequence
 
 from hexapod_msgs_py.node_tools import claim_domain_id, default_discovery_environment
+from hexapod_terrain.files import machine_description
 from .graph_bench import Probe, wait_until
 from ..bringup.launcher import default_params_file, NODES
 from ..bringup.processes import NodeProcess, stop_all
@@ -156,16 +156,6 @@ def render(data: dict[str, Any]) -> str:
         '', f'Measured {data["measured"]["date"]} on {data["measured"]["machine"]}.'])
 
 
-def machine() -> str:
-    """Return a short description of this machine: platform, cores, memory."""
-    try:
-        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
-        memory = f', {pages / 2 ** 30:.1f} GiB'
-    except (ValueError, OSError, AttributeError):
-        memory = ''
-    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}'
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
     parser = argparse.ArgumentParser(prog='python -m hexapod_sim.benchmarks.soak',
@@ -220,7 +210,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             lease.release()
     data = {'starts': starts, 'resets': resets, 'renderer': RENDERER, 'measured': {
         'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-        'machine': machine(),
+        'machine': machine_description(),
         'command': ' '.join(['python -m hexapod_sim.benchmarks.soak',
                              *(argv if argv is not None else sys.argv[1:])])}}
     from hexapod_terrain.files import atomic_write

@@ -10,36 +10,18 @@ from __future__ import annotations
 
 from datetime import datetime, timezone
 import json
-import os
 from pathlib import Path
-import platform
 import shlex
 import sys
 from typing import Any
 
-from hexapod_terrain.files import atomic_write
+from hexapod_terrain.files import atomic_write, machine_description
 
 MEASURED_KEYS = ('date', 'machine', 'command')
 
 
 class FigureError(ValueError):
     """A figure file that is missing, unreadable or breaks the contract."""
-
-
-def machine() -> str:
-    """Return a short description of this machine: platform, cores, memory and load."""
-    memory = ''
-    try:
-        pages = os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
-        memory = f', {pages / 2 ** 30:.0f} GB'
-    except (ValueError, OSError, AttributeError):
-        pass
-    load = ''
-    try:
-        load = f', load {os.getloadavg()[0]:.1f}'  # a loaded machine slows every timing
-    except OSError:
-        pass
-    return f'{platform.system()} {platform.machine()}, {os.cpu_count()} cores{memory}{load}'
 
 
 def measured(command: str | list[str] | None = None) -> dict[str, str]:
@@ -49,7 +31,7 @@ def measured(command: str | list[str] | None = None) -> dict[str, str]:
     if not isinstance(command, str):
         command = shlex.join(command)
     return {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-            'machine': machine(), 'command': command}
+            'machine': machine_description(), 'command': command}
 
 
 def write_figures(path: str | Path, data: dict[str, Any], *,
