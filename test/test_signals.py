@@ -195,9 +195,12 @@ def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain,
                                   stderr=subprocess.STDOUT, env=ros_environment(ros_domain))
 
     def up(text):
-        # Both nodes spinning: each logs its transient-local inputs just before it spins.
+        # Both nodes spinning (each logs its transient-local inputs just before it spins) and
+        # the learner holding the terrain's model: tables are saved with the model they were
+        # learnt on, so a learner stopped before the map came in has nothing to save.
         return all(f'[{node}]: subscribes transient local' in text
-                   for node in ('terrain_node', 'learner_node'))
+                   for node in ('terrain_node', 'learner_node')) \
+            and '[learner_node]: terrain model ready' in text
     end = time.monotonic() + 90
     while time.monotonic() < end and not up(log_path.read_text()):
         assert parent.poll() is None, log_path.read_text()

@@ -146,7 +146,8 @@ class LearnerCore:
         first = self.model is None
         # The table is loaded before a stance that came before the terrain is decided.
         decisions = self._rebuild_model(take_stance=not first)
-        if first:
+        if first and self.model is not None:
+            self.log('info', f'terrain model ready: {len(self.model.actions)} stable actions')
             self.store.load(self.policy, self.model)
             if self.loop.stance is not None:
                 decisions += self.loop.take_stance(self.loop.stance)
