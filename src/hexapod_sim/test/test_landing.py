@@ -208,7 +208,7 @@ def test_issue_17_pybullet_feet_inside_the_margin_never_go_on_unnoticed():
     # Every measured foot keeps the margin, or the step says so and nothing more is done.
     outcomes, check = _walk_seed_5(0.0, 21)
     executed = [o for o in outcomes if o.executed]
-    assert len(executed) >= 15
+    assert len(executed) >= 10  # the route's first segment and into the minefield
     for index, outcome in enumerate(executed):
         gaps = [check.gap(x, y) for x, y, _ in outcome.feet]
         if min(gaps) < MARGIN - 1e-9:

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -112,59 +111,55 @@ class _Lattice:
             sides[geometry.side(leg) > 0].append((int(math.ceil(back / res - 1e-9)),
                                                   int(math.floor(front / res + 1e-9))))
         self.workspace_cells = sides
-        self.track_cells = geometry.foot_y / res
         self.footholds = footholds
         self.removed_steps: set[tuple[int, int, int]] = set()
         self.removed_turns: set[tuple[int, int, int, int]] = set()
+        # The foothold map with a border of non-footholds: a point off the grid lands on it.
+        self._padded_ok = np.pad(footholds.ok, 1, constant_values=False)
         self._windows = [self._heading_windows(h) for h in range(len(self.headings))]
 
     def _heading_windows(self, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return (step_ok, stance_ok, clutter) over the lattice for heading ``h``."""
+        """Return (step_ok, stance_ok, clutter) over the lattice for heading ``h``.
+
+        Each node's two tracks are sampled at their exact positions (every resolution step
+        along the heading, from the reach behind the node to the reach ahead of the next
+        node, and every resolution step up to ``lateral_reach`` to either side).  Rounding
+        the nodes to a common resampled grid instead shifts a diagonal track by up to half a
+        cell, which hid a 0.34 m gap (``dense_minefield:seed=463``).
+        """
         res = self.terrain.resolution
         yaw = self.headings[h]
-        e = np.array([math.cos(yaw), math.sin(yaw)])
-        n = np.array([-e[1], e[0]])
-        rel_x, rel_y = self.x - self.start.x, self.y - self.start.y
-        s_node = (rel_x * e[0] + rel_y * e[1]) / res
-        u_node = (rel_x * n[0] + rel_y * n[1]) / res
-        step_cells = self.step_lengths[h] / res
-        pad = self.reach_cells + int(math.ceil(step_cells)) + 2
-        s_lo = int(math.floor(s_node.min())) - pad
-        s_hi = int(math.ceil(s_node.max())) + pad
-        u_pad = int(math.ceil(self.track_cells)) + self.lateral_cells + 2
-        u_lo = int(math.floor(u_node.min())) - u_pad
-        u_hi = int(math.ceil(u_node.max())) + u_pad
-        s = np.arange(s_lo, s_hi + 1) * res
-        u = np.arange(u_lo, u_hi + 1) * res
-        px = self.start.x + e[0] * s[None, :] + n[0] * u[:, None]
-        py = self.start.y + e[1] * s[None, :] + n[1] * u[:, None]
-        valid = self._cell_ok(px, py)
-        if self.lateral_cells:
-            # A foot may land up to lateral_reach beside its nominal line.
-            valid = ndimage.maximum_filter1d(valid.astype(np.uint8), 2 * self.lateral_cells + 1,
-                                             axis=0).astype(bool)
-        columns = np.arange(valid.shape[1])
-        last_valid = np.maximum.accumulate(np.where(valid, columns[None, :], -10 ** 6), axis=1)
-        run = columns[None, :] - last_valid  # non-footholds ending at each sample
-        window = 2 * self.reach_cells + int(math.ceil(step_cells)) + 1
-        offsets = np.arange(window)
-        s0 = np.rint(s_node).astype(int) - self.reach_cells - s_lo
-        cols = s0[..., None] + offsets  # (ni, nj, window)
-        worst = np.zeros(s_node.shape, dtype=int)
-        stance = np.ones(s_node.shape, dtype=bool)
-        empty = np.zeros(s_node.shape)
-        centre = np.rint(s_node).astype(int) - s_lo
+        e = (math.cos(yaw), math.sin(yaw))
+        n = (-e[1], e[0])
+        window = 2 * self.reach_cells + int(math.ceil(self.step_lengths[h] / res)) + 1
+        samples = np.arange(window)
+        along = (samples - self.reach_cells) * res
+        lateral = np.arange(-self.lateral_cells, self.lateral_cells + 1) * res
+        worst = np.zeros(self.x.shape, dtype=int)
+        stance = np.ones(self.x.shape, dtype=bool)
+        empty = np.zeros(self.x.shape)
+        node_col, node_row = (a.astype(np.float32)[..., None, None]
+                              for a in self.terrain.world_to_grid(self.x, self.y))
         for side in (-1.0, 1.0):
-            rows = np.rint(u_node + side * self.track_cells).astype(int) - u_lo
-            runs = run[rows[..., None], cols]
-            # A run that began before the window counts only from the window's start.
-            runs = np.minimum(runs, offsets + 1)
+            u = side * self.geometry.foot_y + lateral
+            # The sample offsets from a node, in grid cells (world_to_grid is affine).
+            origin_col, origin_row = self.terrain.world_to_grid(0.0, 0.0)
+            off_col, off_row = self.terrain.world_to_grid(e[0] * along[:, None] + n[0] * u,
+                                                          e[1] * along[:, None] + n[1] * u)
+            # A foot may land up to lateral_reach beside its nominal line.
+            valid = self._cells_ok(node_col + (off_col - origin_col).astype(np.float32),
+                                   node_row + (off_row - origin_row).astype(np.float32)).any(
+                                       axis=-1)
+            # Non-footholds ending at each sample; a run that began before the window counts
+            # only from the window's start (consecutive windows overlap by the whole reach).
+            last_valid = np.maximum.accumulate(np.where(valid, samples, -1), axis=-1)
+            runs = samples - last_valid
             worst = np.maximum(worst, runs.max(axis=-1))
-            empty += (runs > 0).mean(axis=-1) / 2
-            # A stance here: every leg of this side has a foothold in its workspace (the
-            # interval [back, front] is not one run of non-footholds).
+            empty += (~valid).mean(axis=-1) / 2
+            # A stance here: every leg of this side has a foothold in its workspace.
             for back, front in self.workspace_cells[side > 0]:
-                stance &= run[rows, centre + front] < front - back + 1
+                stance &= valid[..., self.reach_cells + back:self.reach_cells + front + 1].any(
+                    axis=-1)
         return worst <= self.max_run, stance, empty
 
     def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -180,6 +175,15 @@ class _Lattice:
         result = np.zeros(np.shape(x), dtype=bool)
         result[inside] = self.footholds.ok[row[inside], col[inside]]
         return result
+
+    def _cells_ok(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
+        """Return :meth:`_cell_ok` of points given in continuous grid coordinates."""
+        ok = self._padded_ok
+        # Truncating col + 1 is floor(col) + 1 wherever it is >= 0; below, the clip puts the
+        # point on the border either way.
+        c = np.clip((col + 1).astype(np.int32), 0, ok.shape[1] - 1)
+        r = np.clip((row + 1).astype(np.int32), 0, ok.shape[0] - 1)
+        return ok[r, c]
 
     # -- the graph ------------------------------------------------------------------------
     def node(self, h: int, i: int, j: int) -> int:
