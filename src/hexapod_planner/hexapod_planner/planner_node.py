@@ -92,6 +92,8 @@ class PlannerNode(Node):
         self.route_pub = self.create_publisher(Path, names.ROUTE_TOPIC,
                                                qos_for_topic(names.ROUTE_TOPIC))
         self.create_service(GetPlan, names.GET_ROUTE_SERVICE, self._get_route)
+        # Delivers a stance stamped ahead of this node's clock once its time has come.
+        self.create_timer(0.1, self._tick)
 
     # -- callbacks: translate, delegate, publish ---------------------------------------------
     def _on_params(self, changes: dict[str, Any]) -> str:
@@ -217,10 +219,23 @@ class PlannerNode(Node):
         self._add('step', stamp, step)
 
     def _add(self, part: str, stamp: int, value: Any) -> None:
-        stance = self.sync.add(part, stamp, value)
+        stance = self.sync.add(part, stamp, value, self.get_clock().now().nanoseconds)
+        dropped = self.sync.dropped
+        if dropped is not None:
+            self.get_logger().info(f'dropped stance {dropped.step}, stamped '
+                                   f'{dropped.stamp_ns / 1e9:.3f} s (ahead of the clock): '
+                                   f'stance {stance.step} came in before its time')
         if stance is not None:
-            self.pending = stance
-            self._publish(stance)
+            self._take(stance)
+
+    def _tick(self) -> None:
+        stance = self.sync.tick(self.get_clock().now().nanoseconds)
+        if stance is not None:
+            self._take(stance)
+
+    def _take(self, stance: Stance) -> None:
+        self.pending = stance
+        self._publish(stance)
 
     def _publish(self, stance: Stance) -> None:
         status = self.gate.status(stance.stamp_ns, self.assembler.stamp_ns)

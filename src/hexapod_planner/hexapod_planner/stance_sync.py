@@ -4,6 +4,11 @@ The simulator publishes each stance as footholds (PoseArray), odometry and the l
 outcome that names the stance's step index, all stamped with the stance time.  Messages may
 arrive in any order; a stance is complete when all three parts of one stamp are in.  Parts
 of older stamps are dropped, so a consumer never mixes two stances.
+
+A complete stance stamped after the consumer's clock is not delivered before its time: the
+real publisher's stamps are never ahead of the clock on one host, so such a stance is held,
+and dropped if a stance stamped in time completes meanwhile (it lost the race to the real
+publisher); :meth:`StanceSync.tick` delivers it once its time has come and nothing else did.
 """
 
 from __future__ import annotations
@@ -32,9 +37,18 @@ class StanceSync:
         self._parts: dict[int, dict[str, Any]] = {}
         self._keep = keep
         self.last_stamp_ns = -1
+        #: A complete stance stamped ahead of the clock, held until its time.
+        self.held: Stance | None = None
+        #: The held stance the last :meth:`add` dropped (for the consumer's log), else None.
+        self.dropped: Stance | None = None
 
-    def add(self, part: str, stamp_ns: int, value: Any) -> Stance | None:
-        """Store one part; return the stance once its three parts are in (each stance once)."""
+    def add(self, part: str, stamp_ns: int, value: Any,
+            now_ns: int | None = None) -> Stance | None:
+        """Store one part; return the stance once its three parts are in (each stance once).
+
+        With ``now_ns`` (the consumer's clock), a stance stamped after it is held instead.
+        """
+        self.dropped = None
         if part not in self.PARTS:
             raise ValueError(f'part: expected one of {self.PARTS}, got {part!r}')
         if stamp_ns <= self.last_stamp_ns:
@@ -45,15 +59,36 @@ class StanceSync:
             while len(self._parts) > self._keep:
                 del self._parts[min(self._parts)]
             return None
+        stance = Stance(step=int(parts['step']), stamp_ns=stamp_ns, feet=tuple(parts['feet']),
+                        body=tuple(parts['body']))
+        if now_ns is not None and stamp_ns > now_ns:
+            del self._parts[stamp_ns]
+            if self.held is None or stamp_ns > self.held.stamp_ns:
+                self.held = stance
+            return None
         for stamp in [s for s in self._parts if s <= stamp_ns]:
             del self._parts[stamp]
+        self.dropped, self.held = self.held, None
         self.last_stamp_ns = stamp_ns
-        return Stance(step=int(parts['step']), stamp_ns=stamp_ns, feet=tuple(parts['feet']),
-                      body=tuple(parts['body']))
+        return stance
+
+    def tick(self, now_ns: int) -> Stance | None:
+        """Deliver the held stance once its time has come (each stance once), else None."""
+        held = self.held
+        if held is None or held.stamp_ns > now_ns:
+            return None
+        self.held = None
+        if held.stamp_ns <= self.last_stamp_ns:
+            return None
+        for stamp in [s for s in self._parts if s <= held.stamp_ns]:
+            del self._parts[stamp]
+        self.last_stamp_ns = held.stamp_ns
+        return held
 
     def reset(self) -> None:
-        """Forget every part and the last stamp (a new walk epoch began)."""
+        """Forget every part, the held stance and the last stamp (a new walk epoch began)."""
         self._parts.clear()
+        self.held = None
         self.last_stamp_ns = -1
 
 

@@ -160,7 +160,11 @@ class SimNode(Node):
         except ValueError as error:
             self.get_logger().error(f'dropped a malformed leg state: {error}')
             return
-        self.loop.hear(state)
+        now_ns = self._now_ns()
+        if not self.loop.hear(state, now_ns):
+            self.get_logger().info(f'dropped leg state {state.step}: stamped '
+                                   f'{(state.stamp_ns - now_ns) / 1e9:.3f} s ahead of the clock, '
+                                   'so not made from a stance of this simulator')
 
     def _on_route(self, msg: PathMsg) -> None:
         try:

@@ -239,6 +239,17 @@ def test_a_restarted_sim_waits_for_the_planner_and_resumes_its_stance():
     assert not run.loop.awaiting_resume and run.loop.end_resume_wait() == []
 
 
+def test_a_leg_state_stamped_ahead_of_the_clock_is_never_resumed_from():
+    # Issue 17: the planner's leg states carry the simulator's own stance stamps; one stamped
+    # ahead of the simulator's clock was forged, and a restart must not resume from it.
+    run = Harness()
+    heard = LegState(step=0, stamp_ns=1_000, p=(0.0,) * 6, r=(0.5,) * 6,
+                     feet=((0.0, 0.0, 0.0),) * 6, body=(0.0, 0.0, 0.0))
+    assert run.loop.hear(heard, now_ns=2_000)
+    assert not run.loop.hear(replace(heard, step=999, stamp_ns=6_000), now_ns=2_000)
+    assert run.loop.heard.step == 0
+
+
 def test_a_route_walk_waits_for_its_route_and_an_empty_route_ends_it():
     run = Harness(follow_route=True)
     assert run.start() == []

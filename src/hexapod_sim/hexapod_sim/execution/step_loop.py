@@ -181,10 +181,18 @@ class StepLoop:
             self._build(keep=False, why='')
         return self._drain()
 
-    def hear(self, state: LegState) -> None:
-        """Keep the planner's newest leg state (its replayed history arrives oldest first)."""
+    def hear(self, state: LegState, now_ns: int | None = None) -> bool:
+        """Keep the planner's newest leg state (its replayed history arrives oldest first).
+
+        The planner's leg states carry this simulator's own stance stamps, so one stamped
+        after ``now_ns`` (this node's clock) was not made from a stance of this simulator: it
+        is dropped, never resumed from.  Return whether the state was kept.
+        """
+        if now_ns is not None and state.stamp_ns > now_ns:
+            return False
         if self.heard is None or state.stamp_ns > self.heard.stamp_ns:
             self.heard = state
+        return True
 
     def config(self) -> SimConfig:
         """Return the undercarriage settings of the current parameters."""
