@@ -23,13 +23,16 @@ stability margin and every violation with a line that reproduces it.  Exit codes
 violation, 1 violations found, 2 bad arguments, 130 interrupted (Ctrl-C or SIGTERM: the
 figures so far are still printed and written).  With ``--json`` the figures are
 checkpointed after every terrain; ``--resume`` continues such a file where it stopped and
-``--chunk-steps N`` stops after N more steps, so that 10^6 steps run in pieces.
+``--chunk-steps N`` stops after N more steps, so that 10^6 steps run in pieces;
+``--merge`` adds up the figures of audits that walked disjoint ``--seeds`` (several processes
+side by side, :mod:`.audit_merge`).
 
 Examples::
 
     hexapod_safety_audit --steps 1000000
     hexapod_safety_audit --steps 1000000 --chunk-steps 100000 --json audit.json --resume
     hexapod_safety_audit --seeds 0-99 --json audit.json
+    hexapod_safety_audit --merge a.json b.json --json audit.json
     hexapod_safety_audit --terrain 'minefield:seed=3,resolution=0.01,width=3.0'
         --start 1.2,1.5,2.0 --goal-x 0.4 --policy heuristic --learner-seed 3 --max-steps 40
 (one command line)
@@ -49,6 +52,7 @@ from typing import Any, Sequence
 from hexapod_msgs_py.arguments import finite_float, positive_float, positive_int, seed_list
 from hexapod_terrain.generators import generate, GENERATORS
 from hexapod_terrain.walk_bounds import check_walk
+from .audit_merge import merge_figures, read_parts
 from .audit_report import figures, format_result, progress_printer, write_json
 from .audit_sweep import (  # noqa: F401 (the audit's names, importable from the tool)
     AUDIT_POLICIES, audit_route, audit_walk, audit_walks, AuditResult, MAX_STEPS,
@@ -86,6 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='continue the audit of the --json file where it stopped')
     parser.add_argument('--chunk-steps', type=positive_int, default=None, metavar='N',
                         help='stop after N more steps (at the end of a terrain); resume later')
+    parser.add_argument('--merge', nargs='+', default=None, metavar='FILE',
+                        help='add up the --json figures of audits over disjoint --seeds into '
+                             'the --json file (refused if their seeds overlap)')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
     parser.add_argument('--progress-every', type=positive_float, default=5.0, metavar='SECONDS',
                         help='seconds between progress lines (default 5)')
@@ -131,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     command = shlex.join(['hexapod_safety_audit', *(sys.argv[1:] if argv is None else argv)])
+    if args.merge:
+        return _merge(parser, args, command)
     try:
         policies = [canonical_name(p) for p in args.policies.split(',') if p.strip()]
         generators = None
@@ -209,6 +218,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     if result.violation_count:
         return 1
     return 130 if interrupted else 0
+
+
+def _merge(parser: argparse.ArgumentParser, args: argparse.Namespace, command: str) -> int:
+    """Write the merged figures of ``--merge`` files; exit as the audit would."""
+    if args.json is None:
+        parser.error('--merge: needs --json FILE (or - for stdout)')
+    try:
+        merged = merge_figures(read_parts(args.merge), command, parser.parse_args)
+    except ValueError as error:
+        parser.error(str(error))
+    write_json(args.json, merged)
+    print(f'merged {len(args.merge)} audits: {merged["steps"]} steps on {merged["terrains"]} '
+          f'terrains, {len(merged["violations"])} violations', file=sys.stderr)
+    return 1 if merged['violations'] else 0
 
 
 def _raise_interrupt(signum: int, frame: Any) -> None:
