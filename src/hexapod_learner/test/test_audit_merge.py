@@ -15,10 +15,10 @@ PARSE = build_parser().parse_args
 
 
 def _part(command: str, seeds_done: int, steps: int, gap: float, **extra) -> dict:
-    values = dict(steps=steps, feet_checked=6 * steps, walks=3, terrains=seeds_done,
-                  min_gap=gap, min_gap_at=f'at {gap}', min_margin=0.04, min_margin_at='m',
-                  policy_steps={'heuristic': steps}, generators={'flat'}, resolutions={0.02},
-                  seeds_done=seeds_done)
+    values = {'steps': steps, 'feet_checked': 6 * steps, 'walks': 3, 'terrains': seeds_done,
+              'min_gap': gap, 'min_gap_at': f'at {gap}', 'min_margin': 0.04,
+              'min_margin_at': 'm', 'policy_steps': {'heuristic': steps},
+              'generators': {'flat'}, 'resolutions': {0.02}, 'seeds_done': seeds_done}
     result = AuditResult(**{**values, **extra})
     return figures(result, command)
 
