@@ -80,6 +80,11 @@ def render(data: dict[str, Any]) -> str:
         ('finished', 'yes' if data.get('finished') else 'no (a chunk: resume it)'),
     ]
     lines = ['| figure | value |', '| --- | --- |'] + [f'| {a} | {b} |' for a, b in rows]
+    parts = data.get('measured', {}).get('parts', [])
+    if parts:
+        lines += ['', f'Added up from {len(parts)} audits over disjoint seeds, run side by side:']
+        lines += [f'- `{part["command"]}`: {part["seeds_done"]} terrains, measured '
+                  f'{part["date"]}' for part in parts]
     return '\n'.join(lines) + '\n'
 
 
