@@ -132,6 +132,12 @@ def test_every_input_topic_has_a_pub_line_the_nodes_accept(document, topics):
         assert heuristic_steps(terrain, max_steps=50) is not None
         grid = messages[names.FOOTPRINT_MAP_TOPIC]
         assert grid.info.map_load_time == grid.header.stamp  # one walk epoch
+        # Its start stance is the one the leg-state and gait-decision lines are written for.
+        from hexapod_planner.model import WalkingModel
+        model = WalkingModel(terrain)
+        feet = [c for foot in model.feet_points(model.initial_state()) for c in foot[:2]]
+        documented = leg_state_from_msg(messages[names.LEG_STATE_TOPIC]).feet
+        assert feet == pytest.approx([c for foot in documented for c in foot[:2]], abs=1e-9)
     if names.STEP_OUTCOME_TOPIC in messages:
         outcome = step_outcome_from_msg(messages[names.STEP_OUTCOME_TOPIC])
         assert int(outcome.extras['next_stamp_ns']) == outcome.stamp_ns
@@ -165,3 +171,73 @@ def test_ros2_param_load_takes_a_file_of_the_nodes_own_section(tmp_path, ros_dom
     finally:
         ros_probe.executor.remove_node(learner)
         learner.destroy_node()
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_the_documented_lines_drive_a_running_graph(ros_probe):
+    # Published to the planner, learner and sim (the terrain node is left out: it would
+    # re-assert its own terrain over a hand-made one, see docs/wire.md): the three terrain
+    # lines start a walk of the by-hand terrain, and the gait-decision line, filled with the
+    # stance read the way the docs read it, is executed by the sim.
+    from rclpy.parameter import Parameter
+    from hexapod_learner.learner_node import LearnerNode
+    from hexapod_planner.planner_node import PlannerNode
+    from hexapod_sim.sim_node import SimNode
+
+    context = ros_probe.context
+    nodes = [PlannerNode(context=context),
+             LearnerNode(context=context,
+                         parameter_overrides=[Parameter('auto_decide', value=False)]),
+             SimNode(context=context,
+                     parameter_overrides=[Parameter('backend', value='kinematic')])]
+    outcomes = []
+    ros_probe.node.create_subscription(
+        DiagnosticArray, names.STEP_OUTCOME_TOPIC,
+        lambda msg: outcomes.append(step_outcome_from_msg(msg)),
+        qos_for_topic(names.STEP_OUTCOME_TOPIC))
+    lines = pub_lines(REPO / 'docs' / 'wire.md')
+    publishers = {}
+
+    def publish(topic, values):
+        # What `ros2 topic pub --once -w "$(subs TOPIC)"` does: wait for every subscription.
+        _, message = message_of(lines[topic], values)
+        if topic not in publishers:
+            publishers[topic] = ros_probe.node.create_publisher(type(message), topic,
+                                                                qos_for_topic(topic))
+        publisher = publishers[topic]
+        wanted = sum(1 for node in nodes for info in node.get_subscriptions_info_by_topic(topic)
+                     if info.node_name == node.get_name())
+        assert wanted >= 1, topic
+        assert ros_probe.spin_until(lambda: publisher.get_subscription_count() >= wanted, 30)
+        publisher.publish(message)
+
+    for node in nodes:
+        ros_probe.executor.add_node(node)
+    try:
+        now_s = int(time.time())
+        for topic in (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC, names.MARKERS_TOPIC):
+            publish(topic, shell_values(now_s))
+
+        def start_of_walk():
+            return next((o for o in reversed(outcomes)
+                         if o.extras.get('terrain_stamp_ns') == str(now_s * 10**9)), None)
+        assert ros_probe.spin_until(lambda: start_of_walk() is not None, 30), outcomes[-3:]
+        start = start_of_walk()
+        assert (float(start.extras['body_x']), float(start.extras['body_y'])) == (0.45, 0.61)
+        stance_ns = int(start.extras['next_stamp_ns'])
+        values = {'NOW': str(now_s), 'STEP': start.extras['next_step'],
+                  'SEC': str(stance_ns // 10**9), 'NSEC': str(stance_ns % 10**9)}
+        publish(names.GAIT_DECISION_TOPIC, values)
+
+        def executed():
+            return next((o for o in outcomes if o.executed and o.step == int(values['STEP'])
+                         and o.stamp_ns == stance_ns), None)
+        assert ros_probe.spin_until(lambda: executed() is not None, 30), outcomes[-3:]
+        step = executed()
+        assert step.feet[0][:2] == pytest.approx((0.95, 0.31), abs=1e-6)  # R1 lifted forward
+        assert float(step.body_advance) > 0
+    finally:
+        for node in nodes:
+            ros_probe.executor.remove_node(node)
+            node.destroy_node()
