@@ -105,6 +105,8 @@ class SimNode(Node):
                                                      qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC))
         self.trajectory_pub = self.create_publisher(JointTrajectory, names.JOINT_TRAJECTORY_TOPIC,
                                                     qos_for_topic(names.JOINT_TRAJECTORY_TOPIC))
+        # A joint trajectory is sampled only for a listener (about a third of a step's time).
+        self.loop.wants_trajectory = lambda: self.trajectory_pub.get_subscription_count() > 0
         self.tf_pub = self.tf_static_pub = None
         if tf_messages_available():
             from tf2_msgs.msg import TFMessage

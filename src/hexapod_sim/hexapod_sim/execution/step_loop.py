@@ -105,6 +105,9 @@ class StepLoop:
         self.source = terrain
         self.clock_ns = clock_ns
         self.log = log
+        #: Whether anyone takes the executed steps' joint trajectories (the node: a subscriber
+        #: of /hexapod/joint_trajectory); without one they are not sampled.
+        self.wants_trajectory: Callable[[], bool] = lambda: True
         #: The straight walk's model (a route's segment models are the backend's).
         self.model: WalkingModel | None = None
         self.backend: Backend | None = None
@@ -398,7 +401,8 @@ class StepLoop:
 
     def _execute(self, decision: GaitDecision, *, sent: bool = False) -> None:
         """Execute ``decision`` (its trajectory already ``sent`` or not) and report the stance."""
-        trajectory = None if sent else self._plan_trajectory(decision)
+        trajectory = None if sent or not self.wants_trajectory() else \
+            self._plan_trajectory(decision)
         outcome = self.backend.execute(decision).to_step_outcome()
         if outcome.executed and trajectory is not None:
             self._out.append(trajectory)
