@@ -145,6 +145,15 @@ def test_a_decision_executes_only_if_it_answers_the_current_stance():
     assert run.loop.decide(run.best(step=0, stamp_ns=report.stamp_ns - 5)) == []
 
 
+def test_without_a_listener_no_joint_trajectory_is_sampled():
+    run = Harness()
+    run.start()
+    run.loop.wants_trajectory = lambda: False
+    run.clock.now_ns += 5
+    [report] = run.loop.decide(run.best())
+    assert isinstance(report, StanceReport) and report.outcome.executed
+
+
 def test_a_refused_decision_moves_nothing_and_keeps_the_stance_and_its_stamp():
     run = Harness(mined_terrain([(0.9, 0.6, 0.05)]))
     run.start()
