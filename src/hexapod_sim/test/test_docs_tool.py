@@ -58,6 +58,21 @@ def test_the_named_renderer_is_used(tmp_path):
     assert 'The suite holds **12 tests** (`hexapod_sim` 10, `test/` 2).' in page.read_text()
 
 
+def test_a_block_may_name_another_view_of_its_renderer_module(tmp_path, capsys):
+    data = {'measured': STAMP, 'renderer': 'hexapod_learner.tools.audit_report:render',
+            'steps': 1000, 'turn_steps': 10, 'turns': 3, 'terrains': 4, 'feet_checked': 6000,
+            'walks': 30, 'min_gap_m': 0.0201, 'min_margin_m': 0.031, 'violations': []}
+    view = PAGE.replace('demo.json -->', 'demo.json view=render_summary -->')
+    page = _repo(tmp_path, view + view.replace('# Page', ''), data)
+    assert tool.main(['--root', str(tmp_path)]) == 0
+    text = page.read_text()
+    assert text.count('Walking-model audit: **1,000 steps**') == 2
+    assert '| figure | value |' not in text
+    page.write_text(PAGE.replace('demo.json -->', 'demo.json view=no_such_view -->'))
+    assert tool.main(['--check', '--root', str(tmp_path)]) == 1
+    assert "has no function 'no_such_view'" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize('data, message', [
     (None, 'figure file missing'),
     ({'steps': 3}, '"measured" must be an object'),

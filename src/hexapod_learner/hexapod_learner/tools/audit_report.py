@@ -88,6 +88,17 @@ def render(data: dict[str, Any]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def render_summary(data: dict[str, Any]) -> str:
+    """Return one line of a safety-audit figures file (the README's ``view=``)."""
+    fmt = (lambda key: '-' if data.get(key) is None  # noqa: E731
+           else f'{1000 * data[key]:.2f} mm')
+    return (f'Walking-model audit: **{data["steps"]:,} steps** ({data.get("turn_steps", 0):,} '
+            f'of them turn steps, {data.get("turns", 0):,} turns) of 8 policies on '
+            f'{data["terrains"]:,} terrains, {data["feet_checked"]:,} feet checked: smallest '
+            f'pad-to-forbidden gap {fmt("min_gap_m")} (margin 20 mm), smallest stability '
+            f'margin {fmt("min_margin_m")}, **{len(data.get("violations", []))} violations**.\n')
+
+
 def write_json(path: str, data: dict[str, Any]) -> None:
     """Write JSON to a file atomically, or to stdout for '-'."""
     text = json.dumps(data, indent=2) + '\n'

@@ -2,7 +2,9 @@
 
 A block is a line ``<!-- generated: docs/figures/NAME.json -->``, the body, and a line
 ``<!-- end -->``; markers count only on a line of their own outside fenced code, so a page
-can show the syntax.  The figure path is relative to the repository's root (or, failing
+can show the syntax.  ``<!-- generated: docs/figures/NAME.json view=FUNCTION -->`` renders
+the file with another function of its renderer's module (a shorter view of the same figures,
+say for the README).  The figure path is relative to the repository's root (or, failing
 that, to the page).
 """
 
@@ -12,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 import re
 
-START = re.compile(r'^<!-- generated: (\S+) -->$')
+START = re.compile(r'^<!-- generated: (\S+)(?: view=(\w+))? -->$')
 END = '<!-- end -->'
 #: Images, and links to files in a docs folder: what a page needs to exist.
 IMAGE = re.compile(r'!\[[^\]]*\]\(([^)\s]+)')
@@ -32,6 +34,8 @@ class Block:
     first: int
     last: int
     body: str
+    #: Another function of the figure file's renderer module to render it with, or ''.
+    view: str = ''
 
 
 def markdown_pages(root: Path) -> list[Path]:
@@ -58,7 +62,7 @@ def find_blocks(text: str, where: str) -> list[Block]:
     lines = text.splitlines(keepends=True)
     blocks: list[Block] = []
     open_at: int | None = None
-    figure = ''
+    figure = view = ''
     for number, (line, outside) in enumerate(zip(lines, _outside_code(lines))):
         if not outside:
             continue
@@ -68,12 +72,12 @@ def find_blocks(text: str, where: str) -> list[Block]:
             if open_at is not None:
                 raise BlockError(f'{where}:{open_at + 1}: block for {figure} has no {END} '
                                  f'before the next block')
-            open_at, figure = number, start.group(1)
+            open_at, figure, view = number, start.group(1), start.group(2) or ''
         elif stripped == END:
             if open_at is None:
                 raise BlockError(f'{where}:{number + 1}: {END} without a generated block')
             blocks.append(Block(figure, open_at + 1, number,
-                                ''.join(lines[open_at + 1:number])))
+                                ''.join(lines[open_at + 1:number]), view))
             open_at = None
     if open_at is not None:
         raise BlockError(f'{where}:{open_at + 1}: block for {figure} has no {END}')

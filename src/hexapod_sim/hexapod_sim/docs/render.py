@@ -77,9 +77,16 @@ def measured_line(stamp: dict[str, str]) -> str:
             f'`{stamp["command"]}`.</sub>')
 
 
-def render_block_body(data: dict[str, Any], where: str) -> str:
-    """Return a block's whole body: the rendered figures and the measured line."""
+def render_block_body(data: dict[str, Any], where: str, view: str = '') -> str:
+    """Return a block's whole body: the rendered figures and the measured line.
+
+    ``view`` names another function of the renderer's module (a block's ``view=``).
+    """
     spec = data.get('renderer')
+    if view:
+        if not spec:
+            raise FigureError(f'{where}: view={view}: the file names no renderer module')
+        spec = f'{spec.partition(":")[0]}:{view}'
     render = resolve_renderer(spec, where) if spec else generic
     try:
         text = render(data)

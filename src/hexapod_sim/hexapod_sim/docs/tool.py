@@ -39,7 +39,7 @@ def page_problems(page: Path, root: Path, *, write: bool) -> tuple[list[str], bo
     for index, block in enumerate(blocks):
         path = figure_path(block.figure, page, root)
         try:
-            body = render_block_body(load_figures(path), block.figure)
+            body = render_block_body(load_figures(path), block.figure, block.view)
         except FigureError as error:
             problems.append(f'{where}:{block.first}: {error}')
             continue
