@@ -318,6 +318,9 @@ ECHO_EXPECTATIONS = {
     names.ROBOT_DESCRIPTION_TOPIC: ('data:', 'xml'),
     names.JOINT_TRAJECTORY_TOPIC: ('joint_names: [', 'points:', 'time_from_start:'),
     names.ROUTE_TOPIC: ('frame_id: map', 'poses:'),
+    names.DETECTIONS_TOPIC: ('frame_id: map', '- name: radius', '- name: confidence'),
+    names.SCAN_FOOTPRINT_TOPIC: ('frame_id: map', 'polygon:', 'points:'),
+    names.DEPTH_POINTS_TOPIC: ('frame_id: map', "- name: 'y'", 'point_step: 12'),
 }
 # TF goes on the wire only where tf2_msgs is installed (it is always in the recording).
 if importlib.util.find_spec('tf2_msgs') is not None:

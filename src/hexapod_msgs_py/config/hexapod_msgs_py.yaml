@@ -22,6 +22,9 @@ topics:
   /tf_static:                  {type: tf2_msgs/msg/TFMessage, qos: latched, frame: ''}
   /hexapod/joint_trajectory:   {type: trajectory_msgs/msg/JointTrajectory, qos: sensor, frame: base_link}
   /hexapod/route:              {type: nav_msgs/msg/Path, qos: latched, frame: map}
+  /hexapod/detections:         {type: sensor_msgs/msg/PointCloud2, qos: sensor, frame: map}
+  /hexapod/scan_footprint:     {type: geometry_msgs/msg/PolygonStamped, qos: sensor, frame: map}
+  /hexapod/depth_points:       {type: sensor_msgs/msg/PointCloud2, qos: sensor, frame: map}
 services:
   /terrain/get_map:       nav_msgs/srv/GetMap
   /terrain/load_map:      nav_msgs/srv/LoadMap

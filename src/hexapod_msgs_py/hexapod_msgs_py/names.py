@@ -78,6 +78,10 @@ ROBOT_DESCRIPTION_TOPIC: str = '/robot_description'
 TF_TOPIC: str = '/tf'
 TF_STATIC_TOPIC: str = '/tf_static'
 JOINT_TRAJECTORY_TOPIC: str = '/hexapod/joint_trajectory'
+#: The robot's own sensors (sim_node): detector reports, the swept ground, depth samples.
+DETECTIONS_TOPIC: str = '/hexapod/detections'
+SCAN_FOOTPRINT_TOPIC: str = '/hexapod/scan_footprint'
+DEPTH_POINTS_TOPIC: str = '/hexapod/depth_points'
 ROUTE_TOPIC: str = '/hexapod/route'
 
 #: Interface packages of the table that a pip install may lack (a full ROS install has them).
@@ -168,6 +172,12 @@ TOPICS: tuple[TopicSpec, ...] = (
               BASE_FRAME, 'the planned motion of the 18 joints for each executed step'),
     TopicSpec(ROUTE_TOPIC, 'nav_msgs/msg/Path', 'latched', MAP_FRAME,
               'the planned route: start and end pose of each straight segment'),
+    TopicSpec(DETECTIONS_TOPIC, 'sensor_msgs/msg/PointCloud2', 'sensor', MAP_FRAME,
+              "the mine detector's reports at each stance: x, y, z, radius, confidence"),
+    TopicSpec(SCAN_FOOTPRINT_TOPIC, 'geometry_msgs/msg/PolygonStamped', 'sensor', MAP_FRAME,
+              'the ground the mine detector swept at each stance'),
+    TopicSpec(DEPTH_POINTS_TOPIC, 'sensor_msgs/msg/PointCloud2', 'sensor', MAP_FRAME,
+              "the depth sensor's elevation samples at each stance: x, y, z"),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (

@@ -37,7 +37,8 @@ def test_types_and_frames_of_the_brief() -> None:
     assert {s.type_name for s in names.TOPICS if s.name.startswith('/hexapod/')
             and s.name not in (names.FOOTHOLDS_TOPIC, names.ODOM_TOPIC,
                                names.JOINT_STATES_TOPIC, names.JOINT_TRAJECTORY_TOPIC,
-                               names.ROUTE_TOPIC)} == {
+                               names.ROUTE_TOPIC, names.DETECTIONS_TOPIC,
+                               names.SCAN_FOOTPRINT_TOPIC, names.DEPTH_POINTS_TOPIC)} == {
         'diagnostic_msgs/msg/DiagnosticArray'}
     assert {s.qos for s in names.TOPICS} == {'latched', 'state', 'step', 'sensor', 'tf'}
 

@@ -45,6 +45,11 @@ PARAMS = (
           'to reach the end of a step', minimum=0.1, maximum=600.0),
     Param('follow_route', False, 'walk the route latched on /hexapod/route, turning between '
           'its segments (false: one straight line from the start pose)'),
+    Param('sensing', True, 'sweep the mine detector and the depth sensor at every stance and '
+          'publish what they report on /hexapod/detections, /hexapod/scan_footprint and '
+          '/hexapod/depth_points'),
+    Param('sensor_seed', 0, 'seed of the simulated sensors (each walk starts from it)',
+          minimum=0, maximum=2**31 - 1),
     Param('stall_timeout', 60.0, 'seconds a stance may wait for a gait decision (or the walk '
           "for its route) before the walk ends with end_reason 'stall: ...'", minimum=1.0,
           maximum=86400.0),

@@ -46,10 +46,10 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseArray
+from geometry_msgs.msg import PolygonStamped, PoseArray
 from nav_msgs.msg import Odometry, Path as PathMsg
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -58,6 +58,8 @@ from hexapod_msgs_py.conversions import (footholds_to_msg, gait_decision_from_ms
                                          leg_state_from_msg, odometry_to_msg, route_from_msg,
                                          stamp_from_msg, step_outcome_to_msg,
                                          yaw_to_quaternion)
+from hexapod_msgs_py.conversions.sensing import (depth_to_msg, detections_to_msg,
+                                                 footprint_to_msg as scan_footprint_to_msg)
 from hexapod_msgs_py.conversions.trajectory import joint_trajectory_to_msg
 from hexapod_msgs_py.conversions.transforms import tf_messages_available, transforms_to_msg
 from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run_node
@@ -66,6 +68,7 @@ from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.messages import TerrainAssembler
+from .execution.sensors import SensorReport
 from .execution.step_loop import Publication, StanceReport, StepLoop
 from .node_params import PARAMS
 from .physics.frames import body_transform, stance_transforms, UrdfTree
@@ -101,6 +104,12 @@ class SimNode(Node):
                                               qos_for_topic(names.ODOM_TOPIC))
         self.joints_pub = self.create_publisher(JointState, names.JOINT_STATES_TOPIC,
                                                 qos_for_topic(names.JOINT_STATES_TOPIC))
+        self.detections_pub = self.create_publisher(PointCloud2, names.DETECTIONS_TOPIC,
+                                                    qos_for_topic(names.DETECTIONS_TOPIC))
+        self.scan_footprint_pub = self.create_publisher(
+            PolygonStamped, names.SCAN_FOOTPRINT_TOPIC, qos_for_topic(names.SCAN_FOOTPRINT_TOPIC))
+        self.depth_pub = self.create_publisher(PointCloud2, names.DEPTH_POINTS_TOPIC,
+                                               qos_for_topic(names.DEPTH_POINTS_TOPIC))
         self.description_pub = self.create_publisher(String, names.ROBOT_DESCRIPTION_TOPIC,
                                                      qos_for_topic(names.ROBOT_DESCRIPTION_TOPIC))
         self.trajectory_pub = self.create_publisher(JointTrajectory, names.JOINT_TRAJECTORY_TOPIC,
@@ -197,9 +206,21 @@ class SimNode(Node):
         for item in publications:
             if isinstance(item, StanceReport):
                 self._publish_stance(item)
+            elif isinstance(item, SensorReport):
+                self._publish_sensors(item)
             else:
                 self.trajectory_pub.publish(joint_trajectory_to_msg(
                     item.joint_names, item.times, item.positions, item.velocities))
+
+    def _publish_sensors(self, report: SensorReport) -> None:
+        """Publish what the detector and the depth sensor reported at a stance."""
+        stamp_ns = report.stamp_ns
+        self.scan_footprint_pub.publish(scan_footprint_to_msg(report.footprint,
+                                                              stamp_ns=stamp_ns))
+        self.detections_pub.publish(detections_to_msg(report.detections, stamp_ns=stamp_ns))
+        depth = report.depth
+        self.depth_pub.publish(depth_to_msg(depth[:, 0], depth[:, 1], depth[:, 2],
+                                            stamp_ns=stamp_ns))
 
     def _publish_stance(self, report: StanceReport) -> None:
         """Publish the outcome, then for a new stance its footholds, odometry, joints and TF."""

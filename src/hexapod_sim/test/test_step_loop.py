@@ -49,7 +49,9 @@ class Harness:
         self.clock = Clock()
         self.source = FakeTerrain(terrain or flat_terrain(), stamp_ns=1_000, epoch_ns=1_000,
                                   new_walk=True)
-        self.loop = StepLoop({**default_values(), 'backend': 'kinematic', **values},
+        # The sensors' reports are tested apart (test_sensors.py): off unless asked for.
+        self.loop = StepLoop({**default_values(), 'backend': 'kinematic', 'sensing': False,
+                              **values},
                              self.source, clock_ns=self.clock,
                              log=lambda level, text: self.lines.append((level, text)))
 

@@ -39,6 +39,7 @@ from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_tr
 from .landing import landing_stop, turn_landing_extras
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
+from .sensors import SensorReport, Sensors
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
 from ..config import SIM_KEYS, SimConfig
 
@@ -73,7 +74,7 @@ class StanceReport:
 
 
 #: What the loop hands the node to publish.
-Publication = Union[StanceReport, JointTrajectoryPlan]
+Publication = Union[StanceReport, JointTrajectoryPlan, SensorReport]
 
 
 def config_values(values: Mapping[str, Any]) -> dict[str, Any]:
@@ -111,6 +112,8 @@ class StepLoop:
         #: The straight walk's model (a route's segment models are the backend's).
         self.model: WalkingModel | None = None
         self.backend: Backend | None = None
+        #: The robot's own sensors on the current terrain (None: parameter sensing false).
+        self.sensors: Sensors | None = None
         #: The current stance: its index and stamp (a decision must answer both).
         self.step = 0
         self.stamp_ns = 0
@@ -210,6 +213,8 @@ class StepLoop:
             self.backend = None
         geometry = load_geometry(self.values['geometry_file'])
         self.model = WalkingModel(self.source.terrain, geometry)
+        self.sensors = Sensors(self.source.terrain, self.values['sensor_seed']) \
+            if self.values['sensing'] else None
         config = self.config()
         options = config.backend_options()
         self.pending = None
@@ -549,6 +554,8 @@ class StepLoop:
             speed=outcome.body_advance / self.values['step_duration'],
             joint_names=tuple(backend.joint_names), joint_positions=tuple(backend.joint_positions),
             own_joints=self.values['backend'] != 'trajectory'))
+        if new_stance and self.sensors is not None:
+            self._out.append(self.sensors.sweep(pose, self.stamp_ns))
 
     def _drain(self) -> list[Publication]:
         """Return what is queued for publication and empty the queue."""
