@@ -71,4 +71,5 @@ def test_rviz_config_subscribes_with_the_offered_qos():
     assert seen == {'Map': names.FOOTPRINT_MAP_TOPIC, 'MarkerArray': names.MARKERS_TOPIC,
                     'RobotModel': names.ROBOT_DESCRIPTION_TOPIC,
                     'PoseArray': names.FOOTHOLDS_TOPIC, 'Odometry': names.ODOM_TOPIC,
-                    'Path': names.ROUTE_TOPIC}
+                    'Path': names.ROUTE_TOPIC, 'PointCloud2': names.DETECTIONS_TOPIC,
+                    'Polygon': names.SCAN_FOOTPRINT_TOPIC}
