@@ -152,8 +152,15 @@ def render(data: dict[str, Any]) -> str:
         f'| plain starts of the four nodes (kinematic, default course) | {starts["starts"]} | '
         f'{starts["goal_reached"]}/{starts["starts"]} reached the goal |',
         f'| resets of a running walk | {resets["resets"]} | {resets["stalls"]} stalls '
-        f'(slowest first step after a reset {resets.get("slowest_first_step_s")} s) |',
-        '', f'Measured {data["measured"]["date"]} on {data["measured"]["machine"]}.'])
+        f'(slowest first step after a reset {resets.get("slowest_first_step_s")} s) |'])
+
+
+def render_summary(data: dict[str, Any]) -> str:
+    """Return the soak figures as one line (the README's ``view=``)."""
+    starts, resets = data['starts'], data['resets']
+    return (f'Soak of the graph (four `ros2 run`-style processes, kinematic, default course): '
+            f'**{starts["goal_reached"]}/{starts["starts"]} plain starts reached the goal**, '
+            f'**{resets["stalls"]} stalls in {resets["resets"]} resets** of a running walk.\n')
 
 
 def build_parser() -> argparse.ArgumentParser:
