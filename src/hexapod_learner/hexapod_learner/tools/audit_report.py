@@ -83,7 +83,7 @@ def render(data: dict[str, Any]) -> str:
     parts = data.get('measured', {}).get('parts', [])
     if parts:
         lines += ['', f'Added up from {len(parts)} audits over disjoint seeds, run side by side:']
-        lines += [f'- `{part["command"]}`: {part["seeds_done"]} terrains, measured '
+        lines += [f'- `{part["command"]}`: {part["seeds_done"]} terrain seeds, measured '
                   f'{part["date"]}' for part in parts]
     return '\n'.join(lines) + '\n'
 
