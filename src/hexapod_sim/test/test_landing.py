@@ -182,36 +182,51 @@ def test_every_turn_step_s_feet_go_into_the_extras():
     assert all(o.extras['landing_inside'] == '0' for o in outcomes)
 
 
-def _walk_seed_5(tolerance: float, steps: int) -> tuple[list, MetricCheck]:
-    """Walk issue 17's PyBullet case (dense_minefield seed 5, heuristic, its route)."""
-    from hexapod_planner.route import plan_route
-    from hexapod_sim.execution.backends import PyBulletBackend
-    from hexapod_sim.execution.walk import run_route
-    from hexapod_terrain.generators import generate
+def _walk_at_the_planning_margin(tolerance: float, steps: int) -> tuple[list, MetricCheck]:
+    """Walk issue 17's PyBullet case in miniature: every target at the bare planning margin.
 
-    terrain = generate('dense_minefield:seed=5')
+    On a small flat field, a known mine disc (cells left SAFE: only the metric checks see it)
+    stands beside every target of the first ``steps`` greedy steps, on its outer side, with
+    a gap of the planning margin plus 0.1 mm: the plan stays the flat field's, and how far
+    physics lands a foot off its target decides whether it keeps the margin.  The route of
+    dense_minefield seed 5 (this test's walk before) met that case first after 17 steps.
+    """
+    from hexapod_sim.execution.backends import PyBulletBackend
+
     geometry = Geometry(placement_tolerance=tolerance)
-    route = plan_route(terrain, geometry)
-    model = WalkingModel(terrain, geometry, start=route.segments[0].start)
-    outcomes: list = []
+    terrain = flat_terrain()
+    plan = run_walk(KinematicBackend(WalkingModel(terrain, geometry)), steps=steps)
+    offset = geometry.foot_radius + MARGIN + tolerance + 0.0001
+    radius, middle = 0.01, terrain.start.y
+    terrain.mines = tuple(
+        Mine(x, y + math.copysign(offset + radius, y - middle), radius)
+        for decision in plan.decisions
+        for (x, y, _), lifted in zip(decision.targets, decision.lift) if lifted)
+    model = WalkingModel(terrain, geometry)
+    check = MetricCheck(terrain, geometry)
+    # The mines only take candidates away: the same targets, each at the planning margin.
+    again = run_walk(KinematicBackend(model), steps=steps)
+    assert [d.targets for d in again.decisions] == [d.targets for d in plan.decisions]
+    for decision in again.decisions:
+        for (x, y, _), lifted in zip(decision.targets, decision.lift):
+            if lifted:
+                assert check.gap(x, y) == pytest.approx(MARGIN + tolerance + 0.0001, abs=1e-6)
     with PyBulletBackend(model, texture=False) as backend:
-        execute, turn = backend.execute, backend.execute_turn_step
-        backend.execute = lambda d: outcomes.append(execute(d)) or outcomes[-1]
-        backend.execute_turn_step = lambda s: outcomes.append(turn(s)) or outcomes[-1]
-        run_route(backend, route, steps=steps, reset=False)
-    return outcomes, MetricCheck(terrain, geometry)
+        outcomes = run_walk(backend, steps=steps, reset=False).outcomes
+    return outcomes, check
 
 
 @pytest.mark.slow
 def test_issue_17_pybullet_feet_inside_the_margin_never_go_on_unnoticed():
     # Targets planned at the bare margin (no tolerance): physics lands feet up to 1 mm off.
     # Every measured foot keeps the margin, or the step says so and nothing more is done.
-    outcomes, check = _walk_seed_5(0.0, 21)
+    outcomes, check = _walk_at_the_planning_margin(0.0, 6)
     executed = [o for o in outcomes if o.executed]
-    assert len(executed) >= 15
-    for index, outcome in enumerate(executed):
-        gaps = [check.gap(x, y) for x, y, _ in outcome.feet]
-        if min(gaps) < MARGIN - 1e-9:
+    assert executed
+    gaps = [min(check.gap(x, y) for x, y, _ in o.feet) for o in executed]
+    assert min(gaps) < MARGIN + 0.001, 'the field must land feet within 1 mm of the margin'
+    for index, (outcome, gap) in enumerate(zip(executed, gaps)):
+        if gap < MARGIN - 1e-9:
             assert int(outcome.extras['landing_inside']) >= 1
             assert outcome.extras['landing_problem']
             assert index == len(executed) - 1, 'the walk went on after a foot inside the margin'
@@ -222,9 +237,8 @@ def test_issue_17_pybullet_feet_inside_the_margin_never_go_on_unnoticed():
 
 @pytest.mark.slow
 def test_issue_17_pybullet_feet_keep_the_margin_with_the_placement_tolerance():
-    outcomes, check = _walk_seed_5(0.0045, 21)
-    executed = [o for o in outcomes if o.executed]
-    assert len(executed) >= 21
-    for outcome in executed:
+    outcomes, check = _walk_at_the_planning_margin(0.0045, 6)
+    assert len(outcomes) == 6 and all(o.executed for o in outcomes)
+    for outcome in outcomes:
         assert min(check.gap(x, y) for x, y, _ in outcome.feet) >= MARGIN
         assert outcome.extras['landing_inside'] == '0'
