@@ -1,7 +1,8 @@
 """Forged epochs, stances from the future, reset bursts and stale routes: the walk goes on.
 
-Each test reproduces a failure of issues 17 and 19 with the four nodes in one process (see
-``test_walk_epochs.py`` for the harness) and shows that the graph now survives it.
+Each test reproduces a failure of issues 17 and 19 with the four nodes in one process (the
+harness: ``test/walk_graph.py``; the fixture ``walk`` of ``test/conftest.py``) and shows that
+the graph now survives it.
 """
 
 from __future__ import annotations
@@ -15,21 +16,9 @@ from std_srvs.srv import Trigger
 from hexapod_msgs_py import names
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.grid import CellClass
-from rosenv import private_node
-from test_walk_epochs import SPEC, Walk  # noqa: I100, I201 (the test folder's own module)
+from walk_graph import running_walk, SPEC  # noqa: I100, I201 (the test folder's own module)
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
-
-
-@pytest.fixture
-def walk(ros_domain):
-    """Yield a running four-node graph whose walk stops after four steps."""
-    with private_node('probe', domain_id=ros_domain) as probe:
-        graph = Walk(probe)
-        try:
-            yield graph
-        finally:
-            graph.close()
 
 
 def _publish_map(walk, terrain, *, stamp, epoch):
@@ -149,38 +138,30 @@ def test_a_stance_999_stamped_4_s_ahead_right_after_a_reset_does_not_stall_the_w
 
 
 def test_a_same_epoch_copy_whose_markers_carry_no_mines_does_not_stall_the_walk(ros_domain):
-    with private_node('probe', domain_id=ros_domain) as probe:
-        walk = Walk(probe, max_steps=12)
-        try:
-            assert walk.until(lambda: walk.sim.loop.step >= 2)
-            real = walk.terrain.terrain
-            bare = real.with_overrides()
-            bare.mines = ()
-            stamp = walk.terrain.stamp_ns + 10 ** 6
-            keep = _publish_map(walk, bare, stamp=stamp, epoch=walk.terrain.stamp_ns)
-            assert walk.until(lambda: walk.sim.assembler.stamp_ns == stamp)
-            # The walk goes on to its goal (x = 2.55 m, 11 steps) without a stall.
-            assert walk.until(lambda: bool(walk.sim.loop.finished), 30.0), (
-                walk.sim.loop.step, walk.outcomes[-1].reason)
-            assert walk.sim.loop.finished == 'goal reached'
-            assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
-            del keep
-        finally:
-            walk.close()
+    with running_walk(ros_domain, max_steps=12) as walk:
+        assert walk.until(lambda: walk.sim.loop.step >= 2)
+        real = walk.terrain.terrain
+        bare = real.with_overrides()
+        bare.mines = ()
+        stamp = walk.terrain.stamp_ns + 10 ** 6
+        keep = _publish_map(walk, bare, stamp=stamp, epoch=walk.terrain.stamp_ns)
+        assert walk.until(lambda: walk.sim.assembler.stamp_ns == stamp)
+        # The walk goes on to its goal (x = 2.55 m, 11 steps) without a stall.
+        assert walk.until(lambda: bool(walk.sim.loop.finished), 30.0), (
+            walk.sim.loop.step, walk.outcomes[-1].reason)
+        assert walk.sim.loop.finished == 'goal reached'
+        assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
+        del keep
 
 
 def test_loadmap_during_a_route_walk_follows_the_new_walks_route_to_the_goal(ros_domain):
-    with private_node('probe', domain_id=ros_domain) as probe:
-        walk = Walk(probe, max_steps=200, terrain='', follow_route=True)
-        try:
-            assert walk.until(lambda: walk.sim.loop.step >= 3, 60.0)
-            answer = walk.call(LoadMap, names.LOAD_MAP_SERVICE,
-                               LoadMap.Request(map_url='minefield:density=6'))
-            assert answer.result == LoadMap.Response.RESULT_SUCCESS
-            epoch = walk.terrain.stamp_ns
-            assert walk.until(lambda: walk.sim.assembler.epoch_ns == epoch
-                              and bool(walk.sim.loop.finished), 90.0), walk.outcomes[-1].reason
-            assert walk.sim.loop.finished == 'goal reached', walk.sim.loop.finished
-            assert walk.sim.loop.route_epoch_ns == epoch
-        finally:
-            walk.close()
+    with running_walk(ros_domain, max_steps=200, terrain='', follow_route=True) as walk:
+        assert walk.until(lambda: walk.sim.loop.step >= 3, 60.0)
+        answer = walk.call(LoadMap, names.LOAD_MAP_SERVICE,
+                           LoadMap.Request(map_url='minefield:density=6'))
+        assert answer.result == LoadMap.Response.RESULT_SUCCESS
+        epoch = walk.terrain.stamp_ns
+        assert walk.until(lambda: walk.sim.assembler.epoch_ns == epoch
+                          and bool(walk.sim.loop.finished), 90.0), walk.outcomes[-1].reason
+        assert walk.sim.loop.finished == 'goal reached', walk.sim.loop.finished
+        assert walk.sim.loop.route_epoch_ns == epoch

@@ -2,8 +2,7 @@
 
 It survives forged maps, parameter reloads and a sim restart, with every node agreeing.
 
-The four nodes run on the test's private Context with the kinematic backend; one executor
-spins them and the probe, so a callback that raises fails the test.
+The graph is the fixture ``walk`` of ``test/conftest.py`` (the harness: ``test/walk_graph.py``).
 """
 
 from __future__ import annotations
@@ -15,93 +14,10 @@ from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.conversions import step_outcome_from_msg
 from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.grid import CellClass
-from rosenv import private_node
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
-
-SPEC = 'minefield:length=3.0,density=4'
-
-
-class Walk:
-    """The four nodes and a probe that listens to the step outcomes."""
-
-    def __init__(self, probe, *, max_steps=4, terrain=SPEC, **sim):
-        """Start terrain, planner, learner and sim nodes on the probe's context."""
-        from hexapod_learner.learner_node import LearnerNode
-        from hexapod_planner.planner_node import PlannerNode
-        from hexapod_terrain.terrain_node import TerrainNode
-
-        self.probe = probe
-        self.outcomes = []
-        probe.node.create_subscription(
-            type(self._outcome_type()), names.STEP_OUTCOME_TOPIC,
-            lambda msg: self.outcomes.append(step_outcome_from_msg(msg)),
-            qos_for_topic(names.STEP_OUTCOME_TOPIC))
-        self.terrain = self.add(TerrainNode, terrain=terrain, seed=4)
-        self.planner = self.add(PlannerNode)
-        self.learner = self.add(LearnerNode, method='heuristic', learning=False)
-        self.sim = self.start_sim(max_steps=max_steps, **sim)
-
-    @staticmethod
-    def _outcome_type():
-        from diagnostic_msgs.msg import DiagnosticArray
-        return DiagnosticArray()
-
-    def add(self, factory, **overrides):
-        """Create a node on the probe's context, spun by the probe's executor."""
-        node = factory(context=self.probe.context, parameter_overrides=[
-            Parameter(k, value=v) for k, v in overrides.items()])
-        self.probe.executor.add_node(node)
-        return node
-
-    def start_sim(self, **overrides):
-        """Start a (new) sim node with the kinematic backend."""
-        from hexapod_sim.sim_node import SimNode
-        return self.add(SimNode, **{'backend': 'kinematic', **overrides})
-
-    def stop(self, node):
-        """Remove a node from the graph."""
-        self.probe.executor.remove_node(node)
-        node.close() if hasattr(node, 'close') else None
-        node.destroy_node()
-
-    def until(self, predicate, timeout=30.0):
-        """Spin until ``predicate()``; return it."""
-        return self.probe.spin_until(predicate, timeout)
-
-    def call(self, srv_type, name, request, timeout=20.0):
-        """Call a service from the probe and return the response."""
-        client = self.probe.node.create_client(srv_type, name)
-        assert client.wait_for_service(timeout_sec=timeout), name
-        future = client.call_async(request)
-        assert self.until(future.done, timeout), f'{name} did not answer'
-        return future.result()
-
-    def ended(self, steps):
-        """Whether the walk ended after ``steps`` steps and the learner answered the last stance."""  # noqa: E501
-        stance = self.learner.loop.stance
-        return (self.sim.loop.step == steps and bool(self.sim.loop.finished) and stance is not None
-                and (stance.step, stance.stamp_ns) == (self.sim.loop.step, self.sim.loop.stamp_ns)
-                and self.learner.loop.last is not None)
-
-    def close(self):
-        """Stop every node."""
-        for node in (self.sim, self.learner, self.planner, self.terrain):
-            self.stop(node)
-
-
-@pytest.fixture
-def walk(ros_domain):
-    """Yield a running four-node graph whose walk stops after four steps."""
-    with private_node('probe', domain_id=ros_domain) as probe:
-        graph = Walk(probe)
-        try:
-            yield graph
-        finally:
-            graph.close()
 
 
 def test_start_up_has_no_warning_and_reset_and_loadmap_restart_the_walk(walk, capfd, tmp_path):
