@@ -57,7 +57,8 @@ from .common import json_ready, parse_overrides, parse_seeds, split_names, write
 from .evaluate import cycle_ratios, OracleCache
 from .progress import ProgressBar
 from .suite_report import combine, LEARNERS, MODES, write_outputs
-from .sweep import add_sweep_arguments, run_sweep, SweepError, SweepOptions, Unit
+from .sweep import (add_sweep_arguments, ray_session, run_sweep, SweepError, SweepOptions,
+                    Unit)
 from ..config import LearnerConfig, load_learner_config
 from ..episode import run_episode
 from ..factory import canonical_name, make_policy
@@ -464,11 +465,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                       f'final {found["final_ratio"]:.3f}')
             return 0
         begin = time.perf_counter()
-        rows = run_suite(families=families, formulations=formulations, learners=learners,
-                         modes=modes, train_seeds=train_seeds, test_seeds=test_seeds,
-                         basic_seeds=basic_seeds, epochs=args.epochs, horizon=args.horizon,
-                         max_steps=args.max_steps, cycles=cycles, settings=settings, out=out,
-                         options=options, horizon_oracle=not args.no_horizon_oracle)
+        # One Ray instance for both sweeps (each would otherwise start and stop its own).
+        with ray_session(options):
+            rows = run_suite(families=families, formulations=formulations,
+                             learners=learners, modes=modes, train_seeds=train_seeds,
+                             test_seeds=test_seeds, basic_seeds=basic_seeds,
+                             epochs=args.epochs, horizon=args.horizon,
+                             max_steps=args.max_steps, cycles=cycles, settings=settings,
+                             out=out, options=options,
+                             horizon_oracle=not args.no_horizon_oracle)
         references = None
         if args.references:
             from .headroom import load_references
