@@ -222,11 +222,12 @@ def test_mixed_course_ditch_stretch_is_inserted_at_the_old_goal_line():
 def test_complex_families_are_walkable_and_seeded(seed):
     from hexapod_terrain.footholds import longest_track_gap
 
+    found = {}
     for name in ('ditches', 'clusters'):
-        terrain = generate(name, seed=seed)
-        assert _same(terrain, generate(name, seed=seed))
-        assert longest_track_gap(terrain) <= 0.20 + 1e-9  # the leg workspace length
-    ditches = generate('ditches', seed=seed)
+        found[name] = generate(name, seed=seed)
+        assert _same(found[name], generate(name, seed=seed))
+        assert longest_track_gap(found[name]) <= 0.20 + 1e-9  # the leg workspace length
+    ditches = found['ditches']
     shift = ditches.metadata['shift']
     assert 0.08 <= shift <= 0.16 or 0.24 <= shift <= 0.32
     assert all(0.08 - 1e-9 <= s['x'][1] - s['x'][0] <= 0.10 + 1e-9
