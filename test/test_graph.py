@@ -302,6 +302,8 @@ def test_learner_killed_and_restarted_mid_walk_resumes_the_walk(ros_probe, ros_d
         assert sim.running
 
 
+#: Bound on each echo process of the graph (17 start at once; a loaded machine is slow).
+ECHO_LIMIT = 180
 # Each topic, and what its echo must show for a reader to follow the walk.
 ECHO_EXPECTATIONS = {
     names.FOOTPRINT_MAP_TOPIC: ('frame_id: map', 'resolution:', 'data: ['),
@@ -338,14 +340,15 @@ def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path
             node_process('hexapod_learner.learner_node', *_graph_args('auto_decide:=false'),
                          domain_id=ros_domain) as learner:
         # The graph is up and waiting at its first stance (the learner does not decide yet).
-        assert wait_for(lambda: listener.states, ros_probe, 40), learner.lines + sim.lines
+        assert wait_for(lambda: listener.states, ros_probe, 120), learner.lines + sim.lines
         echoes = {}
         for topic in ECHO_EXPECTATIONS:
             stem = topic.strip('/').replace('/', '_')
             out, err = tmp_path / f'{stem}.out', tmp_path / f'{stem}.err'
             with open(out, 'w') as stdout, open(err, 'w') as stderr:
                 echoes[topic] = (subprocess.Popen(
-                    [str(VENV_BIN / 'hexapod_echo'), topic, '--once', '--timeout', '40', '-v'],
+                    [str(VENV_BIN / 'hexapod_echo'), topic, '--once', '--timeout',
+                     str(ECHO_LIMIT), '-v'],
                     stdout=stdout, stderr=stderr, stdin=subprocess.DEVNULL,
                     env=ros_environment(ros_domain)), out, err)
         try:
@@ -355,15 +358,21 @@ def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path
                 return all(proc.poll() is not None or 'subscribing to' in err.read_text()
                            for proc, _, err in echoes.values())
             # 17 echo processes start at once: on a loaded machine that takes a while.
-            assert wait_for(listening, ros_probe, 90), {
+            assert wait_for(listening, ros_probe, ECHO_LIMIT), {
                 t: e.read_text() for t, (_, _, e) in echoes.items()}
-            for _ in range(20):  # a loaded machine matches 17 echo processes slowly
-                if all(proc.poll() is not None for proc, _, _ in echoes.values()):
-                    break
+
+            def waiting():
+                return {t: e.read_text() for t, (p, _, e) in echoes.items() if p.poll() is None}
+            # A loaded machine matches 17 echo processes slowly: step on, one step at a time,
+            # until every echo has printed its message (each stops by itself at ECHO_LIMIT).
+            while waiting():
                 ros_probe.spin_for(0.5)
-                _decide_steps(ros_probe, listener, learner, 1)
-            assert wait_for(lambda: all(p.poll() is not None for p, _, _ in echoes.values()),
-                            ros_probe, 30)
+                ended = listener.executed() and listener.executed()[-1].extras.get('walk_ended')
+                if waiting() and not ended:
+                    _decide_steps(ros_probe, listener, learner, 1)
+                elif waiting():
+                    assert wait_for(lambda: not waiting(), ros_probe, ECHO_LIMIT), (
+                        'the walk ended before every echo had its message', waiting())
         finally:
             for proc, _, _ in echoes.values():
                 if proc.poll() is None:

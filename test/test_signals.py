@@ -23,6 +23,8 @@ from rosenv import child_pids, process_alive, ros_environment, VENV_BIN, VENV_PY
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 TERRAIN = 'flat:length=2'
+#: Bound on every wait for a process (generous: a loaded machine starts nodes slowly).
+LIMIT = 180.0
 
 
 def _start_launcher(tmp_path, domain, *args):
@@ -35,7 +37,7 @@ def _start_launcher(tmp_path, domain, *args):
     return proc
 
 
-def _wait_for_line(proc, tmp_path, text, timeout=60.0):
+def _wait_for_line(proc, tmp_path, text, timeout=LIMIT):
     """Wait until the launcher printed ``text``; return its children seen by then."""
     end = time.monotonic() + timeout
     children = set()
@@ -49,7 +51,7 @@ def _wait_for_line(proc, tmp_path, text, timeout=60.0):
     pytest.fail(f'no {text!r} within {timeout} s: {(tmp_path / "launcher.log").read_text()}')
 
 
-def _assert_gone(pids, timeout=15.0):
+def _assert_gone(pids, timeout=30.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end and any(process_alive(pid) for pid in pids):
         time.sleep(0.2)
@@ -68,7 +70,7 @@ def test_sigterm_during_the_hold_stops_the_nodes_and_keeps_the_goal(tmp_path, ro
     _wait_for_line(proc, tmp_path, 'SIGTERM during --hold, stopping the nodes')
     # A second signal (a Ctrl-C after the kill) must not cut the shutdown short.
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(40) == 0
+    assert proc.wait(LIMIT) == 0
     output = (tmp_path / 'launcher.log').read_text()
     assert 'SIGINT ignored, already stopping the nodes' in output
     assert 'Traceback' not in output and 'interrupted' not in output
@@ -84,7 +86,7 @@ def test_sigkill_of_the_launcher_takes_the_nodes_with_it(tmp_path, ros_domain):
     children = _wait_for_line(proc, tmp_path, 'holding the graph up')
     assert len(children) == 4
     proc.kill()
-    proc.wait(10)
+    proc.wait(LIMIT)
     _assert_gone(children)
 
 
@@ -93,7 +95,7 @@ def test_a_signal_during_the_pretraining_stops_cleanly(tmp_path, ros_domain, sig
     proc = _start_launcher(tmp_path, ros_domain, '--method', 'q', '--pretrain-passes', '100000')
     _wait_for_line(proc, tmp_path, 'pass ')
     proc.send_signal(sig)
-    assert proc.wait(30) == code
+    assert proc.wait(LIMIT) == code
     output = (tmp_path / 'launcher.log').read_text()
     assert 'Traceback' not in output and 'KeyboardInterrupt' not in output
     assert f'interrupted ({signal.Signals(sig).name}) before the walk started' in output
@@ -137,7 +139,7 @@ def test_a_second_signal_does_not_cut_a_nodes_shutdown_short(tmp_path, ros_domai
     script.write_text(SLOW_SHUTDOWN)
     out = tmp_path / 'table.txt'
     done = subprocess.run([str(VENV_PYTHON), str(script), str(out), first], capture_output=True,
-                          text=True, timeout=60, env=ros_environment(ros_domain))
+                          text=True, timeout=LIMIT, env=ros_environment(ros_domain))
     assert done.returncode == 0, done.stderr
     assert 'Traceback' not in done.stderr
     assert out.read_text() == '0\n1\n2\n'
@@ -150,13 +152,19 @@ def test_a_bad_start_up_parameter_is_one_fatal_line_and_a_nonzero_exit(ros_domai
              ('hexapod_terrain.terrain_node', 'goal_x:=nan', 'goal_x'),
              ('hexapod_sim.sim_node', 'max_steps:=many', 'max_steps'),
              ('hexapod_sim.sim_node', 'backend:=warp', 'parameter backend')]
-    for module, value, named in cases:
-        done = subprocess.run([str(VENV_PYTHON), '-m', module, '--ros-args', '-p', value],
-                              capture_output=True, text=True, timeout=60,
-                              env=ros_environment(ros_domain))
-        output = done.stdout + done.stderr
+    # All at once: each is a Python start-up that mostly waits for its imports.
+    started = [subprocess.Popen([str(VENV_PYTHON), '-m', module, '--ros-args', '-p', value],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                env=ros_environment(ros_domain)) for module, value, _ in cases]
+    for process, (module, value, named) in zip(started, cases):
+        try:
+            stdout, stderr = process.communicate(timeout=LIMIT)
+        finally:
+            if process.poll() is None:
+                process.kill()
+        output = stdout + stderr
         fatal = [line for line in output.splitlines() if '[FATAL]' in line]
-        assert done.returncode == 1, (value, output)
+        assert process.returncode == 1, (value, output)
         assert len(fatal) == 1 and named in fatal[0], (value, output)
         assert 'Traceback' not in output, (value, output)
 
@@ -201,7 +209,7 @@ def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain,
         return all(f'[{node}]: subscribes transient local' in text
                    for node in ('terrain_node', 'learner_node')) \
             and '[learner_node]: terrain model ready' in text
-    end = time.monotonic() + 90
+    end = time.monotonic() + LIMIT
     while time.monotonic() < end and not up(log_path.read_text()):
         assert parent.poll() is None, log_path.read_text()
         time.sleep(0.2)
@@ -209,7 +217,7 @@ def test_nodes_never_outlive_the_process_that_started_them(tmp_path, ros_domain,
     assert up(output), output
     children = [int(pid) for pid in output.split('children', 1)[1].split('\n')[0].split()]
     parent.send_signal(sig)
-    parent.wait(10)
+    parent.wait(LIMIT)
     _assert_gone(children, timeout=30)
     output = log_path.read_text()
     assert 'saved' in output and 'on shutdown' in output and table.exists(), output

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 import signal
 import subprocess
+import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -143,14 +144,25 @@ def test_echo_times_out_when_too_few_messages_arrive(
 
 
 def test_ctrl_c_exits_cleanly(ros_domain: int) -> None:
-    process = subprocess.Popen([ECHO, '/hexapod/nobody'], stdout=subprocess.PIPE,
+    process = subprocess.Popen([ECHO, '/hexapod/nobody'], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, text=True,
                                env=rosenv.ros_environment(ros_domain))
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: [lines.append(line) for line in process.stderr],
+                              daemon=True)
+    reader.start()
     # Once it says it waits, it spins (a Ctrl-C during the imports of a loaded machine
-    # would test Python's start-up instead).
-    assert 'waiting for a publisher of /hexapod/nobody' in process.stderr.readline()
+    # would test Python's start-up instead); whatever else it logs before that is kept.
+    end = time.monotonic() + RUN_LIMIT
+    while not any('waiting for a publisher of /hexapod/nobody' in line for line in lines):
+        if time.monotonic() > end or process.poll() is not None:
+            process.kill()
+            pytest.fail(f'hexapod_echo never said that it waits: {"".join(lines)}')
+        time.sleep(0.05)
     assert process.poll() is None
     process.send_signal(signal.SIGINT)
-    stdout, stderr = process.communicate(timeout=RUN_LIMIT)
+    process.wait(timeout=RUN_LIMIT)
+    reader.join(timeout=RUN_LIMIT)
+    stderr = ''.join(lines)
     assert process.returncode == 0, stderr
     assert 'Traceback' not in stderr
