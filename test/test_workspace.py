@@ -1,12 +1,12 @@
-"""The workspace as a whole: colcon builds every package, and every console script starts.
+"""The workspace as a whole: colcon builds and installs every package and console script.
 
-The packages and their console scripts are read from the ``setup.py`` files, so a package
-or an entry point added later is covered without editing this test.
+The packages and their console scripts are read from the ``setup.py`` files
+(``test/workspace_packages.py``), so a package or an entry point added later is covered
+without editing this test; ``test/test_console_scripts.py`` starts every script.
 """
 
 from __future__ import annotations
 
-import ast
 import json
 import os
 from pathlib import Path
@@ -15,37 +15,12 @@ import textwrap
 
 import pytest
 
-from rosenv import REPO, ros_environment, VENV_BIN, VENV_PYTHON
+from rosenv import REPO, VENV_BIN, VENV_PYTHON
+from workspace_packages import PACKAGES, SCRIPTS, SRC  # noqa: I100, I201 (this folder's module)
 
-SRC = REPO / 'src'
 #: Bound on one colcon build of the whole workspace (about half a minute on two cores).
 BUILD_TIMEOUT = 900
 HELP_TIMEOUT = 60
-
-
-def package_dirs() -> list[Path]:
-    """Return the package folders of ``src/``: those with a package.xml and a setup.py."""
-    return sorted(path.parent for path in SRC.glob('*/setup.py')
-                  if (path.parent / 'package.xml').exists()
-                  and not (path.parent / 'COLCON_IGNORE').exists())
-
-
-def console_scripts(setup_py: Path) -> list[tuple[str, str]]:
-    """Return ``(script, 'module:function')`` of the console_scripts in a setup.py."""
-    tree = ast.parse(setup_py.read_text(), filename=str(setup_py))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Call) and getattr(node.func, 'id', None) == 'setup':
-            for keyword in node.keywords:
-                if keyword.arg == 'entry_points':
-                    entry_points = ast.literal_eval(keyword.value)
-                    return [tuple(part.strip() for part in line.split('=', 1))  # type: ignore
-                            for line in entry_points.get('console_scripts', [])]
-    return []
-
-
-PACKAGES = {path.name: path for path in package_dirs()}
-SCRIPTS = [(name, script, target) for name, path in PACKAGES.items()
-           for script, target in console_scripts(path / 'setup.py')]
 
 
 def _env() -> dict[str, str]:
@@ -102,20 +77,3 @@ def test_colcon_build_installs_every_package_and_script(tmp_path: Path, symlink:
     # The installed contract carries its wire table.
     assert (install / 'hexapod_msgs_py' / 'share' / 'hexapod_msgs_py' / 'config'
             / 'hexapod_msgs_py.yaml').exists()
-
-
-@pytest.mark.parametrize('package, script, target', SCRIPTS,
-                         ids=[script for _, script, _ in SCRIPTS])
-def test_console_script_help(ros_domain: int, package: str, script: str, target: str) -> None:
-    path = VENV_BIN / script
-    assert path.exists(), f'{path} missing: run `make venv` to install {package}'
-    # In a private domain: a script that ignored --help and started a node stays harmless.
-    try:
-        result = subprocess.run([str(path), '--help'], cwd=REPO, capture_output=True,
-                                text=True, timeout=HELP_TIMEOUT,
-                                env=ros_environment(ros_domain))
-    except subprocess.TimeoutExpired:
-        pytest.fail(f'{script} ({target}) --help did not exit within {HELP_TIMEOUT} s; '
-                    'main() should parse its arguments before spinning')
-    assert result.returncode == 0, f'{script} ({target}) --help failed:\n{result.stderr}'
-    assert result.stdout.strip(), f'{script} --help printed nothing'
