@@ -20,7 +20,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 help:
 	@echo "make run   - set up .venv and run the main job (the walk over the default terrain)"
 	@echo "make test  - set up .venv and run the whole test suite (colcon build included)"
-	@echo "make docs  - rerun the cheap measurements (main job, test count), rewrite the docs' figures"
+	@echo "make docs  - rerun the cheap measurements (main job, tests, turns, routes, sim bench), rewrite the docs' figures"
 
 venv: $(STAMP)
 

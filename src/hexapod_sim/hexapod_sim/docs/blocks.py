@@ -80,6 +80,16 @@ def find_blocks(text: str, where: str) -> list[Block]:
     return blocks
 
 
+def prose_lines(text: str, where: str) -> list[tuple[int, str]]:
+    """Return ``(line number, line)`` of the prose: outside fenced code and generated blocks."""
+    lines = text.splitlines()
+    inside = set()
+    for block in find_blocks(text, where):
+        inside.update(range(block.first - 1, block.last + 1))  # the markers as well
+    return [(number + 1, line) for number, (line, outside)
+            in enumerate(zip(lines, _outside_code(lines))) if outside and number not in inside]
+
+
 def replace_bodies(text: str, bodies: dict[int, str], blocks: list[Block]) -> str:
     """Return ``text`` with the body of each block (by index into ``blocks``) replaced."""
     lines = text.splitlines(keepends=True)

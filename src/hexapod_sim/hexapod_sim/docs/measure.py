@@ -1,4 +1,4 @@
-"""The cheap measurements ``make docs`` reruns: the main job, the suite's size, turns, routes.
+"""The cheap measurements ``make docs`` reruns: main job, suite size, turns, routes, sim bench.
 
 Each writes one figure file under docs/figures/ (atomically) and reports its progress on
 stderr; the slow figures (the safety audit, the held-out suite) are rerun by their own
@@ -110,13 +110,16 @@ def test_count(root: Path, command: str, printer: Printer) -> Path:
 
 
 def turns(root: Path, command: str, printer: Printer) -> Path:
-    """Plan the flat-ground turns of ``hexapod_turn_bench`` (45, 90, 180 deg); write turns.json."""
+    """Plan the flat turns of ``hexapod_turn_bench``, walk its PyBullet one; write turns.json."""
     from hexapod_planner.geometry import Geometry
-    from ..benchmarks.turn_bench import flat_figures
+    from ..benchmarks.turn_bench import flat_figures, pybullet_figures
 
     printer("hexapod_docs: planning the flat-ground turns (hexapod_turn_bench's first figures)")
+    lines = flat_figures(Geometry())
+    printer('hexapod_docs: a quarter turn in PyBullet on flat ground (under a minute)')
+    lines += pybullet_figures(Geometry())
     return write_figures(root / 'docs' / 'figures' / 'turns.json',
-                         {'lines': [line.strip() for line in flat_figures(Geometry())]},
+                         {'lines': [line.strip() for line in lines]},
                          command=command, renderer='hexapod_sim.docs.renderers:transcript')
 
 
@@ -132,4 +135,17 @@ def routes(root: Path, command: str, printer: Printer) -> Path:
                          command=command, renderer='hexapod_sim.docs.renderers:transcript')
 
 
-MEASUREMENTS = {'main_job': main_job, 'tests': test_count, 'turns': turns, 'routes': routes}
+def sim_bench(root: Path, command: str, printer: Printer) -> Path:
+    """Run ``hexapod_sim_bench`` (both backends on three terrains); write sim_bench.json."""
+    executable = shutil.which('hexapod_sim_bench', path=str(Path(sys.executable).parent))
+    printer('hexapod_docs: hexapod_sim_bench (both backends on three terrains, about a minute)')
+    lines, code = _run_echoed([executable or 'hexapod_sim_bench'], root)
+    kept = [line for line in lines if line.strip()]
+    if code != 0 or len(kept) < 3:
+        raise RuntimeError(f'hexapod_sim_bench failed (exit code {code})')
+    return write_figures(root / 'docs' / 'figures' / 'sim_bench.json', {'lines': kept},
+                         command=command, renderer='hexapod_sim.docs.renderers:transcript')
+
+
+MEASUREMENTS = {'main_job': main_job, 'tests': test_count, 'turns': turns, 'routes': routes,
+                'sim_bench': sim_bench}
