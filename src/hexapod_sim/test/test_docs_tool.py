@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from hexapod_sim.docs import blocks, figures, render, renderers, tool
+from hexapod_sim.docs import blocks, figures, measure, render, renderers, tool
 from hexapod_sim.docs.measure import count_tests, transcript
 
 STAMP = {'date': '2026-12-19T20:00:00+00:00', 'machine': 'Linux x86_64, 2 cores, 23 GB',
@@ -174,3 +174,23 @@ def test_the_transcript_keeps_the_launchers_lines_and_the_first_steps():
     text = renderers.transcript({'measured': STAMP, 'lines': ['a', 'b']})
     assert text == '```text\na\nb\n```'
     assert blocks.find_blocks(f'<!-- generated: x.json -->\n{text}\n<!-- end -->\n', 'p')
+
+
+def test_prose_lines_skip_code_and_generated_blocks():
+    text = ('a 1 mm\n```text\n2 mm\n```\n<!-- generated: docs/figures/demo.json -->\n3 mm\n'
+            '<!-- end -->\nb 4 mm\n')
+    assert blocks.prose_lines(text, 'page.md') == [(1, 'a 1 mm'), (8, 'b 4 mm')]
+
+
+def test_sim_bench_keeps_the_benchs_lines_and_refuses_a_failed_run(tmp_path, monkeypatch):
+    (tmp_path / 'docs' / 'figures').mkdir(parents=True)
+    printed = ['hexapod_sim_bench: targets', 'terrain  pb steps', 'flat  20  6.0x', '']
+    monkeypatch.setattr(measure, '_run_echoed', lambda argv, root: (printed, 0))
+    path = measure.sim_bench(tmp_path, 'hexapod_docs --measure sim_bench', lambda line: None)
+    data = figures.load_figures(path)
+    assert data['lines'] == printed[:3]
+    assert data['measured']['command'] == 'hexapod_docs --measure sim_bench'
+    assert render.render_block_body(data, 'sim_bench').startswith('```text\nhexapod_sim_bench')
+    monkeypatch.setattr(measure, '_run_echoed', lambda argv, root: (printed[:1], 1))
+    with pytest.raises(RuntimeError, match='exit code 1'):
+        measure.sim_bench(tmp_path, 'hexapod_docs --measure sim_bench', lambda line: None)
