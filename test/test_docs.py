@@ -91,10 +91,9 @@ DEFINITIONS: dict[str, set[str]] = {
     'docs/threat_model.md': {'5 s', '4 s'},
     # the stamp rule, the stall warnings (2 s, 3 s, 5 s) and stall_timeout (60 s), the joint
     # tolerance, the smallest resolution, issue 20's targets, the messages of worked
-    # examples and the by-hand terrain of the walk-through (its start, goal and 6 steps)
+    # examples and the by-hand terrain of the walk-through (its cells, start and goal)
     'docs/wire.md': {'5 s', '4 s', '3 s', '2 s', '60 s', '0.02', '0.001', '1.5 x', '100 steps',
-                     '1.910', '0.610', '2147483647.000 s', '0.1 m', '0.45', '0.61', '1.55',
-                     '6 steps'},
+                     '1.910', '0.610', '2147483647.000 s', '0.1 m', '0.45', '0.61', '1.55'},
     # the complex generators' parameters, Alg. 3's exploration depth, Alg. 2's target
     'src/hexapod_learner/README.md': {'0.08-0.10 m', '0.40 m', '0.08-0.16 m', '0.24-0.32 m',
                                       '0.02 m', '0.16 m', '11 steps', '0.95'},
