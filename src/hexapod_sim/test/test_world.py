@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hexapod_sim.physics.bullet import pybullet
 from hexapod_sim.physics.world import ground_texture, SimWorld, WorldConfig
 from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
 
@@ -79,3 +80,18 @@ def test_ground_texture_paints_the_classes():
     assert image.dtype == np.uint8
     red = (image[..., 0] > 150) & (image[..., 1] < 60)
     assert red.any()
+
+
+def test_mines_filtered_from_the_ground_still_stop_a_falling_ball():
+    terrain = bumpy_terrain()
+    with SimWorld(terrain, texture=False) as world:
+        c = world.client
+        mine = terrain.mines[0]
+        ball = c.createMultiBody(0.1, c.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.01),
+                                 basePosition=[mine.x, mine.y, 0.2])
+        world.step(240)
+        # Mine and ground are filtered apart (both static, overlapping): none between them.
+        for body in world.mine_bodies:
+            assert not c.getContactPoints(bodyA=body, bodyB=world.ground)
+        touching = {point[2] for point in c.getContactPoints(bodyA=ball)}
+        assert touching & set(world.mine_bodies)

@@ -130,6 +130,12 @@ class SimWorld:
         self.ground = self._build_ground(texture)
         self.mine_bodies: dict[int, Mine] = {}
         self._build_mines()
+        # Mines (static rigid bodies, not multibodies, which cost solver time each) and the
+        # ground are both static, and every mine is half sunk into the ground: without the
+        # filter Bullet builds a cylinder-heightfield contact per mine every step.  Mines
+        # still collide with the robot.
+        for body in self.mine_bodies:
+            c.setCollisionFilterPair(self.ground, body, -1, -1, 0)
 
     # -- building -----------------------------------------------------------------------------
     def _build_ground(self, texture: bool) -> int:
@@ -182,7 +188,7 @@ class SimWorld:
                                            height=cfg.mine_height)
             visual = c.createVisualShape(pybullet.GEOM_CYLINDER, radius=radius,
                                          length=cfg.mine_height, rgbaColor=[0.85, 0.1, 0.1, 1.0])
-            body = c.createMultiBody(0, shape, visual,
+            body = c.createMultiBody(0, shape, visual, useMaximalCoordinates=True,
                                      basePosition=[mine.x, mine.y, t.elevation_at(mine.x, mine.y)])
             self.mine_bodies[body] = mine
         cells = np.argwhere(t.classes == CellClass.MINE)
@@ -198,7 +204,8 @@ class SimWorld:
         for row, col in loose:
             x, y = t.cell_center(row, col)
             body = c.createMultiBody(
-                0, shape, visual, basePosition=[x, y, float(t.elevation[row, col])],
+                0, shape, visual, useMaximalCoordinates=True,
+                basePosition=[x, y, float(t.elevation[row, col])],
                 baseOrientation=c.getQuaternionFromEuler([0, 0, t.origin.yaw]))
             self.mine_bodies[body] = Mine(x, y, size)
 
