@@ -21,8 +21,11 @@ from hexapod_msgs_py.conversions import (gait_decision_from_msg, leg_state_from_
                                          step_outcome_from_msg)
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
+from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
 from hexapod_sim.bringup.walk_log import read_log
+from hexapod_sim.execution.landing import BACKEND_PLACEMENT_TOLERANCE
+from hexapod_terrain.clearance import Clearance
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
 from rosenv import child_pids, node_process, process_alive, REPO, ros_environment, VENV_BIN
@@ -172,6 +175,7 @@ def test_launcher_walks_the_kinematic_graph_to_the_goal(ros_probe, ros_domain, t
     assert 'goal reached' in output
     report = tmp_path / 'report'
     summary = json.loads((report / 'summary.json').read_text())
+    assert summary['placement_tolerance'] == 0.0  # the kinematic backend lands exactly
     records = read_log(report / 'steps.jsonl')
     executed = [r for r in records if r['outcome']['executed']]
 
@@ -212,6 +216,12 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     executed = [r for r in records if r['outcome']['executed']]
     assert summary['steps'] == len(executed) == 4
     assert summary['backend'] == 'pybullet' and not summary['reached_goal']
+    # Planner, learner and sim all plan with the PyBullet backend's measured tolerance.
+    tolerance = summary['placement_tolerance']
+    assert tolerance == BACKEND_PLACEMENT_TOLERANCE['pybullet'] > 0
+    geometry = Geometry()
+    planning = Clearance(generate(SPEC, seed=SEED), foot_radius=geometry.foot_radius,
+                         safety_margin=geometry.safety_margin + tolerance - 1e-9)
     assert summary['forbidden_footholds'] == 0 and summary['refused'] == 0
     terrain = generate(SPEC, seed=SEED)
     assert sum(r['outcome']['body_advance'] for r in executed) > 0.3
@@ -224,6 +234,10 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
         assert outcome['body_advance'] == pytest.approx(predicted, abs=0.01)
         for leg, (x, y, _) in record['outcome']['actual_footholds'].items():
             assert terrain.class_at(x, y) == CellClass.SAFE, (record['step'], leg, x, y)
+        lifted = [leg for leg, up in record['decision']['lift'].items() if up]
+        for leg in lifted:  # the learner chose every target with the planning margin
+            x, y, _ = record['decision']['target_footholds'][leg]
+            assert planning.landed_ok(x, y), (record['step'], leg, x, y)
     _check_log_against_messages(records, listener)
     assert all(o.extras['backend'] == 'pybullet' for o in listener.executed())
     _check_no_orphans(children)

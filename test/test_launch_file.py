@@ -16,6 +16,7 @@ import pytest
 
 from hexapod_msgs_py.domain import StepOutcome
 from hexapod_sim.bringup.walk_watch import EXIT_GOAL, EXIT_NOT_REACHED, walk_end
+from hexapod_sim.execution.landing import BACKEND_PLACEMENT_TOLERANCE
 from rosenv import REPO
 
 LAUNCH_FILE = REPO / 'src' / 'hexapod_sim' / 'launch' / 'hexapod.launch.py'
@@ -39,7 +40,8 @@ def _fake_modules():
         'launch.conditions': ['IfCondition'],
         'launch.event_handlers': ['OnProcessExit'],
         'launch.events': ['Shutdown'],
-        'launch.substitutions': ['EnvironmentVariable', 'LaunchConfiguration'],
+        'launch.substitutions': ['EnvironmentVariable', 'LaunchConfiguration',
+                                 'PythonExpression'],
         'launch_ros': [],
         'launch_ros.actions': ['Node'],
         'ament_index_python': [],
@@ -125,3 +127,27 @@ def test_the_walk_watcher_knows_when_a_walk_ends():
     assert walk_end(_outcome(deadlock=True))[0] == EXIT_NOT_REACHED
     code, what = walk_end(_outcome(extras={'walk_ended': 'step budget used up'}))
     assert code == EXIT_NOT_REACHED and 'step budget' in what
+
+
+def _evaluate(expression, **arguments):
+    """Evaluate a recorded PythonExpression with launch arguments substituted, as launch does."""
+    text = ''.join(part if isinstance(part, str) else arguments[part.args[0]]
+                   for part in expression.args[0])
+    return eval(text)  # noqa: S307 (the launch file's own expression, as PythonExpression does)
+
+
+def test_planner_learner_and_sim_plan_with_the_backends_placement_tolerance(launch_description):
+    module, description = launch_description
+    arguments = {a.args[0]: a.kwargs for a in _entities(description, 'DeclareLaunchArgument')}
+    assert arguments['placement_tolerance']['default_value'] == ''
+    model_nodes = {n.kwargs['executable']: n for n in _entities(description, 'Node')
+                   if n.kwargs['executable'] in ('planner_node', 'learner_node', 'sim_node')}
+    assert len(model_nodes) == 3
+    for name, node in model_nodes.items():
+        [expression] = [p['placement_tolerance'] for p in node.kwargs['parameters']
+                        if isinstance(p, dict) and 'placement_tolerance' in p]
+        for backend, tolerance in BACKEND_PLACEMENT_TOLERANCE.items():
+            assert _evaluate(expression, backend=backend, placement_tolerance='') == tolerance
+        assert _evaluate(expression, backend='pybullet', placement_tolerance='0') == 0.0
+    assert BACKEND_PLACEMENT_TOLERANCE['kinematic'] == 0.0
+    assert BACKEND_PLACEMENT_TOLERANCE['pybullet'] > 0.0

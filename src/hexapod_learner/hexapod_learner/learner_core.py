@@ -22,9 +22,9 @@ from typing import Any, Mapping
 
 from hexapod_msgs_py.domain import GaitDecision, LegState, StepOutcome
 from hexapod_msgs_py.node_tools import LogFn, no_log, startup_parameter
-from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_planner.model_params import model_from_values, MODEL_KEYS, shared_change_refusal
+from hexapod_planner.model_params import (model_from_values, model_geometry, MODEL_KEYS,
+                                          shared_change_refusal)
 from hexapod_terrain.messages import TerrainSource
 from .config import LearnerConfig
 from .decision_loop import DecisionLoop
@@ -101,7 +101,7 @@ class LearnerCore:
         try:
             config = learner_config(values)
             if any(k in changes for k in MODEL_KEYS):
-                load_geometry(values['geometry_file'])
+                model_geometry(values)
             if config.table and config.table != self.config.table:
                 # Checked like at start: an existing file that is not our table is refused.
                 check_table_path(config.table, self.model)

@@ -10,11 +10,17 @@ from typing import Any, Mapping
 
 from hexapod_msgs_py.node_tools import Param
 from hexapod_terrain.grid import Terrain
-from .geometry import load_geometry
+from .geometry import Geometry, load_geometry
 from .model import Discretisation, WalkingModel
 
+#: How far a foot may land or slip from where it was placed (metres): the backend's measured
+#: figure, set by the launchers for all three nodes; negative keeps the geometry file's.
+PLACEMENT_TOLERANCE_PARAM = Param(
+    'placement_tolerance', -1.0, "metres kept beyond the safety margin for the backend's "
+    "landing error (negative: the geometry file's)", minimum=-1.0, maximum=0.05)
 MODEL_PARAMS = (
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
+    PLACEMENT_TOLERANCE_PARAM,
     Param('p_levels', 4, 'levels of p in the table key', minimum=1, maximum=32),
     Param('r_levels', 5, 'levels of r in the table key', minimum=1, maximum=32),
     Param('reward_exponent', 1.0, 'n of the reward c = l^n', minimum=0.01, maximum=10.0),
@@ -22,10 +28,19 @@ MODEL_PARAMS = (
 MODEL_KEYS = tuple(p.name for p in MODEL_PARAMS)
 
 
+def model_geometry(values: Mapping[str, Any]) -> Geometry:
+    """Return the geometry of the values: the geometry file, with their placement tolerance."""
+    geometry = load_geometry(values.get('geometry_file', ''))
+    tolerance = float(values.get('placement_tolerance', -1.0))
+    if tolerance < 0:
+        return geometry
+    return geometry.with_values(placement_tolerance=tolerance)
+
+
 def model_from_values(terrain: Terrain, values: Mapping[str, Any]) -> WalkingModel:
     """Build the walking model of ``terrain`` from the MODEL_PARAMS values."""
     return WalkingModel(
-        terrain, load_geometry(values['geometry_file']),
+        terrain, model_geometry(values),
         reward_exponent=values['reward_exponent'],
         discretisation=Discretisation(p_levels=values['p_levels'], r_levels=values['r_levels']))
 

@@ -35,9 +35,9 @@ from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.messages import TerrainAssembler
-from .geometry import load_geometry
 from .model import WalkingModel
-from .model_params import model_from_values, MODEL_PARAMS, shared_change_refusal
+from .model_params import (model_from_values, model_geometry, MODEL_PARAMS,
+                           shared_change_refusal)
 from .route import NoRouteError, plan_route, Route, segment_from_extras, SegmentModels
 from .stance_sync import Stance, StanceGate, StanceSync
 
@@ -100,7 +100,7 @@ class PlannerNode(Node):
             return refusal
         values = {**self.values, **changes}
         try:
-            load_geometry(values['geometry_file'])
+            model_geometry(values)
         except ValueError as error:
             return str(error)
         self.values = values
@@ -124,8 +124,7 @@ class PlannerNode(Node):
             self.get_logger().error('no route: no terrain received yet')
             return None
         try:
-            route = plan_route(terrain, load_geometry(self.values['geometry_file']), start,
-                               goal_x)
+            route = plan_route(terrain, model_geometry(self.values), start, goal_x)
         except (NoRouteError, ValueError) as error:
             self.get_logger().error(str(error) if str(error).startswith('no route')
                                     else f'no route: {error}')

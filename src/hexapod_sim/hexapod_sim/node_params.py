@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from hexapod_msgs_py.node_tools import Param
+from hexapod_planner.model_params import PLACEMENT_TOLERANCE_PARAM
 from .config import SIM_KEYS, SimConfig
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -38,6 +39,7 @@ PARAMS = (
     Param('max_steps', 200, 'steps executed before the node stops executing', minimum=1,
           maximum=1_000_000),
     Param('geometry_file', '', "robot geometry YAML; '' uses the defaults"),
+    PLACEMENT_TOLERANCE_PARAM,
     Param('frames_dir', '', "write camera frames (PNG) here during a PyBullet walk; '' = none"),
     Param('frame_interval', 0.5, 'simulated seconds between camera frames', minimum=0.02,
           maximum=60.0),

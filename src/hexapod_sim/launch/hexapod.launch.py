@@ -21,8 +21,10 @@ from launch.actions import SetEnvironmentVariable
 from launch.conditions import IfCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import EnvironmentVariable, LaunchConfiguration
+from launch.substitutions import EnvironmentVariable, LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
+
+from hexapod_sim.execution.landing import BACKEND_PLACEMENT_TOLERANCE
 
 
 def shutdown_on_error(event: Any, context: Any) -> list:
@@ -38,6 +40,14 @@ def shutdown_after_walk(event: Any, context: Any) -> list:
     return [EmitEvent(event=Shutdown(reason='the walk ended (stop_at_goal)'))]
 
 
+def placement_tolerance() -> PythonExpression:
+    """Return the tolerance all three model nodes plan with: the argument, or the backend's."""
+    given, backend = LaunchConfiguration('placement_tolerance'), LaunchConfiguration('backend')
+    return PythonExpression([
+        "float('", given, "') if '", given, "' else ", repr(BACKEND_PLACEMENT_TOLERANCE),
+        "['", backend, "']"])
+
+
 def generate_launch_description() -> LaunchDescription:
     """Return the graph: terrain, planner, learner and sim nodes."""
     default_params = os.path.join(get_package_share_directory('hexapod_sim'), 'config',
@@ -51,6 +61,10 @@ def generate_launch_description() -> LaunchDescription:
                                           "'' = default course"),
         DeclareLaunchArgument('backend', default_value='pybullet',
                               description='pybullet | kinematic | trajectory'),
+        DeclareLaunchArgument('placement_tolerance', default_value='',
+                              description='metres kept beyond the safety margin for where '
+                                          "the feet really land; '' = the backend's "
+                                          'measured figure (docs/safety.md)'),
         DeclareLaunchArgument('method', default_value='composed',
                               description='composed | heuristic | tmap | q | q3'),
         DeclareLaunchArgument('max_steps', default_value='200', description='step budget'),
@@ -67,17 +81,19 @@ def generate_launch_description() -> LaunchDescription:
     discovery = SetEnvironmentVariable(
         'ROS_AUTOMATIC_DISCOVERY_RANGE',
         EnvironmentVariable('ROS_AUTOMATIC_DISCOVERY_RANGE', default_value='LOCALHOST'))
+    # The walking model must be the same in planner, learner and sim: one tolerance for all.
+    shared = {'placement_tolerance': placement_tolerance()}
     nodes = [
         Node(package='hexapod_terrain', executable='terrain_node', output='screen',
              parameters=[params, {'terrain': LaunchConfiguration('terrain')}]),
         Node(package='hexapod_planner', executable='planner_node', output='screen',
-             parameters=[params]),
+             parameters=[params, shared]),
         Node(package='hexapod_learner', executable='learner_node', output='screen',
-             parameters=[params, {'method': LaunchConfiguration('method')}]),
+             parameters=[params, {'method': LaunchConfiguration('method')}, shared]),
         Node(package='hexapod_sim', executable='sim_node', output='screen',
              parameters=[params, {'backend': LaunchConfiguration('backend'),
                                   'max_steps': LaunchConfiguration('max_steps'),
-                                  'gui': LaunchConfiguration('gui')}]),
+                                  'gui': LaunchConfiguration('gui')}, shared]),
         Node(package='hexapod_sim', executable='hexapod_record', output='screen',
              condition=IfCondition(LaunchConfiguration('record')),
              parameters=[{'path': LaunchConfiguration('record_path')}]),

@@ -41,6 +41,7 @@ from .pretraining import plan_walk_route, pretrain, pretrain_config, PRETRAINED,
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .summary import heuristic_only_steps, make_printer, print_summary, write_report
 from .walk_log import StepLog
+from ..execution.landing import backend_placement_tolerance
 
 NODES = (
     ('terrain', 'hexapod_terrain.terrain_node'),
@@ -83,6 +84,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--goal-x', type=finite_float, default=None,
                         help='goal line override (m)')
     parser.add_argument('--backend', choices=('pybullet', 'kinematic'), default='pybullet')
+    parser.add_argument('--placement-tolerance', type=non_negative_float, default=None,
+                        metavar='METRES',
+                        help='kept beyond the safety margin for where the feet really land, '
+                             'given to planner, learner and sim alike (default: the '
+                             "backend's measured figure, docs/safety.md)")
     parser.add_argument('--method', choices=('composed', 'heuristic', 'tmap', 'q', 'q3'),
                         default='composed', help='gait decision method of the learner')
     parser.add_argument('--max-steps', type=step_budget, default=200,
@@ -218,24 +224,30 @@ def run(args: argparse.Namespace) -> int:
         print(f'hexapod_launch: {error}', file=sys.stderr)
         return EXIT_USAGE
 
+    # The walking model must be the same in planner, learner and sim: one tolerance for all.
+    tolerance = (backend_placement_tolerance(args.backend) if args.placement_tolerance is None
+                 else args.placement_tolerance)
+    shared = [f'placement_tolerance:={tolerance}']
     overrides: dict[str, list[str]] = {
         'terrain': ([f'terrain:={json.dumps(args.terrain)}', f'seed:={args.seed}',
                      f'start:={json.dumps(args.start)}']
                     + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else [])),
-        'planner': [],
+        'planner': shared,
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
-        'learner': [f'method:={canonical_name(args.method)}', 'auto_decide:=false'],
+        'learner': [f'method:={canonical_name(args.method)}', 'auto_decide:=false', *shared],
         'sim': [f'backend:={args.backend}', f'max_steps:={args.max_steps}',
                 f'gui:={"true" if args.gui else "false"}',
-                f'follow_route:={"false" if args.straight else "true"}'],
+                f'follow_route:={"false" if args.straight else "true"}', *shared],
     }
     route = None
     if not args.straight:
-        route = plan_walk_route(terrain, params_file, make_printer())
+        route = plan_walk_route(terrain, params_file, make_printer(),
+                                placement_tolerance=tolerance)
         if route is None:
             return EXIT_NOT_REACHED
     if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
-        table = pretrain(terrain, args, report, params_file, make_printer())
+        table = pretrain(terrain, args, report, params_file, make_printer(),
+                         placement_tolerance=tolerance)
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
     if report is not None and args.backend == 'pybullet' and not args.no_gif:
         frames = report / 'frames'
@@ -270,7 +282,8 @@ def run(args: argparse.Namespace) -> int:
             proc.start()
         printer(f'hexapod_launch: terrain {terrain.name!r}, backend {args.backend}, '
                 f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
-                f'max {args.max_steps} steps; parameters {params_file}')
+                f'max {args.max_steps} steps, placement tolerance {tolerance * 1000:g} mm; '
+                f'parameters {params_file}')
         code = _follow(monitor, processes, args, started_at, printer, recorder)
         walked = True
         if args.hold > 0:
@@ -299,6 +312,7 @@ def run(args: argparse.Namespace) -> int:
             log_stream.close()
     summary = log.summary.as_dict()
     summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
+                    'placement_tolerance': tolerance,
                     'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
                     'wall_time_s': round(time.monotonic() - started_at, 2)})
     if route is not None:

@@ -18,13 +18,22 @@ from typing import Any
 PRETRAINED = ('composed', 'q', 'q3')
 
 
-def plan_walk_route(terrain: Any, params_file: Path, printer: Any) -> Any:
+def graph_geometry(params_file: Path, node: str, placement_tolerance: float) -> Any:
+    """Return the geometry a node of the graph builds its model with (its file, the tolerance)."""
+    from hexapod_planner.model_params import model_geometry
+
+    section = read_params_file(params_file).get(node) or {}
+    values = section.get('ros__parameters') or {}
+    return model_geometry({'geometry_file': values.get('geometry_file', ''),
+                           'placement_tolerance': placement_tolerance})
+
+
+def plan_walk_route(terrain: Any, params_file: Path, printer: Any, *,
+                    placement_tolerance: float = -1.0) -> Any:
     """Plan the walk's route with the graph's geometry; print it, or why there is none."""
-    from hexapod_planner.geometry import load_geometry
     from hexapod_planner.route import NoRouteError, plan_route
 
-    section = read_params_file(params_file).get('planner_node') or {}
-    geometry = load_geometry((section.get('ros__parameters') or {}).get('geometry_file', ''))
+    geometry = graph_geometry(params_file, 'planner_node', placement_tolerance)
     try:
         route = plan_route(terrain, geometry)
     except NoRouteError as error:
@@ -76,7 +85,7 @@ def pretrain_config(params_file: Path) -> Any:
 
 
 def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: Path,
-             printer: Any) -> Path | None:
+             printer: Any, *, placement_tolerance: float = -1.0) -> Path | None:
     """Train Q on the terrain model before the walk; write the curve; return the table.
 
     Each learner's table is trained by the learner that will use it: Alg. 3 (model
@@ -93,6 +102,7 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     from hexapod_terrain.grid import Pose2D, TerrainError
 
     config = pretrain_config(params_file)
+    geometry = graph_geometry(params_file, 'learner_node', placement_tolerance)
     if args.method == 'composed':
         policy = make_policy('composed', config, seed=args.seed, learning=True).learner
     else:
@@ -104,7 +114,7 @@ def pretrain(terrain: Any, args: argparse.Namespace, report: Path, params_file: 
     for fraction in (0.0, 0.2, 0.4, 0.55, 0.7, 0.85):
         pose = Pose2D(start.x + fraction * length, start.y, start.yaw)
         try:
-            model = WalkingModel(terrain, start=pose)
+            model = WalkingModel(terrain, geometry, start=pose)
             model.initial_state()
         except TerrainError:
             continue  # no stable stance there: skip that start

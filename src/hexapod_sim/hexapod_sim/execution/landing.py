@@ -27,6 +27,23 @@ import numpy as np
 from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_terrain.clearance import Clearance
 
+#: The placement tolerance each backend's walks are planned with, metres: the rule of
+#: ``hexapod_landing_error`` (:func:`hexapod_sim.benchmarks.landing_error.tolerance_from`)
+#: applied to the backend's measured landing error (docs/safety.md).  The kinematic backend
+#: lands every foot exactly; the trajectory backend drives an undercarriage nobody has
+#: measured here, so it plans with the PyBullet figure, the only measured undercarriage.
+BACKEND_PLACEMENT_TOLERANCE: dict[str, float] = {
+    'kinematic': 0.0, 'pybullet': 0.004, 'trajectory': 0.004}
+
+
+def backend_placement_tolerance(backend: str) -> float:
+    """Return the placement tolerance (metres) that walks on ``backend`` are planned with."""
+    try:
+        return BACKEND_PLACEMENT_TOLERANCE[backend]
+    except KeyError:
+        raise ValueError(f'backend {backend!r}: expected one of '
+                         f'{", ".join(BACKEND_PLACEMENT_TOLERANCE)}') from None
+
 
 @dataclass(frozen=True)
 class LandingReport:

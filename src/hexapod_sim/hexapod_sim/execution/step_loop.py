@@ -27,9 +27,8 @@ from typing import Any, Callable, Mapping, Sequence, Union
 from hexapod_msgs_py import names
 from hexapod_msgs_py.domain import GaitDecision, LegState, Point3, StepOutcome
 from hexapod_msgs_py.node_tools import LogFn, no_log
-from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_planner.model_params import shared_change_refusal
+from hexapod_planner.model_params import model_geometry, MODEL_KEYS, shared_change_refusal
 from hexapod_planner.route import Route, Segment
 from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.messages import TerrainSource
@@ -139,11 +138,11 @@ class StepLoop:
         """Return why ``changes`` cannot be taken ('' when they can), changing nothing."""
         values = {**self.values, **changes}
         refusal = shared_change_refusal(self.values, {k: v for k, v in changes.items()
-                                                      if k == 'geometry_file'})
+                                                      if k in MODEL_KEYS})
         if refusal:
             return refusal
         try:
-            load_geometry(values['geometry_file'])
+            model_geometry(values)
         except ValueError as error:
             return str(error)
         try:
@@ -197,7 +196,7 @@ class StepLoop:
         if old is not None:
             old.close()
             self.backend = None
-        geometry = load_geometry(self.values['geometry_file'])
+        geometry = model_geometry(self.values)
         self.model = WalkingModel(self.source.terrain, geometry)
         config = self.config()
         options = config.backend_options()

@@ -31,6 +31,9 @@ class DriveConfig:
     velocity_gain: float = 1.0
     #: Friction coefficient of the foot pads.
     foot_friction: float = 1.0
+    #: Rolling and spinning friction of the foot pads (PyBullet's, a lever arm in metres).
+    foot_rolling_friction: float = 0.0
+    foot_spinning_friction: float = 0.0
     #: A contact counts when its separation is at most this, metres (PyBullet also reports
     #: points that are merely close, up to its contact breaking threshold).
     contact_distance: float = 0.002
@@ -95,6 +98,8 @@ class SimRobot:
         for link in self.foot_links:
             # A friction anchor holds a loaded pad in place instead of letting it creep.
             c.changeDynamics(self.body, link, lateralFriction=self.drive.foot_friction,
+                             rollingFriction=self.drive.foot_rolling_friction,
+                             spinningFriction=self.drive.foot_spinning_friction,
                              restitution=0.0, frictionAnchor=self.drive.friction_anchor)
         # Turn off the default velocity motors so that the position motors alone hold the legs.
         c.setJointMotorControlArray(self.body, self.joint_indices, pybullet.VELOCITY_CONTROL,
