@@ -38,6 +38,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import NoRouteError, plan_route
 from hexapod_terrain.generators import generate
 from ..execution.backends import make_backend
+from ..execution.landing import backend_placement_tolerance
 from ..execution.walk import run_route
 
 #: The held-out seeds of the default audit (named before any run).
@@ -112,12 +113,28 @@ def render(data: dict[str, Any]) -> str:
              f'{data["steps"]:,} ({data["straight_steps"]:,} / {data["turn_steps"]:,})'),
             ('walks that reached the goal', f'{reached} of {len(walks)}'),
             ('measured feet checked', f'{data["feet_checked"]:,}'),
+            ('planned with placement tolerance',
+             f'{data.get("placement_tolerance_m", 0.0) * 1000:g} mm'),
             ('measured feet inside the margin', str(data['inside'])),
             ('smallest measured gap', '-' if gap is None else f'{gap:.5f} m'),
             ('feet placed again by the landing check', str(data.get('replaced', 0))),
             ('finished', 'yes' if data.get('finished') else 'no (a chunk: resume it)')]
     return '\n'.join(['| figure | value |', '| --- | --- |']
                      + [f'| {a} | {b} |' for a, b in rows]) + '\n'
+
+
+def render_summary(data: dict[str, Any]) -> str:
+    """Return the two lines of a PyBullet audit summary file (README's safety paragraph)."""
+    gap = data.get('min_gap_m')
+    walks = data.get('walks', [])
+    reached = sum(1 for w in walks if w.get('stopped') == 'goal')
+    state = '' if data.get('finished') else ' (a chunk of the audit; it resumes)'
+    return (f'PyBullet, measured feet ({data.get("terrains", "")}, held out{state}): '
+            f'**{data["steps"]:,} steps** ({data["turn_steps"]:,} of them turn steps), '
+            f'{data["feet_checked"]:,} measured feet, **{data["inside"]} inside the margin**, '
+            f'smallest measured gap {"-" if gap is None else f"{gap:.5f} m"}; '
+            f'{reached} of {len(walks)} walks reached the goal; planned with a placement '
+            f'tolerance of {data.get("placement_tolerance_m", 0.0) * 1000:g} mm.\n')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -134,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='straight steps per walk at most (default 150)')
     parser.add_argument('--json', default=None, metavar='FILE',
                         help='write the figures (the checkpoint, after every terrain)')
+    parser.add_argument('--summary-json', default=None, metavar='FILE',
+                        help="also write the totals alone, for the README's safety paragraph")
     parser.add_argument('--resume', action='store_true',
                         help='continue the --json file where it stopped')
     parser.add_argument('--chunk-terrains', type=positive_int, default=None, metavar='N',
@@ -149,6 +168,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                           *(sys.argv[1:] if argv is None else argv)])
     if args.json and not Path(args.json).absolute().parent.is_dir():
         parser.error(f'--json: folder {Path(args.json).parent} does not exist')
+    if args.summary_json and not Path(args.summary_json).absolute().parent.is_dir():
+        parser.error(f'--summary-json: folder {Path(args.summary_json).parent} does not exist')
     if args.resume and not args.json:
         parser.error('--resume: needs --json FILE')
     data = new_figures()
@@ -160,7 +181,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             int(data['seeds_done'])
         except (OSError, ValueError, KeyError, TypeError) as error:
             parser.error(f'--resume: {args.json} is not a checkpoint of this tool ({error!r})')
-    geometry = Geometry()
+    # Planned as hexapod_launch --backend pybullet plans: with the backend's tolerance.
+    geometry = Geometry().with_values(
+        placement_tolerance=backend_placement_tolerance('pybullet'))
+    if data.get('placement_tolerance_m', geometry.placement_tolerance) != \
+            geometry.placement_tolerance:
+        parser.error(f'--resume: {args.json} was planned with placement tolerance '
+                     f'{data["placement_tolerance_m"]} m, not {geometry.placement_tolerance} m')
+    data['placement_tolerance_m'] = geometry.placement_tolerance
     options = {'texture': False}
     began = time.perf_counter() - float(data.get('seconds', 0.0))
 
@@ -172,6 +200,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         data['renderer'] = 'hexapod_sim.benchmarks.pybullet_audit:render'
         if args.json:
             write_json(args.json, data)
+        if args.summary_json:
+            write_json(args.summary_json, {
+                **{k: v for k, v in data.items() if k != 'walks'},
+                'walks': [{'stopped': w.get('stopped', '')} for w in data['walks']],
+                'renderer': 'hexapod_sim.benchmarks.pybullet_audit:render_summary'})
 
     interrupted = False
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)

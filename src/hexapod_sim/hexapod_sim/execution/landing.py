@@ -33,7 +33,7 @@ from hexapod_terrain.clearance import Clearance
 #: lands every foot exactly; the trajectory backend drives an undercarriage nobody has
 #: measured here, so it plans with the PyBullet figure, the only measured undercarriage.
 BACKEND_PLACEMENT_TOLERANCE: dict[str, float] = {
-    'kinematic': 0.0, 'pybullet': 0.004, 'trajectory': 0.004}
+    'kinematic': 0.0, 'pybullet': 0.010, 'trajectory': 0.010}
 
 
 def backend_placement_tolerance(backend: str) -> float:
