@@ -228,3 +228,21 @@ def test_issue_17_pybullet_feet_keep_the_margin_with_the_placement_tolerance():
     for outcome in executed:
         assert min(check.gap(x, y) for x, y, _ in outcome.feet) >= MARGIN
         assert outcome.extras['landing_inside'] == '0'
+
+
+def test_each_backends_tolerance_is_the_rule_on_its_measured_landing_error():
+    from pathlib import Path
+
+    from hexapod_sim.benchmarks.landing_error import tolerance_from
+    from hexapod_sim.execution.landing import backend_placement_tolerance
+
+    figures = Path(__file__).resolve().parents[3] / 'docs' / 'figures' / 'landing_error.json'
+    summary = json.loads(figures.read_text())['summary']
+    assert summary['walked_with_tolerance_m'] == 0.0  # measured at the bare margin
+    for backend in ('kinematic', 'pybullet'):
+        kinds = summary['backends'][backend]['kinds'].values()
+        worst = max(kind['max_m'] for kind in kinds if kind['feet'])
+        expected = 0.0 if worst == 0.0 else tolerance_from(worst)
+        assert backend_placement_tolerance(backend) == pytest.approx(expected), backend
+    with pytest.raises(ValueError, match='backend'):
+        backend_placement_tolerance('wheels')

@@ -108,7 +108,10 @@ def render(data: dict[str, Any]) -> str:
     gap = data.get('min_gap_m')
     walks = data.get('walks', [])
     reached = sum(1 for w in walks if w.get('stopped') == 'goal')
+    unrouted = sum(1 for w in walks if not w.get('stopped'))  # no route: never walked
     rows = [('terrains (held-out seeds)', f'{data.get("terrains", "")}'),
+            ('terrains walked / without a route at the tolerance',
+             f'{len(walks) - unrouted} / {unrouted}'),
             ('PyBullet steps (straight / turn)',
              f'{data["steps"]:,} ({data["straight_steps"]:,} / {data["turn_steps"]:,})'),
             ('walks that reached the goal', f'{reached} of {len(walks)}'),
@@ -128,13 +131,14 @@ def render_summary(data: dict[str, Any]) -> str:
     gap = data.get('min_gap_m')
     walks = data.get('walks', [])
     reached = sum(1 for w in walks if w.get('stopped') == 'goal')
-    state = '' if data.get('finished') else ' (a chunk of the audit; it resumes)'
-    return (f'PyBullet, measured feet ({data.get("terrains", "")}, held out{state}): '
-            f'**{data["steps"]:,} steps** ({data["turn_steps"]:,} of them turn steps), '
-            f'{data["feet_checked"]:,} measured feet, **{data["inside"]} inside the margin**, '
-            f'smallest measured gap {"-" if gap is None else f"{gap:.5f} m"}; '
-            f'{reached} of {len(walks)} walks reached the goal; planned with a placement '
-            f'tolerance of {data.get("placement_tolerance_m", 0.0) * 1000:g} mm.\n')
+    unrouted = sum(1 for w in walks if not w.get('stopped'))  # no route: never walked
+    state = '' if data.get('finished') else f', {len(walks)} walked so far (the audit resumes)'
+    return (f'PyBullet safety audit of the measured feet (held-out {data.get("terrains", "")}'
+            f'{state}): **{data["steps"]:,} steps** ({data["turn_steps"]:,} of them turn '
+            f'steps), {data["feet_checked"]:,} measured feet, **{data["inside"]} inside the '
+            f'margin**, smallest measured gap {"-" if gap is None else f"{gap:.5f} m"}; planned '
+            f'with a placement tolerance of {data.get("placement_tolerance_m", 0.0) * 1000:g} '
+            f'mm, {reached} walks reached the goal and {unrouted} terrains had no route.\n')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -203,7 +207,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.summary_json:
             write_json(args.summary_json, {
                 **{k: v for k, v in data.items() if k != 'walks'},
-                'walks': [{'stopped': w.get('stopped', '')} for w in data['walks']],
+                'walks': [{'stopped': w.get('stopped', '')}  # '': no route
+                          for w in data['walks']],
                 'renderer': 'hexapod_sim.benchmarks.pybullet_audit:render_summary'})
 
     interrupted = False
