@@ -1,7 +1,10 @@
 # The parameter file of the whole graph: one section per node (ROS 2 param-file form).
 # Used by `hexapod_launch` (plain Python) and `ros2 launch hexapod_sim hexapod.launch.py`.
 # The geometry and the table discretisation must agree across planner, learner and sim:
-# give all three the same geometry_file (and the same p_levels / r_levels).
+# give all three the same geometry_file (and the same p_levels / r_levels).  Their
+# placement_tolerance (m kept beyond the safety margin for where the feet really land) is
+# not set here: hexapod_launch and hexapod.launch.py give all three the backend's measured
+# figure (kinematic 0, pybullet 0.01; docs/safety.md).
 terrain_node:
   ros__parameters:
     # map_server YAML or generator spec (e.g. minefield:density=6); '' = the embedded mixed course.
