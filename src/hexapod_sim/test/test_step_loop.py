@@ -297,3 +297,22 @@ def test_a_margin_physics_could_not_measure_goes_out_finite_with_a_note():
     report = run.loop.decide(run.best())[-1]
     assert math.isfinite(report.outcome.margin) and report.outcome.margin <= 0.0
     assert report.outcome.extras['margin_note'] == 'fewer than three feet in contact'
+
+
+def test_the_sim_plans_with_the_given_tolerance_and_warns_below_its_backends():
+    exact = Harness()
+    exact.start()
+    assert exact.loop.model.geometry.placement_tolerance == 0.0
+    assert not any(level == 'warning' for level, _ in exact.lines)
+    given = Harness(placement_tolerance=0.01)
+    given.start()
+    assert given.loop.model.geometry.placement_tolerance == 0.01
+    assert given.logged('info', 'placement tolerance 10 mm')
+    assert given.loop.check_params({'placement_tolerance': 0.0}).startswith(
+        'placement_tolerance: the walking model must be the same')
+    low = Harness(backend='pybullet', placement_tolerance=0.0)
+    try:
+        low.start()
+        assert low.logged('warning', 'below the pybullet backend measured 0.01 m')
+    finally:
+        low.loop.backend.close()

@@ -35,7 +35,7 @@ from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
 from .hazard_memory import HazardMemory
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
-from .landing import landing_stop, turn_landing_extras
+from .landing import backend_placement_tolerance, landing_stop, turn_landing_extras
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
 from .stance_keeper import changed_values, choose_stance, needs_rebuild
@@ -218,7 +218,16 @@ class StepLoop:
             self.backend = None
             return
         self.log('info', f'{self.values["backend"]} undercarriage ready on terrain '
-                         f'{self.model.terrain.name!r}')
+                         f'{self.model.terrain.name!r}, placement tolerance '
+                         f'{geometry.placement_tolerance * 1000:g} mm')
+        measured = backend_placement_tolerance(config.backend)
+        if geometry.placement_tolerance < measured and old is None:
+            # Still safe (the landing check never accepts a foot inside the margin), but a
+            # foot landing off its target may end the walk where a planned one would not.
+            self.log('warning', f'placement_tolerance {geometry.placement_tolerance:g} m is '
+                                f'below the {config.backend} backend measured {measured:g} m: '
+                                'give planner, learner and sim all the backend figure '
+                                '(hexapod_launch does)')
         margin = self.model.margin(kept.state or self.model.initial_state())
         if kept.state is not None and was is not None:
             self.log('info', f'{why}: rebuilt in the current stance {self.step}')
