@@ -27,16 +27,15 @@ from typing import Any, Callable, Mapping, Sequence, Union
 from hexapod_msgs_py import names
 from hexapod_msgs_py.domain import GaitDecision, LegState, Point3, StepOutcome
 from hexapod_msgs_py.node_tools import LogFn, no_log
-from hexapod_planner.geometry import load_geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_planner.model_params import shared_change_refusal
+from hexapod_planner.model_params import model_geometry, MODEL_KEYS, shared_change_refusal
 from hexapod_planner.route import Route, Segment
 from hexapod_terrain.grid import Pose2D
 from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
 from .hazard_memory import HazardMemory
 from .joint_trajectory import FeedbackWait, JointTrajectoryPlan, sample_joint_trajectory, step_plan
-from .landing import landing_stop, turn_landing_extras
+from .landing import backend_placement_tolerance, landing_stop, turn_landing_extras
 from .outcome import SimOutcome
 from .route_follow import RouteFollower
 from .sensors import SensorReport, Sensors
@@ -145,11 +144,11 @@ class StepLoop:
         """Return why ``changes`` cannot be taken ('' when they can), changing nothing."""
         values = {**self.values, **changes}
         refusal = shared_change_refusal(self.values, {k: v for k, v in changes.items()
-                                                      if k == 'geometry_file'})
+                                                      if k in MODEL_KEYS})
         if refusal:
             return refusal
         try:
-            load_geometry(values['geometry_file'])
+            model_geometry(values)
         except ValueError as error:
             return str(error)
         try:
@@ -211,7 +210,7 @@ class StepLoop:
         if old is not None:
             old.close()
             self.backend = None
-        geometry = load_geometry(self.values['geometry_file'])
+        geometry = model_geometry(self.values)
         self.model = WalkingModel(self.source.terrain, geometry)
         self.sensors = Sensors(self.source.terrain, self.values['sensor_seed']) \
             if self.values['sensing'] else None
@@ -235,7 +234,16 @@ class StepLoop:
             self.backend = None
             return
         self.log('info', f'{self.values["backend"]} undercarriage ready on terrain '
-                         f'{self.model.terrain.name!r}')
+                         f'{self.model.terrain.name!r}, placement tolerance '
+                         f'{geometry.placement_tolerance * 1000:g} mm')
+        measured = backend_placement_tolerance(config.backend)
+        if geometry.placement_tolerance < measured and old is None:
+            # Still safe (the landing check never accepts a foot inside the margin), but a
+            # foot landing off its target may end the walk where a planned one would not.
+            self.log('warning', f'placement_tolerance {geometry.placement_tolerance:g} m is '
+                                f'below the {config.backend} backend measured {measured:g} m: '
+                                'give planner, learner and sim all the backend figure '
+                                '(hexapod_launch does)')
         margin = self.model.margin(kept.state or self.model.initial_state())
         if kept.state is not None and was is not None:
             self.log('info', f'{why}: rebuilt in the current stance {self.step}')
