@@ -22,12 +22,15 @@ import math
 from operator import itemgetter
 from typing import Any, Callable
 
-from .stability import convex_hull, edge_constraints
+from .stability import convex_hull
 
 #: Per-action figures of one relative configuration: (action, swing legs, landing rule,
 #: shorter shift, shift limit before the stop, margin at the start, (nx, c) of the edges
 #: whose normal points backwards).
 PlanEntry = tuple[int, tuple[int, ...], int, bool, int, float, tuple[tuple[float, float], ...]]
+#: What a support polygon gives every action with those stance feet: the margin at the start,
+#: the stability limit of the shift in samples (None: no edge limits it) and the falling edges.
+SupportEntry = tuple[float, int | None, tuple[tuple[float, float], ...]]
 _NEW = tuple.__new__
 
 
@@ -44,7 +47,10 @@ class StanceEvaluator:
         self._backs = tuple(back for back, _ in model.workspace_cells)
         self._fronts = tuple(front for _, front in model.workspace_cells)
         self._plans: dict[tuple, tuple[PlanEntry, ...]] = {}
-        self._hulls: dict[tuple, tuple[tuple[tuple[float, float, float], ...], float]] = {}
+        self._hulls: dict[tuple, SupportEntry] = {}
+        self._edges: dict[tuple, tuple[float, float, float]] = {}
+        self._minimum = model.geometry.stability_margin
+        self._step = model.step_size
         self._stances: dict[Any, tuple] = {}
         self.plan_hits = 0
         self.plan_misses = 0
@@ -53,54 +59,85 @@ class StanceEvaluator:
         """Forget every plan, support polygon and evaluated stance."""
         self._plans.clear()
         self._hulls.clear()
+        self._edges.clear()
         self._stances.clear()
         self.plan_hits = self.plan_misses = 0
 
-    def _support(self, points: tuple[tuple[float, float], ...]
-                 ) -> tuple[tuple[tuple[float, float, float], ...], float]:
-        """Return (edge constraints, margin) of the support polygon of ``points`` (memo)."""
-        found = self._hulls.get(points)
-        if found is None:
-            hull = convex_hull(points)
-            edges = tuple(edge_constraints(hull)) if len(hull) >= 3 else ()
-            found = (edges, min(-c for _, _, c in edges) if edges else -math.inf)
-            if len(self._hulls) >= self.max_entries:
-                self._hulls.clear()
-            self._hulls[points] = found
-        return found
+    def _edge(self, a: tuple[float, float], b: tuple[float, float]
+              ) -> tuple[float, float, float]:
+        """Return the hull edge ``a -> b`` as ``(nx, ny, c)`` (:func:`edge_constraints`, memo)."""
+        # Every subset hull of every configuration that has the two feet shares the edge.
+        ax, ay = a
+        dx, dy = b[0] - ax, b[1] - ay
+        length = math.hypot(dx, dy)
+        nx, ny = -dy / length, dx / length
+        edge = self._edges[a, b] = (nx, ny, nx * ax + ny * ay)
+        return edge
 
-    def _plan(self, relative: tuple[int, ...], lateral: tuple[float, ...]
-              ) -> tuple[PlanEntry, ...]:
-        """Return the per-action figures of a relative configuration of the feet."""
-        model = self.model
-        g, ds = model.geometry, model.step_size
-        minimum = g.stability_margin
-        foot_y = model._foot_y
-        # The reference's _local: (index - body) * step, side offset + lateral offset.
-        points = [(relative[leg] * ds, foot_y[leg] + lateral[leg]) for leg in range(len(relative))]
-        slack = tuple(relative[leg] - back for leg, back in enumerate(self._backs))
-        entries = []
-        for action, pick, swing, rule, shorter in self._moves:
-            edges, start_margin = self._support(pick(points))
-            if not start_margin >= minimum - 1e-12:
-                continue  # not admissible (no polygon: -inf)
-            # Stance feet stay in their workspace: the body may advance until one reaches its
-            # back limit; the stability limit is where the margin, linear per edge along the
-            # shift, reaches the minimum.
-            stroke = min(pick(slack))
+    def _support(self, points: tuple[tuple[float, float], ...]) -> SupportEntry:
+        """Return (margin at the start, stability limit in samples, falling edges) of ``points``.
+
+        Memoised by the points: the figures of the support polygon that do not depend on the
+        rest of the stance, so that every configuration with these stance feet shares them.
+        """
+        found = self._hulls.get(points)
+        if found is not None:
+            return found
+        hull = convex_hull(points)
+        count = len(hull)
+        if count < 3:
+            found = (-math.inf, None, ())
+        else:
+            edges = self._edges
+            if len(edges) >= self.max_entries:
+                edges.clear()
+            minimum = self._minimum
+            start_margin = math.inf
             stable_shift = math.inf
             falling = []
-            for nx, _, c in edges:
+            # The reference's edge order: hull[k] -> hull[k + 1], the last one closing it.
+            for k in range(count):
+                b = hull[k + 1] if k + 1 < count else hull[0]
+                a = hull[k]
+                nx, _, c = edges.get((a, b)) or self._edge(a, b)
+                if k == 0 or -c < start_margin:
+                    start_margin = -c
                 if nx < -1e-12:
                     stable_shift = min(stable_shift, (-c - minimum) / -nx)
                 if nx < 0:
                     # Edges whose normal does not point backwards never bring the margin
                     # below its value at the start.
                     falling.append((nx, c))
-            limit = stroke
-            if stable_shift < math.inf:
-                limit = min(limit, int(math.floor(stable_shift / ds + 1e-9)))
-            entries.append((action, swing, rule, shorter, limit, start_margin, tuple(falling)))
+            stable_cells = (int(math.floor(stable_shift / self._step + 1e-9))
+                            if stable_shift < math.inf else None)
+            found = (start_margin, stable_cells, tuple(falling))
+        if len(self._hulls) >= self.max_entries:
+            self._hulls.clear()
+        self._hulls[points] = found
+        return found
+
+    def _plan(self, relative: tuple[int, ...], lateral: tuple[float, ...]
+              ) -> tuple[PlanEntry, ...]:
+        """Return the per-action figures of a relative configuration of the feet."""
+        model = self.model
+        ds = self._step
+        minimum = self._minimum - 1e-12
+        foot_y = model._foot_y
+        # The reference's _local: (index - body) * step, side offset + lateral offset.
+        points = [(relative[leg] * ds, foot_y[leg] + lateral[leg]) for leg in range(len(relative))]
+        slack = tuple(relative[leg] - back for leg, back in enumerate(self._backs))
+        support = self._support
+        entries = []
+        for action, pick, swing, rule, shorter in self._moves:
+            start_margin, stable_cells, falling = support(pick(points))
+            if not start_margin >= minimum:
+                continue  # not admissible (no polygon: -inf)
+            # Stance feet stay in their workspace: the body may advance until one reaches its
+            # back limit, and no further than the stability limit of the polygon.
+            limit = min(pick(slack))
+            if stable_cells is not None and stable_cells < limit:
+                limit = stable_cells
+            entries.append((action, swing, rule, shorter, limit, start_margin, falling))
         return tuple(entries)
 
     def evaluate(self, state: Any, error: Callable[[str], Exception]) -> list:
