@@ -15,6 +15,8 @@ then carries no transition and ``info['reason'] == 'deadlock'``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import compress, repeat
+from operator import itemgetter, ne
 from typing import Any, Mapping, Protocol, runtime_checkable
 import weakref
 
@@ -127,10 +129,18 @@ def actual_reward(model: WalkingModel, state: WalkState, next_state: WalkState) 
     return advance ** model.reward_exponent
 
 
+_ACTION = itemgetter(0)
+_NEXT_STATE = itemgetter(2)
+_REWARD = itemgetter(4)
+#: The first two fields of :func:`heuristic_rank` (reward, foot progress) of a transition.
+_REWARD_PROGRESS = itemgetter(4, 6)
+
+
 class StanceInfo:
     """What the policies ask about one stance, computed once."""
 
-    __slots__ = ('key', 'goal', 'transitions', 'moves', 'ranked', 'actions')
+    __slots__ = ('key', 'goal', 'transitions', 'moves', 'ranked', 'actions', 'rewards',
+                 '_initials')
 
     def __init__(self, model: WalkingModel, state: WalkState, key: int) -> None:
         """Evaluate every admissible action of the stance."""
@@ -138,14 +148,42 @@ class StanceInfo:
         self.key = key
         #: Whether the body is on the goal line.
         self.goal = model.is_goal(state)
+        found = model.evaluate_all(state)
+        if not getattr(model, 'fast_evaluation', True):
+            # The reference path (what the fast one below is compared with).
+            self.transitions = {t.action: t for t in found}
+            self.moves = tuple(t for t in self.transitions.values() if t.moved)
+            self.ranked = tuple(sorted(self.moves, key=heuristic_rank, reverse=True))
+            self.actions = tuple(t.action for t in self.ranked)
+            self.rewards = tuple(t.reward for t in self.ranked)
+            self._initials = (None, [])
+            return
         #: Action -> transition of every admissible action.
-        self.transitions = {t.action: t for t in model.evaluate_all(state)}
+        self.transitions = dict(zip(map(_ACTION, found), found))
         #: The admissible transitions that change the stance, in action order.
-        self.moves = tuple(t for t in self.transitions.values() if t.moved)
+        self.moves = tuple(compress(found, map(ne, map(_NEXT_STATE, found), repeat(state))))
         #: The moves best first by the exact heuristic's order (see :func:`heuristic_rank`).
-        self.ranked = tuple(sorted(self.moves, key=heuristic_rank, reverse=True))
+        in_order = list(map(_ACTION, self.moves))
+        if in_order == sorted(in_order):
+            # A stable sort keeps equal elements in their order even with reverse=True: with
+            # the moves in ascending action order, ties of (reward, foot progress) stay so,
+            # which is what heuristic_rank's -action asks.
+            self.ranked = tuple(sorted(self.moves, key=_REWARD_PROGRESS, reverse=True))
+        else:
+            self.ranked = tuple(sorted(self.moves, key=heuristic_rank, reverse=True))
         #: The actions of ``ranked``.
-        self.actions = tuple(t.action for t in self.ranked)
+        self.actions = tuple(map(_ACTION, self.ranked))
+        #: The rewards of ``ranked``.
+        self.rewards = tuple(map(_REWARD, self.ranked))
+        self._initials: tuple[float | None, list[float]] = (None, [])
+
+    def initial_values(self, bonus: float) -> list[float]:
+        """Return ``reward + bonus`` of each move of ``ranked`` (memo of the last ``bonus``)."""
+        known, values = self._initials
+        if known != bonus:
+            values = [reward + bonus for reward in self.rewards]
+            self._initials = (bonus, values)
+        return values
 
 
 class ModelCache:
@@ -248,9 +286,23 @@ def clear_caches(model: WalkingModel) -> None:
     model.clear_cache()
 
 
+#: The model asked for last (a weak reference) and its memo: a learner asks for one model
+#: thousands of times in a row.  Both are let go when the model is freed.
+_LAST: list = [lambda: None, None]
+
+
+def _forget_last(ref: weakref.ref) -> None:
+    """Let go of the last memo when its model is freed."""
+    if _LAST[0] is ref:
+        _LAST[0], _LAST[1] = (lambda: None), None
+
+
 def cache_for(model: WalkingModel) -> ModelCache:
     """Return the memo shared by every policy for ``model`` (made on first use)."""
+    if _LAST[0]() is model:
+        return _LAST[1]
     cache = _CACHES.get(model)
     if cache is None:
         cache = _CACHES[model] = ModelCache(model)
+    _LAST[0], _LAST[1] = weakref.ref(model, _forget_last), cache
     return cache

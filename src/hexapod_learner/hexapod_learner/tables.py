@@ -140,6 +140,8 @@ class QTable:
         self.q_init = float(q_init)
         self.values: dict[int, dict[int, float]] = {}
         self.counts: dict[int, dict[int, int]] = {}
+        # The sum of each key's counts, kept up to date (the learners' exploration clocks).
+        self._visits: dict[int, int] = {}
 
     def value(self, key: int, action: int) -> float:
         """Return ``Q(key, action)``."""
@@ -155,7 +157,7 @@ class QTable:
 
     def visits(self, key: int) -> int:
         """Return the number of updates of every action of a key."""
-        return sum(self.counts.get(key, {}).values())
+        return self._visits.get(key, 0)
 
     def best_value(self, key: int, actions: Iterable[int]) -> float:
         """Return ``max_t Q(key, t)`` over ``actions`` (``q_init`` for an empty set)."""
@@ -168,7 +170,9 @@ class QTable:
     def set_entry(self, key: int, action: int, value: float, count: int) -> None:
         """Set an entry and its update count."""
         self.values.setdefault(key, {})[action] = float(value)
-        self.counts.setdefault(key, {})[action] = int(count)
+        counts = self.counts.setdefault(key, {})
+        self._visits[key] = self._visits.get(key, 0) - counts.get(action, 0) + int(count)
+        counts[action] = int(count)
 
     def update(self, key: int, action: int, target: float, alpha: float, *,
                initial: float | None = None) -> float:
@@ -184,6 +188,8 @@ class QTable:
         new = values[action] = old + alpha * (target - old)
         counts = self.counts[key]
         counts[action] = counts.get(action, 0) + 1
+        visits = self._visits
+        visits[key] = visits.get(key, 0) + 1
         return new
 
     def __len__(self) -> int:

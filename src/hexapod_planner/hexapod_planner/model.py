@@ -194,6 +194,12 @@ class WalkingModel:
         self.cache_hits = 0
         self.cache_misses = 0
         self._evaluator = StanceEvaluator(self, Transition, max_entries=cache_size)
+        # Per-leg memos of the key's shares (see _fast_key), where the key is this class's.
+        plain = all(getattr(type(self), name) is getattr(WalkingModel, name)
+                    for name in ('key', 'levels', 'leg_state', '_landing'))
+        self._key_parts = ([({}, {}) for _ in range(NUM_LEGS)]
+                           if self.fast_evaluation and plain
+                           and type(self.discretisation) is Discretisation else None)
 
     # -- layout ---------------------------------------------------------------------------------
     def _cells_ahead(self) -> int:
@@ -335,7 +341,47 @@ class WalkingModel:
 
     def key(self, state: WalkState) -> int:
         """Return the table key of a stance (T-map and Q-table)."""
+        if self._key_parts is not None:
+            return self._fast_key(state)
         return self.discretisation.key(self.levels(state))
+
+    def _fast_key(self, state: WalkState) -> int:
+        """Return :meth:`key` from per-leg memos of each level's share of the mixed radix.
+
+        ``p`` of a leg depends only on its foot index, ``r`` only on the foot's offset from
+        the body; each share is computed once by the reference's expressions
+        (:meth:`leg_state`, :meth:`Discretisation.levels`) and weighted by its place in
+        :meth:`Discretisation.key`, so the sum is the reference's key, integer for integer.
+        """
+        body = state.body
+        key = 0
+        for leg, foot in enumerate(state.feet):
+            p_parts, r_parts = self._key_parts[leg]
+            share = p_parts.get(foot)
+            if share is None:
+                share = p_parts[foot] = self._p_share(leg, foot)
+            key += share
+            share = r_parts.get(foot - body)
+            if share is None:
+                share = r_parts[foot - body] = self._r_share(leg, body, foot)
+            key += share
+        return key
+
+    def _p_share(self, leg: int, foot: int) -> int:
+        """Return leg ``leg``'s ``p`` level times its weight in the key (reference arithmetic)."""
+        levels = self.discretisation.p_levels
+        target = self._landing(leg, foot, foot + 1, foot + self.dks_cells)
+        value = 0.0 if target < 0 else (target - foot) * self.step_size
+        level = min(int(value / self.geometry.workspace_length * levels + 1e-9), levels - 1)
+        return level * levels ** (NUM_LEGS - 1 - leg) * self.discretisation.r_levels ** NUM_LEGS
+
+    def _r_share(self, leg: int, body: int, foot: int) -> int:
+        """Return leg ``leg``'s ``r`` level times its weight in the key (reference arithmetic)."""
+        levels = self.discretisation.r_levels
+        back, front = self.workspace_cells[leg]
+        r = min(1.0, max(0.0, (body + front - foot) / (front - back)))
+        level = min(int(r * levels + 1e-9), levels - 1)
+        return level * levels ** (NUM_LEGS - 1 - leg)
 
     def is_goal(self, state: WalkState) -> bool:
         """Return whether the body has reached the goal line (or the stop distance)."""
@@ -494,6 +540,9 @@ class WalkingModel:
         self._cache.clear()
         self._supports.clear()
         self._evaluator.clear()
+        for parts in self._key_parts or ():
+            for memo in parts:
+                memo.clear()
         self.cache_hits = self.cache_misses = 0
 
     def evaluate_all(self, state: WalkState) -> list[Transition]:

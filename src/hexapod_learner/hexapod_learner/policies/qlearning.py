@@ -39,12 +39,13 @@ reproduces the source):
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from itertools import repeat
 import math
 import random
 from typing import Any, Sequence
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from ..policy import actual_reward, cache_for, deadlock_decision, Decision
+from ..policy import actual_reward, cache_for, deadlock_decision, Decision, StanceInfo
 from ..tables import QTable
 
 
@@ -209,6 +210,24 @@ def greedy_move(table: QTable, key: int, ranked: Sequence[Transition],
     return max(ranked, key=lambda t: row.get(t.action, q_init))
 
 
+def greedy_position(table: QTable, info: StanceInfo, config: Any) -> int:
+    """Return the position in ``info.ranked`` of :func:`greedy_move`'s move, from C loops.
+
+    The values of the moves in ranked order (``map`` over the row), then the first position
+    of their maximum: the move ``max(ranked, key=...)`` returns (values are never NaN).
+    """
+    row = table.values.get(info.key)
+    if config is not None and getattr(config, 'q_init_mode', '') == 'heuristic':
+        values = info.initial_values(initial_bonus(config))
+        if row is not None:
+            values = list(map(row.get, info.actions, values))
+    elif row is None:
+        return 0
+    else:
+        values = list(map(row.get, info.actions, repeat(table.q_init)))
+    return values.index(max(values))
+
+
 def move_value(table: QTable, key: int, transition: Transition, config: Any) -> float:
     """Return ``Q(p, r, t)`` of a move, valuing a never-updated entry by ``config``."""
     row = table.values.get(key)
@@ -226,10 +245,22 @@ class QUpdater:
         self.config = config
         self.updates = 0
 
+    @property
+    def config(self) -> Any:
+        """The settings of the rule (replacing them recomputes what derives from them)."""
+        return self._config
+
+    @config.setter
+    def config(self, value: Any) -> None:
+        self._config = value
+        # initial_bonus is asked by every update; it depends on the settings only.
+        self._bonus = initial_bonus(value)
+        self._from_table = not getattr(value, 'successor_evaluation', True)
+
     def next_value(self, model: WalkingModel, next_state: WalkState) -> tuple[float, bool]:
         """Return ``max_t' Q(p', r', t')`` over the moves of a stance, and if it is terminal."""
         cache = cache_for(model)
-        if not getattr(self.config, 'successor_evaluation', True) and not cache.known(next_state):
+        if self._from_table and not cache.known(next_state):
             # Score from the table alone: the successor's key and its stored row, or the
             # steady walk of an untried stance; no evaluation of the successor's moves.
             if model.is_goal(next_state):
@@ -246,6 +277,18 @@ class QUpdater:
             return goal_value(self.config, model)
         if not info.actions:
             return 0.0, True
+        if not getattr(model, 'fast_evaluation', True):
+            return self._reference_next_value(info)
+        bonus = self._bonus
+        if bonus is not None:
+            # max over row.get(action, reward + bonus) of the moves, in ranked order, in C.
+            initials = info.initial_values(bonus)
+            row = self.table.values.get(info.key)
+            return max(initials if row is None else map(row.get, info.actions, initials)), False
+        return self.table.best_value(info.key, info.actions), False
+
+    def _reference_next_value(self, info: StanceInfo) -> tuple[float, bool]:
+        """Return :meth:`next_value` of a stance with moves by the reference path."""
         bonus = initial_bonus(self.config)
         if bonus is not None:
             row = self.table.values.get(info.key) or {}
@@ -263,10 +306,16 @@ class QUpdater:
         alpha = learning_rate(config.alpha0, config.n0, self.table.count(key, action))
         self.updates += 1
         initial = None
-        if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
+        if not getattr(model, 'fast_evaluation', True):
+            if getattr(config, 'q_init_mode', 'constant') == 'heuristic':
+                predicted = cache.info(state).transitions.get(action)
+                if predicted is not None:
+                    initial = initial_value(config, predicted)
+        elif self._bonus is not None:
             predicted = cache.info(state).transitions.get(action)
             if predicted is not None:
-                initial = initial_value(config, predicted)
+                # initial_value: the move's reward plus initial_bonus, to the bit.
+                initial = predicted.reward + self._bonus
         return self.table.update(key, action, target, alpha, initial=initial)
 
 

@@ -35,8 +35,8 @@ from dataclasses import dataclass
 import math
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .qlearning import check_q_config, greedy_move, move_value, QTablePolicy
-from ..policy import actual_reward, cache_for, deadlock_decision, Decision
+from .qlearning import check_q_config, greedy_move, greedy_position, move_value, QTablePolicy
+from ..policy import actual_reward, cache_for, deadlock_decision, Decision, StanceInfo
 from ..tables import QTable
 
 
@@ -129,16 +129,34 @@ class StochasticQPolicy(QTablePolicy):
         best = greedy_move(self.table, key, moves, config)
         return next(i for i, t in enumerate(moves) if t is best)
 
+    def _epsilon_greedy_move(self, info: StanceInfo) -> Transition:
+        """Return :meth:`_epsilon_greedy`'s choice among all the moves of a stance.
+
+        The same draws from the generator in the same order; the greedy move by
+        :func:`greedy_position` (the values of the row in C) instead of ``greedy_move``.
+        """
+        config = self.config
+        moves = info.ranked
+        rate = exploration_rate(config.epsilon0, config.epsilon_n0, self.table.visits(info.key))
+        if len(moves) > 1 and self.rng.random() < rate:
+            return moves[self.rng.randrange(len(moves))]
+        return moves[greedy_position(self.table, info, config)]
+
     def _rollout(self, model: WalkingModel, first: Transition) -> list[Transition]:
         """Explore ``first`` then ``depth - 1`` epsilon-greedy steps; update last to first."""
-        cache = cache_for(model)
+        info_of = cache_for(model).info
         path = [first]
-        while len(path) < self.config.depth:
-            info = cache.info(path[-1].next_state)
+        depth = self.config.depth
+        fast = getattr(model, 'fast_evaluation', True)
+        while len(path) < depth:
+            info = info_of(path[-1].next_state)
             if info.goal or not info.ranked:
                 break
-            moves = list(info.ranked)
-            path.append(moves[self._epsilon_greedy(info.key, moves)])
+            if fast:
+                path.append(self._epsilon_greedy_move(info))
+            else:
+                moves = list(info.ranked)
+                path.append(moves[self._epsilon_greedy(info.key, moves)])
         self._back_up(model, path)
         return path
 
@@ -178,7 +196,10 @@ class StochasticQPolicy(QTablePolicy):
         if not info.ranked:
             return deadlock_decision('qlearning')
         made = self.explore(model, state) if self.config.learning else 0
-        chosen = greedy_move(self.table, info.key, info.ranked, self.config)
+        if getattr(model, 'fast_evaluation', True):
+            chosen = info.ranked[greedy_position(self.table, info, self.config)]
+        else:
+            chosen = greedy_move(self.table, info.key, info.ranked, self.config)
         value = move_value(self.table, info.key, chosen, self.config)
         heuristic = info.ranked[0]
         if chosen is not heuristic and self.config.switch_margin > 0:
