@@ -31,7 +31,12 @@ PlanEntry = tuple[int, tuple[int, ...], int, bool, int, float, tuple[tuple[float
 #: What a support polygon gives every action with those stance feet: the margin at the start,
 #: the stability limit of the shift in samples (None: no edge limits it) and the falling edges.
 SupportEntry = tuple[float, int | None, tuple[tuple[float, float], ...]]
+#: What one hull edge gives a support polygon: its margin at the start ``-c``, the shift at
+#: which its margin reaches the minimum (inf: none) and ``(nx, c)`` if its normal points
+#: backwards (else None).
+EdgeEntry = tuple[float, float, tuple[float, float] | None]
 _NEW = tuple.__new__
+_FIRST, _SECOND, _THIRD = itemgetter(0), itemgetter(1), itemgetter(2)
 
 
 class StanceEvaluator:
@@ -48,7 +53,7 @@ class StanceEvaluator:
         self._fronts = tuple(front for _, front in model.workspace_cells)
         self._plans: dict[tuple, tuple[PlanEntry, ...]] = {}
         self._hulls: dict[tuple, SupportEntry] = {}
-        self._edges: dict[tuple, tuple[float, float, float]] = {}
+        self._edges: dict[tuple, EdgeEntry] = {}
         self._minimum = model.geometry.stability_margin
         self._step = model.step_size
         self._stances: dict[Any, tuple] = {}
@@ -63,15 +68,20 @@ class StanceEvaluator:
         self._stances.clear()
         self.plan_hits = self.plan_misses = 0
 
-    def _edge(self, a: tuple[float, float], b: tuple[float, float]
-              ) -> tuple[float, float, float]:
-        """Return the hull edge ``a -> b`` as ``(nx, ny, c)`` (:func:`edge_constraints`, memo)."""
-        # Every subset hull of every configuration that has the two feet shares the edge.
+    def _edge(self, a: tuple[float, float], b: tuple[float, float]) -> EdgeEntry:
+        """Return what the hull edge ``a -> b`` gives a support polygon (memo, see EdgeEntry)."""
+        # The reference's edge_constraints, on the same values: every subset hull of every
+        # configuration that has the two feet shares the edge.
         ax, ay = a
         dx, dy = b[0] - ax, b[1] - ay
         length = math.hypot(dx, dy)
         nx, ny = -dy / length, dx / length
-        edge = self._edges[a, b] = (nx, ny, nx * ax + ny * ay)
+        c = nx * ax + ny * ay
+        # The reference's stability limit: where the margin, linear along the shift, reaches
+        # the minimum; edges whose normal does not point backwards never bring the margin
+        # below its value at the start.
+        edge = self._edges[a, b] = (-c, (-c - self._minimum) / -nx if nx < -1e-12 else math.inf,
+                                    (nx, c) if nx < 0 else None)
         return edge
 
     def _support(self, points: tuple[tuple[float, float], ...]) -> SupportEntry:
@@ -84,33 +94,21 @@ class StanceEvaluator:
         if found is not None:
             return found
         hull = convex_hull(points)
-        count = len(hull)
-        if count < 3:
+        if len(hull) < 3:
             found = (-math.inf, None, ())
         else:
             edges = self._edges
             if len(edges) >= self.max_entries:
                 edges.clear()
-            minimum = self._minimum
-            start_margin = math.inf
-            stable_shift = math.inf
-            falling = []
-            # The reference's edge order: hull[k] -> hull[k + 1], the last one closing it.
-            for k in range(count):
-                b = hull[k + 1] if k + 1 < count else hull[0]
-                a = hull[k]
-                nx, _, c = edges.get((a, b)) or self._edge(a, b)
-                if k == 0 or -c < start_margin:
-                    start_margin = -c
-                if nx < -1e-12:
-                    stable_shift = min(stable_shift, (-c - minimum) / -nx)
-                if nx < 0:
-                    # Edges whose normal does not point backwards never bring the margin
-                    # below its value at the start.
-                    falling.append((nx, c))
-            stable_cells = (int(math.floor(stable_shift / self._step + 1e-9))
-                            if stable_shift < math.inf else None)
-            found = (start_margin, stable_cells, tuple(falling))
+            get, make = edges.get, self._edge
+            # The reference's edge order: hull[k] -> hull[k + 1], the last one closing it;
+            # min keeps the first of equal values, as the reference's min and loop do.
+            figures = [get(pair) or make(*pair) for pair in zip(hull, hull[1:] + hull[:1])]
+            stable_shift = min(map(_SECOND, figures))
+            found = (min(map(_FIRST, figures)),
+                     int(math.floor(stable_shift / self._step + 1e-9))
+                     if stable_shift < math.inf else None,
+                     tuple(filter(None, map(_THIRD, figures))))
         if len(self._hulls) >= self.max_entries:
             self._hulls.clear()
         self._hulls[points] = found
