@@ -233,9 +233,10 @@ def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: 
                    ) -> dict[str, Any]:
     """Return the composed controller's decision times and steps, reference and fast path.
 
-    On each terrain the controller (suite settings, an empty table, learning) walks once with
-    the reference and once with the fast stance evaluation.  The same decisions must come out
-    of both (the walk's actions are compared).  The Alg. 3 training throughput (default
+    On each terrain the controller (suite settings, an empty table, learning) walks once on
+    the reference path (``fast_evaluation=False``: the reference stance evaluation, table key,
+    per-stance memo and learner choices) and once on the fast one.  The same decisions must
+    come out of both (the walk's actions are compared).  The Alg. 3 training throughput (default
     settings, a new model, ``passes`` passes of K = 11 steps) is measured on the first terrain
     of each family the same two ways.
     """
