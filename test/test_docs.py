@@ -104,10 +104,10 @@ DEFINITIONS: dict[str, set[str]] = {
 #: and summaries next to their blocks that should come from the block's JSON.  Empty this
 #: as those move into generated blocks; a page's new figure fails the test regardless.
 NOT_YET_GENERATED: dict[str, set[str]] = {
-    # issue 20's speed-ups measured in the "Not reached" section (being rewritten)
-    'docs/benchmarks.md': {'7x', '10.3x', '7.1x', '1.7x', '2.6x', '1.1x', '1.5x'},
-    # measured landing errors and the margins the rule derives from them (being rewritten)
-    'docs/safety.md': {'0.0093 m', '0.7 to 1 mm', '3.68 mm', '4.5 mm', '9.18 mm', '10 mm'},
+    # the issue's reproduction (a foot 0.0093 m from a mine's edge, landed feet 0.7 to 1 mm
+    # inside the margin) and the tolerance's worst slip and rule, as the landing_error block
+    # measures them
+    'docs/safety.md': {'0.0093 m', '0.7 to 1 mm', '9.18 mm', '10 mm'},
 }
 
 
@@ -127,6 +127,8 @@ def test_no_page_quotes_a_measured_figure_outside_a_generated_block():
 def test_every_allowed_figure_is_still_quoted():
     quoted = {str(page.relative_to(REPO)): {figure for _, figure in prose_figures(
         page.read_text(), str(page.relative_to(REPO)))} for page in blocks.markdown_pages(REPO)}
-    stale = [f'{where}: {figure!r}' for where, figures in DEFINITIONS.items()
+    allowed = {where: DEFINITIONS.get(where, set()) | NOT_YET_GENERATED.get(where, set())
+               for where in {*DEFINITIONS, *NOT_YET_GENERATED}}
+    stale = [f'{where}: {figure!r}' for where, figures in allowed.items()
              for figure in sorted(figures - quoted.get(where, set()))]
     assert not stale, 'DEFINITIONS entries no page quotes any more:\n' + '\n'.join(stale)
