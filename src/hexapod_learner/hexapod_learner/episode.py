@@ -251,11 +251,11 @@ def run_episode(model: WalkingModel, policy: Policy, *, max_steps: int = 11,
     return Episode(records, summary, states)
 
 
-def heuristic_steps(terrain: Any, *, max_steps: int = 400) -> int | None:
+def heuristic_steps(terrain: Any, *, max_steps: int = 400, geometry: Any = None) -> int | None:
     """Return the steps a heuristic-only walk of a terrain's model takes to the goal (None: never)."""  # noqa: E501 (one-line summary; shortening would reword it)
     from .policies.heuristic import HeuristicPolicy
 
-    model = WalkingModel(terrain)
+    model = WalkingModel(terrain, geometry)
     episode = run_episode(model, HeuristicPolicy(), max_steps=max_steps, record=False,
                           check_footholds=False)
     return episode.summary.steps_to_goal

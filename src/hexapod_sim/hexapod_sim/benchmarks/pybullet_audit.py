@@ -10,8 +10,9 @@ It counts the steps, the feet checked, the feet inside the margin and the smalle
 measured gap; the walk's own landing check (:mod:`hexapod_sim.execution.landing`) is
 counted beside it.
 
-Name the held-out seeds before running (the default, ``dense_minefield`` seeds 5000-5019,
-is never walked while tuning).  ``--json FILE`` is the checkpoint, rewritten after every
+Name the held-out seeds before running (the default, ``dense_minefield`` seeds 5000-5059,
+is never walked while tuning: 5000-5019 were named with the tool, 5020-5059 added on
+2026-12-20 before any of them was walked, so that the audit reaches 2,000 steps).  ``--json FILE`` is the checkpoint, rewritten after every
 terrain; ``--resume`` continues it, so that a long audit runs in pieces.  Exit codes: 0 no
 measured foot inside the margin, 1 some, 2 bad arguments, 130 interrupted.
 """
@@ -41,8 +42,8 @@ from ..execution.backends import make_backend
 from ..execution.landing import backend_placement_tolerance
 from ..execution.walk import run_route
 
-#: The held-out seeds of the default audit (named before any run).
-HELD_OUT = tuple(range(5000, 5020))
+#: The held-out seeds of the default audit (named before any run; see the module docstring).
+HELD_OUT = tuple(range(5000, 5060))
 #: Slack of the check, metres (float rounding only).
 SLACK = 1e-9
 
@@ -150,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--generator', default='dense_minefield',
                         help='terrain generator (default dense_minefield)')
     parser.add_argument('--seeds', type=seed_list, default=list(HELD_OUT), metavar='A-B',
-                        help='held-out terrain seeds (default 5000-5019)')
+                        help='held-out terrain seeds (default 5000-5059)')
     parser.add_argument('--steps', type=positive_int, default=150,
                         help='straight steps per walk at most (default 150)')
     parser.add_argument('--json', default=None, metavar='FILE',

@@ -37,7 +37,8 @@ from hexapod_msgs_py.arguments import (finite_float, non_negative_float, non_neg
                                        output_folder_problem, positive_float, seed,
                                        step_budget, terrain_argument)
 from hexapod_msgs_py.node_tools import default_discovery_environment
-from .pretraining import plan_walk_route, pretrain, pretrain_config, PRETRAINED, read_params_file
+from .pretraining import (graph_geometry, plan_walk_route, pretrain, pretrain_config, PRETRAINED,
+                          read_params_file)
 from .processes import catch_stop_signals, hold_stop_signals, Interrupted, NodeProcess, stop_all
 from .summary import heuristic_only_steps, make_printer, print_summary, write_report
 from .walk_log import StepLog
@@ -318,7 +319,8 @@ def run(args: argparse.Namespace) -> int:
     if route is not None:
         summary['route'] = [[s.start.x, s.start.y, s.heading, s.length] for s in route.segments]
         summary['route_length'] = route.length
-    summary['heuristic_only_steps'] = heuristic_only_steps(terrain, args.max_steps, route)
+    summary['heuristic_only_steps'] = heuristic_only_steps(
+        terrain, args.max_steps, route, graph_geometry(params_file, 'planner_node', tolerance))
     if report is not None:
         write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
     print_summary(summary, report, printer)

@@ -45,17 +45,21 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
         write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
 
 
-def heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None) -> int | None:
-    """Return the straight steps of a heuristic-only walk of the course (the walking model)."""
+def heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None,
+                         geometry: Any = None) -> int | None:
+    """Return the straight steps of a heuristic-only walk of the course (the walking model).
+
+    ``geometry`` is the walk's own (its placement tolerance), so the two walks compare.
+    """
     from hexapod_learner.episode import heuristic_steps
     try:
         if route is not None and len(route.segments) > 1:
             from hexapod_learner.policies.heuristic import HeuristicPolicy
             from hexapod_learner.route_episode import run_route_episode
             walked = run_route_episode(route, HeuristicPolicy(), terrain=terrain,
-                                       max_steps=max_steps)
+                                       geometry=geometry, max_steps=max_steps)
             return walked.steps if walked.reached_goal else None
-        return heuristic_steps(terrain, max_steps=max_steps)
+        return heuristic_steps(terrain, max_steps=max_steps, geometry=geometry)
     except ValueError:  # a start the model cannot stand on: nothing to compare with
         return None
 
