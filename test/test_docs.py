@@ -78,7 +78,8 @@ DEFINITIONS: dict[str, set[str]] = {
                        '8 %', '4.8 to 5.3 m', '0.02 m', '5.55 m', '2.75 m'},
     # resolutions audited, the planning margin, the landing-error rule (round up to 0.5 mm,
     # plus 0.5 mm) and its default of 0 mm
-    'docs/safety.md': {'0.01 to 0.05 m', '0.02 m', '0.5 mm', '0 mm'},
+    # and issue 17's target of 2,000 PyBullet steps
+    'docs/safety.md': {'0.01 to 0.05 m', '0.02 m', '0.5 mm', '0 mm', '2,000 steps'},
     # the detector's and the depth sensor's geometry and noise, the survey's prior and
     # detection probabilities, the disc a report forbids, the sweep spacing, the turn rule
     'docs/sensing.md': {'0.35 m', '0.90 m', '0.50 m', '0.42 m', '0.30 m', '0.04 m', '0.98',
