@@ -147,17 +147,21 @@ def _check_log_against_messages(records, listener):
     # every stance from the one that was current when it matched the planner.
     assert listener.states, 'no leg state heard'
     first_state = min(s.step for s in listener.states)
+    assert listener.decisions, 'no gait decision heard'
+    first_decision = min(d.step for d in listener.decisions)
     for outcome in executed:
         # The decision executed answered the current stance, never an older one.
         assert (outcome.step, outcome.stamp_ns) == stance
-        assert any((d.step, d.stamp_ns) == stance for d in listener.decisions)
+        # The decision topic also keeps only the latest for a late subscriber.
+        assert outcome.step < first_decision or any(
+            (d.step, d.stamp_ns) == stance for d in listener.decisions)
         assert outcome.step < first_state or any(
             (s.step, s.stamp_ns) == stance for s in listener.states)
         assert by_step[outcome.step]['stamp_ns'] == outcome.stamp_ns
         stance = (int(outcome.extras['next_step']), int(outcome.extras['next_stamp_ns']))
         assert stance[0] == outcome.step + 1
     for record in records:
-        if record['step'] < heard[0]:
+        if record['step'] < max(heard[0], first_decision):
             continue  # before the listener matched
         # The log joins a decision to the outcome of the same stance.
         assert record['decision']['method']

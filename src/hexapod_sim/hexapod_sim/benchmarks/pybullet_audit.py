@@ -12,8 +12,9 @@ counted beside it.
 
 Name the held-out seeds before running (the default, ``dense_minefield`` seeds 5000-5059,
 is never walked while tuning: 5000-5019 were named with the tool, 5020-5059 added on
-2026-12-20 before any of them was walked, so that the audit reaches 2,000 steps).  ``--json FILE`` is the checkpoint, rewritten after every
-terrain; ``--resume`` continues it, so that a long audit runs in pieces.  Exit codes: 0 no
+2026-12-20 before any of them was walked, so that the audit reaches 2,000 steps).
+``--json FILE`` is the checkpoint, rewritten after every terrain; ``--resume`` continues it,
+so that a long audit runs in pieces.  Exit codes: 0 no
 measured foot inside the margin, 1 some, 2 bad arguments, 130 interrupted.
 """
 
