@@ -162,22 +162,13 @@ class _Lattice:
                     axis=-1)
         return worst <= self.max_run, stance, empty
 
-    def _cell_ok(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Return the foothold test of the cell under each point (centre-of-cell answer).
-
-        The corridor is a pre-filter; the walking-model check that follows uses the exact
-        test at each foot, so the cheaper per-cell answer (computed once per map) does here.
-        """
-        terrain = self.terrain
-        gc, gr = terrain.world_to_grid(x, y)
-        col, row = np.floor(gc).astype(int), np.floor(gr).astype(int)
-        inside = (row >= 0) & (row < terrain.rows) & (col >= 0) & (col < terrain.cols)
-        result = np.zeros(np.shape(x), dtype=bool)
-        result[inside] = self.footholds.ok[row[inside], col[inside]]
-        return result
-
     def _cells_ok(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
-        """Return :meth:`_cell_ok` of points given in continuous grid coordinates."""
+        """Return the foothold test of the cell under each point (continuous grid coordinates).
+
+        The answer is the cell's (computed once per map), not the exact test at the point:
+        the corridor is a pre-filter, and the walking-model check that follows tests each
+        foot exactly.  A point off the grid is no foothold.
+        """
         ok = self._padded_ok
         # Truncating col + 1 is floor(col) + 1 wherever it is >= 0; below, the clip puts the
         # point on the border either way.
