@@ -22,8 +22,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
-from scipy.spatial import cKDTree
 
 from .grid import CellClass, Terrain
 
@@ -59,6 +57,11 @@ class Clearance:
         #: Distance from a foot centre that the nearest forbidden geometry must keep, metres.
         self.reach = self.foot_radius + self.planning_margin
         self.edge = bool(edge)
+        # scipy is imported here, not with the module: a tool that only parses its arguments
+        # (``--help``) or never measures a gap does not pay for its import.
+        from scipy.ndimage import distance_transform_edt
+        from scipy.spatial import cKDTree
+        self._kd_tree = cKDTree
         self.forbidden = terrain.classes != CellClass.SAFE
         if self.forbidden.any():
             # Distance in cells from every cell centre to the nearest forbidden cell centre
@@ -183,7 +186,7 @@ class Clearance:
         best = np.full(x.shape, self.horizon)
         if self._mine_tree is None or x.size == 0:
             return best
-        points = cKDTree(np.column_stack([x.ravel(), y.ravel()]))
+        points = self._kd_tree(np.column_stack([x.ravel(), y.ravel()]))
         # A disc can come within the horizon only if its centre is within horizon + radius.
         radii = self._mr[self._open]
         pairs = points.sparse_distance_matrix(self._mine_tree, self.horizon + float(radii.max()),

@@ -6,8 +6,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from hexapod_msgs_py.legs import NUM_LEGS
 from hexapod_terrain.grid import Pose2D, Terrain
@@ -243,6 +241,9 @@ class _Lattice:
         src = np.concatenate(sources)
         dst = np.concatenate(targets)
         weight = np.concatenate(costs)
+        # Imported here: a node or tool that never plans a route does not pay for scipy.
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
         graph = coo_matrix((weight, (src, dst)), shape=(count + 1, count + 1)).tocsr()
         start = self.node(0, 0, 0)
         dist, pred = dijkstra(graph, directed=True, indices=start, return_predecessors=True)
