@@ -42,7 +42,9 @@ def test_same_seed_gives_the_same_terrain(terrains, name):
     assert _same(generate(name, seed=3), terrains[name])
 
 
-@pytest.mark.parametrize('name', RANDOM_NAMES)
+# ditches and clusters (seconds each to generate) differ by seed in
+# test_complex_families_are_walkable_and_seeded.
+@pytest.mark.parametrize('name', [n for n in RANDOM_NAMES if n not in ('ditches', 'clusters')])
 def test_different_seeds_give_different_terrains(terrains, name):
     assert not _same(generate(name, seed=4), terrains[name])
 
@@ -219,13 +221,15 @@ def test_mixed_course_ditch_stretch_is_inserted_at_the_old_goal_line():
 
 
 @pytest.mark.parametrize('seed', range(3))
-def test_complex_families_are_walkable_and_seeded(seed):
+def test_complex_families_are_walkable_and_seeded(terrains, seed):
     from hexapod_terrain.footholds import longest_track_gap
 
+    # The same seed giving the same terrain is test_same_seed_gives_the_same_terrain's (seed 3,
+    # the module's fixture); here each seed is generated once and must differ from seed 3.
     found = {}
     for name in ('ditches', 'clusters'):
         found[name] = generate(name, seed=seed)
-        assert _same(found[name], generate(name, seed=seed))
+        assert not _same(found[name], terrains[name])
         assert longest_track_gap(found[name]) <= 0.20 + 1e-9  # the leg workspace length
     ditches = found['ditches']
     shift = ditches.metadata['shift']
