@@ -8,8 +8,8 @@ import sys
 import pytest
 
 from hexapod_learner.tools import sweep
-from hexapod_learner.tools.sweep import (read_results, run_sweep, SweepError, SweepOptions, Unit,
-                                         unit_seed, without_timings)
+from hexapod_learner.tools.sweep import (read_results, run_sweep, sweep_exit, SweepError,
+                                         SweepOptions, Unit, unit_seed, without_timings)
 
 CALLS: list[str] = []
 
@@ -136,3 +136,10 @@ def test_a_sweep_on_one_and_on_two_ray_workers_writes_the_same_json(tmp_path):
     two = _suite(tmp_path / 'two', 2)
     assert one == two
     assert '"policy": "stochastic"' in one
+
+
+def test_a_failed_or_interrupted_sweep_says_why_and_exits_1_or_130(capsys):
+    assert sweep_exit('tool', SweepError('unit x failed'), 'hint') == 1
+    assert capsys.readouterr().err == 'tool: unit x failed\n'
+    assert sweep_exit('tool', KeyboardInterrupt(), 'run again with --resume') == 130
+    assert capsys.readouterr().err == 'tool: interrupted; run again with --resume\n'

@@ -42,7 +42,7 @@ from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_terrain.walk_bounds import check_walk
 from .common import json_ready, parse_overrides
-from .sweep import add_sweep_arguments, run_sweep, SweepError, SweepOptions, Unit
+from .sweep import add_sweep_arguments, run_sweep, sweep_exit, SweepError, SweepOptions, Unit
 from ..config import LearnerConfig, load_learner_config
 from ..episode import Episode, run_episode
 from ..factory import canonical_name, LEARNERS, make_policy
@@ -435,13 +435,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             try:
                 found = run_sweep(evaluate_terrain, jobs, path=record, options=options,
                                   shared=shared, label='hexapod_evaluate')
-            except SweepError as error:
-                print(f'hexapod_evaluate: {error}', file=sys.stderr)
-                return 1
-            except KeyboardInterrupt:
-                print('hexapod_evaluate: interrupted; run again with --resume to keep the '
-                      'finished terrains', file=sys.stderr)
-                return 130
+            except (SweepError, KeyboardInterrupt) as error:
+                return sweep_exit('hexapod_evaluate', error,
+                                  'run again with --resume to keep the finished terrains')
             rows = [row for unit in jobs for row in found[unit.key]]
             for label in dict.fromkeys(r['terrain'] for r in rows
                                        if str(r['end_reason']).startswith('no route')):

@@ -57,8 +57,8 @@ from .common import json_ready, parse_overrides, parse_seeds, split_names, write
 from .evaluate import cycle_ratios, OracleCache
 from .progress import ProgressBar
 from .suite_report import combine, LEARNERS, MODES, write_outputs
-from .sweep import (add_sweep_arguments, ray_session, run_sweep, SweepError, SweepOptions,
-                    Unit)
+from .sweep import (add_sweep_arguments, ray_session, run_sweep, sweep_exit, SweepError,
+                    SweepOptions, Unit)
 from ..config import LearnerConfig, load_learner_config
 from ..episode import run_episode
 from ..factory import canonical_name, make_policy
@@ -479,13 +479,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .headroom import load_references
 
             references = load_references(Path(args.references))
-    except SweepError as error:
-        print(f'hexapod_eval_suite: {error}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print('hexapod_eval_suite: interrupted; the finished units are kept: run again with '
-              '--resume', file=sys.stderr)
-        return 130
+    except (SweepError, KeyboardInterrupt) as error:
+        return sweep_exit('hexapod_eval_suite', error,
+                          'the finished units are kept: run again with --resume')
     config = LearnerConfig.from_mapping(settings)
     times = (timing(config, ('heuristic', 'tmap', 'composed', 'stochastic', 'qlearning'),
                     spec=args.timing_map, seed=7, max_steps=args.max_steps)

@@ -87,6 +87,18 @@ class SweepError(RuntimeError):
     """A unit failed, or the results file cannot be used; the message says which and why."""
 
 
+def sweep_exit(tool: str, error: BaseException, interrupted: str) -> int:
+    """Print why ``tool``'s sweep stopped (``interrupted`` after Ctrl-C); return the exit code.
+
+    1 for a :class:`SweepError`, 130 for a KeyboardInterrupt (the finished units are kept).
+    """
+    if isinstance(error, KeyboardInterrupt):
+        print(f'{tool}: interrupted; {interrupted}', file=sys.stderr)
+        return 130
+    print(f'{tool}: {error}', file=sys.stderr)
+    return 1
+
+
 def default_workers() -> int:
     """Return the default worker count: one per core this process may use."""
     try:
