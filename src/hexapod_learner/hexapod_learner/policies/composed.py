@@ -7,6 +7,12 @@ hit, the exact heuristic on a miss), at or above it the Q-learner does (Alg. 3 b
 or Alg. 2).  Every decision records the method that made it: ``'tmap'`` for a T-map hit,
 ``'heuristic'`` for a miss, ``'qlearning'`` for the learner; ``info['complexity']`` holds the
 measured value.  Only the learner that decided learns from the step.
+
+With ``safe_switch`` (the default) a decision that leaves the exact heuristic's move is kept
+only where the model shows the heuristic's walk from its stance reaching the goal in no more
+steps than from the current one (:mod:`.safe`); otherwise the heuristic's move is made
+(method ``'heuristic'``, ``info['overruled']`` the method overruled).  On the model the walk
+then never takes more steps than the heuristic-only walk from the same start.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import weakref
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
 from .qlearning import Q_INIT_MODES, QLearningPolicy
+from .safe import HeuristicStepsToGo, safe_move
 from .stochastic import StochasticQPolicy
 from .tmap import TMapPolicy
 from ..policy import Decision, prepare_for, ScheduledPolicy
@@ -67,6 +74,11 @@ class ComposedConfig:
     ahead: float = 0.8
     #: Half-width of that region, metres.
     half_width: float = 0.45
+    #: Leave the exact heuristic's move (a T-map hit or the learner's choice) only where the
+    #: model shows the heuristic's walk from the move's stance reaching the goal in no more
+    #: steps than from here (:mod:`.safe`): the walk then never takes more steps than the
+    #: heuristic's on the model.  Off: the source's composition.
+    safe_switch: bool = True
 
     def __post_init__(self) -> None:
         """Reject a threshold or learner that cannot be used."""
@@ -236,6 +248,10 @@ class ComposedPolicy:
                                                           half_width=self.config.half_width)
         self.methods: dict[str, int] = {}
         self._last_by_learner = False
+        #: The heuristic's steps to the goal of each stance met, per model (the safe switch).
+        self.steps_to_go = HeuristicStepsToGo()
+        #: Proposals the safe switch overruled since the last reset.
+        self.overruled = 0
 
     @property
     def learning(self) -> bool:
@@ -256,8 +272,13 @@ class ComposedPolicy:
             self.learner.configure(**changes)
 
     def prepare(self, model: WalkingModel) -> None:
-        """Build the terrain's complexity profile now (the terrain has just loaded)."""
+        """Build the terrain's complexity profile (and the safe switch's heuristic walk) now."""
         prepare_for(self.complexity, model)
+        if self.config.safe_switch:
+            try:
+                self.steps_to_go(model, model.initial_state())
+            except ValueError:
+                pass  # no stance at the start: the walk will say so
 
     def decide(self, model: WalkingModel, state: WalkState) -> Decision:
         """Measure the complexity ahead and let the T-map or the learner decide."""
@@ -265,9 +286,15 @@ class ComposedPolicy:
         use_learner = value >= self.config.complexity_threshold
         decision = (self.learner if use_learner else self.tmap).decide(model, state)
         self._last_by_learner = use_learner
+        info = dict(decision.info, complexity=value)
+        if self.config.safe_switch and decision.transition is not None:
+            move, overruled = safe_move(self.steps_to_go, model, state, decision.transition)
+            if overruled:
+                self.overruled += 1
+                info['overruled'] = decision.method
+                decision = Decision(move.action, 'heuristic', move, info)
         self.methods[decision.method] = self.methods.get(decision.method, 0) + 1
-        return Decision(decision.action, decision.method, decision.transition,
-                        dict(decision.info, complexity=value))
+        return Decision(decision.action, decision.method, decision.transition, info)
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Let the learner learn from a step it decided."""
@@ -280,6 +307,7 @@ class ComposedPolicy:
         self.learner.reset()
         self.methods = {}
         self._last_by_learner = False
+        self.overruled = 0
 
     def schedule_state(self) -> dict[str, int]:
         """Return the learner's exploration clock (saved with the tables)."""
