@@ -10,7 +10,7 @@ from hexapod_learner.policies.baselines import (RandomConfig, RandomPolicy, Trip
                                                 TripodPolicy)
 from hexapod_learner.policies.composed import ComposedConfig, ComposedPolicy, TerrainComplexity
 from hexapod_learner.policies.heuristic import HeuristicPolicy
-from hexapod_learner.policy import Decision, Policy
+from hexapod_learner.policy import cache_for, Decision, Policy
 from hexapod_msgs_py.domain import METHODS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
 from learner_terrains import flat, model_of, random_minefield, walled, with_mines
@@ -36,17 +36,69 @@ def test_composed_records_the_method_of_each_decision():
     assert {r.method for r in first.records} <= {'heuristic', 'tmap'}
     second = run_episode(model, basic, max_steps=5, learn=True)
     assert {r.method for r in second.records} == {'tmap'}
-    complex_ = ComposedPolicy(complexity=lambda m, s: 1.0)
+    complex_ = ComposedPolicy(ComposedConfig(safe_switch=False), complexity=lambda m, s: 1.0)
     walked = run_episode(model, complex_, max_steps=5, learn=True)
     assert {r.method for r in walked.records} == {'qlearning'}
     assert all(r.info['complexity'] == 1.0 for r in walked.records)
+    # The safe switch makes the heuristic's move where the learner's would lose a step.
+    guarded = run_episode(model, ComposedPolicy(complexity=lambda m, s: 1.0), max_steps=5,
+                          learn=True)
+    assert {r.method for r in guarded.records} <= {'qlearning', 'heuristic'}
+    assert all(r.info.get('overruled') == 'qlearning' for r in guarded.records
+               if r.method == 'heuristic')
     # A threshold in the middle of a course splits it (complexity grows along x here).
-    split = ComposedPolicy(ComposedConfig(complexity_threshold=0.5),
+    split = ComposedPolicy(ComposedConfig(complexity_threshold=0.5, safe_switch=False),
                            complexity=lambda m, s: m.body_distance(s) / 1.0)
     walked = run_episode(model, split, max_steps=10, learn=True)
     methods = [r.method for r in walked.records]
     assert methods[0] == 'heuristic' and methods[-1] == 'qlearning'
     assert set(methods) <= set(METHODS)
+
+
+class WorstMoveLearner:
+    """A learner whose table misleads it as much as a table can: it proposes the worst move."""
+
+    learning = False
+
+    def decide(self, model, state):
+        """Propose the move the heuristic ranks last."""
+        move = cache_for(model).info(state).ranked[-1]
+        return Decision(move.action, 'qlearning', move, {})
+
+    def learn(self, model, transition, next_state):
+        """Learn nothing."""
+
+    def reset(self):
+        """Keep nothing per walk."""
+
+
+def test_the_safe_switch_keeps_a_misled_learner_from_losing_steps():
+    model = model_of(random_minefield(3, 60, keep_clear=0.8))
+    heuristic = run_episode(model, HeuristicPolicy(), max_steps=80).summary.steps_to_goal
+    walks = {}
+    for safe in (False, True):
+        policy = ComposedPolicy(ComposedConfig(safe_switch=safe), learner=WorstMoveLearner(),
+                                complexity=lambda m, s: 1.0)
+        walks[safe] = run_episode(model, policy, max_steps=80).summary
+    assert walks[False].steps_to_goal is None or walks[False].steps_to_goal > heuristic
+    assert walks[True].steps_to_goal <= heuristic
+    assert walks[True].forbidden_footholds == 0
+
+
+@pytest.mark.parametrize('spec, seed', [('ditches:length=2.5', 1), ('ditches:length=2.5', 3),
+                                        ('clusters:length=2.5', 0), ('holes:length=2.5', 6)])
+def test_the_composed_walk_never_takes_more_steps_than_the_heuristic(spec, seed):
+    # Training seeds, the suite's learner settings, learning online from an empty table.
+    from hexapod_learner.formulation import make_model
+    from hexapod_learner.tools.suite import LEARNER_SETTINGS, suite_config
+    from hexapod_terrain.generators import load_terrain_arg
+
+    terrain = load_terrain_arg(spec, seed=seed)
+    heuristic = run_episode(make_model(terrain, 'rich'), HeuristicPolicy(), max_steps=80)
+    policy = make_policy('composed', suite_config(LEARNER_SETTINGS), seed=0)
+    walk = run_episode(make_model(terrain, 'rich'), policy, max_steps=80, learn=True)
+    assert walk.summary.reached_goal
+    assert walk.summary.steps_to_goal <= heuristic.summary.steps_to_goal
 
 
 def test_composed_uses_the_terrain_complexity_measure():

@@ -1,4 +1,4 @@
-"""Safe policy improvement over the exact heuristic: leave its move only where the model shows no loss.
+"""Safe policy improvement over the exact heuristic: leave its move only where no step is lost.
 
 ``H(s)`` is the number of steps the exact heuristic takes from stance ``s`` to the goal on
 the walking model (None when it never gets there: a deadlock, a step that changes nothing,
