@@ -36,6 +36,7 @@ setup(
             'hexapod_tune = hexapod_learner.tools.tune:main',
             'hexapod_sweep_bench = hexapod_learner.tools.sweep_bench:main',
             'hexapod_sensing_figures = hexapod_learner.tools.sensing_figures:main',
+            'hexapod_safe_bench = hexapod_learner.tools.safe_bench:main',
         ],
     },
 )

@@ -73,6 +73,7 @@ learner_node:
       explorations: 4        # ... from the 4 moves of largest Q ...
       exploration_epsilon0: 0.0  # ... greedily after the first move ...
       switch_margin: 0.05    # ... and leaves the heuristic's move only for a Q larger by this
+      safe_switch: true      # ... and where the model shows the heuristic's walk from there no longer
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:

@@ -79,16 +79,21 @@ class HeuristicStepsToGo:
         return memo[state]
 
 
+def loses_no_step(steps_to_go: HeuristicStepsToGo, model: WalkingModel, state: WalkState,
+                  move: Transition) -> bool:
+    """Return whether ``1 + H(s') <= H(s)`` for a move (or ``H(s)`` is None: nothing to lose)."""
+    here = steps_to_go(model, state)
+    if here is None:
+        return True
+    after = steps_to_go(model, move.next_state)
+    return after is not None and after + 1 <= here
+
+
 def safe_move(steps_to_go: HeuristicStepsToGo, model: WalkingModel, state: WalkState,
               proposed: Transition) -> tuple[Transition, bool]:
     """Return the move to make and whether the proposal was overruled (module docstring)."""
     heuristic = cache_for(model).info(state).ranked[0]
-    if proposed is heuristic or proposed.action == heuristic.action:
-        return proposed, False
-    here = steps_to_go(model, state)
-    if here is None:
-        return proposed, False
-    after = steps_to_go(model, proposed.next_state)
-    if after is not None and after + 1 <= here:
+    if proposed.action == heuristic.action or loses_no_step(steps_to_go, model, state,
+                                                            proposed):
         return proposed, False
     return heuristic, True
