@@ -5,8 +5,10 @@ the exact heuristic and the composed controller (suite settings, an empty table 
 online) with ``safe_switch`` off and on over validation seeds of a few families, on the
 walking model, and reports per family and formulation the steps to the goal, how many
 walks beat, tie or lose against the heuristic, the worst walk against it, the median
-decision time (CPU time, stance evaluation and learning included) and how many stances
-the switch's heuristic walks evaluated that nothing else had.  Progress on stderr.
+decision time (CPU time, stance evaluation and learning included), how many proposals the
+switch overruled and how many stances its heuristic walks looked at (most of them already
+evaluated for the decisions; the first walk, from the start, is made when the terrain loads
+and is not in the decision times).  Progress on stderr.
 """
 
 from __future__ import annotations
@@ -115,7 +117,8 @@ def render(data: dict[str, Any]) -> str:
     lines = [f'Composed controller without and with the safe switch, suite settings, an empty '
              f'table learning online, validation seeds {low}-{high}, on the walking model; '
              'steps to the goal, walks against the heuristic-only walk, median decision time '
-             '(CPU, stance evaluation and learning included).', '',
+             '(CPU, stance evaluation and learning included); proposals the switch overruled and '
+             "stances on its heuristic walks, over the family's walks.", '',
              '| family | key | heuristic | steps off / on | beats / ties / loses off '
              '| beats / ties / loses on | worst off / on | median ms off / on '
              '| overruled | rollout stances |',
