@@ -192,3 +192,16 @@ def test_eval_suite_curve_retrains_one_curve_and_keeps_the_others(tmp_path, monk
     merged = json.loads((tmp_path / 'curves.json').read_text())
     assert [entry['curve'] for entry in merged] == ['alg3_flat', 'alg2_flat']
     assert merged[1]['best_ratio'] == -1.0 and merged[0]['passes'] == 2
+
+
+def test_safe_bench_compares_the_switch_off_and_on_in_one_run():
+    from hexapod_learner.tools.safe_bench import render, safe_bench
+
+    data = safe_bench(['holes:length=1.5'], [0, 1], ['rich'])
+    assert [r['seed'] for r in data['terrains']] == [0, 1]
+    line = data['summary'][0]
+    assert line['terrains'] == 2 and line['on']['goal'] == 2
+    # The switch's promise, on the walking model: no walk with it loses to the heuristic.
+    assert line['on']['loses'] == 0 and line['on']['worst'] <= 0
+    assert line['on']['rollout_stances'] > 0 and line['off']['rollout_stances'] == 0
+    assert '| holes:length=1.5 | rich |' in render(data)
