@@ -197,9 +197,19 @@ def seed_ranges(seeds: Sequence[int]) -> str:
     return ', '.join(parts)
 
 
+def seed_kind(data: Mapping[str, Any]) -> str:
+    """Return what a run's test seeds are: 'Validation' (all of them), else 'Held-out'."""
+    from .common import parse_seeds
+    from .suite import VALIDATION_SEEDS
+
+    validation = set(parse_seeds(VALIDATION_SEEDS))
+    seeds = set(data['test_seeds']) | set(data['basic_test_seeds'])
+    return 'Validation' if seeds and seeds <= validation else 'Held-out'
+
+
 def render(data: dict[str, Any]) -> str:
     """Return a suite figure file's summary as Markdown (the docs' generated block)."""
-    head = (f'Held-out seeds {seed_ranges(data["test_seeds"])} of the complex families, '
+    head = (f'{seed_kind(data)} seeds {seed_ranges(data["test_seeds"])} of the complex families, '
             f'{seed_ranges(data["basic_test_seeds"])} of the basic ones; families '
             f'{", ".join(data["families"])}, formulations '
             f'{", ".join(data["formulations"])}, settings {data["config"] or "of the suite"}; '
