@@ -55,7 +55,6 @@ learner_node:
       learner_backups: 1     # update passes over its explorations (overrides its backups)
       fast_explorations: true  # one-step explorations scored from the table, no successor evaluation
       safe_switch: true      # leave the heuristic's move only where the model shows no step lost (policies/safe.py)
-      safe_candidates: 1     # with it: the learner's moves of largest Q offered to it in turn (1: its greedy move)
       ahead: 0.8             # length of the region ahead of the body that is measured, m
       half_width: 0.45       # its half-width, m
     oracle:

@@ -142,8 +142,7 @@ def test_the_factory_gives_the_composed_learner_its_own_exploration_settings():
     assert alone.config.depth == 11 and alone.config.switch_margin == 0.0
     assert alone.config.backups == 3
     for bad in ({'explorations': -1}, {'exploration_epsilon0': 1.5}, {'switch_margin': -0.1},
-                {'learner_q_init_mode': 'optimistic'}, {'learner_backups': 0},
-                {'safe_candidates': 0}):
+                {'learner_q_init_mode': 'optimistic'}, {'learner_backups': 0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             ComposedConfig(**bad)
 

@@ -23,11 +23,11 @@ from typing import Any, Callable
 import weakref
 
 from hexapod_planner.model import Transition, WalkingModel, WalkState
-from .qlearning import move_value, Q_INIT_MODES, QLearningPolicy
-from .safe import HeuristicStepsToGo, loses_no_step, safe_move
+from .qlearning import Q_INIT_MODES, QLearningPolicy
+from .safe import HeuristicStepsToGo, safe_move
 from .stochastic import StochasticQPolicy
 from .tmap import TMapPolicy
-from ..policy import cache_for, Decision, prepare_for, ScheduledPolicy
+from ..policy import Decision, prepare_for, ScheduledPolicy
 
 ComplexityFn = Callable[[WalkingModel, WalkState], float]
 
@@ -79,10 +79,6 @@ class ComposedConfig:
     #: steps than from here (:mod:`.safe`): the walk then never takes more steps than the
     #: heuristic's on the model.  Off: the source's composition.
     safe_switch: bool = True
-    #: With the safe switch: how many of the learner's moves of largest ``Q`` (those above
-    #: the heuristic's by at least the switch margin) are offered to it, in that order; the
-    #: first that loses no step is made.  1: the learner's greedy move only.
-    safe_candidates: int = 1
 
     def __post_init__(self) -> None:
         """Reject a threshold or learner that cannot be used."""
@@ -91,9 +87,6 @@ class ComposedConfig:
                              f'{self.complexity_threshold!r}')
         if not (isinstance(self.explorations, int) and self.explorations >= 0):
             raise ValueError(f'explorations: expected an integer >= 0, got {self.explorations!r}')
-        if not (isinstance(self.safe_candidates, int) and self.safe_candidates >= 1):
-            raise ValueError('safe_candidates: expected an integer >= 1, got '
-                             f'{self.safe_candidates!r}')
         if not (isinstance(self.learner_backups, int) and self.learner_backups >= 1):
             raise ValueError('learner_backups: expected an integer >= 1, got '
                              f'{self.learner_backups!r}')
@@ -296,31 +289,12 @@ class ComposedPolicy:
         info = dict(decision.info, complexity=value)
         if self.config.safe_switch and decision.transition is not None:
             move, overruled = safe_move(self.steps_to_go, model, state, decision.transition)
-            if overruled and use_learner and self.config.safe_candidates > 1:
-                move = next((t for t in self._candidates(model, state, decision.transition)
-                             if loses_no_step(self.steps_to_go, model, state, t)), move)
-                if move.action != cache_for(model).info(state).ranked[0].action:
-                    overruled = False
-                    decision = Decision(move.action, decision.method, move, info)
             if overruled:
                 self.overruled += 1
                 info['overruled'] = decision.method
                 decision = Decision(move.action, 'heuristic', move, info)
         self.methods[decision.method] = self.methods.get(decision.method, 0) + 1
         return Decision(decision.action, decision.method, decision.transition, info)
-
-    def _candidates(self, model: WalkingModel, state: WalkState,
-                    proposed: Transition) -> list[Transition]:
-        """Return the learner's other moves of largest ``Q`` after ``proposed``, best first."""
-        learner = self.learner
-        info = cache_for(model).info(state)
-        values = [move_value(learner.table, info.key, t, learner.config) for t in info.ranked]
-        margin = getattr(learner.config, 'switch_margin', 0.0)
-        # sorted is stable: equal values keep the heuristic's order.
-        order = sorted(range(1, len(values)), key=lambda i: -values[i])
-        above = [info.ranked[i] for i in order if values[i] - values[0] >= margin
-                 and info.ranked[i].action != proposed.action]
-        return above[:self.config.safe_candidates - 1]
 
     def learn(self, model: WalkingModel, transition: Transition, next_state: WalkState) -> None:
         """Let the learner learn from a step it decided."""
