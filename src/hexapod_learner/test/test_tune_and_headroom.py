@@ -72,3 +72,12 @@ def test_the_figure_renderer_writes_seed_ranges_compactly():
 
     assert seed_ranges([7, 1, 2, 3]) == '1-3, 7'
     assert seed_ranges(range(5200, 5220)) == '5200-5219'
+
+
+def test_the_figure_renderer_names_validation_seeds_as_such():
+    from hexapod_learner.tools.suite_report import seed_kind
+
+    assert seed_kind({'test_seeds': [100, 109], 'basic_test_seeds': [100]}) == 'Validation'
+    assert seed_kind({'test_seeds': list(range(5200, 5220)),
+                      'basic_test_seeds': [5200]}) == 'Held-out'
+    assert seed_kind({'test_seeds': [100], 'basic_test_seeds': [5200]}) == 'Held-out'
