@@ -25,6 +25,10 @@ topics:
   /hexapod/detections:         {type: sensor_msgs/msg/PointCloud2, qos: sensor, frame: map}
   /hexapod/scan_footprint:     {type: geometry_msgs/msg/PolygonStamped, qos: sensor, frame: map}
   /hexapod/depth_points:       {type: sensor_msgs/msg/PointCloud2, qos: sensor, frame: map}
+  /terrain/mine_probability:   {type: nav_msgs/msg/OccupancyGrid, qos: latched, frame: map}
+  /sim/truth/footprint_map:    {type: nav_msgs/msg/OccupancyGrid, qos: latched, frame: map}
+  /sim/truth/elevation:        {type: sensor_msgs/msg/Image, qos: latched, frame: map}
+  /sim/truth/markers:          {type: visualization_msgs/msg/MarkerArray, qos: latched, frame: map}
 services:
   /terrain/get_map:       nav_msgs/srv/GetMap
   /terrain/load_map:      nav_msgs/srv/LoadMap

@@ -83,6 +83,13 @@ DETECTIONS_TOPIC: str = '/hexapod/detections'
 SCAN_FOOTPRINT_TOPIC: str = '/hexapod/scan_footprint'
 DEPTH_POINTS_TOPIC: str = '/hexapod/depth_points'
 ROUTE_TOPIC: str = '/hexapod/route'
+#: The robot's own map (mapping_node, ``map:=sensed``): the mine probability, 0-100.
+MINE_PROBABILITY_TOPIC: str = '/terrain/mine_probability'
+#: The ground truth in sensing mode (terrain_node -> sim_node only): the field the sim's
+#: physics and sensors are built on; no controller node subscribes to it.
+TRUTH_FOOTPRINT_MAP_TOPIC: str = '/sim/truth/footprint_map'
+TRUTH_ELEVATION_TOPIC: str = '/sim/truth/elevation'
+TRUTH_MARKERS_TOPIC: str = '/sim/truth/markers'
 
 #: Interface packages of the table that a pip install may lack (a full ROS install has them).
 OPTIONAL_INTERFACE_PACKAGES: tuple[str, ...] = ('tf2_msgs',)
@@ -178,6 +185,14 @@ TOPICS: tuple[TopicSpec, ...] = (
               'the ground the mine detector swept at each stance'),
     TopicSpec(DEPTH_POINTS_TOPIC, 'sensor_msgs/msg/PointCloud2', 'sensor', MAP_FRAME,
               "the depth sensor's elevation samples at each stance: x, y, z"),
+    TopicSpec(MINE_PROBABILITY_TOPIC, 'nav_msgs/msg/OccupancyGrid', 'latched', MAP_FRAME,
+              'the sensed mine probability per cell, 0-100, -1 never swept (map:=sensed)'),
+    TopicSpec(TRUTH_FOOTPRINT_MAP_TOPIC, 'nav_msgs/msg/OccupancyGrid', 'latched', MAP_FRAME,
+              "the truth's footprint map, for the simulator only (map:=sensed)"),
+    TopicSpec(TRUTH_ELEVATION_TOPIC, 'sensor_msgs/msg/Image', 'latched', MAP_FRAME,
+              "the truth's elevation, for the simulator only (map:=sensed)"),
+    TopicSpec(TRUTH_MARKERS_TOPIC, 'visualization_msgs/msg/MarkerArray', 'latched', MAP_FRAME,
+              "the truth's mines, start and goal, for the simulator only (map:=sensed)"),
 )
 
 SERVICES: tuple[ServiceSpec, ...] = (

@@ -144,10 +144,17 @@ class TerrainAssembler:
     last one, :attr:`new_walk` whether the current terrain began a new walk epoch.
     """
 
-    def __init__(self, *, union: bool = False) -> None:
-        """Start with nothing received."""
+    def __init__(self, *, union: bool = False, sensed: bool = False,
+                 truth: bool = False) -> None:
+        """Start with nothing received.
+
+        ``sensed``: the maps are the robot's own, guarded as such (:class:`MapGuard`);
+        ``truth``: assemble the ground truth's topics (``/sim/truth/*``, the simulator's in a
+        sensed walk) instead of ``/terrain/*``.
+        """
         self._latest: dict[str, Any] = {}
-        self.guard = MapGuard(union=union)
+        self.guard = MapGuard(union=union, sensed=sensed)
+        self.truth = truth
         #: Stamp of the newest complete set received (adopted or not).
         self.stamp_ns: int | None = None
         self.terrain: Terrain | None = None
@@ -189,7 +196,7 @@ class TerrainAssembler:
             elif self.refusal and on_refused is not None:
                 on_refused()
 
-        for topic, kind, msg_type in terrain_topics():
+        for topic, kind, msg_type in terrain_topics(truth=self.truth):
             node.create_subscription(msg_type, topic, lambda msg, k=kind: receive(k, msg),
                                      qos_for_topic(topic))
 
@@ -239,13 +246,20 @@ class TerrainAssembler:
         return self.terrain
 
 
-def terrain_topics() -> tuple[tuple[str, str, type], ...]:
-    """Return ``(topic, kind, message type)`` of the three latched terrain topics, in order."""
+def terrain_topics(*, truth: bool = False) -> tuple[tuple[str, str, type], ...]:
+    """Return ``(topic, kind, message type)`` of the three latched terrain topics, in order.
+
+    ``truth``: the ground truth's topics of a sensed walk (``/sim/truth/*``).
+    """
     from nav_msgs.msg import OccupancyGrid
     from sensor_msgs.msg import Image
     from visualization_msgs.msg import MarkerArray
 
     from hexapod_msgs_py import names
+    if truth:
+        return ((names.TRUTH_FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
+                (names.TRUTH_ELEVATION_TOPIC, 'elevation', Image),
+                (names.TRUTH_MARKERS_TOPIC, 'markers', MarkerArray))
     return ((names.FOOTPRINT_MAP_TOPIC, 'grid', OccupancyGrid),
             (names.ELEVATION_TOPIC, 'elevation', Image),
             (names.MARKERS_TOPIC, 'markers', MarkerArray))

@@ -101,3 +101,59 @@ def test_the_assembler_refuses_a_forged_all_free_map_under_a_newer_stamp():
                                                              reset)]
     assert results[-1] is not None and assembler.new_walk and not assembler.refusal
     assert not assembler.terrain.forbidden().any()
+
+
+# -- a sensed walk: unknown ground may become known, a known hazard never becomes safe ------
+
+def _sensed(unknown=(), mines=()) -> Terrain:
+    classes = np.zeros((ROWS, COLS), np.uint8)
+    for cell in unknown:
+        classes[cell] = CellClass.UNKNOWN
+    for cell in mines:
+        classes[cell] = CellClass.MINE
+    return _terrain(classes)
+
+
+def test_a_sensed_map_may_free_unknown_ground_but_not_a_known_mine_cell():
+    everything_unknown = [(r, c) for r in range(ROWS) for c in range(COLS)]
+    for union in (False, True):
+        guard = MapGuard(union=union, sensed=True)
+        assert guard.admit(_sensed(unknown=everything_unknown), 10).new_walk
+        swept = _sensed(unknown=everything_unknown[COLS:], mines=[(0, 3)])
+        verdict = guard.admit(swept, 10)
+        assert not verdict.refused and verdict.changed
+        assert not guard.terrain.forbidden()[0, 0]
+        assert guard.terrain.classes[0, 3] == CellClass.MINE
+        # A forged map of the same epoch that frees the known mine cell is refused ...
+        forged = _sensed()
+        verdict = guard.admit(forged, 10)
+        assert 'known hazard cell(s) not a hazard' in verdict.refused
+        assert 'row 0 col 3' in verdict.refused
+        assert guard.terrain.classes[0, 3] == CellClass.MINE
+        # ... as is one that only turns it back into unknown ground.
+        assert guard.admit(_sensed(unknown=[(0, 3)]), 10).refused
+        assert guard.terrain.classes[0, 3] == CellClass.MINE
+    # The known-map rule is unchanged: an unknown cell stays forbidden.
+    guard = MapGuard()
+    guard.admit(_sensed(unknown=[(1, 1)]), 10)
+    assert 'forbidden cell(s) safe' in guard.admit(_sensed(), 10).refused
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.lists(st.tuples(st.integers(0, ROWS - 1), st.integers(0, COLS - 1),
+                                   st.sampled_from([CellClass.UNKNOWN, CellClass.MINE,
+                                                    CellClass.HOLE])),
+                         max_size=8), min_size=1, max_size=6),
+       st.booleans())
+def test_in_a_sensed_walk_no_known_hazard_ever_stops_being_one(maps, union):
+    guard = MapGuard(union=union, sensed=True)
+    hazards = np.zeros((ROWS, COLS), bool)
+    for cells in maps:
+        classes = np.zeros((ROWS, COLS), np.uint8)
+        for row, col, cls in cells:
+            classes[row, col] = cls
+        guard.admit(_terrain(classes), 7)
+        adopted = np.isin(guard.terrain.classes, [CellClass.MINE, CellClass.HOLE,
+                                                  CellClass.OBSTACLE])
+        assert not np.any(hazards & ~adopted)
+        hazards |= adopted
