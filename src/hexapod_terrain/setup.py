@@ -27,6 +27,7 @@ setup(
     entry_points={
         'console_scripts': [
             'hexapod_terrain_gen = hexapod_terrain.tools.terrain_gen:main',
+            'mapping_node = hexapod_terrain.mapping_node:main',
             'terrain_node = hexapod_terrain.terrain_node:main',
         ],
     },

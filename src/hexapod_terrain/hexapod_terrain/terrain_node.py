@@ -21,6 +21,11 @@ The node also listens to its own topics (:mod:`hexapod_terrain.epoch_guard`): a 
 newer walk epoch that it did not publish, and whose content differs from its terrain, is
 answered at once by republishing its terrain as a still newer epoch, so a forged epoch
 cannot lock the terrain node out; its own epochs always lie after every epoch it has seen.
+
+With ``map:=sensed`` the node publishes the same three messages on ``/sim/truth/*``
+instead, which only the simulator reads (its physics and its sensors); the controller's
+``/terrain/*`` then come from the mapping node (:mod:`hexapod_terrain.mapping_node`), and
+epochs are opened here as before (the mapping node takes them from the truth's map).
 """
 
 from __future__ import annotations
@@ -45,7 +50,8 @@ from .epoch_guard import EpochGuard, RESET_TIMEOUT_S, SERVICE_QUEUE_DEPTH, walk_
 from .files import path_from_url
 from .generators import default_terrain_path, load_terrain_arg
 from .grid import Pose2D, Terrain
-from .messages import terrain_to_msgs, TerrainAssembler
+from .map_mode import is_sensed, MAP_PARAM
+from .messages import terrain_to_msgs, terrain_topics, TerrainAssembler
 from .walk_bounds import check_walk
 
 PARAMS = (
@@ -56,6 +62,7 @@ PARAMS = (
           "terrain's"),
     Param('goal_x', float('inf'), 'goal line override x (m), ahead of the start; inf keeps the '
           "terrain's", minimum=-1e6, maximum=float('inf')),
+    MAP_PARAM,
 )
 
 
@@ -84,9 +91,12 @@ class TerrainNode(Node):
         super().__init__('terrain_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
         qos = latched_qos()
-        self.grid_pub = self.create_publisher(OccupancyGrid, names.FOOTPRINT_MAP_TOPIC, qos)
-        self.elevation_pub = self.create_publisher(Image, names.ELEVATION_TOPIC, qos)
-        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS_TOPIC, qos)
+        #: map:=sensed: the truth goes to the simulator only (module docstring).
+        self.sensed = is_sensed({'map': self.get_parameter('map').value})
+        topics = [topic for topic, _, _ in terrain_topics(truth=self.sensed)]
+        self.grid_pub = self.create_publisher(OccupancyGrid, topics[0], qos)
+        self.elevation_pub = self.create_publisher(Image, topics[1], qos)
+        self.markers_pub = self.create_publisher(MarkerArray, topics[2], qos)
         # A deep request queue: a burst of calls is answered (refused), not dropped.
         services = QoSProfile(depth=SERVICE_QUEUE_DEPTH)
         self.create_service(GetMap, names.GET_MAP_SERVICE, self._get_map, qos_profile=services)
@@ -96,7 +106,7 @@ class TerrainNode(Node):
                             qos_profile=services)
         self.epochs = EpochGuard()
         # The node's own topics, as every other node assembles them: foreign epochs show up.
-        self.assembler = TerrainAssembler()
+        self.assembler = TerrainAssembler(truth=self.sensed)
         self.assembler.subscribe(self, self._on_topic_terrain)
         self.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC, self._on_outcome,
                                  qos_for_topic(names.STEP_OUTCOME_TOPIC))
@@ -129,10 +139,15 @@ class TerrainNode(Node):
             f'goal x={terrain.goal_line_x():.2f}')
 
     def _on_params(self, changes: dict[str, Any]) -> str:
+        if 'map' in changes and changes['map'] != self.get_parameter('map').value:
+            return ('map: the graph walks one kind of map (known or sensed), chosen at start; '
+                    'restart the graph to change it')
         if self._loaded is not None:
             return ''  # LoadMap records the terrain it has just published
         values = {p.name: self.get_parameter(p.name).value for p in PARAMS}
         values.update(changes)
+        if set(changes) <= {'map'}:
+            return ''  # the same map mode: nothing to reload
         try:
             terrain = load_from_values(values)
         except (ValueError, OSError) as error:
