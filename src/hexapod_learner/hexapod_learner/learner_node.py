@@ -32,6 +32,7 @@ from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Terrain
+from hexapod_terrain.map_mode import is_sensed
 from hexapod_terrain.messages import TerrainAssembler
 from .config import LearnerConfig
 from .decision_loop import DecisionLoop
@@ -50,8 +51,9 @@ class LearnerNode(Node):
         """Declare parameters, build the core (policy, table), wire topics and services."""
         super().__init__('learner_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
-        self.assembler = TerrainAssembler()
-        self.core = LearnerCore(param_values(self, PARAMS), self.assembler, log=self._log)
+        values = param_values(self, PARAMS)
+        self.assembler = TerrainAssembler(sensed=is_sensed(values))
+        self.core = LearnerCore(values, self.assembler, log=self._log)
         self.assembler.subscribe(self, self._on_terrain, self._on_refused_map)
         self.create_subscription(DiagnosticArray, names.LEG_STATE_TOPIC, self._on_leg_state,
                                  qos_for_topic(names.LEG_STATE_TOPIC))

@@ -10,6 +10,7 @@ from typing import Any, Mapping
 
 from hexapod_msgs_py.node_tools import Param
 from hexapod_terrain.grid import Terrain
+from hexapod_terrain.map_mode import MAP_PARAM
 from .geometry import Geometry, load_geometry
 from .model import Discretisation, WalkingModel
 
@@ -24,6 +25,8 @@ MODEL_PARAMS = (
     Param('p_levels', 4, 'levels of p in the table key', minimum=1, maximum=32),
     Param('r_levels', 5, 'levels of r in the table key', minimum=1, maximum=32),
     Param('reward_exponent', 1.0, 'n of the reward c = l^n', minimum=0.01, maximum=10.0),
+    # Which map the model is built on: every node must build it on the same one.
+    MAP_PARAM,
 )
 MODEL_KEYS = tuple(p.name for p in MODEL_PARAMS)
 

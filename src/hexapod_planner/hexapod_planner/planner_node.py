@@ -34,6 +34,7 @@ from hexapod_msgs_py.node_tools import declare_params, param_values, run_node
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Pose2D, Terrain
+from hexapod_terrain.map_mode import is_sensed
 from hexapod_terrain.messages import TerrainAssembler
 from .model import WalkingModel
 from .model_params import (model_from_values, model_geometry, MODEL_PARAMS,
@@ -72,7 +73,7 @@ class PlannerNode(Node):
         super().__init__('planner_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
         self.values = param_values(self, PARAMS)
-        self.assembler = TerrainAssembler()
+        self.assembler = TerrainAssembler(sensed=is_sensed(self.values))
         self.sync = StanceSync()
         self.gate = StanceGate()
         self.model: WalkingModel | None = None

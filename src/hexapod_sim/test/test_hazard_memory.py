@@ -11,7 +11,7 @@ from hexapod_sim.execution.hazard_memory import hazard_mask, HazardMemory
 from hexapod_sim.execution.interlock import SafetyInterlock
 from hexapod_sim.execution.walk import decision_from_transition
 from hexapod_terrain.clearance import Clearance
-from hexapod_terrain.grid import CellClass
+from hexapod_terrain.grid import CellClass, Mine
 from sim_terrains import flat_terrain, mined_terrain
 
 MARGIN = Geometry().safety_margin
@@ -87,3 +87,55 @@ def test_no_point_the_memory_allows_lies_within_the_margin_of_any_hazard_seen(mi
         if not memory.why_not(x, y):
             for check in checks:
                 assert check.gap(x, y).item() >= MARGIN - 1e-12
+
+
+# -- a sensed walk: the sim keeps its own detector's evidence whatever maps say -------------
+
+def _sensing_memory(swept_to: float = 1.5) -> HazardMemory:
+    grid = flat_terrain()
+    memory = _memory()
+    memory.restart_sensing(grid)
+    rows, cols = np.mgrid[0:grid.rows, 0:grid.cols]
+    memory.remember_sweep((cols + 0.5) * grid.resolution <= swept_to, [])
+    return memory
+
+
+def test_a_sensed_walk_never_lands_on_ground_its_detector_did_not_sweep():
+    memory = _sensing_memory(swept_to=1.5)
+    assert not memory.why_not(1.2, 0.6)
+    assert 'never swept' in memory.why_not(1.8, 0.6)
+    # A pad that only overlaps the unswept edge by its radius is refused too.
+    assert 'never swept' in memory.why_not(1.5 - RADIUS / 2, 0.6)
+    memory.remember(flat_terrain())  # a received map that calls everything safe
+    assert memory.why_not(1.8, 0.6)
+    memory.restart()  # the walk restarts from the start pose: the evidence of the epoch stays
+    assert memory.why_not(1.8, 0.6)
+    memory.restart_sensing(flat_terrain())  # a new walk epoch: nothing swept yet
+    assert memory.why_not(1.2, 0.6)
+
+
+def test_no_received_map_makes_the_interlock_land_near_its_own_detection():
+    memory = _sensing_memory()
+    memory.remember_sweep(np.zeros((60, 150), bool), [Mine(1.0, 0.6, 0.02)])
+    for terrain in (flat_terrain(), mined_terrain([(0.5, 0.3, 0.02)])):
+        memory.remember(terrain)  # maps without the detection
+        memory.restart()
+    assert 'seen earlier' in memory.why_not(1.0 + 0.02 + RADIUS + MARGIN / 2, 0.6)
+    assert not memory.why_not(1.0 + 0.02 + RADIUS + MARGIN * 1.5, 0.6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(reports=st.lists(st.tuples(st.floats(0.2, 1.4), st.floats(0.1, 1.1),
+                                  st.floats(0.0, 0.05)), max_size=4),
+       points=st.lists(st.tuples(st.floats(0.0, 3.0), st.floats(0.0, 1.2)), min_size=1,
+                       max_size=20))
+def test_no_point_a_sensed_memory_allows_is_unswept_or_near_its_own_report(reports, points):
+    memory = _sensing_memory(swept_to=1.5)
+    memory.remember_sweep(np.zeros((60, 150), bool), [Mine(*r) for r in reports])
+    memory.remember(flat_terrain())
+    for x, y in points:
+        if memory.why_not(x, y):
+            continue
+        assert x + RADIUS <= 1.5 + 1e-9  # the pad lies on swept cells (squares up to 1.5 m)
+        for mx, my, radius in reports:
+            assert np.hypot(x - mx, y - my) - radius - RADIUS >= MARGIN - 1e-9

@@ -9,17 +9,26 @@ known hazard may not become safe.  On a real robot the map would come from its s
 the body must not forget a mine because a message said so; in the sim, a restart from the
 start pose (:meth:`HazardMemory.restart`) is the only way a mine can disappear.
 
+In a sensed walk (``map:=sensed``) the memory also keeps the robot's own evidence of the
+walk epoch (:meth:`HazardMemory.remember_sweep`): every cell its detector has swept and every
+report it made.  No received map can then make the interlock place a foot within the margin
+of a report of its own detector, or on a cell the detector never swept
+(:meth:`HazardMemory.why_not`); only a new walk epoch of the truth
+(:meth:`HazardMemory.restart_sensing`) forgets them.
+
 Pure numpy: no rclpy.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+import math
+from typing import Sequence
 
 import numpy as np
 
 from hexapod_terrain.clearance import Clearance
-from hexapod_terrain.grid import CellClass, Terrain
+from hexapod_terrain.grid import CellClass, Mine, Terrain
 
 #: The cell classes remembered as hazards.
 HAZARDS: tuple[CellClass, ...] = (CellClass.MINE, CellClass.HOLE, CellClass.OBSTACLE)
@@ -46,6 +55,11 @@ class HazardMemory:
         self.foot_radius = float(foot_radius)
         self.safety_margin = float(safety_margin)
         self._records: list[_Record] = []
+        #: A sensed walk's own evidence: the grid, the cells swept, the reports and their test.
+        self._scan_grid: Terrain | None = None
+        self._scanned: np.ndarray | None = None
+        self._reports: dict[Mine, None] = {}
+        self._own: _Record | None = None
 
     @property
     def cells(self) -> int:
@@ -53,8 +67,56 @@ class HazardMemory:
         return int(sum(np.count_nonzero(hazard_mask(r.terrain)) for r in self._records))
 
     def restart(self) -> None:
-        """Forget everything: the walk starts again from the start pose."""
+        """Forget the maps' hazards: the walk starts again from the start pose.
+
+        A sensed walk's own evidence stays until :meth:`restart_sensing` (a new walk epoch).
+        """
         self._records = []
+
+    def restart_sensing(self, grid: Terrain) -> None:
+        """Begin a sensed walk on ``grid``'s layout: nothing swept, nothing reported yet."""
+        self._scan_grid = replace(grid, classes=np.full(grid.classes.shape, CellClass.SAFE,
+                                                        dtype=np.uint8),
+                                  elevation=np.zeros(grid.classes.shape, dtype=np.float32),
+                                  mines=(), metadata={})
+        self._scanned = np.zeros(grid.classes.shape, dtype=bool)
+        self._reports, self._own = {}, None
+
+    @property
+    def sensing(self) -> bool:
+        """Whether the memory keeps a sensed walk's own evidence."""
+        return self._scanned is not None
+
+    def remember_sweep(self, scanned: np.ndarray, reports: Sequence[Mine]) -> None:
+        """Add one sweep of the sim's own detector: the cells it swept and its reports."""
+        if self._scanned is None or self._scan_grid is None:
+            raise ValueError('remember_sweep: no sensed walk begun (restart_sensing)')
+        self._scanned |= np.asarray(scanned, dtype=bool)
+        new = [m for m in reports if m not in self._reports]
+        if new:
+            self._reports.update(dict.fromkeys(new))
+            self._own = self._record(replace(self._scan_grid, mines=tuple(self._reports)))
+
+    def unscanned(self, x: float, y: float) -> bool:
+        """Return whether a pad centred at ``(x, y)`` touches a cell the detector never swept."""
+        grid, scanned = self._scan_grid, self._scanned
+        if grid is None or scanned is None:
+            return False
+        res, reach = grid.resolution, self.foot_radius
+        span = int(math.ceil(reach / res)) + 1
+        cell = grid.cell_of(x, y)
+        if cell is None:
+            return True
+        row, col = cell
+        for r in range(row - span, row + span + 1):
+            for c in range(col - span, col + span + 1):
+                cx, cy = grid.cell_center(r, c)
+                gap = math.hypot(max(abs(cx - x) - res / 2, 0.0), max(abs(cy - y) - res / 2, 0.0))
+                if gap > reach:
+                    continue
+                if not (0 <= r < grid.rows and 0 <= c < grid.cols) or not scanned[r, c]:
+                    return True
+        return False
 
     def remember(self, terrain: Terrain) -> None:
         """Add the hazards of ``terrain`` (its hazard cells and mine discs) to the memory."""
@@ -83,12 +145,16 @@ class HazardMemory:
 
     def gap(self, x: float, y: float) -> float:
         """Return the gap in metres from a pad centred there to the nearest remembered hazard."""
+        records = self._records + ([self._own] if self._own is not None else [])
         gaps = [float(np.asarray(r.clearance.gap(float(x), float(y))).item())
-                for r in self._records]
+                for r in records]
         return min(gaps, default=float('inf'))
 
     def why_not(self, x: float, y: float) -> str:
         """Return why a foot may not land at ``(x, y)`` for a remembered hazard, or ''."""
+        if self.unscanned(x, y):
+            return (f'({x:.3f}, {y:.3f}): the pad would touch ground the mine detector never '
+                    'swept in this walk')
         gap = self.gap(x, y)
         if gap >= self.safety_margin:
             return ''
