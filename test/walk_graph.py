@@ -24,10 +24,14 @@ SPEC = 'minefield:length=3.0,density=4'
 class Walk:
     """The four nodes and a probe that listens to the step outcomes."""
 
-    def __init__(self, probe, *, max_steps=4, terrain=SPEC, **sim):
-        """Start terrain, planner, learner and sim nodes on the probe's context."""
+    def __init__(self, probe, *, max_steps=4, terrain=SPEC, map_mode='known', **sim):
+        """Start terrain, planner, learner and sim nodes on the probe's context.
+
+        ``map_mode='sensed'``: a sensed walk, with the mapping node as a fifth node.
+        """
         from hexapod_learner.learner_node import LearnerNode
         from hexapod_planner.planner_node import PlannerNode
+        from hexapod_terrain.mapping_node import MappingNode
         from hexapod_terrain.terrain_node import TerrainNode
 
         self.probe = probe
@@ -36,10 +40,12 @@ class Walk:
             type(self._outcome_type()), names.STEP_OUTCOME_TOPIC,
             lambda msg: self.outcomes.append(step_outcome_from_msg(msg)),
             qos_for_topic(names.STEP_OUTCOME_TOPIC))
-        self.terrain = self.add(TerrainNode, terrain=terrain, seed=4)
-        self.planner = self.add(PlannerNode)
-        self.learner = self.add(LearnerNode, method='heuristic', learning=False)
-        self.sim = self.start_sim(max_steps=max_steps, **sim)
+        mode = {'map': map_mode} if map_mode != 'known' else {}
+        self.terrain = self.add(TerrainNode, terrain=terrain, seed=4, **mode)
+        self.mapping = self.add(MappingNode) if map_mode == 'sensed' else None
+        self.planner = self.add(PlannerNode, **mode)
+        self.learner = self.add(LearnerNode, method='heuristic', learning=False, **mode)
+        self.sim = self.start_sim(max_steps=max_steps, **mode, **sim)
 
     @staticmethod
     def _outcome_type():
@@ -85,8 +91,9 @@ class Walk:
 
     def close(self):
         """Stop every node."""
-        for node in (self.sim, self.learner, self.planner, self.terrain):
-            self.stop(node)
+        for node in (self.sim, self.learner, self.planner, self.mapping, self.terrain):
+            if node is not None:
+                self.stop(node)
 
 
 @contextlib.contextmanager

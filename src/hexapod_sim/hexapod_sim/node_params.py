@@ -12,6 +12,7 @@ from typing import Any
 
 from hexapod_msgs_py.node_tools import Param
 from hexapod_planner.model_params import PLACEMENT_TOLERANCE_PARAM
+from hexapod_terrain.map_mode import MAP_PARAM
 from .config import SIM_KEYS, SimConfig
 
 #: Limits of the sim parameters that have them (the rest take any value of their type).
@@ -52,6 +53,7 @@ PARAMS = (
           '/hexapod/depth_points'),
     Param('sensor_seed', 0, 'seed of the simulated sensors (each walk starts from it)',
           minimum=0, maximum=2**31 - 1),
+    MAP_PARAM,
     Param('stall_timeout', 60.0, 'seconds a stance may wait for a gait decision (or the walk '
           "for its route) before the walk ends with end_reason 'stall: ...'", minimum=1.0,
           maximum=86400.0),

@@ -67,6 +67,7 @@ from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_planner.geometry import load_geometry
 from hexapod_terrain.grid import Terrain
+from hexapod_terrain.map_mode import is_sensed
 from hexapod_terrain.messages import TerrainAssembler
 from .execution.sensors import SensorReport
 from .execution.step_loop import Publication, StanceReport, StepLoop
@@ -85,11 +86,17 @@ class SimNode(Node):
         """Declare parameters and wire the topics; the robot appears once the terrain is in."""
         super().__init__('sim_node', **kwargs)
         declare_params(self, PARAMS, self._on_params)
-        self.assembler = TerrainAssembler(union=True)
-        self.loop = StepLoop(param_values(self, PARAMS), self.assembler, clock_ns=self._now_ns,
-                             log=self._log)
+        values = param_values(self, PARAMS)
+        sensed = is_sensed(values)
+        self.assembler = TerrainAssembler(union=True, sensed=sensed)
+        #: map:=sensed: the truth, which only this node reads (its sensors' field).
+        self.truth = TerrainAssembler(truth=True) if sensed else None
+        self.loop = StepLoop(values, self.assembler, clock_ns=self._now_ns, log=self._log,
+                             truth=self.truth)
         self._grace: Any = None
         self.assembler.subscribe(self, self._on_terrain)
+        if self.truth is not None:
+            self.truth.subscribe(self, lambda _: self._publish(self.loop.on_truth()))
         self.create_subscription(PathMsg, names.ROUTE_TOPIC, self._on_route,
                                  qos_for_topic(names.ROUTE_TOPIC))
         self.create_subscription(DiagnosticArray, names.GAIT_DECISION_TOPIC, self._on_decision,
@@ -198,6 +205,7 @@ class SimNode(Node):
 
     def _check_feedback(self) -> None:
         self._publish(self.loop.check_feedback())
+        self._publish(self.loop.release_held())
         self._publish(self.loop.check_stall())
 
     # -- publishing ---------------------------------------------------------------------------

@@ -15,6 +15,15 @@ No rclpy: the node passes its parameter values, the terrain it assembles, a nano
 clock and a ``log(level, text)`` callable, and publishes what the methods return, in order:
 :class:`StanceReport` and :class:`~hexapod_sim.execution.joint_trajectory.JointTrajectoryPlan`
 values.
+
+In a sensed walk (``map:=sensed``, a ``truth`` source given) the walking model and the
+interlock read the map the mapping node fuses (``terrain``), while the sensors sweep the
+truth the terrain node sends the simulator alone (``truth``): once at the start pose when a
+walk epoch of the truth begins (and again each second until the map of that epoch is in),
+then after every executed step.  A decision is executed only once the map includes the
+sweep of the stance it answers (the map's stamp is its newest sweep's); until then it is
+held.  Every sweep also goes into the hazard memory as the sim's own evidence (the swept
+cells, the reports): :mod:`hexapod_sim.execution.hazard_memory`.
 """
 
 from __future__ import annotations
@@ -30,7 +39,8 @@ from hexapod_msgs_py.node_tools import LogFn, no_log
 from hexapod_planner.model import WalkingModel
 from hexapod_planner.model_params import model_geometry, MODEL_KEYS, shared_change_refusal
 from hexapod_planner.route import Route, Segment
-from hexapod_terrain.grid import Pose2D
+from hexapod_terrain.grid import Mine, Pose2D
+from hexapod_terrain.mapping.online import polygon_cells, START_AREA
 from hexapod_terrain.messages import TerrainSource
 from .backends import Backend, make_backend
 from .hazard_memory import HazardMemory
@@ -44,6 +54,15 @@ from ..config import SIM_KEYS, SimConfig
 
 #: Seconds without progress after which a waiting walk is reported as a WARN.
 STALL_WARN_S: float = 5.0
+#: Seconds a sensed walk waits for the map of its start sweep before it sweeps again.
+START_SWEEP_REPEAT_S: float = 1.0
+#: Sweeps in place without a step after which a sensed walk ends with 'no safe route'.
+MAX_SENSED_WAITS: int = 12
+#: Sweeps at the start pose before a sensed walk's first step: the sweeps swept ground needs
+#: to carry a foot at the default detector and risk bound (docs/sensing.md).  Without them
+#: the band just beyond the start area leaves the strip after one or two sweeps and stops
+#: the walk there.
+START_SWEEPS: int = 3
 
 #: A route as it comes off the wire: (x, y, heading, length) per straight segment.
 RouteSegments = Sequence[tuple[float, float, float, float]]
@@ -99,10 +118,22 @@ class StepLoop:
     """Executes decisions that answer its current stance and reports what happened."""
 
     def __init__(self, values: Mapping[str, Any], terrain: TerrainSource, *,
-                 clock_ns: Callable[[], int], log: LogFn = no_log) -> None:
-        """Take the parameter values; nothing is built until :meth:`on_terrain`."""
+                 clock_ns: Callable[[], int], log: LogFn = no_log,
+                 truth: TerrainSource | None = None) -> None:
+        """Take the parameter values; nothing is built until :meth:`on_terrain`.
+
+        ``truth``: a sensed walk's ground truth (the sensors sweep it; module docstring).
+        """
         self.values = dict(values)
         self.source = terrain
+        self.truth = truth
+        #: Stamp and clock time of the newest sweep of a sensed walk (None: none yet).
+        self.last_sweep_ns: int | None = None
+        self.last_sweep_clock_ns = 0
+        #: A decision held until the map includes the sweep of its stance (sensed walk).
+        self.held: GaitDecision | None = None
+        #: Sweeps in place since the last executed step (sensed walk).
+        self.waits = 0
         self.clock_ns = clock_ns
         self.log = log
         #: Whether anyone takes the executed steps' joint trajectories (the node: a subscriber
@@ -172,11 +203,102 @@ class StepLoop:
         the latched one (:meth:`end_resume_wait`, after a grace period) instead of starting.
         """
         if self.backend is not None and not self.source.new_walk:
-            self._build(keep=True, why='the terrain gained forbidden cells', new_terrain=True)
+            why = ('the sensed map changed' if self.truth is not None
+                   else 'the terrain gained forbidden cells')
+            self._build(keep=True, why=why, new_terrain=True)
         elif self.backend is None and not self.awaiting_resume and planner_up:
             self.awaiting_resume = True
         elif not self.awaiting_resume:
+            if self.truth is not None:
+                self.waits = 0
             self._build(keep=False, why='')
+        self._check_sensed_deadlock()
+        return self._drain()
+
+    def _check_sensed_deadlock(self) -> None:
+        """In a sensed walk with no safe step on the map as sensed: sweep again in place.
+
+        The map of the stance's own sweep decides; after :data:`MAX_SENSED_WAITS` sweeps
+        without a step the walk ends with 'no safe route'.
+        """
+        if self.truth is None or self.backend is None or self.finished or self.map_behind():
+            return
+        goal, deadlock, _ = self.backend.goal_and_deadlock()
+        if goal or not deadlock:
+            return
+        self.waits += 1
+        if self.waits > MAX_SENSED_WAITS:
+            self.finished = (f'no safe route: no safe step on the sensed map after '
+                             f'{MAX_SENSED_WAITS} sweeps in place')
+            self.log('error', f'walk ended after {self.step} steps: {self.finished}')
+            self._report(StepOutcome(
+                step=self.step, stamp_ns=self.stamp_ns, executed=False, reason=self.finished,
+                body_advance=0.0, predicted_advance=0.0, margin=self.backend.static_margin(),
+                feet=tuple(self.backend.feet), deadlock=True))
+            return
+        self.log('info', f'no safe step on the sensed map at stance {self.step}: sweeping again '
+                         f'in place ({self.waits} of {MAX_SENSED_WAITS})')
+        self._announce(f'reset: stance {self.step} swept again in place', self.backend
+                       .static_margin())
+        self._sweep(self.backend.body_pose, self.stamp_ns)
+
+    def on_truth(self) -> list[Publication]:
+        """Take the truth of a sensed walk: a new epoch sets the sensors up and sweeps at the start."""  # noqa: E501 (one-line summary; shortening would reword it)
+        truth = self.truth
+        if truth is None or truth.terrain is None or not truth.new_walk:
+            return self._drain()
+        self.sensors = Sensors(truth.terrain, self.values['sensor_seed'])
+        geometry = model_geometry(self.values)
+        if self.hazards is None:
+            self.hazards = HazardMemory(foot_radius=geometry.foot_radius,
+                                        safety_margin=geometry.safety_margin)
+        self.hazards.restart_sensing(truth.terrain)
+        # The ground the robot was set down on counts as swept, as in the mapping node's map.
+        self.hazards.remember_sweep(START_AREA.cells(truth.terrain, truth.terrain.start_pose()),
+                                    [])
+        self.last_sweep_ns = None
+        for _ in range(START_SWEEPS):
+            self._sweep(truth.terrain.start_pose())
+        self.log('info', f'sensed walk epoch {(truth.epoch_ns or 0) / 1e9:.3f} s: swept '
+                         f'{START_SWEEPS} times at the start pose; waiting for their map')
+        return self._drain()
+
+    def _sweep(self, pose: Pose2D, stamp_ns: int | None = None) -> None:
+        """Sweep the sensors at ``pose`` (stamped ``stamp_ns``, default now), queue the report."""  # noqa: E501 (one-line summary; shortening would reword it)
+        if stamp_ns is None:
+            floor = max(self.last_sweep_ns or 0, (self.truth.epoch_ns if self.truth else 0) or 0)
+            stamp_ns = max(self.clock_ns(), floor + 1)
+        report = self.sensors.sweep(pose, stamp_ns)
+        self._out.append(report)
+        if self.truth is None:
+            return
+        self.last_sweep_ns = stamp_ns
+        self.last_sweep_clock_ns = self.clock_ns()
+        if self.hazards is not None and self.hazards.sensing and self.truth.terrain is not None:
+            scanned = polygon_cells(self.truth.terrain, report.footprint)
+            self.hazards.remember_sweep(scanned, [Mine(x, y, r)
+                                                  for x, y, _, r, _ in report.detections])
+
+    def map_behind(self) -> bool:
+        """Return whether a sensed walk's map does not include its newest sweep yet."""
+        if self.truth is None or self.last_sweep_ns is None:
+            return False
+        return (self.source.stamp_ns or 0) < self.last_sweep_ns
+
+    def release_held(self) -> list[Publication]:
+        """Execute the held decision once the map includes its stance's sweep; resweep a lost start."""  # noqa: E501 (one-line summary; shortening would reword it)
+        truth = self.truth
+        if truth is None:
+            return []
+        if (self.sensors is not None and truth.epoch_ns is not None
+                and self.source.epoch_ns != truth.epoch_ns and truth.terrain is not None
+                and self.clock_ns() - self.last_sweep_clock_ns > START_SWEEP_REPEAT_S * 1e9):
+            self._sweep(truth.terrain.start_pose())  # the mapping node may have missed it
+        held = self.held
+        if held is not None and not self.map_behind():
+            self.held = None
+            if (held.step, held.stamp_ns) == (self.step, self.stamp_ns):
+                self._dispatch(held)
         return self._drain()
 
     def end_resume_wait(self) -> list[Publication]:
@@ -212,8 +334,10 @@ class StepLoop:
             self.backend = None
         geometry = model_geometry(self.values)
         self.model = WalkingModel(self.source.terrain, geometry)
-        self.sensors = Sensors(self.source.terrain, self.values['sensor_seed']) \
-            if self.values['sensing'] else None
+        if self.truth is None:
+            self.sensors = Sensors(self.source.terrain, self.values['sensor_seed']) \
+                if self.values['sensing'] else None
+        self.held = None
         config = self.config()
         options = config.backend_options()
         self.pending = None
@@ -398,6 +522,10 @@ class StepLoop:
                      f'dropped a stale gait decision: it answers step {decision.step} '
                      f'(stamp {decision.stamp_ns}), the current stance is step {self.step} '
                      f'(stamp {self.stamp_ns})')
+        elif self.map_behind():
+            self.log('debug', f'held the gait decision for step {decision.step} until the map '
+                              'includes the sweep of its stance')
+            self.held = decision
         else:
             self._dispatch(decision)
         return self._drain()
@@ -417,6 +545,10 @@ class StepLoop:
         trajectory = None if sent or not self.wants_trajectory() else \
             self._plan_trajectory(decision)
         outcome = self.backend.execute(decision).to_step_outcome()
+        if outcome.executed and self.truth is not None:
+            # A sensed walk judges a deadlock on the map of the new stance's sweep.
+            self.waits = 0
+            outcome = replace(outcome, deadlock=False)
         if outcome.executed and trajectory is not None:
             self._out.append(trajectory)
         if outcome.executed and self.follower is not None and self.follower.at_segment_end():
@@ -562,8 +694,10 @@ class StepLoop:
             speed=outcome.body_advance / self.values['step_duration'],
             joint_names=tuple(backend.joint_names), joint_positions=tuple(backend.joint_positions),
             own_joints=self.values['backend'] != 'trajectory'))
-        if new_stance and self.sensors is not None:
-            self._out.append(self.sensors.sweep(pose, self.stamp_ns))
+        if new_stance and self.sensors is not None and (self.truth is None or outcome.executed):
+            # A sensed walk sweeps after every executed step (a reset announces the same
+            # ground again: its map comes from the sweeps already made).
+            self._sweep(pose, self.stamp_ns)
 
     def _drain(self) -> list[Publication]:
         """Return what is queued for publication and empty the queue."""

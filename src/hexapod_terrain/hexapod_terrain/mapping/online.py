@@ -101,6 +101,8 @@ class OnlineMap:
         self.stamp_ns: int | None = None
         #: The stance feet (x, y) by stamp, and the latest.
         self._feet: dict[int, list[tuple[float, float]]] = {}
+        #: Stamp of the first stance feet of the epoch: sweeps before it have no feet.
+        self._first_feet_ns: int | None = None
         self._pending: dict[int, _Parts] = {}
         self._published: Terrain | None = None
         self._mines: dict[Mine, None] = {}
@@ -113,7 +115,7 @@ class OnlineMap:
         self.map = SensedMap(blank_grid(survey), self.config)
         self.map.clear_area(START_AREA.cells(self.map.grid, survey.start_pose()))
         self.epoch_ns, self.stamp_ns = int(epoch_ns), None
-        self._feet, self._pending = {}, {}
+        self._feet, self._pending, self._first_feet_ns = {}, {}, None
         self._published, self._mines = None, {}
         shape = self.map.grid.classes.shape
         self._latched = np.zeros(shape, dtype=bool)
@@ -121,6 +123,10 @@ class OnlineMap:
 
     def add_feet(self, stamp_ns: int, feet: Sequence[Sequence[float]]) -> bool:
         """Take the stance feet of ``stamp_ns``; return whether a sweep waiting for them was fused."""  # noqa: E501 (one-line summary; shortening would reword it)
+        if self.map is None:
+            return False
+        if not self._feet:
+            self._first_feet_ns = int(stamp_ns)
         self._feet[int(stamp_ns)] = [(float(p[0]), float(p[1])) for p in feet]
         for old in sorted(self._feet)[:-PENDING_KEPT]:
             del self._feet[old]
@@ -148,8 +154,9 @@ class OnlineMap:
         parts = self._pending.get(stamp)
         if parts is None or self.map is None or len(parts.values) < len(SWEEP_PARTS):
             return False
-        # The first sweep of a walk comes before the robot stands: it has no feet.
-        if self.stamp_ns is not None and stamp not in self._feet:
+        # The sweeps at the start pose come before the robot stands: they have no feet.
+        standing = self._first_feet_ns is not None and stamp >= self._first_feet_ns
+        if standing and stamp not in self._feet:
             return False
         values = self._pending.pop(stamp).values
         for old in [s for s in self._pending if s < stamp]:
