@@ -349,9 +349,11 @@ if importlib.util.find_spec('tf2_msgs') is not None:
 
 
 def test_hexapod_echo_shows_every_topic_readably(ros_probe, ros_domain, tmp_path):
+    # The sensed walk's own topics: test_walk_epochs.py::test_a_sensed_walk_of_the_graph_*.
     assert set(ECHO_EXPECTATIONS) == {
         spec.name for spec in names.TOPICS
-        if importlib.util.find_spec(spec.type_name.split('/')[0]) is not None}
+        if importlib.util.find_spec(spec.type_name.split('/')[0]) is not None
+        and spec.name not in names.SENSED_WALK_TOPICS}
     listener = StepLoopListener(ros_probe)
     with node_process('hexapod_terrain.terrain_node',
                       *_graph_args(f'terrain:={SPEC}', f'seed:={SEED}'), domain_id=ros_domain), \

@@ -131,3 +131,50 @@ def test_a_new_stamp_of_the_same_map_changes_nothing_and_an_added_mine_keeps_the
     assert walk.until(lambda: walk.planner.assembler.terrain.forbidden().sum()
                       == more.forbidden().sum())
     assert len([o for o in walk.outcomes if o.reason == 'reset: initial stance']) == 1
+
+
+#: The sensed walk's field: the model-level sensed walk reaches its goal with sensor seed 0
+#: (`hexapod_evaluate --policies heuristic --terrain minefield:length=2.0,density=2 --seed 4
+#: --map sensed --sensor-seed 0`: 9 steps, no wait).
+SENSED_FIELD = 'minefield:length=2.0,density=2'
+
+
+def test_a_sensed_walk_of_the_graph_reaches_the_goal_without_a_controller_reading_the_truth(
+        ros_domain):
+    from hexapod_planner.geometry import Geometry
+    from hexapod_terrain.clearance import Clearance
+    from hexapod_terrain.generators import generate
+    from nav_msgs.msg import OccupancyGrid
+    from walk_graph import running_walk
+
+    with running_walk(ros_domain, max_steps=60, terrain=SENSED_FIELD, map_mode='sensed',
+                      sensor_seed=0) as walk:
+        probability = []
+        walk.probe.node.create_subscription(OccupancyGrid, names.MINE_PROBABILITY_TOPIC,
+                                            probability.append,
+                                            qos_for_topic(names.MINE_PROBABILITY_TOPIC))
+        assert walk.until(lambda: bool(walk.sim.loop.finished), 40), walk.outcomes[-3:]
+        assert walk.sim.loop.finished == 'goal reached', walk.outcomes[-3:]
+        node = walk.probe.node
+        for topic in (names.TRUTH_FOOTPRINT_MAP_TOPIC, names.TRUTH_ELEVATION_TOPIC,
+                      names.TRUTH_MARKERS_TOPIC):
+            readers = {i.node_name for i in node.get_subscriptions_info_by_topic(topic)}
+            # The sim (physics, sensors), the mapping node (the survey: grid, start, goal,
+            # epoch) and the terrain node (its own epochs) read the truth; no controller does.
+            assert 'sim_node' in readers and not readers & {'planner_node', 'learner_node'}, (
+                topic, readers)
+        for topic in (names.FOOTPRINT_MAP_TOPIC, names.ELEVATION_TOPIC, names.MARKERS_TOPIC):
+            writers = {i.node_name for i in node.get_publishers_info_by_topic(topic)}
+            readers = {i.node_name for i in node.get_subscriptions_info_by_topic(topic)}
+            controllers = {'planner_node', 'learner_node', 'sim_node'}
+            assert writers == {'mapping_node'} and controllers <= readers, (topic, writers)
+        assert probability and max(probability[-1].data) > 50  # a mine was found
+        assert walk.mapping.sweeps > 3
+        # Measured with the truth: no foot of any stance within the margin of a true mine.
+        geometry = Geometry()
+        truth = Clearance(generate(SENSED_FIELD, seed=4), foot_radius=geometry.foot_radius,
+                          safety_margin=geometry.safety_margin, edge=False)
+        feet = np.array([foot for o in walk.outcomes for foot in o.feet])
+        assert len(feet) >= 6 * 8
+        assert truth.gap(feet[:, 0], feet[:, 1]).min() >= geometry.safety_margin
+        assert not [o for o in walk.outcomes if 'never swept' in o.reason]

@@ -90,6 +90,9 @@ MINE_PROBABILITY_TOPIC: str = '/terrain/mine_probability'
 TRUTH_FOOTPRINT_MAP_TOPIC: str = '/sim/truth/footprint_map'
 TRUTH_ELEVATION_TOPIC: str = '/sim/truth/elevation'
 TRUTH_MARKERS_TOPIC: str = '/sim/truth/markers'
+#: The topics only a sensed walk (``map:=sensed``) publishes.
+SENSED_WALK_TOPICS: tuple[str, ...] = (MINE_PROBABILITY_TOPIC, TRUTH_FOOTPRINT_MAP_TOPIC,
+                                       TRUTH_ELEVATION_TOPIC, TRUTH_MARKERS_TOPIC)
 
 #: Interface packages of the table that a pip install may lack (a full ROS install has them).
 OPTIONAL_INTERFACE_PACKAGES: tuple[str, ...] = ('tf2_msgs',)
