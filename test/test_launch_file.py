@@ -151,3 +151,17 @@ def test_planner_learner_and_sim_plan_with_the_backends_placement_tolerance(laun
         assert _evaluate(expression, backend='pybullet', placement_tolerance='0') == 0.0
     assert BACKEND_PLACEMENT_TOLERANCE['kinematic'] == 0.0
     assert BACKEND_PLACEMENT_TOLERANCE['pybullet'] > 0.0
+
+
+def test_map_sensed_starts_the_mapping_node_and_every_node_walks_the_same_map(launch_description):
+    module, description = launch_description
+    arguments = {a.args[0]: a.kwargs for a in _entities(description, 'DeclareLaunchArgument')}
+    assert arguments['map']['default_value'] == 'known'
+    nodes = {n.kwargs['executable']: n for n in _entities(description, 'Node')}
+    [condition] = [nodes['mapping_node'].kwargs['condition']]
+    assert _evaluate(condition.args[0], map='sensed') is True
+    assert _evaluate(condition.args[0], map='known') is False
+    for name in ('terrain_node', 'planner_node', 'learner_node', 'sim_node'):
+        given = [p['map'] for p in nodes[name].kwargs['parameters']
+                 if isinstance(p, dict) and 'map' in p]
+        assert [g.args[0] for g in given] == ['map'], name

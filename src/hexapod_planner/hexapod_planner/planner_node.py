@@ -117,7 +117,10 @@ class PlannerNode(Node):
             # start stance of this one (it may have done so already: that one is kept).
             self.pending = None
         self._rebuild_model()
-        self._publish_route(terrain)
+        if not is_sensed(self.values):
+            # On a sensed map (mostly unswept, changing every step) no route is planned in the
+            # graph yet: the sensed walk goes straight (docs/sensing.md).
+            self._publish_route(terrain)
 
     # -- routes ---------------------------------------------------------------------------------
     def _plan(self, start: Pose2D | None, goal_x: float | None) -> Route | None:

@@ -2,7 +2,9 @@
 
 On a full ROS 2 Jazzy install (launch and launch_ros present).  Arguments mirror the plain
 launcher ``hexapod_launch``: terrain, backend, method, max_steps, gui, params_file; and
-``record:=true`` records every topic into ``record_path`` (MCAP) with ``hexapod_record``.
+``record:=true`` records every topic into ``record_path`` (MCAP) with ``hexapod_record``;
+``map:=sensed`` walks on the map the mapping node builds from the sim's sensors (a fifth
+node; the truth goes to the sim alone), ``map:=known`` (the default) on the truth.
 
 It behaves like ``hexapod_launch``: a node that exits with an error (a bad parameter at
 start: one FATAL line) shuts the whole launch down; the launch ends when the walk does
@@ -73,6 +75,9 @@ def generate_launch_description() -> LaunchDescription:
                               description='record every topic into record_path (MCAP)'),
         DeclareLaunchArgument('record_path', default_value='walk.mcap',
                               description='the MCAP file of record:=true'),
+        DeclareLaunchArgument('map', default_value='known',
+                              description="known (the truth) | sensed (the mapping node's map "
+                                          "from the sim's sensors)"),
         DeclareLaunchArgument('stop_at_goal', default_value='true',
                               description='shut the launch down when the walk ends (goal, '
                                           'deadlock, step budget); false keeps it running'),
@@ -82,10 +87,12 @@ def generate_launch_description() -> LaunchDescription:
         'ROS_AUTOMATIC_DISCOVERY_RANGE',
         EnvironmentVariable('ROS_AUTOMATIC_DISCOVERY_RANGE', default_value='LOCALHOST'))
     # The walking model must be the same in planner, learner and sim: one tolerance for all.
-    shared = {'placement_tolerance': placement_tolerance()}
+    mode = {'map': LaunchConfiguration('map')}
+    shared = {'placement_tolerance': placement_tolerance(), **mode}
+    sensed = IfCondition(PythonExpression(["'", LaunchConfiguration('map'), "' == 'sensed'"]))
     nodes = [
         Node(package='hexapod_terrain', executable='terrain_node', output='screen',
-             parameters=[params, {'terrain': LaunchConfiguration('terrain')}]),
+             parameters=[params, {'terrain': LaunchConfiguration('terrain'), **mode}]),
         Node(package='hexapod_planner', executable='planner_node', output='screen',
              parameters=[params, shared]),
         Node(package='hexapod_learner', executable='learner_node', output='screen',
@@ -94,6 +101,8 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[params, {'backend': LaunchConfiguration('backend'),
                                   'max_steps': LaunchConfiguration('max_steps'),
                                   'gui': LaunchConfiguration('gui')}, shared]),
+        Node(package='hexapod_terrain', executable='mapping_node', output='screen',
+             condition=sensed, parameters=[params]),
         Node(package='hexapod_sim', executable='hexapod_record', output='screen',
              condition=IfCondition(LaunchConfiguration('record')),
              parameters=[{'path': LaunchConfiguration('record_path')}]),

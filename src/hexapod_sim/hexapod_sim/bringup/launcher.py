@@ -50,6 +50,8 @@ NODES = (
     ('learner', 'hexapod_learner.learner_node'),
     ('sim', 'hexapod_sim.sim_node'),
 )
+#: The fifth node of a sensed walk (``--map sensed``): the map built from the sim's sensors.
+MAPPING_NODE = ('mapping', 'hexapod_terrain.mapping_node')
 
 #: Names of the split modules that callers used to import from here.
 __all__ = ['build_parser', 'default_params_file', 'main', 'NODES', 'plan_walk_route',
@@ -114,6 +116,12 @@ def build_parser() -> argparse.ArgumentParser:
                              'planned route, turning in place where its segments meet)')
     parser.add_argument('--startup-timeout', type=positive_float, default=60.0,
                         help='how long the graph may take to come up (s)')
+    parser.add_argument('--map', choices=('known', 'sensed'), default='known',
+                        help="'known': every node walks on the truth (full knowledge); "
+                             "'sensed': the mapping node builds the map from the sim's mine "
+                             'detector and depth sensor as the robot walks, and no controller '
+                             'node reads the truth (a straight walk, no pretraining on the '
+                             'truth: docs/sensing.md)')
     return parser
 
 
@@ -228,11 +236,19 @@ def run(args: argparse.Namespace) -> int:
     # The walking model must be the same in planner, learner and sim: one tolerance for all.
     tolerance = (backend_placement_tolerance(args.backend) if args.placement_tolerance is None
                  else args.placement_tolerance)
-    shared = [f'placement_tolerance:={tolerance}']
+    sensed = args.map == 'sensed'
+    mode = [f'map:={args.map}'] if sensed else []
+    shared = [f'placement_tolerance:={tolerance}', *mode]
+    if sensed and not args.straight:
+        # The route planner would plan on the truth here, and the nodes on a partial map.
+        make_printer()('hexapod_launch: --map sensed walks straight from the start pose '
+                       '(routes on a sensed map are not in the graph yet)')
+        args.straight = True
     overrides: dict[str, list[str]] = {
         'terrain': ([f'terrain:={json.dumps(args.terrain)}', f'seed:={args.seed}',
-                     f'start:={json.dumps(args.start)}']
+                     f'start:={json.dumps(args.start)}', *mode]
                     + ([f'goal_x:={args.goal_x}'] if args.goal_x is not None else [])),
+        'mapping': [],
         'planner': shared,
         # The learner waits (auto_decide false) until the monitor listens, see _follow.
         'learner': [f'method:={canonical_name(args.method)}', 'auto_decide:=false', *shared],
@@ -246,7 +262,10 @@ def run(args: argparse.Namespace) -> int:
                                 placement_tolerance=tolerance)
         if route is None:
             return EXIT_NOT_REACHED
-    if report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
+    if sensed and args.pretrain_passes > 0 and args.method in PRETRAINED:
+        make_printer()('hexapod_launch: --map sensed: no pretraining (it would learn on the '
+                       'truth); the learner starts with empty tables')
+    elif report is not None and args.pretrain_passes > 0 and args.method in PRETRAINED:
         table = pretrain(terrain, args, report, params_file, make_printer(),
                          placement_tolerance=tolerance)
         overrides['learner'].append(f'table:={json.dumps(str(table))}')
@@ -260,7 +279,7 @@ def run(args: argparse.Namespace) -> int:
                              ros_args=['--params-file', str(params_file),
                                        *sum((['-p', o] for o in overrides[name]), [])],
                              env=env, output=printer)
-                 for name, module in NODES]
+                 for name, module in (*NODES, *([MAPPING_NODE] if sensed else []))]
     log_stream = open(report / 'steps.jsonl', 'w') if report is not None else None
     log = StepLog(log_stream)
     context = rclpy.context.Context()
@@ -281,8 +300,9 @@ def run(args: argparse.Namespace) -> int:
         spinner.start()
         for proc in processes:
             proc.start()
-        printer(f'hexapod_launch: terrain {terrain.name!r}, backend {args.backend}, '
-                f'method {args.method}, goal x = {terrain.goal_line_x():.2f} m, '
+        printer(f'hexapod_launch: terrain {terrain.name!r}, {args.map} map, '
+                f'backend {args.backend}, method {args.method}, '
+                f'goal x = {terrain.goal_line_x():.2f} m, '
                 f'max {args.max_steps} steps, placement tolerance {tolerance * 1000:g} mm; '
                 f'parameters {params_file}')
         code = _follow(monitor, processes, args, started_at, printer, recorder)
@@ -312,7 +332,8 @@ def run(args: argparse.Namespace) -> int:
         if log_stream is not None:
             log_stream.close()
     summary = log.summary.as_dict()
-    summary.update({'terrain': terrain.name, 'backend': args.backend, 'method': args.method,
+    summary.update({'terrain': terrain.name, 'map': args.map, 'backend': args.backend,
+                    'method': args.method,
                     'placement_tolerance': tolerance,
                     'goal_x': terrain.goal_line_x(), 'exit_code': code, 'node_exit_codes': exits,
                     'wall_time_s': round(time.monotonic() - started_at, 2)})

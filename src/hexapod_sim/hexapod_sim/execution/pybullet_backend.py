@@ -18,7 +18,7 @@ from hexapod_msgs_py.legs import LEG_NAMES, NUM_LEGS
 from hexapod_planner.model import WalkingModel, WalkState
 from hexapod_planner.stability import stability_margin
 from hexapod_planner.turning import TurnStep
-from hexapod_terrain.grid import CellClass
+from hexapod_terrain.grid import CellClass, Terrain
 from .backend_base import _lift_mask, _turn_extras, Backend
 from .interlock import SafetyInterlock
 from .landing import landing_extras
@@ -41,14 +41,15 @@ class PyBulletBackend(Backend):
                  limits: LegLimits | None = None, interlock: SafetyInterlock | None = None,
                  detect_deadlock: bool = True, texture: bool = True,
                  on_frame: Callable[['PyBulletBackend'], None] | None = None,
-                 frame_interval: float = 0.1) -> None:
+                 frame_interval: float = 0.1, world_terrain: Terrain | None = None) -> None:
         """Build the world and the robot, and put it in the model's initial stance.
 
         ``step_duration`` and ``settle_duration`` are simulated seconds; ``lift_height``
         defaults to the geometry's; the IK runs every ``control_every`` physics steps and
         contacts are sampled every ``sense_every``.  ``on_frame`` (e.g. a
         :class:`hexapod_sim.physics.camera.FrameRecorder`) is called every ``frame_interval``
-        simulated seconds during a step, to record a run.
+        simulated seconds during a step, to record a run.  ``world_terrain`` is the ground
+        the physics is built on (a sensed walk's truth; default the model's terrain).
         """
         super().__init__(model, interlock=interlock, limits=limits,
                          detect_deadlock=detect_deadlock)
@@ -66,7 +67,8 @@ class PyBulletBackend(Backend):
         self.sense_every = int(sense_every)
         self.on_frame = on_frame
         self.frame_interval = float(frame_interval)
-        self.world = SimWorld(model.terrain, gui=gui, config=world_config, texture=texture)
+        self.world = SimWorld(model.terrain if world_terrain is None else world_terrain,
+                              gui=gui, config=world_config, texture=texture)
         try:
             self.robot = SimRobot(self.world, self.geometry, limits=limits, drive=drive)
         except Exception:

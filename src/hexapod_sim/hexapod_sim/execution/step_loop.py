@@ -340,6 +340,8 @@ class StepLoop:
         self.held = None
         config = self.config()
         options = config.backend_options()
+        if self.truth is not None and config.backend == 'pybullet':
+            options['world_terrain'] = self.truth.terrain  # physics on the ground as it is
         self.pending = None
         if self.values['backend'] == 'pybullet' and self.values['frames_dir']:
             options.update(on_frame=self._frame_writer(),
@@ -518,7 +520,10 @@ class StepLoop:
         elif (decision.step, decision.stamp_ns) != (self.step, self.stamp_ns):
             # A decision still in flight when a new walk began is no surprise.
             earlier_walk = decision.stamp_ns < (self.source.epoch_ns or 0)
-            self.log('info' if earlier_walk else 'warning',
+            # In a sensed walk the stance is announced again on the map of its sweep: a
+            # decision made on the map before it is expected, not a fault.
+            reannounced = self.truth is not None and decision.step == self.step
+            self.log('info' if earlier_walk or reannounced else 'warning',
                      f'dropped a stale gait decision: it answers step {decision.step} '
                      f'(stamp {decision.stamp_ns}), the current stance is step {self.step} '
                      f'(stamp {self.stamp_ns})')
