@@ -27,7 +27,9 @@ def test_foxglove_layout_shows_the_walk():
     layout = json.loads((CONFIG / 'foxglove_layout.json').read_text())
     panels = layout['configById']
     three_d = panels['3D!hexapod']
-    for topic in (names.FOOTPRINT_MAP_TOPIC, names.MARKERS_TOPIC, names.FOOTHOLDS_TOPIC):
+    for topic in (names.FOOTPRINT_MAP_TOPIC, names.MARKERS_TOPIC, names.FOOTHOLDS_TOPIC,
+                  names.MINE_PROBABILITY_TOPIC, names.DETECTIONS_TOPIC,
+                  names.SCAN_FOOTPRINT_TOPIC):
         assert three_d['topics'][topic]['visible']
     assert set(three_d['topics']) <= TOPICS
     urdf = [layer for layer in three_d['layers'].values() if layer['layerId'] == 'foxglove.Urdf']
@@ -58,18 +60,20 @@ def test_rviz_config_subscribes_with_the_offered_qos():
     config = yaml.safe_load((CONFIG / 'hexapod.rviz').read_text())
     manager = config['Visualization Manager']
     assert manager['Global Options']['Fixed Frame'] == names.MAP_FRAME
-    seen = {}
+    seen = set()
     for display in manager['Displays']:
         for key in ('Topic', 'Description Topic'):
             if key in display:
-                seen[display['Class'].split('/')[-1]] = topic = display[key]['Value']
+                topic = display[key]['Value']
+                seen.add((display['Class'].split('/')[-1], topic))
                 assert topic in TOPICS, topic
                 latched = qos_for_topic(topic).durability == DurabilityPolicy.TRANSIENT_LOCAL
                 assert display[key]['Durability Policy'] == (
                     'Transient Local' if latched else 'Volatile'), topic
                 assert display[key]['Reliability Policy'] == 'Reliable'
-    assert seen == {'Map': names.FOOTPRINT_MAP_TOPIC, 'MarkerArray': names.MARKERS_TOPIC,
-                    'RobotModel': names.ROBOT_DESCRIPTION_TOPIC,
-                    'PoseArray': names.FOOTHOLDS_TOPIC, 'Odometry': names.ODOM_TOPIC,
-                    'Path': names.ROUTE_TOPIC, 'PointCloud2': names.DETECTIONS_TOPIC,
-                    'Polygon': names.SCAN_FOOTPRINT_TOPIC}
+    assert seen == {('Map', names.FOOTPRINT_MAP_TOPIC), ('Map', names.MINE_PROBABILITY_TOPIC),
+                    ('MarkerArray', names.MARKERS_TOPIC),
+                    ('RobotModel', names.ROBOT_DESCRIPTION_TOPIC),
+                    ('PoseArray', names.FOOTHOLDS_TOPIC), ('Odometry', names.ODOM_TOPIC),
+                    ('Path', names.ROUTE_TOPIC), ('PointCloud2', names.DETECTIONS_TOPIC),
+                    ('Polygon', names.SCAN_FOOTPRINT_TOPIC)}
