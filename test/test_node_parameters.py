@@ -11,12 +11,14 @@ from rclpy.parameter import Parameter
 from hexapod_learner.node_params import PARAMS as LEARNER_PARAMS
 from hexapod_planner.planner_node import PARAMS as PLANNER_PARAMS
 from hexapod_sim.sim_node import PARAMS as SIM_PARAMS
+from hexapod_terrain.mapping_node import PARAMS as MAPPING_PARAMS
 from hexapod_terrain.terrain_node import PARAMS as TERRAIN_PARAMS
 from rosenv import private_node
 
 pytestmark = pytest.mark.ros
 
-ALL = {'terrain_node': TERRAIN_PARAMS, 'planner_node': PLANNER_PARAMS,
+ALL = {'terrain_node': TERRAIN_PARAMS, 'mapping_node': MAPPING_PARAMS,
+       'planner_node': PLANNER_PARAMS,
        'learner_node': LEARNER_PARAMS, 'sim_node': SIM_PARAMS}
 
 

@@ -105,3 +105,15 @@ sim_node:
     follow_route: true
     # trajectory backend: seconds the controller's joint states may take to reach a step's end.
     feedback_timeout: 5.0
+# The map built from the sim's sensors (map:=sensed only; hexapod_launch --map sensed).  What
+# it assumes of the field (the survey) and of the detector; the defaults match the sim's
+# detector and the densest field (docs/sensing.md).  Every node's `map` parameter (known or
+# sensed) is given by the launchers, not set here.
+mapping_node:
+  ros__parameters:
+    prior_density: 16.0          # expected mines per m^2 of unswept ground
+    max_mine_radius: 0.06        # largest mine radius of the field, m
+    risk_per_foothold: 0.0001    # bound on a true mine within the margin of a foot pad
+    detection_probability: 0.98  # Pd
+    position_sigma: 0.01         # m, per axis
+    false_alarm_rate: 0.5        # per m^2 and sweep
