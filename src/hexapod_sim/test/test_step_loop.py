@@ -11,10 +11,12 @@ import pytest
 from hexapod_msgs_py.domain import GaitDecision, LegState
 from hexapod_sim.execution.joint_trajectory import JointTrajectoryPlan
 from hexapod_sim.execution.outcome import SimOutcome
-from hexapod_sim.execution.step_loop import StanceReport, StepLoop
+from hexapod_sim.execution.sensors import SensorReport
+from hexapod_sim.execution.step_loop import StanceReport, START_SWEEPS, StepLoop
 from hexapod_sim.execution.walk import decision_from_transition, greedy_choice
 from hexapod_sim.node_params import default_values, PARAMS
 from hexapod_terrain.grid import Terrain
+from hexapod_terrain.mapping.online import OnlineMap
 from sim_terrains import flat_terrain, mined_terrain
 
 
@@ -338,3 +340,61 @@ def test_the_sim_plans_with_the_given_tolerance_and_warns_below_its_backends():
         assert low.logged('warning', 'below the pybullet backend measured 0.01 m')
     finally:
         low.loop.backend.close()
+
+
+def test_a_sensed_walk_sweeps_the_truth_and_holds_a_decision_until_the_map_has_its_sweep():
+    truth = FakeTerrain(flat_terrain(), stamp_ns=1_000, epoch_ns=1_000, new_walk=True)
+    sensed, clock, lines = FakeTerrain(), Clock(), []
+    loop = StepLoop({**default_values(), 'backend': 'kinematic', 'map': 'sensed'}, sensed,
+                    clock_ns=clock, log=lambda level, text: lines.append(text), truth=truth)
+    online = OnlineMap()
+    online.start_epoch(truth.terrain, 1_000)  # the mapping node's core
+
+    def fuse(publications) -> bool:
+        fused = False
+        for item in publications:
+            if isinstance(item, SensorReport):
+                online.add('detections', item.stamp_ns, item.detections)
+                online.add('depth', item.stamp_ns, tuple(item.depth.T))
+                fused |= online.add('footprint', item.stamp_ns, item.footprint)
+            elif isinstance(item, StanceReport) and item.new_stance:
+                fused |= online.add_feet(item.stamp_ns, item.feet)
+        return fused
+
+    def deliver(*, new_walk: bool = False) -> list:
+        sensed.terrain, sensed.stamp_ns = online.terrain(), online.stamp_ns
+        sensed.epoch_ns, sensed.new_walk = 1_000, new_walk
+        return loop.on_terrain(planner_up=False)
+
+    swept = loop.on_truth()
+    assert [type(p) for p in swept] == [SensorReport] * START_SWEEPS and loop.backend is None
+    assert fuse(swept)
+    start = deliver(new_walk=True)
+    assert [p.outcome.reason for p in start if isinstance(p, StanceReport)] == [
+        'reset: initial stance']
+    assert not [p for p in start if isinstance(p, SensorReport)]  # a reset sweeps nothing new
+    fuse(start)
+    clock.now_ns += 1_000
+
+    def best() -> GaitDecision:
+        model, state = loop.backend.model, loop.backend.model_state()
+        transition = greedy_choice(model, state, model.evaluate_all(state))
+        return decision_from_transition(model, transition, step=loop.step,
+                                        stamp_ns=loop.stamp_ns)
+
+    first = loop.decide(best())
+    assert [p.outcome.executed for p in first if isinstance(p, StanceReport)] == [True]
+    assert len([p for p in first if isinstance(p, SensorReport)]) == 1
+    assert loop.map_behind()
+    # The next decision answers the new stance, but the map lacks that stance's sweep: held.
+    clock.now_ns += 1_000
+    second = best()
+    assert loop.decide(second) == [] and loop.held is second
+    assert loop.release_held() == []
+    assert fuse(first)
+    sensed.stamp_ns = online.stamp_ns  # the map of the sweep is in (its content unchanged)
+    released = loop.release_held()
+    assert [p.outcome.executed for p in released if isinstance(p, StanceReport)] == [True]
+    assert loop.held is None and loop.step == 2
+    # The sim kept its own evidence: the ground its detector swept, nothing beyond it.
+    assert loop.hazards.sensing and loop.hazards.why_not(4.0, 0.6)
