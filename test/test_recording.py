@@ -78,7 +78,9 @@ def test_every_topic_of_the_graph_is_recorded(walk):
     path = walk['report'] / 'walk.mcap'
     assert path.exists(), walk['log']
     topics = bag_topics(path)
-    wanted = {spec.name: spec.type_name for spec in names.TOPICS}
+    # A known-map walk: the sensed walk's own topics are not on its wire.
+    wanted = {spec.name: spec.type_name for spec in names.TOPICS
+              if spec.name not in names.SENSED_WALK_TOPICS}
     for topic, type_name in wanted.items():
         assert topic in topics, (topic, sorted(topics))
         assert topics[topic][0] == type_name
