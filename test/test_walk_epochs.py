@@ -178,3 +178,12 @@ def test_a_sensed_walk_of_the_graph_reaches_the_goal_without_a_controller_readin
         assert len(feet) >= 6 * 8
         assert truth.gap(feet[:, 0], feet[:, 1]).min() >= geometry.safety_margin
         assert not [o for o in walk.outcomes if 'never swept' in o.reason]
+        # reset_episode: a new walk epoch, a new map from nothing, the walk again to the goal.
+        walked = len(walk.outcomes)
+        assert walk.call(Trigger, names.RESET_EPISODE_SERVICE, Trigger.Request()).success
+        epoch = walk.terrain.stamp_ns
+        assert walk.until(lambda: walk.sim.assembler.epoch_ns == epoch
+                          and walk.sim.loop.finished == 'goal reached', 40), walk.outcomes[-3:]
+        assert walk.mapping.core.epoch_ns == epoch == walk.planner.assembler.epoch_ns
+        feet = np.array([foot for o in walk.outcomes[walked:] for foot in o.feet])
+        assert truth.gap(feet[:, 0], feet[:, 1]).min() >= geometry.safety_margin

@@ -110,6 +110,8 @@ def test_parts_come_in_any_order_stale_ones_are_dropped_and_a_sweep_waits_for_it
     assert not online.add('depth', 200, _depth())
     assert online.add('detections', 200, [])
     assert not _sweep(online, 150)  # older than the sweep fused
+    # The previous walk's last stance, announced after this epoch began: not this walk's.
+    assert not online.add_feet(190, [(0.9, 0.5)]) and online.feet() == []
     assert _sweep(online, 250)  # the robot does not stand yet: start sweeps have no feet
     assert not online.add_feet(260, [(0.3, 0.35)])  # the first stance
     assert not _sweep(online, 300)  # no feet of stance 300 yet

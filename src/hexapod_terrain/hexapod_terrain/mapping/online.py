@@ -101,7 +101,9 @@ class OnlineMap:
         self.stamp_ns: int | None = None
         #: The stance feet (x, y) by stamp, and the latest.
         self._feet: dict[int, list[tuple[float, float]]] = {}
-        #: Stamp of the first stance feet of the epoch: sweeps before it have no feet.
+        #: Stamps of the epoch's first sweep and first stance feet (sweeps before those feet
+        #: were made at the start pose, before the robot stood: they have no feet).
+        self._first_sweep_ns: int | None = None
         self._first_feet_ns: int | None = None
         self._pending: dict[int, _Parts] = {}
         self._published: Terrain | None = None
@@ -115,7 +117,8 @@ class OnlineMap:
         self.map = SensedMap(blank_grid(survey), self.config)
         self.map.clear_area(START_AREA.cells(self.map.grid, survey.start_pose()))
         self.epoch_ns, self.stamp_ns = int(epoch_ns), None
-        self._feet, self._pending, self._first_feet_ns = {}, {}, None
+        self._feet, self._pending = {}, {}
+        self._first_sweep_ns = self._first_feet_ns = None
         self._published, self._mines = None, {}
         shape = self.map.grid.classes.shape
         self._latched = np.zeros(shape, dtype=bool)
@@ -123,7 +126,8 @@ class OnlineMap:
 
     def add_feet(self, stamp_ns: int, feet: Sequence[Sequence[float]]) -> bool:
         """Take the stance feet of ``stamp_ns``; return whether a sweep waiting for them was fused."""  # noqa: E501 (one-line summary; shortening would reword it)
-        if self.map is None:
+        if self.map is None or self._first_sweep_ns is None or stamp_ns <= self._first_sweep_ns:
+            # Feet from before the epoch's first sweep are the previous walk's last stance.
             return False
         if not self._feet:
             self._first_feet_ns = int(stamp_ns)
@@ -166,6 +170,8 @@ class OnlineMap:
         x, y, z = values['depth']
         self.map.add_depth(x, y, z)
         self.stamp_ns = stamp
+        if self._first_sweep_ns is None:
+            self._first_sweep_ns = stamp
         return True
 
     # -- output --------------------------------------------------------------------------------
