@@ -83,11 +83,15 @@ def test_mapping_node_publishes_the_sensed_map_and_drops_bad_sweeps(ros_domain):
             probability = np.array(heard[names.MINE_PROBABILITY_TOPIC][-1].data)
             assert probability.max() > 50 and probability.min() == -1
 
-            # A NaN report, a cloud in another frame: logged and dropped, nothing fused.
+            # A NaN report, clouds in another frame or with wrong fields: logged and dropped,
+            # nothing fused.
             cloud = detections_to_msg([report], stamp_ns=now + 2)
             cloud.data = np.full(5, np.nan, dtype='<f4').tobytes()
             sensors[names.DETECTIONS_TOPIC].publish(cloud)
             sweep(now + 3, [report], frame='odom')
+            wrong = depth_to_msg(x, y, np.zeros(x.shape), stamp_ns=now + 3)
+            wrong.fields[2].name = 'elevation'  # not the depth cloud's x, y, z
+            sensors[names.DEPTH_POINTS_TOPIC].publish(wrong)
             probe.spin_for(0.5)
             assert node.core.stamp_ns == now + 1 and len(heard[names.MINE_PROBABILITY_TOPIC]) == 1
             # A good sweep with its stance feet is fused and published.
