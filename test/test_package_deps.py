@@ -27,6 +27,7 @@ FLOORS = ('hexapod_msgs_py', 'hexapod_terrain', 'hexapod_planner', 'hexapod_lear
 #: Import name -> rosdep key, for everything that is not a ROS package of the same name.
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy',
+    'numba': 'python3-numba',
     'ray': 'python3-ray-pip',
     'optuna': 'python3-optuna-pip',
     'scipy': 'python3-scipy',

@@ -14,6 +14,7 @@
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>python3-numpy</depend>
+  <depend>python3-numba</depend>
   <depend>python3-scipy</depend>
   <depend>python3-yaml</depend>
 

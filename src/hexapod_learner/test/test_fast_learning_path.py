@@ -7,6 +7,7 @@ decisions and learn the same tables, entry by entry (values compared with ``==``
 """
 
 from hypothesis import given, HealthCheck, settings, strategies as st
+import pytest
 
 from hexapod_learner.config import LearnerConfig
 from hexapod_learner.episode import run_episode
@@ -17,17 +18,23 @@ from hexapod_learner.policies.stochastic import StochasticConfig, StochasticQPol
 from hexapod_learner.policy import cache_for
 from hexapod_learner.tables import QTable
 from hexapod_learner.tools.suite import LEARNER_SETTINGS
+from hexapod_planner import jit
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import TerrainError
 from learner_terrains import random_minefield
 
 
-def walk_both(terrain, make, *, max_steps: int, passes: int = 1):
-    """Walk a fresh policy ``passes`` times on each path; return (stances, decisions, rows)."""
+def walk_both(terrain, make, *, max_steps: int, passes: int = 1,
+              paths=({'fast_evaluation': False}, {})):
+    """Walk a fresh policy ``passes`` times on each path; return (stances, decisions, rows).
+
+    ``paths`` are the model settings of the paths: by default the reference and the fast
+    path (compiled where numba is on).
+    """
     answers = []
-    for fast in (False, True):
-        model = make_model(terrain, 'source', fast_evaluation=fast)
+    for options in paths:
+        model = make_model(terrain, 'source', **options)
         policy = make()
         walks = []
         for _ in range(passes):
@@ -51,6 +58,27 @@ def test_a_composed_walk_on_a_training_seed_decides_and_learns_the_same_on_both_
         (_, decisions), = reference[0]
         assert {method for _, method, _ in decisions} >= {'qlearning'}
         assert reference[1]['q']
+
+
+def test_the_compiled_and_the_pure_fast_path_walk_and_learn_the_same():
+    # A composed walk (suite settings, an empty table learning online) and Alg. 3 passes on
+    # training seeds of ditches (clusters' take seconds to generate): the compiled stance
+    # kernel against the pure-Python plans, every stance, decision and table entry.
+    if not jit.enabled():
+        pytest.skip('numba is off (HEXAPOD_JIT=0 or not installed): one path only')
+    config = LearnerConfig().updated(LEARNER_SETTINGS)
+    paths = ({'compiled': True}, {'compiled': False})
+    pure, compiled = walk_both(
+        generate('ditches', seed=4),
+        lambda: make_policy('composed', config, seed=0, learning=True), max_steps=400,
+        paths=paths)
+    assert compiled == pure
+    assert {method for _, method, _ in pure[0][0][1]} >= {'qlearning'}
+    pure, compiled = walk_both(generate('ditches', seed=5),
+                               lambda: StochasticQPolicy(StochasticConfig(seed=3)),
+                               max_steps=11, passes=3, paths=paths)
+    assert compiled == pure
+    assert len(pure[1]['q']) > 100
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])

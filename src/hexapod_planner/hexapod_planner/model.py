@@ -26,6 +26,7 @@ from typing import Iterable, NamedTuple
 
 from hexapod_msgs_py.legs import action_names, NUM_LEGS, swing_legs
 from hexapod_terrain.grid import Pose2D, Terrain, TerrainError
+from . import jit
 from .actions import stable_actions
 from .footholds import build_tracks, FootholdMap
 from .geometry import Geometry
@@ -124,7 +125,8 @@ class WalkingModel:
                  start: Pose2D | None = None, goal_x: float | None = None,
                  cache_size: int = 500_000, stop_distance: float | None = None,
                  footholds: FootholdMap | None = None,
-                 continuation: Pose2D | None = None, fast_evaluation: bool = True) -> None:
+                 continuation: Pose2D | None = None, fast_evaluation: bool = True,
+                 compiled: bool | None = None) -> None:
         """Sample every leg's footholds along its track from the start pose.
 
         ``stop_distance`` (m along the heading, default None: walk to the goal line) makes the
@@ -133,6 +135,8 @@ class WalkingModel:
         shares a foothold map of the same terrain and geometry between models.
         ``continuation`` is where a route goes on after the stop (the next segment's start
         pose), for measures that look ahead along the route; the model itself ignores it.
+        ``compiled`` (default: :func:`hexapod_planner.jit.enabled`) makes the fast path
+        evaluate stances with the numba kernel of :mod:`.stance_kernel`.
         """
         self.terrain = terrain
         self.geometry = geometry or Geometry()
@@ -145,6 +149,9 @@ class WalkingModel:
         #: Evaluate stances with :class:`~.stance_eval.StanceEvaluator` (False: the reference
         #: path, :meth:`reference_evaluate_all`; both give equal transitions).
         self.fast_evaluation = bool(fast_evaluation)
+        #: The fast path evaluates stances with the compiled kernel (equal transitions).
+        self.compiled = self.fast_evaluation and (jit.enabled() if compiled is None
+                                                  else bool(compiled) and jit.enabled())
         pose = (self.start.x, self.start.y, self.start.yaw)
         if not all(math.isfinite(v) for v in (*pose, self.goal_x)):
             raise TerrainError(f'terrain {terrain.name!r}: start {self.start} and goal x '
@@ -193,7 +200,14 @@ class WalkingModel:
         self._foot_y = [g.side(leg) * g.foot_y for leg in range(NUM_LEGS)]
         self.cache_hits = 0
         self.cache_misses = 0
-        self._evaluator = StanceEvaluator(self, Transition, max_entries=cache_size)
+        if self.compiled:
+            # Imported here: numba loads with the first model that uses it.
+            from .stance_kernel import CompiledStanceEvaluator
+
+            self._evaluator: StanceEvaluator | CompiledStanceEvaluator = CompiledStanceEvaluator(
+                self, Transition, max_entries=cache_size)
+        else:
+            self._evaluator = StanceEvaluator(self, Transition, max_entries=cache_size)
         # Per-leg memos of the key's shares (see _fast_key), where the key is this class's.
         plain = all(getattr(type(self), name) is getattr(WalkingModel, name)
                     for name in ('key', 'levels', 'leg_state', '_landing'))

@@ -1,15 +1,19 @@
-"""The fast stance evaluation against the reference path, transition by transition.
+"""The fast stance evaluations against the reference path, transition by transition.
 
-:meth:`WalkingModel.evaluate_all` (shared per-configuration plans, stance_eval) must give the
-transitions :meth:`WalkingModel.reference_evaluate_all` (step by step, today's code) gives:
-the same actions, successor stances, advances, rewards, stability margins and foot progress,
-compared with ``==`` (floats equal to the bit, up to the sign of a zero), on random
-terrains (mines, elevation steps), geometries, stop distances and stances.
+:meth:`WalkingModel.evaluate_all`, on both fast paths (the compiled kernel of stance_kernel
+and the pure-Python plans of stance_eval), must give the transitions
+:meth:`WalkingModel.reference_evaluate_all` (step by step, today's code) gives: the same
+actions, successor stances, advances, rewards, stability margins and foot progress, compared
+with ``==`` (floats equal to the bit, up to the sign of a zero), on random terrains (mines,
+elevation steps), geometries, stop distances and stances.
 """
+
+import math
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 
+from hexapod_planner import jit
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import InadmissibleAction, WalkingModel, WalkState
 from hexapod_terrain.grid import TerrainError
@@ -36,16 +40,29 @@ def terrain_of(seed: int, mines: int, steps: bool):
     return terrain
 
 
-def both(model_fast: WalkingModel, model_ref: WalkingModel, state: WalkState):
-    """Return what each path answers for ``state``: its transitions, or the error class."""
+def pure_twin(model: WalkingModel) -> WalkingModel:
+    """Return the model's twin on the pure-Python fast path (stance_eval's plans)."""
+    return WalkingModel(model.terrain, model.geometry, stop_distance=model.stop_distance,
+                        footholds=model.footholds, compiled=False)
+
+
+def both(model_fast: WalkingModel, model_ref: WalkingModel, state: WalkState,
+         model_pure: WalkingModel):
+    """Return what the fast and the reference path answer: transitions, or the error class.
+
+    ``model_fast`` is the compiled path (where numba is on); ``model_pure``, on the
+    pure-Python fast path, must answer as the reference does, which is checked here.
+    """
     answers = []
     for model, evaluate in ((model_fast, model_fast.evaluate_all),
-                            (model_ref, model_ref.reference_evaluate_all)):
+                            (model_ref, model_ref.reference_evaluate_all),
+                            (model_pure, model_pure.evaluate_all)):
         try:
             answers.append(evaluate(state))
         except InadmissibleAction:
             answers.append(InadmissibleAction)
-    return answers
+    assert answers[2] == answers[1]
+    return answers[:2]
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -57,15 +74,16 @@ def test_fast_evaluation_equals_the_reference_on_random_walks(seed, mines, steps
     fast = WalkingModel(terrain, geometry, stop_distance=stop)
     reference = WalkingModel(terrain, geometry, stop_distance=stop, fast_evaluation=False,
                              footholds=fast.footholds)
+    pure = pure_twin(fast)
     try:
         state = fast.initial_state()
     except TerrainError:
         return
     for _ in range(25):
-        found, expected = both(fast, reference, state)
+        found, expected = both(fast, reference, state, pure)
         assert found == expected
         # Asked again: the memo answers the same.
-        assert both(fast, reference, state)[0] == expected
+        assert both(fast, reference, state, pure)[0] == expected
         moves = [t for t in expected if t.moved] if expected is not InadmissibleAction else []
         if not moves or fast.is_goal(state):
             break
@@ -80,6 +98,7 @@ def test_fast_evaluation_equals_the_reference_on_random_stances(seed, mines, ste
     terrain = terrain_of(seed, mines, steps)
     fast = WalkingModel(terrain)
     reference = WalkingModel(terrain, fast_evaluation=False, footholds=fast.footholds)
+    pure = pure_twin(fast)
     for _ in range(10):
         body = fast.origin_index + data.draw(st.integers(0, 120))
         feet = []
@@ -91,12 +110,33 @@ def test_fast_evaluation_equals_the_reference_on_random_stances(seed, mines, ste
             feet.append(choices[data.draw(st.integers(0, len(choices) - 1))])
         else:
             state = WalkState(body, tuple(feet))
-            found, expected = both(fast, reference, state)
+            found, expected = both(fast, reference, state, pure)
             assert found == expected
 
 
-def test_the_memo_is_shared_between_stances_with_the_same_relative_feet():
+def test_the_fast_models_use_the_compiled_kernel_where_numba_is_on():
     model = WalkingModel(flat())
+    assert model.compiled == jit.enabled()
+    assert not WalkingModel(flat(), compiled=False).compiled
+    assert not WalkingModel(flat(), fast_evaluation=False).compiled
+
+
+def test_py_hypot_is_pythons_math_hypot_to_the_bit():
+    # The kernel's edge lengths: CPython's own algorithm, not the C library's hypot (which
+    # differs in the last bit on about 0.5% of these).
+    from hexapod_planner.stance_kernel import py_hypot
+
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([rng.integers(-30, 31, 3000) * 0.02, rng.standard_normal(3000)
+                         * 10.0 ** rng.integers(-310, 300, 3000)])
+    ys = np.concatenate([rng.integers(-4, 5, 3000) * 0.02 + rng.choice([0.56, 0.0], 3000),
+                         rng.standard_normal(3000) * 10.0 ** rng.integers(-310, 300, 3000)])
+    for x, y in zip(xs.tolist(), ys.tolist()):
+        assert py_hypot(x, y) == math.hypot(x, y)
+
+
+def test_the_memo_is_shared_between_stances_with_the_same_relative_feet():
+    model = WalkingModel(flat(), compiled=False)
     state = model.initial_state()
     first = model.evaluate_all(state)
     shifted = WalkState(state.body + 5, tuple(k + 5 for k in state.feet))

@@ -1,0 +1,69 @@
+"""The one switch between compiled (numba) hot loops and their pure-Python twins.
+
+``HEXAPOD_JIT=0`` in the environment (or numba missing) selects the pure Python paths
+everywhere; otherwise the walking model evaluates stances with the compiled kernel of
+:mod:`.stance_kernel`.  Both give the same transitions to the bit (a property test compares
+them), so the switch changes speed only.  A model can also choose for itself
+(``WalkingModel(..., compiled=False)``).
+
+Compiled functions are cached on disk (``cache=True``) so that only the first process on a
+machine pays the compile: in ``NUMBA_CACHE_DIR`` when it is set, else in
+``$XDG_CACHE_HOME/hexapod_numba`` (``~/.cache/hexapod_numba``), a place a user can always
+write, unlike an installed package's folder.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+from pathlib import Path
+from typing import Any, Callable, TypeVar
+
+F = TypeVar('F', bound=Callable[..., Any])
+
+#: The environment variable of the switch: '0' (or 'false', 'off', 'no') turns numba off.
+ENV = 'HEXAPOD_JIT'
+
+
+def cache_dir() -> Path:
+    """Return where compiled functions are cached (NUMBA_CACHE_DIR, else a user cache dir)."""
+    if os.environ.get('NUMBA_CACHE_DIR'):
+        return Path(os.environ['NUMBA_CACHE_DIR'])
+    base = os.environ.get('XDG_CACHE_HOME') or str(Path.home() / '.cache')
+    return Path(base) / 'hexapod_numba'
+
+
+def _switched_off() -> bool:
+    """Return whether the environment turns compiled paths off (HEXAPOD_JIT=0)."""
+    return os.environ.get(ENV, '1').strip().lower() in ('0', 'false', 'off', 'no')
+
+
+@functools.lru_cache(maxsize=1)
+def enabled() -> bool:
+    """Return whether compiled paths are on (numba installed and HEXAPOD_JIT not '0').
+
+    Does not import numba (half a second): that happens when a compiled module is first
+    imported, i.e. when the first model that uses one is built.
+    """
+    return not _switched_off() and importlib.util.find_spec('numba') is not None
+
+
+@functools.lru_cache(maxsize=1)
+def _numba() -> Any:
+    """Return the numba module, its disk cache in :func:`cache_dir`."""
+    os.environ.setdefault('NUMBA_CACHE_DIR', str(cache_dir()))
+    import numba
+
+    # numba reads NUMBA_CACHE_DIR when it is first imported; set it if it came earlier.
+    numba.config.CACHE_DIR = os.environ['NUMBA_CACHE_DIR']
+    return numba
+
+
+def njit(function: F) -> F:
+    """Compile ``function`` with numba (no Python objects, cached on disk), or return it as is."""
+    if not enabled():
+        return function
+    # error_model='numpy': no zero check per division (the kernels divide only by non-zero
+    # lengths and steps, as the reference does).
+    return _numba().njit(cache=True, nogil=True, error_model='numpy')(function)
