@@ -35,10 +35,15 @@ $(STAMP):
 	@touch $@
 	@echo "installed into $(VENV) (stamp $(notdir $@))"
 
+# hexapod_planner.jit compiles the walking model's numba kernels into their disk cache first
+# (about 11 s of CPU once per kernel version, then a 2 s load), so that no node or test
+# process compiles them itself against a timeout, and two test workers never both do.
 run: $(STAMP)
+	@$(VPY) -m hexapod_planner.jit
 	$(VENV)/bin/hexapod_launch $(ARGS)
 
 test: $(STAMP)
+	@$(VPY) -m hexapod_planner.jit
 	$(VPY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
 
 docs: $(STAMP)

@@ -67,3 +67,22 @@ def njit(function: F) -> F:
     # error_model='numpy': no zero check per division (the kernels divide only by non-zero
     # lengths and steps, as the reference does).
     return _numba().njit(cache=True, nogil=True, error_model='numpy')(function)
+
+
+def main() -> int:
+    """Compile the kernels into the disk cache now (``python -m hexapod_planner.jit``)."""
+    import sys
+
+    if not enabled():
+        print('hexapod_planner.jit: numba is off or not installed; nothing to compile',
+              file=sys.stderr)
+        return 0
+    from .stance_kernel import warm_up
+
+    print(f'hexapod_planner.jit: kernels ready in {warm_up():.1f} s (cache {cache_dir()})',
+          file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -376,3 +376,17 @@ class CompiledStanceEvaluator:
             self._stances.clear()
         self._stances[state] = tuple(result)
         return result
+
+
+def warm_up() -> float:
+    """Compile (or load from the disk cache) the kernel now; return the seconds it took."""
+    import time
+
+    begin = time.perf_counter()
+    legs = 6
+    evaluate_stance(0, np.zeros(legs, dtype=np.int64), np.zeros((2, legs, 4), dtype=np.int64),
+                    np.zeros((2, legs, 4)), np.zeros((1, 4), dtype=np.int64),
+                    np.zeros(3 + 2 * legs, dtype=np.int64), np.zeros(3 + legs),
+                    np.zeros((2, 1), dtype=np.int64), np.zeros((1, legs), dtype=np.int64),
+                    np.zeros((3, 1)))
+    return time.perf_counter() - begin
