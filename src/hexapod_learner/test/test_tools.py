@@ -86,7 +86,7 @@ def test_bench_prints_figures():
 
 
 @pytest.mark.slow
-def test_bench_times_decisions_with_both_stance_evaluations(tmp_path):
+def test_bench_times_decisions_with_every_stance_evaluation(tmp_path):
     figures = tmp_path / 'decision_bench.json'
     result = run('hexapod_learner.tools.bench', '--decisions', 'minefield:length=2,density=2',
                  '--seeds', '3', '--passes', '1', '--figures', str(figures))
@@ -97,6 +97,10 @@ def test_bench_times_decisions_with_both_stance_evaluations(tmp_path):
     assert render_decisions(data) in result.stdout
     row = data['terrains'][0]
     assert row['reference_steps'] == row['fast_steps'] and row['same_decisions']
+    from hexapod_planner import jit
+    if jit.enabled():
+        assert data['paths'] == ['reference', 'fast', 'compiled']
+        assert row['compiled_steps'] == row['reference_steps'] and 'compiled ms' in result.stdout
 
 
 def test_bench_refuses_bad_seeds():

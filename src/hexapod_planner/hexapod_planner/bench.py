@@ -7,11 +7,13 @@ path (:meth:`WalkingModel.reference_evaluate_all`, today's step-by-step code) fo
 stance evaluation, a plain dict look-up for the transitions.  The stances are distinct ones
 from random admissible walks over the 6 m x 3 m map at 0.02 m (``mixed:width=3,ditch_stretch=0``).
 
-The fast path is measured three ways: a *new stance* on a model that has evaluated the
-other stances of the run (the situation of a walk: the per-configuration plans of earlier
-stances are reused where the feet sit alike relative to the body); *plans cold*, every plan
-cleared (support polygons still shared); and *all cold*, every memo of the model cleared
-before each stance.  ``--figures PATH`` writes the figures as a docs figure file.
+The pure-Python fast path is measured three ways: a *new stance* on a model that has
+evaluated the other stances of the run (the situation of a walk: the per-configuration plans
+of earlier stances are reused where the feet sit alike relative to the body); *plans cold*,
+every plan cleared (support polygons still shared); and *all cold*, every memo of the model
+cleared before each stance.  The compiled path (:mod:`.stance_kernel`, where numba is on)
+keeps no memo but the evaluated stances, so a new stance is all it has.  ``--figures PATH``
+writes the figures as a docs figure file.
 """
 
 from __future__ import annotations
@@ -91,10 +93,14 @@ def bench(*, states: int, seed: int, repeats: int, spec: str = BENCH_SPEC) -> di
             reference.clear_cache()
             reference.evaluate_all(s)
 
-    fast = WalkingModel(terrain, footholds=model.footholds)
+    fast = WalkingModel(terrain, footholds=model.footholds, compiled=False)
     evaluator = fast._evaluator
     expected = [reference.reference_evaluate_all(s) for s in stances]
     mismatches = sum(fast.evaluate_all(s) != e for s, e in zip(stances, expected))
+    compiled = WalkingModel(terrain, footholds=model.footholds, compiled=True)
+    if compiled.compiled:
+        compiled_mismatches = sum(compiled.evaluate_all(s) != e
+                                  for s, e in zip(stances, expected))
 
     def fast_all() -> None:
         for s in stances:
@@ -123,6 +129,13 @@ def bench(*, states: int, seed: int, repeats: int, spec: str = BENCH_SPEC) -> di
     figures['fast_all_cold_ms'] = best_time(fast_each_cold, lambda: None, repeats) / n * 1e3
     for name in ('new_stance', 'plans_cold', 'all_cold'):
         figures[f'speedup_{name}'] = figures['reference_ms'] / figures[f'fast_{name}_ms']
+    if compiled.compiled:
+        # Compiled when the mismatches were counted (or loaded from the disk cache).
+        figures['compiled_mismatches'] = compiled_mismatches
+        figures['compiled_new_stance_ms'] = best_time(
+            lambda: [compiled.evaluate_all(s) for s in stances], compiled.clear_cache,
+            repeats) / n * 1e3
+        figures['speedup_compiled'] = figures['reference_ms'] / figures['compiled_new_stance_ms']
 
     fresh = WalkingModel(terrain, fast_evaluation=False, footholds=model.footholds)
     figures['transitions_per_s_uncached'] = len(pairs) / best_time(
@@ -141,15 +154,25 @@ def render_markdown(data: dict[str, Any]) -> str:
     """Return the model figures as a markdown table (the renderer of model_bench.json)."""
     rows = [
         ('reference path (step by step), every memo cleared', data['reference_ms'], 1.0),
-        ('fast path, a new stance in a walk', data['fast_new_stance_ms'],
+        ('pure-Python fast path, a new stance in a walk', data['fast_new_stance_ms'],
          data['speedup_new_stance']),
-        ('fast path, every plan cleared', data['fast_plans_cold_ms'], data['speedup_plans_cold']),
-        ('fast path, every memo cleared', data['fast_all_cold_ms'], data['speedup_all_cold']),
+        ('pure-Python fast path, every plan cleared', data['fast_plans_cold_ms'],
+         data['speedup_plans_cold']),
+        ('pure-Python fast path, every memo cleared', data['fast_all_cold_ms'],
+         data['speedup_all_cold']),
     ]
+    compiled = 'compiled_new_stance_ms' in data
+    if compiled:
+        rows.append(('compiled kernel (numba), a new stance', data['compiled_new_stance_ms'],
+                     data['speedup_compiled']))
+    differ = (f'{data["mismatches"]} and {data["compiled_mismatches"]} stances whose '
+              'transitions differ from the reference on the pure and the compiled path'
+              if compiled else f'{data["mismatches"]} stances whose transitions differ '
+              'between the paths')
     lines = [f'{data["stances"]} distinct stances of random walks on `{data["terrain"]}` '
              f'({data["stable_actions"]} stable actions, {data["transitions"]} transitions; '
-             f'{data["mismatches"]} stances whose transitions differ between the paths; a plan '
-             f'built for an earlier stance served {data["plan_hit_rate"]:.0%} of them).', '',
+             f'{differ}; a plan built for an earlier stance served '
+             f'{data["plan_hit_rate"]:.0%} of them on the pure path).', '',
              '| full evaluation of a stance | ms (CPU) | speed-up |', '| --- | ---: | ---: |']
     lines += [f'| {label} | {ms:.4f} | {ratio:.1f}x |' for label, ms, ratio in rows]
     lines += ['', '| model step | per second |', '| --- | ---: |',
@@ -176,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(render_markdown(figures))
     if args.figures:
         write_figure_file(args.figures, figures, renderer='hexapod_planner.bench:render_markdown')
-    return 1 if figures['mismatches'] else 0
+    return 1 if figures['mismatches'] or figures.get('compiled_mismatches') else 0
 
 
 if __name__ == '__main__':

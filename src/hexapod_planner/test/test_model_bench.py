@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from hexapod_planner import jit
 from hexapod_planner.bench import render_markdown
 
 
@@ -18,6 +19,9 @@ def test_model_bench_writes_its_figure_file(tmp_path):
     assert result.returncode == 0, result.stderr[-2000:]
     data = json.loads(figures.read_text())
     assert data['mismatches'] == 0 and data['stances'] == 15
+    if jit.enabled():
+        assert data['compiled_mismatches'] == 0 and data['compiled_new_stance_ms'] > 0
+        assert 'compiled kernel' in result.stdout
     assert set(data['measured']) == {'date', 'machine', 'command'}
     assert data['renderer'] == 'hexapod_planner.bench:render_markdown'
     assert render_markdown(data) in result.stdout

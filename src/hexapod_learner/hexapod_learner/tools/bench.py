@@ -228,23 +228,37 @@ class TimedPolicy:
         prepare_for(self.policy, model)
 
 
+#: The paths of :func:`decision_bench`: name and the model's settings.  'fast' is the
+#: pure-Python fast path (stance_eval's plans), 'compiled' the numba stance kernel.
+DECISION_PATHS = (('reference', {'fast_evaluation': False}), ('fast', {'compiled': False}),
+                  ('compiled', {'compiled': True}))
+
+
 def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: int = 400,
                    passes: int = 20, progress: Callable[[str], None] | None = None
                    ) -> dict[str, Any]:
-    """Return the composed controller's decision times and steps, reference and fast path.
+    """Return the composed controller's decision times and steps on every path.
 
     On each terrain the controller (suite settings, an empty table, learning) walks once on
     the reference path (``fast_evaluation=False``: the reference stance evaluation, table key,
-    per-stance memo and learner choices) and once on the fast one.  The same decisions must
-    come out of both (the walk's actions are compared).  The Alg. 3 training throughput (default
+    per-stance memo and learner choices), once on the pure-Python fast one and, where numba
+    is on, once on the compiled one (:data:`DECISION_PATHS`).  The same decisions must come
+    out of all (the walks' actions are compared).  The Alg. 3 training throughput (default
     settings, a new model, ``passes`` passes of K = 11 steps) is measured on the first terrain
-    of each family the same two ways.
+    of each family the same ways.
     """
+    from hexapod_planner import jit
     from hexapod_terrain.generators import generate
     from ..formulation import make_model
     from .suite import LEARNER_SETTINGS
 
     config = LearnerConfig().updated(LEARNER_SETTINGS)
+    paths = [(name, options) for name, options in DECISION_PATHS
+             if name != 'compiled' or jit.enabled()]
+    if jit.enabled():
+        from hexapod_planner.stance_kernel import warm_up
+
+        warm_up()  # the compile (or the cache load) is not a decision's time
     rows: list[dict[str, Any]] = []
     throughput: list[dict[str, Any]] = []
     for family in families:
@@ -252,8 +266,8 @@ def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: 
             terrain = generate(family, seed=seed)
             row: dict[str, Any] = {'family': family, 'seed': seed}
             actions = {}
-            for path, fast in (('reference', False), ('fast', True)):
-                model = make_model(terrain, 'source', fast_evaluation=fast)
+            for path, options in paths:
+                model = make_model(terrain, 'source', **options)
                 policy = TimedPolicy(make_policy('composed', config, seed=0, learning=True))
                 episode = run_episode(model, policy, max_steps=max_steps, learn=True,
                                       record=False, check_footholds=True)
@@ -262,16 +276,18 @@ def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: 
                 row[f'{path}_median_ms'] = statistics.median(policy.times) * 1e3
                 row[f'{path}_mean_ms'] = statistics.mean(policy.times) * 1e3
                 actions[path] = policy.actions
-            row['same_decisions'] = actions['reference'] == actions['fast']
+            row['same_decisions'] = all(found == actions['reference']
+                                        for found in actions.values())
             rows.append(row)
             if progress is not None:
-                progress(f'{family} seed {seed}: {row["reference_median_ms"]:.2f} -> '
-                         f'{row["fast_median_ms"]:.2f} ms, steps {row["reference_steps"]} / '
-                         f'{row["fast_steps"]}')
+                progress(f'{family} seed {seed}: ' + ' -> '.join(
+                    f'{row[f"{path}_median_ms"]:.2f}' for path, _ in paths)
+                    + ' ms (' + ', '.join(name for name, _ in paths) + '), steps '
+                    + ' / '.join(str(row[f'{path}_steps']) for path, _ in paths))
             if index == 0:
                 item: dict[str, Any] = {'family': family, 'seed': seed}
-                for path, fast in (('reference', False), ('fast', True)):
-                    model = make_model(terrain, 'source', fast_evaluation=fast)
+                for path, options in paths:
+                    model = make_model(terrain, 'source', **options)
                     learner = StochasticQPolicy(StochasticConfig(seed=0))
                     begin = time.thread_time()
                     for _ in range(passes):
@@ -280,47 +296,60 @@ def decision_bench(families: Sequence[str], seeds: Sequence[int], *, max_steps: 
                     elapsed = time.thread_time() - begin
                     item[f'{path}_transitions_per_s'] = learner.updater.updates / elapsed
                     item[f'{path}_updates'] = learner.updater.updates
-                item['speedup'] = (item['fast_transitions_per_s']
-                                   / item['reference_transitions_per_s'])
+                    item[f'{path}_table'] = len(learner.table)
+                for path, _ in paths[1:]:
+                    item[f'{path}_speedup'] = (item[f'{path}_transitions_per_s']
+                                               / item['reference_transitions_per_s'])
+                item['speedup'] = item['fast_speedup']
                 throughput.append(item)
     summary = []
     for family in families:
         mine = [r for r in rows if r['family'] == family]
-        summary.append({
-            'family': family, 'terrains': len(mine),
-            'reference_median_ms': statistics.median(r['reference_median_ms'] for r in mine),
-            'fast_median_ms': statistics.median(r['fast_median_ms'] for r in mine),
-            'worst_fast_median_ms': max(r['fast_median_ms'] for r in mine),
-            'reference_steps_mean': statistics.mean(r['reference_steps'] for r in mine),
-            'fast_steps_mean': statistics.mean(r['fast_steps'] for r in mine),
-            'same_decisions': sum(r['same_decisions'] for r in mine)})
-    return {'seeds': [min(seeds), max(seeds)], 'summary': summary, 'throughput': throughput,
-            'terrains': rows}
+        entry: dict[str, Any] = {'family': family, 'terrains': len(mine),
+                                 'same_decisions': sum(r['same_decisions'] for r in mine)}
+        for path, _ in paths:
+            entry[f'{path}_median_ms'] = statistics.median(r[f'{path}_median_ms'] for r in mine)
+            entry[f'worst_{path}_median_ms'] = max(r[f'{path}_median_ms'] for r in mine)
+            entry[f'{path}_steps_mean'] = statistics.mean(r[f'{path}_steps'] for r in mine)
+        summary.append(entry)
+    return {'seeds': [min(seeds), max(seeds)], 'paths': [name for name, _ in paths],
+            'summary': summary, 'throughput': throughput, 'terrains': rows}
 
 
 def render_decisions(data: dict[str, Any]) -> str:
     """Return the decision figures as markdown tables (the renderer of decision_bench.json)."""
     low, high = data['seeds']
+    paths = data.get('paths', ['reference', 'fast'])
+    label = {'reference': 'reference', 'fast': 'pure fast', 'compiled': 'compiled'}
+    others = paths[1:]
     lines = [f'Composed controller, suite settings, empty table learning online, seeds '
              f'{low}-{high} of each family; median over the terrains of the median decision '
-             'time of each walk (CPU time, stance evaluation and learning included).', '',
-             '| family | terrains | reference ms | fast ms | speed-up | worst fast ms | '
-             'steps (reference / fast) | same decisions |',
-             '| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |']
+             'time of each walk (CPU time, stance evaluation and learning included); '
+             '*pure fast* is the pure-Python fast path, *compiled* the numba stance kernel.',
+             '',
+             '| family | terrains | ' + ' | '.join(f'{label[p]} ms' for p in paths) + ' | '
+             + ' | '.join(f'{label[p]} speed-up' for p in others) + f' | worst {label[paths[-1]]}'
+             ' ms | steps (' + ' / '.join(label[p] for p in paths) + ') | same decisions |',
+             '| --- | ---: |' + ' ---: |' * (2 * len(paths) + 2)]
     for row in data['summary']:
-        lines.append(f'| {row["family"]} | {row["terrains"]} | {row["reference_median_ms"]:.3f} '
-                     f'| {row["fast_median_ms"]:.3f} | '
-                     f'{row["reference_median_ms"] / row["fast_median_ms"]:.1f}x | '
-                     f'{row["worst_fast_median_ms"]:.3f} | {row["reference_steps_mean"]:.2f} / '
-                     f'{row["fast_steps_mean"]:.2f} | {row["same_decisions"]} of '
-                     f'{row["terrains"]} |')
+        worst = row.get(f'worst_{paths[-1]}_median_ms', row.get('worst_fast_median_ms'))
+        steps = [row.get(f'{p}_steps_mean', 0.0) for p in paths]
+        lines.append(f'| {row["family"]} | {row["terrains"]} | '
+                     + ' | '.join(f'{row[f"{p}_median_ms"]:.3f}' for p in paths) + ' | '
+                     + ' | '.join(f'{row["reference_median_ms"] / row[f"{p}_median_ms"]:.1f}x'
+                                  for p in others)
+                     + f' | {worst:.3f} | ' + ' / '.join(f'{v:.2f}' for v in steps)
+                     + f' | {row["same_decisions"]} of {row["terrains"]} |')
     lines += ['', 'Alg. 3 training throughput (default settings, a new model, K = 11 passes), '
               'model transitions learnt from per CPU second:', '',
-              '| terrain | reference | fast | speed-up |', '| --- | ---: | ---: | ---: |']
+              '| terrain | ' + ' | '.join(label[p] for p in paths) + ' | '
+              + ' | '.join(f'{label[p]} speed-up' for p in others) + ' |',
+              '| --- |' + ' ---: |' * (2 * len(paths) - 1)]
     for row in data['throughput']:
         lines.append(f'| {row["family"]} seed {row["seed"]} | '
-                     f'{row["reference_transitions_per_s"]:,.0f} | '
-                     f'{row["fast_transitions_per_s"]:,.0f} | {row["speedup"]:.1f}x |')
+                     + ' | '.join(f'{row[f"{p}_transitions_per_s"]:,.0f}' for p in paths) + ' | '
+                     + ' | '.join(f'{row.get(f"{p}_speedup", row.get("speedup")):.1f}x'
+                                  for p in others) + ' |')
     return '\n'.join(lines)
 
 
