@@ -183,7 +183,8 @@ def _hull(xs: np.ndarray, ys: np.ndarray, count: int, order: np.ndarray,
 @njit
 def evaluate_stance(body: int, feet: np.ndarray, ints: np.ndarray, floats: np.ndarray,
                     moves: np.ndarray, config: np.ndarray, settings: np.ndarray,
-                    heads: np.ndarray, landed: np.ndarray, values: np.ndarray) -> int:
+                    heads: np.ndarray, values: np.ndarray, scratch: np.ndarray,
+                    indices: np.ndarray) -> int:
     """Evaluate every action of the stance ``(body, feet)``; return how many are admissible.
 
     ``ints[0]``/``ints[1]``: each leg's track of the previous foothold and of foothold
@@ -192,9 +193,11 @@ def evaluate_stance(body: int, feet: np.ndarray, ints: np.ndarray, floats: np.nd
     a stop, last track index, the six back and the six front workspace limits (samples);
     ``settings``: step, stability margin, step height (+1e-9), the six nominal lateral foot
     offsets.  The ``n``-th admissible action (in action order) writes its action and next
-    body index into ``heads[:, n]``, its next feet into ``landed[n]`` and its advance,
+    body index and its next feet into ``heads[:, n]`` and its advance,
     margin along the shift and foot progress (metres) into ``values[:, n]``.  Returns
-    ``-(i + 1)`` when action ``i`` finds no landing even without a body shift.
+    ``-(i + 1)`` when action ``i`` finds no landing even without a body shift.  ``scratch``
+    (6 x 2 legs doubles) and ``indices`` (3 x 2 legs integers) are working space, passed in
+    so that a call allocates nothing.
     """
     prev, valid = ints[0], ints[1]
     elev, lateral = floats[0], floats[1]
@@ -202,19 +205,13 @@ def evaluate_stance(body: int, feet: np.ndarray, ints: np.ndarray, floats: np.nd
     threshold = minimum - 1e-12
     stop, has_stop, last = config[0], config[1], config[2]
     legs = feet.shape[0]
-    px = np.empty(legs)
-    py = np.empty(legs)
+    px, py, xs, ys = scratch[0], scratch[1], scratch[2], scratch[3]
+    falling_nx, falling_c = scratch[4], scratch[5]
+    order, stack, new_feet = indices[0], indices[1], indices[2]
     for leg in range(legs):
         # The reference's _local: (index - body) * step, side offset + lateral offset.
         px[leg] = (feet[leg] - body) * step
         py[leg] = settings[3 + leg] + lateral[leg, feet[leg]]
-    xs = np.empty(legs)
-    ys = np.empty(legs)
-    order = np.empty(2 * legs, dtype=np.int64)
-    stack = np.empty(2 * legs, dtype=np.int64)
-    falling_nx = np.empty(2 * legs)
-    falling_c = np.empty(2 * legs)
-    new_feet = np.empty(legs, dtype=np.int64)
     count = 0
     for row in range(moves.shape[0]):
         action, mask, rule, shorter = moves[row, 0], moves[row, 1], moves[row, 2], moves[row, 3]
@@ -303,7 +300,7 @@ def evaluate_stance(body: int, feet: np.ndarray, ints: np.ndarray, floats: np.nd
         heads[0, count] = action
         heads[1, count] = body + shift
         for leg in range(legs):
-            landed[count, leg] = new_feet[leg]
+            heads[2 + leg, count] = new_feet[leg]
         # The reference's shift * step and progress * step: an integer times a double.
         values[0, count] = advance
         values[1, count] = margin
@@ -338,9 +335,10 @@ class CompiledStanceEvaluator:
                                    g.max_step_height + 1e-9, *model._foot_y], dtype=np.float64)
         actions, legs = len(model.actions), len(model._foot_y)
         self._feet = np.empty(legs, dtype=np.int64)
-        self._heads = np.empty((2, actions), dtype=np.int64)
-        self._landed = np.empty((actions, legs), dtype=np.int64)
-        self._values = np.empty((3, actions), dtype=np.float64)
+        self._heads = np.zeros((2 + legs, actions), dtype=np.int64)
+        self._values = np.zeros((3, actions), dtype=np.float64)
+        self._scratch = np.zeros((6, 2 * legs), dtype=np.float64)
+        self._indices = np.zeros((3, 2 * legs), dtype=np.int64)
         self._stances: dict[Any, tuple] = {}
 
     def clear(self) -> None:
@@ -355,21 +353,21 @@ class CompiledStanceEvaluator:
         body, feet = state
         self._feet[:] = feet
         count = evaluate_stance(body, self._feet, self._ints, self._floats, self._moves,
-                                self._config, self._settings, self._heads, self._landed,
-                                self._values)
+                                self._config, self._settings, self._heads, self._values,
+                                self._scratch, self._indices)
         if count < 0:
             action = int(self._moves[-count - 1, 0])
             raise error(f'action {action}: a swing foot has no foothold in its '
                         f'workspace even without a body shift ({state})')
         # The answers from C loops (map over the kernel's columns), no bytecode per action.
-        actions, bodies = self._heads[:, :count].tolist()
-        advances, margins, progress = self._values[:, :count].tolist()
+        # Whole columns (no slicing): zip stops at the ``count`` of repeat(state, count).
+        actions, bodies, *feet_columns = self._heads.tolist()
+        advances, margins, progress = self._values.tolist()
         exponent = self.model.reward_exponent
         # x ** 1.0 is x (C's pow, which Python's float power calls, is exact there).
-        rewards = advances if exponent == 1.0 else [a ** exponent for a in advances]
-        next_states = map(_NEW, repeat(type(state), count),
-                          zip(bodies, map(tuple, self._landed[:count].tolist())))
-        result = list(map(_NEW, repeat(self._transition_type, count),
+        rewards = advances if exponent == 1.0 else [a ** exponent for a in advances[:count]]
+        next_states = map(_NEW, repeat(type(state)), zip(bodies, zip(*feet_columns)))
+        result = list(map(_NEW, repeat(self._transition_type),
                           zip(actions, repeat(state, count), next_states, advances, rewards,
                               margins, progress)))
         if len(self._stances) >= self.max_entries:
@@ -387,6 +385,6 @@ def warm_up() -> float:
     evaluate_stance(0, np.zeros(legs, dtype=np.int64), np.zeros((2, legs, 4), dtype=np.int64),
                     np.zeros((2, legs, 4)), np.zeros((1, 4), dtype=np.int64),
                     np.zeros(3 + 2 * legs, dtype=np.int64), np.zeros(3 + legs),
-                    np.zeros((2, 1), dtype=np.int64), np.zeros((1, legs), dtype=np.int64),
-                    np.zeros((3, 1)))
+                    np.zeros((2 + legs, 1), dtype=np.int64), np.zeros((3, 1)),
+                    np.zeros((6, 2 * legs)), np.zeros((3, 2 * legs), dtype=np.int64))
     return time.perf_counter() - begin

@@ -228,6 +228,10 @@ class TimedPolicy:
         prepare_for(self.policy, model)
 
 
+#: The targets of issue 20: the composed controller's median decision (ms, CPU) on the complex
+#: families, and Alg. 3's model transitions learnt from per CPU second.
+DECISION_TARGET_MS = 1.0
+THROUGHPUT_TARGET = 200_000
 #: The paths of :func:`decision_bench`: name and the model's settings.  'fast' is the
 #: pure-Python fast path (stance_eval's plans), 'compiled' the numba stance kernel.
 DECISION_PATHS = (('reference', {'fast_evaluation': False}), ('fast', {'compiled': False}),
@@ -350,6 +354,16 @@ def render_decisions(data: dict[str, Any]) -> str:
                      + ' | '.join(f'{row[f"{p}_transitions_per_s"]:,.0f}' for p in paths) + ' | '
                      + ' | '.join(f'{row.get(f"{p}_speedup", row.get("speedup")):.1f}x'
                                   for p in others) + ' |')
+    best = paths[-1]
+    reached = [row['family'] for row in data['summary']
+               if row[f'{best}_median_ms'] <= DECISION_TARGET_MS]
+    fastest = max(row[f'{best}_transitions_per_s'] for row in data['throughput'])
+    lines += ['', f'Against the targets of issue 20, on the {label[best]} path: a median decision '
+              f'of at most {DECISION_TARGET_MS:g} ms is met on '
+              f'{", ".join(reached) if reached else "no family"} (of '
+              f'{", ".join(row["family"] for row in data["summary"])}); Alg. 3 learns from at '
+              f'most {fastest:,.0f} model transitions per CPU second, '
+              f'{fastest / THROUGHPUT_TARGET:.0%} of the {THROUGHPUT_TARGET:,} targeted.']
     return '\n'.join(lines)
 
 
