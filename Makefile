@@ -36,7 +36,7 @@ $(STAMP):
 	@echo "installed into $(VENV) (stamp $(notdir $@))"
 
 # hexapod_planner.jit compiles the walking model's numba kernels into their disk cache first
-# (about 11 s of CPU once per kernel version, then a 2 s load), so that no node or test
+# (once per kernel version; docs/benchmarks.md has the times), so that no node or test
 # process compiles them itself against a timeout, and two test workers never both do.
 run: $(STAMP)
 	@$(VPY) -m hexapod_planner.jit

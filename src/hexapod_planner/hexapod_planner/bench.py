@@ -36,9 +36,14 @@ from .model import WalkingModel, WalkState
 BENCH_SPEC = 'mixed:width=3,ditch_stretch=0'
 
 
-def write_figure_file(path: str | Path, figures: dict[str, Any], *, renderer: str) -> Path:
-    """Write ``figures`` as a docs figure file (atomically) with its ``measured`` stamp."""
-    command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
+def write_figure_file(path: str | Path, figures: dict[str, Any], *, renderer: str,
+                      program: str = '') -> Path:
+    """Write ``figures`` as a docs figure file (atomically) with its ``measured`` stamp.
+
+    The stamp's command is ``program`` (default: the script's name) and the arguments.
+    """
+    command = ' '.join([program or shlex.quote(Path(sys.argv[0]).name),
+                        *map(shlex.quote, sys.argv[1:])])
     data = {'measured': {'date': datetime.now(timezone.utc).isoformat(timespec='seconds'),
                          'machine': machine_description(), 'command': command},
             'renderer': renderer, **figures}

@@ -69,13 +69,72 @@ def njit(function: F) -> F:
     return _numba().njit(cache=True, nogil=True, error_model='numpy')(function)
 
 
-def main() -> int:
+def _child_seconds(command: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Run ``command``; return its (CPU seconds, wall seconds)."""
+    import resource
+    import subprocess
+    import time
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    begin = time.perf_counter()
+    subprocess.run(command, env=env, check=True, capture_output=True)
+    wall = time.perf_counter() - begin
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime), wall
+
+
+def measure_compile() -> dict[str, Any]:
+    """Return the CPU and wall seconds of importing numba, a cold compile and a cached load.
+
+    Each in a fresh process: a cold compile with an empty cache folder, then a load from it.
+    """
+    import sys
+    import tempfile
+
+    figures: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory(prefix='hexapod_numba_') as folder:
+        env = {**os.environ, 'NUMBA_CACHE_DIR': folder, ENV: '1'}
+        warm = [sys.executable, '-c',
+                'from hexapod_planner.stance_kernel import warm_up; warm_up()']
+        for name, command in (('import', [sys.executable, '-c', 'import numba']),
+                              ('cold', warm), ('cached', warm)):
+            figures[f'{name}_cpu_s'], figures[f'{name}_wall_s'] = _child_seconds(command, env)
+    return figures
+
+
+def render_compile(data: dict[str, Any]) -> str:
+    """Return the compile figures as a markdown sentence (the renderer of jit_compile.json)."""
+    return (f'A process that imports numba spends {data["import_cpu_s"]:.1f} s of CPU on it; one '
+            f'that compiles the stance kernel with a cold cache {data["cold_cpu_s"]:.1f} s '
+            f'({data["cold_wall_s"]:.1f} s of wall time), and one that loads it from the disk '
+            f'cache {data["cached_cpu_s"]:.1f} s ({data["cached_wall_s"]:.1f} s), numba\'s '
+            'import included.')
+
+
+def main(argv: list[str] | None = None) -> int:
     """Compile the kernels into the disk cache now (``python -m hexapod_planner.jit``)."""
+    import argparse
     import sys
 
+    parser = argparse.ArgumentParser(prog='python -m hexapod_planner.jit',
+                                     description=main.__doc__)
+    parser.add_argument('--figures', default='',
+                        help='instead: measure a cold compile and a cached load in fresh '
+                             'processes and write the figures to this JSON file')
+    args = parser.parse_args(argv)
     if not enabled():
         print('hexapod_planner.jit: numba is off or not installed; nothing to compile',
               file=sys.stderr)
+        return 0
+    if args.figures:
+        from .bench import write_figure_file
+
+        print('hexapod_planner.jit: measuring a cold compile and a cached load...',
+              file=sys.stderr)
+        figures = measure_compile()
+        print(render_compile(figures))
+        write_figure_file(args.figures, figures, renderer='hexapod_planner.jit:render_compile',
+                          program='python -m hexapod_planner.jit')
         return 0
     from .stance_kernel import warm_up
 

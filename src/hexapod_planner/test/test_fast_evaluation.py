@@ -9,6 +9,9 @@ elevation steps), geometries, stop distances and stances.
 """
 
 import math
+import os
+import subprocess
+import sys
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
@@ -119,6 +122,22 @@ def test_the_fast_models_use_the_compiled_kernel_where_numba_is_on():
     assert model.compiled == jit.enabled()
     assert not WalkingModel(flat(), compiled=False).compiled
     assert not WalkingModel(flat(), fast_evaluation=False).compiled
+
+
+def test_hexapod_jit_0_selects_the_pure_path_without_importing_numba():
+    code = ('import sys; from hexapod_planner.model import WalkingModel; '
+            'from hexapod_terrain.generators import generate; '
+            "model = WalkingModel(generate('flat', seed=0)); "
+            "print(model.compiled, type(model._evaluator).__name__, 'numba' in sys.modules)")
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120, env={**os.environ, 'HEXAPOD_JIT': '0'})
+    assert result.stdout.split() == ['False', 'StanceEvaluator', 'False'], result.stderr
+
+
+def test_the_compile_figures_render():
+    data = {'import_cpu_s': 1.0, 'import_wall_s': 1.5, 'cold_cpu_s': 9.0, 'cold_wall_s': 12.0,
+            'cached_cpu_s': 2.0, 'cached_wall_s': 2.5}
+    assert 'cold cache 9.0 s (12.0 s of wall time)' in jit.render_compile(data)
 
 
 def test_py_hypot_is_pythons_math_hypot_to_the_bit():
