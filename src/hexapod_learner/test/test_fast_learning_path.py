@@ -101,6 +101,28 @@ def test_alg3_learns_the_same_table_on_both_paths(seed, mines, heuristic, epsilo
     assert reference[1]['q']
 
 
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), data=st.data())
+def test_the_free_formulations_landing_rules_are_the_same_on_every_path(seed, mines, data):
+    # The free formulation's moves (landing rules 1 and 2, the shorter shift) on random
+    # walks: the compiled kernel, the pure-Python plans and the reference, transition by
+    # transition.
+    terrain = random_minefield(seed % 10_000, mines)
+    try:
+        models = [make_model(terrain, 'free', **options)
+                  for options in ({}, {'compiled': False}, {'fast_evaluation': False})]
+        state = models[0].initial_state()
+    except TerrainError:
+        return
+    for _ in range(15):
+        found = [model.evaluate_all(state) for model in models]
+        assert found[0] == found[1] == found[2]
+        moves = [t for t in found[2] if t.moved]
+        if not moves or models[2].is_goal(state):
+            break
+        state = moves[data.draw(st.integers(0, len(moves) - 1))].next_state
+
+
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), heuristic=st.booleans())
 def test_alg2_learns_the_same_table_on_both_paths(seed, mines, heuristic):

@@ -140,6 +140,27 @@ def test_the_compile_figures_render():
     assert 'cold cache 9.0 s (12.0 s of wall time)' in jit.render_compile(data)
 
 
+@settings(max_examples=200, deadline=None)
+@given(valid=st.lists(st.booleans(), min_size=30, max_size=30),
+       elevation=st.lists(st.sampled_from([0.0, 0.02, 0.05, 0.2]), min_size=30, max_size=30),
+       rule=st.sampled_from([1, 2]), foot=st.integers(0, 29), low=st.integers(-3, 32),
+       high=st.integers(-3, 40), centre=st.integers(-3, 35))
+def test_the_kernels_landing_rules_are_the_models(valid, elevation, rule, foot, low, high,
+                                                  centre):
+    # Landing rules 1 and 2 of the free formulation on dense gaps, where rule 2's ties (two
+    # footholds as near the workspace centre) are frequent.
+    from types import SimpleNamespace
+
+    from hexapod_planner.stance_kernel import _ruled_landing
+
+    track = SimpleNamespace(_valid=[valid], _elev=[elevation], track_length=len(valid),
+                            geometry=SimpleNamespace(max_step_height=0.04))
+    expected = WalkingModel._ruled_landing(track, rule, 0, foot, low, high, centre)
+    found = _ruled_landing(np.array([valid], dtype=np.int64), np.array([elevation]), rule, 0,
+                           foot, low, high, centre, len(valid) - 1, 0.04 + 1e-9)
+    assert found == expected
+
+
 def test_py_hypot_is_pythons_math_hypot_to_the_bit():
     # The kernel's edge lengths: CPython's own algorithm, not the C library's hypot (which
     # differs in the last bit on about 0.5% of these).
