@@ -9,9 +9,9 @@ normals by :func:`py_hypot`, which reproduces CPython's ``math.hypot`` rather th
 library's ``hypot``), the margin at the start, the stroke and stability limit of the shift,
 and each swing leg's landing, in the same order on the same IEEE doubles; numba never
 contracts ``a * b + c`` into a fused multiply-add unless asked to (``fastmath``), so every
-operation rounds as Python's does.  It needs no memo: a whole stance costs a few
-microseconds, less than looking up a plan.  Python then builds the answers (named tuples)
-from two arrays.
+operation rounds as Python's does.  It keeps no memo but the evaluated stances: what the
+pure path's plans share is cheap to recompute in compiled code.  Python then builds the
+answers (named tuples) from two arrays.
 
 The kernel is compiled only where :func:`hexapod_planner.jit.enabled`; without numba it
 stays plain Python (correct, slow), and the model uses :class:`.stance_eval.StanceEvaluator`
