@@ -46,9 +46,22 @@ def claim_domain_id() -> DomainLease:
     return claim_free_domain(offset + next(_counter))
 
 
-def ros_environment(domain_id: int, base: dict[str, str] | None = None) -> dict[str, str]:
-    """Return an environment for a subprocess in ``domain_id``, with .venv/bin first on PATH."""
+#: The walking model's numba switch (hexapod_planner.jit).  Node and tool processes of the
+#: tests run the pure-Python path unless a test asks for the compiled one or the user set it
+#: (``HEXAPOD_JIT=1 make test``): loading the kernels costs seconds of CPU per process, and the
+#: property tests prove both paths equal in-process.
+JIT_ENV = 'HEXAPOD_JIT'
+
+
+def ros_environment(domain_id: int, base: dict[str, str] | None = None, *,
+                    compiled: bool = False) -> dict[str, str]:
+    """Return an environment for a subprocess in ``domain_id``, with .venv/bin first on PATH.
+
+    ``compiled`` lets its walking models use numba's kernels (see :data:`JIT_ENV`).
+    """
     env = dict(os.environ if base is None else base)
+    if not env.get(JIT_ENV, '').strip():
+        env[JIT_ENV] = '1' if compiled else '0'
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_STATIC_PEERS', None)
@@ -63,7 +76,8 @@ def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
     """Give the test a private ROS domain id; its environment and subprocesses use it."""
     lease = claim_domain_id()
     for key, value in ros_environment(lease.domain_id).items():
-        if os.environ.get(key) != value:
+        # The numba switch stays out of this process: its models keep one path per worker.
+        if key != JIT_ENV and os.environ.get(key) != value:
             monkeypatch.setenv(key, value)
     for key in ('ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY'):
         monkeypatch.delenv(key, raising=False)

@@ -68,8 +68,12 @@ class StepLoopListener:
         return executed[-1].step if executed else -1
 
 
-def _run_launcher(probe, tmp_path, *args, timeout=150.0):
-    """Run ``hexapod_launch`` while the probe spins; return (code, output, children pids)."""
+def _run_launcher(probe, tmp_path, *args, timeout=150.0, compiled=False):
+    """Run ``hexapod_launch`` while the probe spins; return (code, output, children pids).
+
+    ``compiled``: the launcher and the learner use numba's kernels (the planner and the sim
+    never do, see hexapod_planner.jit.prefer).
+    """
     log = tmp_path / 'launcher.log'
     command = [str(VENV_BIN / 'hexapod_launch'), '--terrain', SPEC, '--seed', str(SEED),
                '--report', str(tmp_path / 'report'), '--pretrain-passes', '0',
@@ -79,7 +83,8 @@ def _run_launcher(probe, tmp_path, *args, timeout=150.0):
     children = set()
     with open(log, 'w') as out:
         proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=ros_environment(_domain()))
+                                stdin=subprocess.DEVNULL,
+                                env=ros_environment(_domain(), compiled=compiled))
         try:
             end = time.monotonic() + timeout
             while proc.poll() is None and time.monotonic() < end:
@@ -173,8 +178,9 @@ def _check_log_against_messages(records, listener):
 
 def test_launcher_walks_the_kinematic_graph_to_the_goal(ros_probe, ros_domain, tmp_path):
     listener = StepLoopListener(ros_probe)
+    # The one graph walk of the suite with numba's kernels, as `make run` walks.
     code, output, children = _run_launcher(ros_probe, tmp_path, '--backend', 'kinematic',
-                                           '--max-steps', '60')
+                                           '--max-steps', '60', compiled=True)
     assert code == 0, output
     assert 'goal reached' in output
     report = tmp_path / 'report'

@@ -34,9 +34,26 @@ def cache_dir() -> Path:
     return Path(base) / 'hexapod_numba'
 
 
+#: This process's choice where HEXAPOD_JIT is not set (:func:`prefer`); compiled by default.
+_preferred = {'compiled': True}
+
+
+def prefer(compiled: bool) -> None:
+    """Choose this process's path where HEXAPOD_JIT is not set; call it before the first model.
+
+    The planner and sim nodes prefer the pure path: they evaluate a stance or two per step,
+    where numba's load (seconds of CPU per process, docs/benchmarks.md) buys nothing.
+    """
+    _preferred['compiled'] = bool(compiled)
+    enabled.cache_clear()
+
+
 def _switched_off() -> bool:
-    """Return whether the environment turns compiled paths off (HEXAPOD_JIT=0)."""
-    return os.environ.get(ENV, '1').strip().lower() in ('0', 'false', 'off', 'no')
+    """Return whether compiled paths are off: HEXAPOD_JIT=0, or unset and :func:`prefer` False."""
+    value = os.environ.get(ENV, '').strip().lower()
+    if not value:
+        return not _preferred['compiled']
+    return value in ('0', 'false', 'off', 'no')
 
 
 @functools.lru_cache(maxsize=1)

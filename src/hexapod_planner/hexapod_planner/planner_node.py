@@ -36,6 +36,7 @@ from hexapod_msgs_py.validation import check_stamp_not_ahead
 from hexapod_terrain.grid import Pose2D, Terrain
 from hexapod_terrain.map_mode import is_sensed
 from hexapod_terrain.messages import TerrainAssembler
+from . import jit
 from .model import WalkingModel
 from .model_params import (model_from_values, model_geometry, MODEL_PARAMS,
                            shared_change_refusal)
@@ -264,6 +265,7 @@ class PlannerNode(Node):
 
 def main(args: Sequence[str] | None = None) -> int:
     """Run the planner node (``ros2 run hexapod_planner planner_node``)."""
+    jit.prefer(False)  # a stance or two per step: not worth numba's load (HEXAPOD_JIT=1 wins)
     return run_node(PlannerNode, args, name='planner_node', description=__doc__,
                     params=PARAMS)
 

@@ -15,6 +15,7 @@ import sys
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
+import pytest
 
 from hexapod_planner import jit
 from hexapod_planner.geometry import Geometry
@@ -124,14 +125,35 @@ def test_the_fast_models_use_the_compiled_kernel_where_numba_is_on():
     assert not WalkingModel(flat(), fast_evaluation=False).compiled
 
 
-def test_hexapod_jit_0_selects_the_pure_path_without_importing_numba():
-    code = ('import sys; from hexapod_planner.model import WalkingModel; '
-            'from hexapod_terrain.generators import generate; '
+@pytest.mark.parametrize('switch, prefer', [('0', ''), ('', 'jit.prefer(False); ')],
+                         ids=['HEXAPOD_JIT=0', 'prefer(False)'])
+def test_hexapod_jit_0_selects_the_pure_path_without_importing_numba(switch, prefer):
+    # prefer(False) is what the planner and sim nodes say before their first model.
+    code = ('import sys; from hexapod_planner import jit; '
+            'from hexapod_planner.model import WalkingModel; '
+            f'from hexapod_terrain.generators import generate; {prefer}'
             "model = WalkingModel(generate('flat', seed=0)); "
             "print(model.compiled, type(model._evaluator).__name__, 'numba' in sys.modules)")
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            timeout=120, env={**os.environ, 'HEXAPOD_JIT': '0'})
+                            timeout=120, env={**os.environ, 'HEXAPOD_JIT': switch})
     assert result.stdout.split() == ['False', 'StanceEvaluator', 'False'], result.stderr
+
+
+def test_the_environment_overrides_what_a_program_prefers(monkeypatch):
+    try:
+        monkeypatch.setenv(jit.ENV, '1')
+        jit.prefer(False)
+        assert not jit._switched_off()
+        monkeypatch.setenv(jit.ENV, 'off')
+        jit.prefer(True)
+        assert jit._switched_off()
+        monkeypatch.delenv(jit.ENV)
+        assert not jit._switched_off()
+        jit.prefer(False)
+        assert jit._switched_off()
+    finally:
+        monkeypatch.undo()
+        jit.prefer(True)
 
 
 def test_the_compile_figures_render():

@@ -65,6 +65,7 @@ from hexapod_msgs_py.conversions.transforms import tf_messages_available, transf
 from hexapod_msgs_py.node_tools import declare_params, log_at, param_values, run_node
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
 from hexapod_msgs_py.validation import check_stamp_not_ahead
+from hexapod_planner import jit
 from hexapod_planner.geometry import load_geometry
 from hexapod_terrain.grid import Terrain
 from hexapod_terrain.map_mode import is_sensed
@@ -258,6 +259,7 @@ class SimNode(Node):
 
 def main(args: Sequence[str] | None = None) -> int:
     """Run the sim node (``ros2 run hexapod_sim sim_node``)."""
+    jit.prefer(False)  # a stance or two per step: not worth numba's load (HEXAPOD_JIT=1 wins)
     return run_node(SimNode, args, name='sim_node', description=__doc__, params=PARAMS)
 
 
