@@ -34,9 +34,10 @@ from hexapod_terrain.sensing import DetectorConfig, MineDetector
 from ..sensed.metrics import TruthGauge
 from ..sensed.walk import field_survey, matched_map_config, SensedWalkConfig
 
-#: Held-out families and seeds (named in docs/sensing.md before they were walked).
-HELD_OUT = (('dense_minefield', range(7100, 7120)),
-            ('minefield:density=16,radius=0.02', range(7100, 7120)))
+#: Held-out families and seeds (named in docs/sensing.md on 2026-12-20 before they were
+#: walked; 7100-7119 were retired: a failing version walked 21 of them during development).
+HELD_OUT = (('dense_minefield', range(7300, 7320)),
+            ('minefield:density=16,radius=0.02', range(7300, 7320)))
 #: Sweep grid of the risk measurement.
 PD_VALUES = (0.90, 0.95, 0.98, 0.999)
 SIGMA_VALUES = (0.0, 0.01, 0.02, 0.03)
