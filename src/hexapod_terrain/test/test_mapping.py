@@ -42,19 +42,51 @@ def test_a_report_without_position_noise_raises_only_its_cell():
     assert mines.log_odds[0, 0] == pytest.approx(logit(0.1) + math.log(0.1))
 
 
+def phi(z):
+    return 0.5 * (1 + math.erf(z / math.sqrt(2)))
+
+
+#: Shares of a report at the middle of a 3 x 3 grid of 0.1 m cells, sigma 0.05 m: the
+#: middle cell spans +-1 sigma, a neighbour 1..3 sigma.
+INNER, OUTER = phi(1) - phi(-1), phi(3) - phi(1)
+SHARES = {(1, 1): INNER * INNER, (0, 1): OUTER * INNER, (0, 0): OUTER * OUTER}
+
+
 def test_position_noise_spreads_a_report_over_the_cells_its_error_covers():
+    model = DetectorModel(detection_probability=0.9, position_sigma=0.05, false_alarm_rate=0.5)
+    mines = MineMap(grid(), model, prior=0.1, shared=False)
+    mines.update(np.ones((3, 3), dtype=bool), [(0.15, 0.15)])
+    for (row, col), share in SHARES.items():
+        ratio = 0.1 + 0.9 * share / 0.01 / 0.5
+        assert mines.log_odds[row, col] == pytest.approx(logit(0.1) + math.log(ratio))
+
+
+def test_a_report_is_shared_with_the_mines_of_the_other_cells():
     model = DetectorModel(detection_probability=0.9, position_sigma=0.05, false_alarm_rate=0.5)
     mines = MineMap(grid(), model, prior=0.1)
     mines.update(np.ones((3, 3), dtype=bool), [(0.15, 0.15)])
-
-    def phi(z):
-        return 0.5 * (1 + math.erf(z / math.sqrt(2)))
-    inner = phi(1) - phi(-1)          # the middle cell spans +-1 sigma
-    outer = phi(3) - phi(1)           # a neighbour spans 1..3 sigma
-    for (row, col), share in (((1, 1), inner * inner), ((0, 1), outer * inner),
-                              ((0, 0), outer * outer)):
-        ratio = 0.1 + 0.9 * share / 0.01 / 0.5
+    # kappa_c = far + Pd * sum over the other cells of g_c' * p_c', g = share / A.
+    every = SHARES[1, 1] + 4 * SHARES[0, 1] + 4 * SHARES[0, 0]
+    for (row, col), share in SHARES.items():
+        kappa = 0.5 + 0.9 * (every - share) / 0.01 * 0.1
+        ratio = 0.1 + 0.9 * share / 0.01 / kappa
         assert mines.log_odds[row, col] == pytest.approx(logit(0.1) + math.log(ratio))
+
+
+def test_repeated_reports_of_one_mine_concentrate_it_and_clear_the_cells_around():
+    model = DetectorModel(detection_probability=0.98, position_sigma=0.01, false_alarm_rate=0.5)
+    terrain = grid(rows=11, cols=11, resolution=0.02)
+    shared = MineMap(terrain, model, prior=0.0064)
+    alone = MineMap(terrain, model, prior=0.0064, shared=False)
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        report = [tuple(0.11 + rng.normal(0.0, 0.01, 2))]
+        for mines in (shared, alone):
+            mines.update(np.ones((11, 11), dtype=bool), report)
+    # About one mine in all, in the middle; two cells (4 sigma) away nearly nothing.
+    assert shared.probability().sum() == pytest.approx(1.0, abs=0.05)
+    assert shared.probability()[5, 5] > 0.3
+    assert shared.probability()[5, 7] < 1e-4 < alone.probability()[5, 7]
 
 
 def test_repeated_empty_sweeps_clear_ground_and_a_report_keeps_it():

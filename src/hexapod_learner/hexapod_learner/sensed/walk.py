@@ -19,7 +19,7 @@ and counted (must be 0).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 import time
 from typing import Any, Callable
@@ -62,6 +62,9 @@ class SensedWalkConfig:
     #: Fewest steps between two replans that a changed corridor asks for (a stuck walk and
     #: the end of a segment replan at once): false alarms on the corridor are frequent.
     replan_interval: int = 6
+    #: Most sweeps in place at one pose to finish ground about to leave the detector's strip
+    #: (0: never; see :meth:`SensedWalk.leaving_unfinished`).
+    finish_sweeps: int = 4
 
     def map_config(self, truth: Terrain | None = None) -> SensedMapConfig:
         """Return the map's settings (matched to the detector and the field's survey)."""
@@ -201,6 +204,23 @@ class SensedWalk:
         self.result.waits += 1
         self.sense()
 
+    def leaving_unfinished(self, body: Pose2D) -> bool:
+        """Return whether moving to ``body`` leaves swept ground behind that is not cleared yet.
+
+        The strip sweeps only ahead, so a cell that leaves it is never swept again (the robot
+        does not walk backwards): a cell swept too few times to meet the risk bound, with no
+        report raising it, would stay forbidden for good, and a band of them walls the
+        robot in.  Such cells are swept again in place before the body moves on.
+        """
+        footprint = self.config.detector.footprint
+        grid = self.map.grid
+        leaving = footprint.cells(grid, self.body) & ~footprint.cells(grid, body)
+        probability = self.map.probability()
+        cleared = self.map.risk.threshold / int(np.count_nonzero(self.map.risk.kernel))
+        unfinished = (leaving & self.map.swept() & (probability > cleared)
+                      & (probability <= self.map.prior * (1 + 1e-9)))
+        return bool(np.any(unfinished))
+
     def _land(self, points: list[tuple[float, float, float]],
               before: list[tuple[float, float, float]] | None) -> None:
         """Record the feet that moved (all of them when ``before`` is None)."""
@@ -220,6 +240,12 @@ class SensedWalk:
     def plan(self) -> Route:
         """Plan a route from the body on the optimistic map; NoRouteError if there is none."""
         optimistic = self.map.optimistic(self.body, self.config.near)
+        # Ground the strip still covers clears by sweeping in place: near the body it counts
+        # as optimistic too (only reports and the elevation hold there).
+        strip = self.config.detector.footprint.cells(self.map.grid, self.body)
+        classes = optimistic.classes.copy()
+        classes[strip] = self.map.classes(optimistic=True)[strip]
+        optimistic = replace(optimistic, classes=classes)
         route = plan_route(optimistic, self.geometry, self.body, self.goal_x)
         self.result.replans += 1
         self._planned_at = self.result.steps
@@ -288,7 +314,7 @@ class SensedWalk:
         result.path.append((self.body.x, self.body.y, self.body.yaw))
         route: Route | None = None
         segment_start, stop = self.start, None
-        stuck, reason = 0, ''
+        stuck, reason, finishing = 0, '', 0
         while result.steps + result.turn_steps + result.waits < max_steps:
             if stuck >= self.config.max_stuck:
                 result.end_reason = f'no safe route: {reason or "no safe foothold ahead"}'
@@ -306,6 +332,11 @@ class SensedWalk:
                     continue
                 first = route.segments[0]
                 if self.feet is not None and abs(_wrap(first.heading - self.body.yaw)) > 1e-6:
+                    turned = Pose2D(self.body.x, self.body.y, first.heading)
+                    while (finishing < self.config.finish_sweeps
+                           and self.leaving_unfinished(turned)):
+                        finishing += 1
+                        self.wait()
                     failure = self._turn(first.heading)
                     if failure:
                         reason = failure
@@ -351,6 +382,11 @@ class SensedWalk:
                 stuck += 1
                 self.wait()
                 continue
+            if (finishing < self.config.finish_sweeps
+                    and self.leaving_unfinished(model.body_pose(transition.next_state))):
+                finishing += 1
+                self.wait()
+                continue
             if self.learn:
                 self.policy.learn(model, transition, transition.next_state)
             self._land(points, self.feet)
@@ -359,7 +395,7 @@ class SensedWalk:
             result.steps += 1
             result.min_margin = min(result.min_margin, transition.margin)
             result.path.append((self.body.x, self.body.y, self.body.yaw))
-            stuck, reason = 0, ''
+            stuck, reason, finishing = 0, '', 0
             self.sense()
             if model.is_goal(transition.next_state):
                 if stop is None:

@@ -15,13 +15,31 @@ where ``g_c(z)`` is the density (per m^2) of a report at ``z`` of a mine uniform
 cell multiplies its odds by ``1 - Pd``; a report on it multiplies them by about
 ``Pd / (far * 2 pi sigma^2)``.  The log-odds update is ``l_c += log(LR_c)``.  Cells are
 treated as independent and sweeps as independent given the truth (docs/sensing.md).
+
+Shared explanation (``shared=True``, the default).  The formula above explains a report
+either by a mine in ``c`` or by a false alarm, so every cell within about 4 sigma of a mine
+reported ``k`` times is raised ``k`` times over: the disc of raised cells never shrinks, however
+often the mine is seen.  A report can also come from a mine in a neighbouring cell, which
+the map already believes in.  With that third explanation the ratio becomes the Bayes update
+of the probability hypothesis density (the first moment of the mines' positions) for
+Poisson false alarms:
+
+    LR_c = (1 - Pd) + Pd * sum_z g_c(z) / kappa_c(z),
+    kappa_c(z) = far + Pd * sum_{c' != c, c' scanned} g_c'(z) p_c'
+
+(every term from the map before the sweep).  One report then adds about one mine's worth of
+probability in all, spread over the cells its error covers, and ``k`` reports of one mine
+concentrate it as a position estimate of error ``sigma / sqrt(k)`` does.  With
+``sigma = 0`` both updates agree (no other cell can explain a report).  The sum of ``p_c``
+over a region estimates the expected number of mines in it, which bounds the probability
+of one there (Markov), so the union bound of :mod:`.risk` applies unchanged.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Iterable
+from typing import Iterable, Iterator
 
 import numpy as np
 from scipy.special import ndtr
@@ -75,11 +93,13 @@ class MineMap:
     """Per-cell log-odds of a mine, the number of sweeps of each cell, for one grid."""
 
     def __init__(self, grid: Terrain, model: DetectorModel | None = None, *,
-                 prior: float = 0.0064) -> None:
+                 prior: float = 0.0064, shared: bool = True) -> None:
         """Start every cell at the prior (``grid`` gives only the geometry: no truth is read)."""
         self.grid = grid
         self.model = model or DetectorModel()
         self.prior = float(prior)
+        #: Explain a report by the mines of neighbouring cells too (module docstring).
+        self.shared = bool(shared)
         self.log_odds = np.full(grid.classes.shape, logit(self.prior))
         self.scans = np.zeros(grid.classes.shape, dtype=np.int32)
 
@@ -92,12 +112,12 @@ class MineMap:
         self.log_odds[mask] = -LOG_ODDS_LIMIT
         self.scans[mask] = np.maximum(self.scans[mask], 1)
 
-    def report_density(self, points: Iterable[tuple[float, float]]) -> np.ndarray:
-        """Return ``sum_z g_c(z)`` for every cell (per m^2), see the module docstring."""
+    def _report_windows(self, points: Iterable[tuple[float, float]]
+                        ) -> Iterator[tuple[slice, slice, np.ndarray]]:
+        """Yield, per report, the window of cells it reaches and ``g_c(z)`` on it (per m^2)."""
         grid = self.grid
         res = grid.resolution
         sigma = self.model.position_sigma
-        total = np.zeros(grid.classes.shape)
         reach = int(math.ceil(SIGMA_REACH * sigma / res)) + 1
         for x, y in points:
             gc, gr = grid.world_to_grid(x, y)
@@ -105,7 +125,8 @@ class MineMap:
             col0, row0 = int(math.floor(gc)), int(math.floor(gr))
             if sigma == 0:
                 if 0 <= row0 < grid.rows and 0 <= col0 < grid.cols:
-                    total[row0, col0] += 1.0 / (res * res)
+                    yield (slice(row0, row0 + 1), slice(col0, col0 + 1),
+                           np.full((1, 1), 1.0 / (res * res)))
                 continue
             c_lo, c_hi = max(0, col0 - reach), min(grid.cols, col0 + reach + 1)
             r_lo, r_hi = max(0, row0 - reach), min(grid.rows, row0 + reach + 1)
@@ -116,19 +137,41 @@ class MineMap:
             scale = sigma / res
             along = ndtr((cols + 1 - gc) / scale) - ndtr((cols - gc) / scale)
             across = ndtr((rows + 1 - gr) / scale) - ndtr((rows - gr) / scale)
-            total[r_lo:r_hi, c_lo:c_hi] += np.outer(across, along) / (res * res)
+            yield slice(r_lo, r_hi), slice(c_lo, c_hi), np.outer(across, along) / (res * res)
+
+    def report_density(self, points: Iterable[tuple[float, float]]) -> np.ndarray:
+        """Return ``sum_z g_c(z)`` for every cell (per m^2), see the module docstring."""
+        total = np.zeros(self.grid.classes.shape)
+        for rows, cols, density in self._report_windows(points):
+            total[rows, cols] += density
+        return total
+
+    def explained_density(self, scanned: np.ndarray,
+                          points: Iterable[tuple[float, float]]) -> np.ndarray:
+        """Return ``sum_z g_c(z) / kappa_c(z)`` for every cell (shared explanation)."""
+        pd, far = self.model.detection_probability, self.model.false_alarm_rate
+        probability = np.where(scanned, self.probability(), 0.0)
+        total = np.zeros(self.grid.classes.shape)
+        for rows, cols, density in self._report_windows(points):
+            own = pd * density * probability[rows, cols]
+            # kappa_c(z): false alarms plus every other scanned cell's mines reported at z.
+            kappa = far + float(own.sum()) - own
+            with np.errstate(divide='ignore', invalid='ignore'):
+                total[rows, cols] += np.where(density > 0, density / kappa, 0.0)
         return total
 
     def likelihood_ratio(self, scanned: np.ndarray,
                          points: Iterable[tuple[float, float]]) -> np.ndarray:
         """Return ``LR_c`` of one sweep over the scanned cells (1 elsewhere)."""
         pd, far = self.model.detection_probability, self.model.false_alarm_rate
-        density = self.report_density(points)
+        points = list(points)
         with np.errstate(divide='ignore', invalid='ignore'):
-            if far > 0:
-                ratio = (1.0 - pd) + pd * density / far
+            if self.shared:
+                ratio = (1.0 - pd) + pd * self.explained_density(scanned, points)
+            elif far > 0:
+                ratio = (1.0 - pd) + pd * self.report_density(points) / far
             else:
-                ratio = np.where(density > 0, np.inf, 1.0 - pd)
+                ratio = np.where(self.report_density(points) > 0, np.inf, 1.0 - pd)
         return np.where(scanned, ratio, 1.0)
 
     def update(self, scanned: np.ndarray, points: Iterable[tuple[float, float]]) -> None:
