@@ -29,7 +29,7 @@ import numpy as np
 from hexapod_planner.footholds import FootholdMap
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import WalkingModel
-from hexapod_planner.route import NoRouteError, plan_route, Route
+from hexapod_planner.route import NoRouteError, plan_route, Route, RouteConfig
 from hexapod_terrain.grid import CellClass, Pose2D, Terrain, TerrainError
 from hexapod_terrain.mapping import DetectorModel, SensedMap, SensedMapConfig
 from hexapod_terrain.sensing import (DepthConfig, DepthSensor, DetectorConfig, MineDetector,
@@ -65,6 +65,13 @@ class SensedWalkConfig:
     #: Most sweeps in place at one pose to finish ground about to leave the detector's strip
     #: (0: never; see :meth:`SensedWalk.leaving_unfinished`).
     finish_sweeps: int = 4
+    #: The route planner's settings: a candidate count, not the wall clock, bounds each
+    #: plan, so that a walk is the same on a loaded machine as on an idle one.
+    route: RouteConfig = field(default_factory=lambda: RouteConfig(max_candidates=12,
+                                                                   time_limit=1e6))
+    #: Turns in place, from the heading, that sweep the ground beside it when the walk is
+    #: stuck (radians, tried in this order, once per place; see :meth:`SensedWalk.look_around`).
+    look_offsets: tuple[float, ...] = (0.3, -0.3, 0.6, -0.6)
 
     def map_config(self, truth: Terrain | None = None) -> SensedMapConfig:
         """Return the map's settings (matched to the detector and the field's survey)."""
@@ -118,6 +125,9 @@ class SensedWalkResult:
     waits: int = 0
     sweeps: int = 0
     replans: int = 0
+    #: Turns in place made only to sweep the ground beside the heading (their turn steps
+    #: count in ``turn_steps``).
+    looks: int = 0
     #: Steps refused because a swing foot failed the plain sensed-map check (must be 0).
     refused: int = 0
     #: Smallest predicted stability margin over every straight and turn step, metres.
@@ -188,6 +198,9 @@ class SensedWalk:
         self.feet: list[tuple[float, float, float]] | None = None
         self.result = SensedWalkResult(sensed=self.map)
         self.scans: list[Scan] = []
+        #: Per place (x, y): the heading when the body first looked around there, and the
+        #: offsets tried (:meth:`look_around`).
+        self._looked: dict[tuple[float, float], tuple[float, set[float]]] = {}
 
     # -- sensing ----------------------------------------------------------------------------
     def sense(self) -> None:
@@ -204,21 +217,53 @@ class SensedWalk:
         self.result.waits += 1
         self.sense()
 
+    def look_around(self) -> bool:
+        """Turn in place to sweep the ground beside the heading; return whether it turned.
+
+        The strip sweeps only ahead, so a walk stopped by reports ahead knows nothing of the
+        ground beside it, where the way around lies.  Each offset of ``look_offsets`` from
+        the heading the body had when it first looked at this place is tried once.
+        """
+        place = (round(self.body.x, 3), round(self.body.y, 3))
+        base, tried = self._looked.setdefault(place, (self.body.yaw, set()))
+        for offset in self.config.look_offsets:
+            if offset in tried:
+                continue
+            tried.add(offset)
+            heading = _wrap(base + offset)
+            turned = Pose2D(self.body.x, self.body.y, heading)
+            if self.leaving_unfinished(turned) or self._turn(heading):
+                continue
+            self.result.looks += 1
+            return True
+        return False
+
     def leaving_unfinished(self, body: Pose2D) -> bool:
         """Return whether moving to ``body`` leaves swept ground behind that is not cleared yet.
 
-        The strip sweeps only ahead, so a cell that leaves it is never swept again (the robot
-        does not walk backwards): a cell swept too few times to meet the risk bound, with no
-        report raising it, would stay forbidden for good, and a band of them walls the
-        robot in.  Such cells are swept again in place before the body moves on.
+        The strip sweeps only ahead, so a cell that the move leaves behind the strip's near
+        edge is never swept again (the robot does not walk backwards): a cell swept too few
+        times to meet the risk bound, with no report raising it, would stay forbidden for
+        good, and a band of them walls the robot in.  Such cells are swept again in place
+        before the body moves on.  (Cells a turn leaves beside the strip are swept again when
+        the walk comes that way.)
         """
         footprint = self.config.detector.footprint
         grid = self.map.grid
         leaving = footprint.cells(grid, self.body) & ~footprint.cells(grid, body)
-        probability = self.map.probability()
+        rows, cols = np.nonzero(leaving)
+        x, y = grid.cell_center(rows + 0.0, cols + 0.0)
+        along = (np.cos(body.yaw) * (x - body.x) + np.sin(body.yaw) * (y - body.y))
+        leaving[rows[along >= footprint.near], cols[along >= footprint.near]] = False
+        needed = self.map.risk.scans_needed(self.map.prior,
+                                            self.map.config.detector.detection_probability)
+        if not needed:
+            return False
+        # Cells near a report may never clear, however often they are swept: only the
+        # sweep count says whether sweeping again can help.
         cleared = self.map.risk.threshold / int(np.count_nonzero(self.map.risk.kernel))
-        unfinished = (leaving & self.map.swept() & (probability > cleared)
-                      & (probability <= self.map.prior * (1 + 1e-9)))
+        unfinished = (leaving & self.map.swept() & (self.map.mines.scans < needed)
+                      & (self.map.probability() > cleared))
         return bool(np.any(unfinished))
 
     def _land(self, points: list[tuple[float, float, float]],
@@ -246,7 +291,8 @@ class SensedWalk:
         classes = optimistic.classes.copy()
         classes[strip] = self.map.classes(optimistic=True)[strip]
         optimistic = replace(optimistic, classes=classes)
-        route = plan_route(optimistic, self.geometry, self.body, self.goal_x)
+        route = plan_route(optimistic, self.geometry, self.body, self.goal_x,
+                           config=self.config.route)
         self.result.replans += 1
         self._planned_at = self.result.steps
         self._planned_forbidden = optimistic.classes != CellClass.SAFE
@@ -319,6 +365,11 @@ class SensedWalk:
             if stuck >= self.config.max_stuck:
                 result.end_reason = f'no safe route: {reason or "no safe foothold ahead"}'
                 break
+            if (stuck and stuck % self.config.max_waits == 0 and self.feet is not None
+                    and self.look_around()):
+                # New ground beside the heading is swept: plan again from the new heading.
+                stuck, route = 1, None
+                continue
             if route is None or (stuck and stuck % self.config.max_waits == 0):
                 try:
                     route = self.plan()
