@@ -80,8 +80,14 @@ def test_mapping_node_publishes_the_sensed_map_and_drops_bad_sweeps(ros_domain):
             assert sensed.classes[sensed.cell_of(start.x + 1.5, start.y)] == CellClass.UNKNOWN
             # None of the truth's mines is in the map: only what was reported.
             assert len(truth.mines) > 1
-            probability = np.array(heard[names.MINE_PROBABILITY_TOPIC][-1].data)
-            assert probability.max() > 50 and probability.min() == -1
+            grid_msg = heard[names.MINE_PROBABILITY_TOPIC][-1]
+            probability = np.array(grid_msg.data).reshape(grid_msg.info.height,
+                                                          grid_msg.info.width)
+            # One report puts most of a mine's probability on the cells around it (its
+            # position error spreads it; the cells may share it four ways).
+            row, col = sensed.cell_of(report[0], report[1])
+            near = probability[row - 2:row + 3, col - 2:col + 3]
+            assert near.min() >= 0 and near.sum() > 50 and probability.min() == -1
 
             # A NaN report, clouds in another frame or with wrong fields: logged and dropped,
             # nothing fused.

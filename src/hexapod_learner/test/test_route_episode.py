@@ -1,6 +1,7 @@
 """Policies along a route: per-segment models, tables carried over, turns checked."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -51,7 +52,8 @@ def test_evaluate_reports_no_route_and_routes():
         [sys.executable, '-m', 'hexapod_learner.tools.evaluate', '--policies', 'heuristic',
          '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
          '--max-steps', '400', '--json', '-', '--workers', '1'],
-        capture_output=True, text=True, timeout=120)
+        capture_output=True, text=True, timeout=120,
+        env={**os.environ, 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'})
     assert result.returncode == 0, result.stderr
     assert 'no route' in result.stderr
     rows = json.loads(result.stdout[result.stdout.index('{'):])['results']

@@ -117,7 +117,9 @@ def test_worker_count_and_address_options(monkeypatch):
 
 
 def _suite(out, workers):
-    env = {**os.environ, 'RAY_ADDRESS': ''}
+    # The pure-Python model (HEXAPOD_JIT=0 unless set): numba's load in every Ray worker
+    # would cost seconds; the paths are equal, which the property tests prove.
+    env = {**os.environ, 'RAY_ADDRESS': '', 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'}
     subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.suite',
                     '--families', 'flat:length=2', '--train-seeds', '1',
                     '--basic-test-seeds', '5-6', '--learners', 'tmap,q3',

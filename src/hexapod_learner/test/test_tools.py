@@ -2,20 +2,25 @@
 
 import csv
 import json
+import os
 import subprocess
 import sys
 
 import pytest
 
 TERRAIN = 'minefield:length=2.5,density=2'
+#: The tools run the pure-Python walking model here (HEXAPOD_JIT=0 unless the user set it):
+#: numba's load costs seconds of CPU per process, and the benchmark test below and the
+#: property tests check the compiled path.
+PURE = {**os.environ, 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'}
 
 
-def run(*args, timeout=120):
+def run(*args, timeout=120, env=PURE):
     # In-process sweeps: Ray's start-up would cost seconds per tool run (test_sweep.py runs
     # one sweep on Ray).
     sweeps = args[0].rsplit('.', 1)[-1] in ('train', 'evaluate', 'suite')
     result = subprocess.run([sys.executable, '-m', *args, *(['--workers', '1'] if sweeps else [])],
-                            capture_output=True, text=True, timeout=timeout)
+                            capture_output=True, text=True, timeout=timeout, env=env)
     assert result.returncode == 0, result.stderr[-3000:]
     return result
 
@@ -89,7 +94,8 @@ def test_bench_prints_figures():
 def test_bench_times_decisions_with_every_stance_evaluation(tmp_path):
     figures = tmp_path / 'decision_bench.json'
     result = run('hexapod_learner.tools.bench', '--decisions', 'minefield:length=2,density=2',
-                 '--seeds', '3', '--passes', '1', '--figures', str(figures))
+                 '--seeds', '3', '--passes', '1', '--figures', str(figures),
+                 env=dict(os.environ))  # the compiled path too, as users run it
     assert 'reference ms' in result.stdout and '1 of 1' in result.stdout  # same decisions
     data = json.loads(figures.read_text())
     assert data['measured']['command'].startswith('bench.py --decisions')

@@ -73,15 +73,19 @@ def test_a_report_is_a_hazard_for_the_rest_of_the_epoch_and_forged_freeing_is_re
     assert guard.admit(terrain, 100).new_walk
     cell = terrain.cell_of(1.2, 0.5)
     assert terrain.classes[cell] == CellClass.MINE and len(terrain.mines) == 1
-    assert online.probability_percent()[cell] > 50
+    # The report's probability sits on the cells around it (shared four ways here: it lies
+    # on a cell corner), most of a mine in all.
+    row, col = cell
+    assert online.probability_percent()[row - 2:row + 3, col - 2:col + 3].sum() > 50
     feet = [(0.3, 0.35), (0.3, 0.65)]
     for stamp in range(300, 1200, 100):  # later sweeps never report it again
         _sweep(online, stamp, feet=feet)
         verdict = guard.admit(online.terrain(), 100)
         assert not verdict.refused
     later = online.terrain()
-    assert online.probability_percent()[cell] < 1  # the log-odds forgot it ...
-    assert later.classes[cell] == CellClass.MINE and len(later.mines) == 1  # ... the map not
+    # The log-odds forgot the report, the map did not.
+    assert online.probability_percent()[row - 2:row + 3, col - 2:col + 3].max() < 1
+    assert later.classes[cell] == CellClass.MINE and len(later.mines) == 1
     forged = Terrain(**{**later.__dict__, 'classes': np.zeros_like(later.classes)})
     verdict = guard.admit(forged, 100)
     assert 'known hazard' in verdict.refused and guard.terrain.classes[cell] == CellClass.MINE
