@@ -39,7 +39,9 @@ def test_learner_says_where_its_tables_come_from_and_what_it_saved(ros_probe, ro
         keep = _publish_terrain(ros_probe, terrain)
         assert wait_for(lambda: _has(first, 'loaded') or ros_probe.node.count_subscribers(
             names.MARKERS_TOPIC) > 0, ros_probe)
-        ros_probe.spin_for(1.5)  # the terrain is in: the tables are saved with its model
+        # The tables are saved with the terrain's model: wait until the learner has built it
+        # (a fixed wait raced with a loaded machine).
+        assert wait_for(lambda: _has(first, 'terrain model ready'), ros_probe), first.lines
     start = [line for line in first.lines if 'decision method' in line][0]
     assert 'composed' in start and 'tables start empty' in start and str(table) in start
     saved = [line for line in first.lines if 'table entries to' in line]
