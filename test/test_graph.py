@@ -68,18 +68,19 @@ class StepLoopListener:
         return executed[-1].step if executed else -1
 
 
-def _run_launcher(probe, tmp_path, *args, timeout=150.0, compiled=False):
+def _run_launcher(probe, tmp_path, *args, timeout=150.0, compiled=False, picture=False):
     """Run ``hexapod_launch`` while the probe spins; return (code, output, children pids).
 
     ``compiled``: the launcher and the learner use numba's kernels (the planner and the sim
-    never do, see hexapod_planner.jit.prefer).
+    never do, see hexapod_planner.jit.prefer).  ``picture``: draw the report's walk.png
+    (a few seconds of CPU; one test checks it).
     """
     log = tmp_path / 'launcher.log'
     command = [str(VENV_BIN / 'hexapod_launch'), '--terrain', SPEC, '--seed', str(SEED),
                '--report', str(tmp_path / 'report'), '--pretrain-passes', '0',
                # Held up after the walk, so the test's listener hears the latched history
                # even when discovery is slower than a short walk.
-               '--hold', '3', *args]
+               '--hold', '3', *([] if picture else ['--no-picture']), *args]
     children = set()
     with open(log, 'w') as out:
         proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,
@@ -180,10 +181,12 @@ def test_launcher_walks_the_kinematic_graph_to_the_goal(ros_probe, ros_domain, t
     listener = StepLoopListener(ros_probe)
     # The one graph walk of the suite with numba's kernels, as `make run` walks.
     code, output, children = _run_launcher(ros_probe, tmp_path, '--backend', 'kinematic',
-                                           '--max-steps', '60', compiled=True)
+                                           '--max-steps', '60', compiled=True, picture=True)
     assert code == 0, output
     assert 'goal reached' in output
     report = tmp_path / 'report'
+    assert (report / 'walk.png').read_bytes().startswith(b'\x89PNG')
+    assert 'could not draw the walk' not in output
     summary = json.loads((report / 'summary.json').read_text())
     assert summary['placement_tolerance'] == 0.0  # the kinematic backend lands exactly
     records = read_log(report / 'steps.jsonl')

@@ -56,7 +56,8 @@ def walk(tmp_path_factory):
                 qos_for_topic(names.STEP_OUTCOME_TOPIC))
             command = [str(VENV_BIN / 'hexapod_launch'), '--terrain', SPEC, '--seed', '7',
                        '--backend', 'kinematic', '--max-steps', str(STEPS),
-                       '--pretrain-passes', '0', '--report', str(tmp / 'report'), '--hold', '3']
+                       '--pretrain-passes', '0', '--report', str(tmp / 'report'), '--hold', '3',
+                       '--no-picture']
             with open(tmp / 'launcher.log', 'w') as out:
                 proc = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT,
                                         stdin=subprocess.DEVNULL,

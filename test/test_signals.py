@@ -30,7 +30,7 @@ LIMIT = 180.0
 def _start_launcher(tmp_path, domain, *args):
     log = open(tmp_path / 'launcher.log', 'w')
     command = [str(VENV_BIN / 'hexapod_launch'), '--backend', 'kinematic', '--terrain', TERRAIN,
-               '--report', str(tmp_path / 'report'), '--no-record', *args]
+               '--report', str(tmp_path / 'report'), '--no-record', '--no-picture', *args]
     proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
                             stdin=subprocess.DEVNULL, env=ros_environment(domain))
     log.close()

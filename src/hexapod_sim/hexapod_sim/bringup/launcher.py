@@ -104,6 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--pretrain-passes', type=non_negative_int, default=150,
                         help='Q-learning passes on the terrain model before the walk (0: none)')
     parser.add_argument('--no-gif', action='store_true', help='skip the animated GIF')
+    parser.add_argument('--no-picture', action='store_true',
+                        help='skip the top-down picture of the walk (<report>/walk.png)')
     parser.add_argument('--no-record', action='store_true',
                         help='do not record the topics into <report>/walk.mcap')
     parser.add_argument('--timeout', type=positive_float, default=900.0,
@@ -343,7 +345,8 @@ def run(args: argparse.Namespace) -> int:
     summary['heuristic_only_steps'] = heuristic_only_steps(
         terrain, args.max_steps, route, graph_geometry(params_file, 'planner_node', tolerance))
     if report is not None:
-        write_report(report, terrain, log, summary, gif=not args.no_gif, printer=printer)
+        write_report(report, terrain, log, summary, gif=not args.no_gif,
+                     picture=not args.no_picture, printer=printer)
     print_summary(summary, report, printer)
     return code
 

@@ -16,10 +16,24 @@ from .walk_log import StepLog
 
 
 def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif: bool,
-                 printer: Any) -> None:
+                 printer: Any, picture: bool = True) -> None:
     """Write the summary, the top-down walk picture and the GIF into the report folder."""
-    from ..physics.camera import write_gif, write_topdown
     (report / 'summary.json').write_text(json.dumps(summary, indent=2, default=str) + '\n')
+    if picture:
+        _write_picture(report, terrain, log, summary, printer)
+    frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []
+    if gif and frames:
+        import imageio.v3 as iio
+
+        from ..physics.camera import write_gif
+        step = max(1, len(frames) // 300)
+        write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
+
+
+def _write_picture(report: Path, terrain: Any, log: StepLog, summary: dict,
+                   printer: Any) -> None:
+    """Draw the walk from above (footholds, body trail, route) into ``report/walk.png``."""
+    from ..physics.camera import write_topdown
     footholds, trail = [], []
     for record in log.records:
         state = record['state']
@@ -38,11 +52,6 @@ def write_report(report: Path, terrain: Any, log: StepLog, summary: dict, *, gif
                       route=summary.get('route'))
     except Exception as error:  # noqa: BLE001 - a picture must not hide the walk's result
         printer(f'hexapod_launch: could not draw the walk: {error}')
-    frames = sorted((report / 'frames').glob('*.png')) if (report / 'frames').is_dir() else []
-    if gif and frames:
-        import imageio.v3 as iio
-        step = max(1, len(frames) // 300)
-        write_gif([iio.imread(f) for f in frames[::step]], report / 'walk.gif', fps=8)
 
 
 def heuristic_only_steps(terrain: Any, max_steps: int, route: Any = None,
