@@ -1,7 +1,6 @@
 """Policies along a route: per-segment models, tables carried over, turns checked."""
 
 import json
-import os
 import subprocess
 import sys
 
@@ -13,6 +12,7 @@ from hexapod_learner.route_episode import run_route_episode
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.route import plan_route
 from hexapod_terrain.generators import generate
+from tool_env import pure_env
 
 
 @pytest.fixture(scope='module')
@@ -53,7 +53,7 @@ def test_evaluate_reports_no_route_and_routes():
          '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
          '--max-steps', '400', '--json', '-', '--workers', '1'],
         capture_output=True, text=True, timeout=120,
-        env={**os.environ, 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'})
+        env=pure_env())
     assert result.returncode == 0, result.stderr
     assert 'no route' in result.stderr
     rows = json.loads(result.stdout[result.stdout.index('{'):])['results']

@@ -1,7 +1,6 @@
 """The sweep runner: results independent of workers and order, resumable, Ray off the graph."""
 
 import json
-import os
 import subprocess
 import sys
 
@@ -10,6 +9,7 @@ import pytest
 from hexapod_learner.tools import sweep
 from hexapod_learner.tools.sweep import (read_results, run_sweep, sweep_exit, SweepError,
                                          SweepOptions, Unit, unit_seed, without_timings)
+from tool_env import pure_env
 
 CALLS: list[str] = []
 
@@ -117,9 +117,7 @@ def test_worker_count_and_address_options(monkeypatch):
 
 
 def _suite(out, workers):
-    # The pure-Python model (HEXAPOD_JIT=0 unless set): numba's load in every Ray worker
-    # would cost seconds; the paths are equal, which the property tests prove.
-    env = {**os.environ, 'RAY_ADDRESS': '', 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'}
+    env = pure_env(RAY_ADDRESS='')
     subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.suite',
                     '--families', 'flat:length=2', '--train-seeds', '1',
                     '--basic-test-seeds', '5-6', '--learners', 'tmap,q3',

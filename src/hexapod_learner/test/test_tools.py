@@ -8,11 +8,10 @@ import sys
 
 import pytest
 
+from tool_env import pure_env
+
 TERRAIN = 'minefield:length=2.5,density=2'
-#: The tools run the pure-Python walking model here (HEXAPOD_JIT=0 unless the user set it):
-#: numba's load costs seconds of CPU per process, and the benchmark test below and the
-#: property tests check the compiled path.
-PURE = {**os.environ, 'HEXAPOD_JIT': os.environ.get('HEXAPOD_JIT') or '0'}
+PURE = pure_env()
 
 
 def run(*args, timeout=120, env=PURE):
