@@ -13,6 +13,10 @@ PACKAGES := hexapod_msgs_py hexapod_terrain hexapod_planner hexapod_learner hexa
 
 # Keep every run on this machine unless the user has chosen otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+# Let Python keep the project's bytecode (in the gitignored __pycache__ folders): the suite
+# starts some 300 Python processes, and compiling the sources again in every one cost about
+# a quarter of their CPU (docs/testing.md).  An empty value is Python's "unset".
+export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: run test docs venv clean help
 .DEFAULT_GOAL := help

@@ -42,7 +42,6 @@ import math
 from typing import Iterable, Iterator
 
 import numpy as np
-from scipy.special import ndtr
 
 from ..grid import Terrain
 
@@ -134,6 +133,9 @@ class MineMap:
                 continue
             cols = np.arange(c_lo, c_hi)
             rows = np.arange(r_lo, r_hi)
+            # scipy.special costs ~0.6 CPU-s to import (its array-API layer loads all of
+            # numpy): only a walk that has a report to spread pays it.
+            from scipy.special import ndtr
             scale = sigma / res
             along = ndtr((cols + 1 - gc) / scale) - ndtr((cols - gc) / scale)
             across = ndtr((rows + 1 - gr) / scale) - ndtr((rows - gr) / scale)
