@@ -26,7 +26,7 @@ from workspace_packages import SCRIPTS  # noqa: I100, I201 (the test folder's ow
 HELP_TIMEOUT = 60
 
 #: Runs each script file given on the command line with ``--help``; prints a JSON result.
-DRIVER = r'''
+DRIVER = r"""
 import contextlib, io, json, runpy, signal, sys
 
 class Timeout(Exception):
@@ -54,7 +54,7 @@ for path in sys.argv[2:]:
         signal.alarm(0)
     results[path] = {'code': code, 'stdout': out.getvalue(), 'stderr': err.getvalue()}
 print(json.dumps(results))
-'''
+"""
 
 
 @pytest.fixture(scope='module')
