@@ -153,11 +153,38 @@ def main(argv: list[str] | None = None) -> int:
         write_figure_file(args.figures, figures, renderer='hexapod_planner.jit:render_compile',
                           program='python -m hexapod_planner.jit')
         return 0
+    stamp = ready_stamp()
+    if stamp.exists():
+        # Seconds of numba import and cache load saved on every `make test` and `make run`.
+        print(f'hexapod_planner.jit: kernels cached ({stamp.name})', file=sys.stderr)
+        return 0
     from .stance_kernel import warm_up
 
     print(f'hexapod_planner.jit: kernels ready in {warm_up():.1f} s (cache {cache_dir()})',
           file=sys.stderr)
+    stamp.parent.mkdir(parents=True, exist_ok=True)
+    stamp.write_text('the kernels in this folder were compiled for the key in the name\n')
     return 0
+
+
+def ready_stamp() -> Path:
+    """Return the file that says this folder's kernels are compiled for the current sources.
+
+    Its name is keyed on what decides whether numba reuses its cache: the kernel module's
+    path, modification time and size (numba's own staleness test), numba's version, the
+    Python and the machine; any change of them names another stamp, and the next warm-up
+    compiles.
+    """
+    import hashlib
+    from importlib.metadata import version
+    import platform
+    import sys
+
+    path = Path(__file__).with_name('stance_kernel.py').resolve()
+    source = path.stat()
+    key = repr((str(path), source.st_mtime_ns, source.st_size, version('numba'), sys.version,
+                platform.machine(), platform.processor()))
+    return cache_dir() / f'ready-{hashlib.sha256(key.encode()).hexdigest()[:16]}'
 
 
 if __name__ == '__main__':
