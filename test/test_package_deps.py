@@ -12,6 +12,7 @@ name, a Python library's is the key of :data:`ROSDEP_KEYS` (``python3-...``, or
 """
 
 import ast
+import functools
 from pathlib import Path
 import sys
 from xml.etree import ElementTree
@@ -48,8 +49,12 @@ ROSDEP_KEYS = {
 WORKSPACE_TEST_HELPERS = {p.stem for p in (REPO / 'test').glob('*.py')}
 
 
+@functools.lru_cache(maxsize=None)
 def imported_modules(package: Path) -> dict[str, set[str]]:
-    """Return ``{top-level module: files}`` of every absolute import of a package's files."""
+    """Return ``{top-level module: files}`` of every absolute import of a package's files.
+
+    Parsed once per package for both tests (their callers copy what they keep).
+    """
     found: dict[str, set[str]] = {}
     for folder in (package / package.name, package / 'test', package / 'launch'):
         for path in folder.rglob('*.py'):
