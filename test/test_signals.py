@@ -1,14 +1,14 @@
 """Signals and processes: the launcher and the nodes stop cleanly and leave nothing behind.
 
 Process-level tests, each a short kinematic walk on a tiny terrain (or no walk at all):
-SIGTERM of ``hexapod_launch`` behaves like Ctrl-C (nodes stopped, report written; during
-``--hold`` after the goal the goal stays the result, exit 0),
-SIGKILL leaves no node running (they die with their parent), SIGINT or SIGTERM during the
-pretraining stops without a traceback, a second signal during a node's shutdown does not cut
-it short, and a node with a bad start-up parameter logs one FATAL line and exits nonzero.
+SIGKILL of ``hexapod_launch`` leaves no node running (they die with their parent), SIGINT or
+SIGTERM during the pretraining stops without a traceback, a second signal during a node's
+shutdown does not cut it short, and a node with a bad start-up parameter logs one FATAL line
+and exits nonzero.  SIGTERM of ``hexapod_launch`` during ``--hold`` after the goal (nodes
+stopped, report written, the goal stays the result, exit 0) is checked on the kinematic walk
+of test_graph.py, which is cut short in its hold that way.
 """
 
-import json
 import os
 import signal
 import subprocess
@@ -61,29 +61,10 @@ def _assert_gone(pids, timeout=30.0):
     assert not left, f'node processes left running: {left}'
 
 
-def test_sigterm_during_the_hold_stops_the_nodes_and_keeps_the_goal(tmp_path, ros_domain):
-    proc = _start_launcher(tmp_path, ros_domain, '--pretrain-passes', '0', '--hold', '60')
-    children = _wait_for_line(proc, tmp_path, 'holding the graph up')
-    assert len(children) == 4
-    proc.send_signal(signal.SIGTERM)
-    # The goal was reached before: only the --hold is cut short, the goal stays the result.
-    _wait_for_line(proc, tmp_path, 'SIGTERM during --hold, stopping the nodes')
-    # A second signal (a Ctrl-C after the kill) must not cut the shutdown short.
-    proc.send_signal(signal.SIGINT)
-    assert proc.wait(LIMIT) == 0
-    output = (tmp_path / 'launcher.log').read_text()
-    assert 'SIGINT ignored, already stopping the nodes' in output
-    assert 'Traceback' not in output and 'interrupted' not in output
-    summary = json.loads((tmp_path / 'report' / 'summary.json').read_text())
-    assert summary['exit_code'] == 0 and summary['reached_goal']
-    # Each node was stopped with SIGINT, shut down cleanly and exited 0.
-    assert set(summary['node_exit_codes'].values()) == {0}
-    _assert_gone(children)
-
-
 def test_sigkill_of_the_launcher_takes_the_nodes_with_it(tmp_path, ros_domain):
     proc = _start_launcher(tmp_path, ros_domain, '--pretrain-passes', '0', '--hold', '60')
-    children = _wait_for_line(proc, tmp_path, 'holding the graph up')
+    # The four nodes are up once the walk starts; the walk need not end first.
+    children = _wait_for_line(proc, tmp_path, 'graph up, walking')
     assert len(children) == 4
     proc.kill()
     proc.wait(LIMIT)

@@ -287,10 +287,14 @@ class EchoNode(Node):
     """Waits for a publisher of one topic, subscribes with a matching QoS, prints messages."""
 
     def __init__(self, topic: str, *, count: int | None, out: TextIO,
-                 formatter: Callable[[Any], str], verbose: bool = False) -> None:
-        """Build the node; the subscription is made once a publisher of ``topic`` shows up."""
-        super().__init__(f'hexapod_echo_{os.getpid()}', start_parameter_services=False,
-                         enable_rosout=False)
+                 formatter: Callable[[Any], str], verbose: bool = False,
+                 name: str | None = None, context: Any = None) -> None:
+        """Build the node; the subscription is made once a publisher of ``topic`` shows up.
+
+        ``name`` and ``context`` let several echoes share one process (the graph tests).
+        """
+        super().__init__(name or f'hexapod_echo_{os.getpid()}', context=context,
+                         start_parameter_services=False, enable_rosout=False)
         self.topic = topic
         self.count = count
         self.received = 0
