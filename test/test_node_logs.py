@@ -1,16 +1,16 @@
 """What the learner and the sim tell a user at start-up and shutdown, and what they do not print.
 
 The learner names its method and where its tables come from (or that they start empty) and,
-on shutdown, what it saved; the sim names its terrain by its spec, and pybullet's C-level
-banner (``argv[0]=``, ``pybullet build time``) stays out of the output.
+on shutdown, what it saved.  That the sim names its terrain by its spec, and that pybullet's
+C-level banner (``argv[0]=``, ``pybullet build time``) stays out of the output, is checked on
+the output of the PyBullet launcher walk of test_graph.py (a sim started here for it alone
+would cost a node process and a PyBullet world more).
 """
 
-from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.parameter import Parameter
 
 from hexapod_msgs_py import names
-from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_terrain.generators import generate
 from hexapod_terrain.messages import publish_terrain
 from rosenv import node_process, private_node, wait_for
@@ -60,24 +60,6 @@ def test_learner_says_where_its_tables_come_from_and_what_it_saved(ros_probe, ro
                       domain_id=ros_domain) as plain:
         assert wait_for(lambda: _has(plain, 'decision method'), ros_probe), plain.lines
     assert any('heuristic' in line and 'no tables' in line for line in plain.lines), plain.lines
-
-
-def test_sim_names_its_terrain_and_pybullet_prints_no_banner(ros_probe, ros_domain):
-    terrain = generate(SPEC, seed=4)
-    with node_process('hexapod_sim.sim_node', '-p', 'backend:=pybullet',
-                      domain_id=ros_domain) as sim:
-        outcomes = []
-        ros_probe.node.create_subscription(DiagnosticArray, names.STEP_OUTCOME_TOPIC,
-                                           outcomes.append,
-                                           qos_for_topic(names.STEP_OUTCOME_TOPIC))
-        keep = _publish_terrain(ros_probe, terrain)
-        assert wait_for(lambda: _has(sim, 'undercarriage ready'), ros_probe, 40), sim.lines
-        assert wait_for(lambda: outcomes, ros_probe), sim.lines
-    ready = [line for line in sim.lines if 'undercarriage ready' in line][0]
-    assert repr(terrain.name) in ready and 'from-topics' not in ready
-    assert not any('argv[0]' in line or 'pybullet build time' in line
-                   for line in sim.lines), sim.lines
-    del keep
 
 
 @pytest.mark.parametrize('which', ['sim', 'learner'])

@@ -1,6 +1,11 @@
-"""The terrain and planner nodes as processes, exercised from a test node over real topics."""
+"""The terrain and planner nodes as processes, exercised from a test node over real topics.
+
+One terrain node serves the module: the planner test runs first, on its start-up map; the
+terrain node's own test comes last, since it loads another map.
+"""
 
 import math
+from types import SimpleNamespace
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
@@ -20,7 +25,7 @@ from hexapod_msgs_py.qos import qos_for_topic
 from hexapod_planner.model import WalkingModel
 from hexapod_terrain.generators import generate
 from hexapod_terrain.messages import terrain_from_msgs
-from rosenv import node_process, wait_for
+from rosenv import claim_domain_id, node_process, private_node, wait_for
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -38,57 +43,23 @@ def _call(probe, client, request, timeout=20.0):
     return future.result()
 
 
-def test_terrain_node_latches_serves_and_refuses_bad_files(ros_probe, ros_domain, tmp_path):
-    with node_process('hexapod_terrain.terrain_node', '-p', f'terrain:={SPEC}', '-p', 'seed:=4',
-                      domain_id=ros_domain) as proc:
-        grids, images, markers = [], [], []
-        get_map = ros_probe.node.create_client(GetMap, names.GET_MAP_SERVICE)
-        load_map = ros_probe.node.create_client(LoadMap, names.LOAD_MAP_SERVICE)
-        assert get_map.wait_for_service(timeout_sec=20)
-        # Subscribing only now: transient-local delivery to a late subscriber.
-        _collect(ros_probe, OccupancyGrid, names.FOOTPRINT_MAP_TOPIC, grids)
-        _collect(ros_probe, Image, names.ELEVATION_TOPIC, images)
-        _collect(ros_probe, MarkerArray, names.MARKERS_TOPIC, markers)
-        assert wait_for(lambda: grids and images and markers, ros_probe), proc.lines
-        expected = generate(SPEC, seed=4)
-        terrain = terrain_from_msgs(grids[-1], images[-1], markers[-1])
-        assert (terrain.classes == 0).tolist() == (expected.classes == 0).tolist()
-        assert len(terrain.mines) == len(expected.mines) > 0
-        assert terrain.start_pose().x == pytest.approx(expected.start_pose().x)
-        assert grids[-1].header.frame_id == names.MAP_FRAME
-        assert set(grids[-1].data) <= {0, 100}
-
-        served = _call(ros_probe, get_map, GetMap.Request())
-        assert list(served.map.data) == list(grids[-1].data)
-
-        bad = tmp_path / 'bad.yaml'
-        bad.write_text('image: nowhere.png\nresolution: 0\n')
-        refused = _call(ros_probe, load_map, LoadMap.Request(map_url=str(bad)))
-        assert refused.result != LoadMap.Response.RESULT_SUCCESS
-        assert 'bad.yaml' in refused.map.header.frame_id
-        missing = _call(ros_probe, load_map, LoadMap.Request(map_url=str(tmp_path / 'no.yaml')))
-        assert missing.result == LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST
-        still = _call(ros_probe, get_map, GetMap.Request())
-        assert list(still.map.data) == list(grids[-1].data)
-        assert proc.running
-
-        loaded = _call(ros_probe, load_map, LoadMap.Request(map_url='flat:length=2.0'))
-        assert loaded.result == LoadMap.Response.RESULT_SUCCESS
-        assert wait_for(lambda: len(grids) >= 2 and grids[-1].info.width != grids[0].info.width,
-                        ros_probe)
-        assert set(grids[-1].data) == {0}
-
-        params = ros_probe.node.create_client(SetParameters, '/terrain_node/set_parameters')
-        answer = _call(ros_probe, params, SetParameters.Request(
-            parameters=[Parameter('seed', value=-3).to_parameter_msg()]))
-        assert not answer.results[0].successful and 'seed' in answer.results[0].reason
-        assert proc.running
+@pytest.fixture(scope='module')
+def terrain_node():
+    """Run one terrain node on SPEC for the module, with a test node in its private domain."""
+    lease = claim_domain_id()
+    try:
+        with private_node('probe', domain_id=lease.domain_id) as probe, \
+                node_process('hexapod_terrain.terrain_node', '-p', f'terrain:={SPEC}',
+                             '-p', 'seed:=4', domain_id=lease.domain_id) as proc:
+            yield SimpleNamespace(probe=probe, proc=proc, domain_id=lease.domain_id)
+    finally:
+        lease.release()
 
 
-def test_planner_publishes_leg_state_of_each_stance_and_drops_bad_input(ros_probe, ros_domain):
-    with node_process('hexapod_terrain.terrain_node', '-p', f'terrain:={SPEC}', '-p', 'seed:=4',
-                      domain_id=ros_domain), \
-            node_process('hexapod_planner.planner_node', domain_id=ros_domain) as planner:
+def test_planner_publishes_leg_state_of_each_stance_and_drops_bad_input(terrain_node):
+    ros_probe = terrain_node.probe
+    with node_process('hexapod_planner.planner_node',
+                      domain_id=terrain_node.domain_id) as planner:
         model = WalkingModel(generate(SPEC, seed=4))
         state = model.initial_state()
         states, actions = [], []
@@ -134,6 +105,52 @@ def test_planner_publishes_leg_state_of_each_stance_and_drops_bad_input(ros_prob
         assert (second.step, second.stamp_ns) == (1, 3_000)
         assert second.r == pytest.approx(model.leg_state(step.next_state)[1])
         assert any('dropped footholds' in line for line in planner.lines)
+
+
+def test_terrain_node_latches_serves_and_refuses_bad_files(terrain_node, tmp_path):
+    ros_probe, proc = terrain_node.probe, terrain_node.proc
+    grids, images, markers = [], [], []
+    get_map = ros_probe.node.create_client(GetMap, names.GET_MAP_SERVICE)
+    load_map = ros_probe.node.create_client(LoadMap, names.LOAD_MAP_SERVICE)
+    assert get_map.wait_for_service(timeout_sec=20)
+    # Subscribing only now: transient-local delivery to a late subscriber.
+    _collect(ros_probe, OccupancyGrid, names.FOOTPRINT_MAP_TOPIC, grids)
+    _collect(ros_probe, Image, names.ELEVATION_TOPIC, images)
+    _collect(ros_probe, MarkerArray, names.MARKERS_TOPIC, markers)
+    assert wait_for(lambda: grids and images and markers, ros_probe), proc.lines
+    expected = generate(SPEC, seed=4)
+    terrain = terrain_from_msgs(grids[-1], images[-1], markers[-1])
+    assert (terrain.classes == 0).tolist() == (expected.classes == 0).tolist()
+    assert len(terrain.mines) == len(expected.mines) > 0
+    assert terrain.start_pose().x == pytest.approx(expected.start_pose().x)
+    assert grids[-1].header.frame_id == names.MAP_FRAME
+    assert set(grids[-1].data) <= {0, 100}
+
+    served = _call(ros_probe, get_map, GetMap.Request())
+    assert list(served.map.data) == list(grids[-1].data)
+
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('image: nowhere.png\nresolution: 0\n')
+    refused = _call(ros_probe, load_map, LoadMap.Request(map_url=str(bad)))
+    assert refused.result != LoadMap.Response.RESULT_SUCCESS
+    assert 'bad.yaml' in refused.map.header.frame_id
+    missing = _call(ros_probe, load_map, LoadMap.Request(map_url=str(tmp_path / 'no.yaml')))
+    assert missing.result == LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST
+    still = _call(ros_probe, get_map, GetMap.Request())
+    assert list(still.map.data) == list(grids[-1].data)
+    assert proc.running
+
+    loaded = _call(ros_probe, load_map, LoadMap.Request(map_url='flat:length=2.0'))
+    assert loaded.result == LoadMap.Response.RESULT_SUCCESS
+    assert wait_for(lambda: len(grids) >= 2 and grids[-1].info.width != grids[0].info.width,
+                    ros_probe)
+    assert set(grids[-1].data) == {0}
+
+    params = ros_probe.node.create_client(SetParameters, '/terrain_node/set_parameters')
+    answer = _call(ros_probe, params, SetParameters.Request(
+        parameters=[Parameter('seed', value=-3).to_parameter_msg()]))
+    assert not answer.results[0].successful and 'seed' in answer.results[0].reason
+    assert proc.running
 
 
 def _raw_footholds(points, stamp):
