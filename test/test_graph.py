@@ -481,10 +481,19 @@ def test_rosbags_reads_the_recording(kinematic_walk):
 
 def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     listener = StepLoopListener(ros_probe)
+    # Not recorded: the recording is checked on the kinematic walk.
     code, output, children = _run_launcher(ros_probe, tmp_path, '--backend', 'pybullet',
-                                           '--max-steps', '4', '--no-gif')
+                                           '--max-steps', '4', '--no-gif', '--no-record')
     assert code == 1, output  # the step budget was used up before the goal
     assert 'step budget of 4' in output
+    # The sim names its terrain by its spec, and pybullet's C-level banner (``argv[0]=``,
+    # ``pybullet build time``) stays out of the output.
+    ready = [line for line in output.splitlines()
+             if line.startswith('[sim] ') and 'pybullet undercarriage ready' in line]
+    assert ready, output
+    assert repr(generate(SPEC, seed=SEED).name) in ready[0] and 'from-topics' not in ready[0]
+    assert not any('argv[0]' in line or 'pybullet build time' in line
+                   for line in output.splitlines()), output
     report = tmp_path / 'report'
     summary = json.loads((report / 'summary.json').read_text())
     records = read_log(report / 'steps.jsonl')
@@ -527,14 +536,17 @@ WAITING_SPEC = 'minefield:length=3.5,density=4'
 
 
 @pytest.fixture(scope='module')
-def waiting_graph():
-    """Terrain, planner and sim nodes as processes; the tests below bring their own learner.
+def waiting_graph(tmp_path_factory):
+    """The four nodes as processes, the learner deciding only when asked (auto_decide false).
 
-    Without a learner the walk waits at its stance, so each test finds the walk where the
-    one before left it.  A test node listens to the step loop from the start.
+    The walk waits at its stance until a test makes the learner decide, so each test finds
+    the walk where the one before left it; the learner-restart test, the last, stops the
+    learner (it saves its tables to ``table``).  A test node listens to the step loop from
+    the start.
     """
     lease = claim_domain_id()
     domain_id = lease.domain_id
+    table = tmp_path_factory.mktemp('waiting_graph') / 'tables.hexq'
     try:
         with private_node('waiting_graph_probe', domain_id=domain_id) as probe:
             listener = StepLoopListener(probe)
@@ -545,9 +557,12 @@ def waiting_graph():
                                  domain_id=domain_id), \
                     node_process('hexapod_sim.sim_node',
                                  *_graph_args('backend:=kinematic', 'max_steps:=60'),
-                                 domain_id=domain_id) as sim:
-                yield SimpleNamespace(probe=probe, listener=listener, sim=sim,
-                                      domain_id=domain_id)
+                                 domain_id=domain_id) as sim, \
+                    node_process('hexapod_learner.learner_node',
+                                 *_graph_args(f'table:={table}', 'auto_decide:=false'),
+                                 domain_id=domain_id) as learner:
+                yield SimpleNamespace(probe=probe, listener=listener, sim=sim, learner=learner,
+                                      table=table, domain_id=domain_id)
     finally:
         lease.release()
 
@@ -683,29 +698,28 @@ def test_hexapod_echo_shows_every_topic_readably(waiting_graph, tmp_path):
     processes = {topic: _ProcessEcho(topic, tmp_path, waiting_graph.domain_id)
                  for topic in ECHO_PROCESS_TOPICS}
     everything = [*echoes.values(), *processes.values()]
+    learner = waiting_graph.learner
     try:
-        with node_process('hexapod_learner.learner_node', *_graph_args('auto_decide:=false'),
-                          domain_id=waiting_graph.domain_id) as learner:
-            # The graph is up and waiting at its stance (the learner does not decide yet).
-            assert wait_for(lambda: listener.states, probe, 120), learner.lines + sim.lines
-            # Odometry and joint states are volatile: an echo gets them only from a step made
-            # after its subscription matched the sim's publisher, so step on until all have.
-            assert wait_for(lambda: all(e.subscribed() for e in everything), probe,
-                            ECHO_LIMIT), {t: e.err.read_text() for t, e in processes.items()}
+        # The graph is up and waiting at its stance (the learner does not decide yet).
+        assert wait_for(lambda: listener.states, probe, 120), learner.lines + sim.lines
+        # Odometry and joint states are volatile: an echo gets them only from a step made
+        # after its subscription matched the sim's publisher, so step on until all have.
+        assert wait_for(lambda: all(e.subscribed() for e in everything), probe,
+                        ECHO_LIMIT), {t: e.err.read_text() for t, e in processes.items()}
 
-            def waiting():
-                return [topic for topic, e in [*echoes.items(), *processes.items()]
-                        if not e.done()]
-            # A loaded machine matches the echoes slowly: step on, one step at a time, until
-            # every echo has printed its message (each process stops by itself at ECHO_LIMIT).
-            while waiting():
-                probe.spin_for(0.5)
-                ended = listener.executed() and listener.executed()[-1].extras.get('walk_ended')
-                if waiting() and not ended:
-                    _decide_steps(probe, listener, learner, 1)
-                elif waiting():
-                    assert wait_for(lambda: not waiting(), probe, ECHO_LIMIT), (
-                        'the walk ended before every echo had its message', waiting())
+        def waiting():
+            return [topic for topic, e in [*echoes.items(), *processes.items()]
+                    if not e.done()]
+        # A loaded machine matches the echoes slowly: step on, one step at a time, until
+        # every echo has printed its message (each process stops by itself at ECHO_LIMIT).
+        while waiting():
+            probe.spin_for(0.5)
+            ended = listener.executed() and listener.executed()[-1].extras.get('walk_ended')
+            if waiting() and not ended:
+                _decide_steps(probe, listener, learner, 1)
+            elif waiting():
+                assert wait_for(lambda: not waiting(), probe, ECHO_LIMIT), (
+                    'the walk ended before every echo had its message', waiting())
     finally:
         for echo in processes.values():
             if echo.proc.poll() is None:
@@ -725,17 +739,16 @@ def test_hexapod_echo_shows_every_topic_readably(waiting_graph, tmp_path):
     assert listener.executed(), sim.lines
 
 
-def test_learner_killed_and_restarted_mid_walk_resumes_the_walk(waiting_graph, tmp_path):
+def test_learner_killed_and_restarted_mid_walk_resumes_the_walk(waiting_graph):
     probe, listener, sim = waiting_graph.probe, waiting_graph.listener, waiting_graph.sim
-    domain_id = waiting_graph.domain_id
-    table = tmp_path / 'tables.hexq'
+    domain_id, table = waiting_graph.domain_id, waiting_graph.table
     # The walk waits where the test before left it (at its first stance when run alone).
+    assert wait_for(lambda: listener.states, probe, 120), sim.lines
     start = listener.last_step()
     # The first learner steps only when asked, so that it can be stopped mid-walk.
-    with node_process('hexapod_learner.learner_node',
-                      *_graph_args(f'table:={table}', 'auto_decide:=false'),
-                      domain_id=domain_id) as first:
-        _decide_steps(probe, listener, first, 3)
+    first = waiting_graph.learner
+    _decide_steps(probe, listener, first, 3)
+    first.stop()
     # It was stopped with SIGINT (as a Ctrl-C would): it saved its table on the way out.
     assert first.returncode == 0, '\n'.join(first.lines)
     assert table.exists() and table.stat().st_size > 0, first.lines
