@@ -491,7 +491,8 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     ready = [line for line in output.splitlines()
              if line.startswith('[sim] ') and 'pybullet undercarriage ready' in line]
     assert ready, output
-    assert repr(generate(SPEC, seed=SEED).name) in ready[0] and 'from-topics' not in ready[0]
+    terrain = generate(SPEC, seed=SEED)
+    assert repr(terrain.name) in ready[0] and 'from-topics' not in ready[0]
     assert not any('argv[0]' in line or 'pybullet build time' in line
                    for line in output.splitlines()), output
     report = tmp_path / 'report'
@@ -504,10 +505,9 @@ def test_launcher_walks_a_few_pybullet_steps(ros_probe, ros_domain, tmp_path):
     tolerance = summary['placement_tolerance']
     assert tolerance == BACKEND_PLACEMENT_TOLERANCE['pybullet'] > 0
     geometry = Geometry()
-    planning = Clearance(generate(SPEC, seed=SEED), foot_radius=geometry.foot_radius,
+    planning = Clearance(terrain, foot_radius=geometry.foot_radius,
                          safety_margin=geometry.safety_margin + tolerance - 1e-9)
     assert summary['forbidden_footholds'] == 0 and summary['refused'] == 0
-    terrain = generate(SPEC, seed=SEED)
     assert sum(r['outcome']['body_advance'] for r in executed) > 0.3
     for record in executed:
         assert not record['outcome']['forbidden_contact']
