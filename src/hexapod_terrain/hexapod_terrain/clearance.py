@@ -11,10 +11,11 @@ the resolution of the map.  The forbidden geometry is
 * everything outside the grid (unknown ground).
 
 :class:`Clearance` computes the gap for many points at once.  It uses a Euclidean distance
-transform of the forbidden mask (``scipy.ndimage.distance_transform_edt``) as a fast, proven
-lower bound, and measures the exact point-to-square distances only where that bound cannot
-decide; see :meth:`Clearance.square_distance` for the conversion from the transform's
-centre-to-centre distances to a point-to-square distance, and its proof.
+transform of the forbidden mask (:func:`.distance.distance_transform`, to the bit
+``scipy.ndimage.distance_transform_edt``) as a fast, proven lower bound, and measures the
+exact point-to-square distances only where that bound cannot decide; see
+:meth:`Clearance.square_distance` for the conversion from the transform's centre-to-centre
+distances to a point-to-square distance, and its proof.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import math
 
 import numpy as np
 
+from .distance import distance_transform
 from .grid import CellClass, Terrain
 
 #: Half the diagonal of a unit cell: every point of a cell's square lies within this
@@ -57,16 +59,15 @@ class Clearance:
         #: Distance from a foot centre that the nearest forbidden geometry must keep, metres.
         self.reach = self.foot_radius + self.planning_margin
         self.edge = bool(edge)
-        # scipy is imported here, not with the module, and only when needed (about 1.4 CPU-s
-        # a process): a tool that only parses its arguments (``--help``), never measures a gap
-        # or walks a map with no forbidden cell and no mine does not pay for its import.
+        # scipy is imported here, not with the module, and only when needed (about 1.2 CPU-s
+        # a process for scipy.spatial; .distance avoids scipy.ndimage's 0.75 where numpy is
+        # cheaper): a tool that only parses its arguments (``--help``), never measures a gap
+        # or walks a map with no mine outside its forbidden cells does not pay for them.
         self.forbidden = terrain.classes != CellClass.SAFE
         if self.forbidden.any():
-            from scipy.ndimage import distance_transform_edt
-
             # Distance in cells from every cell centre to the nearest forbidden cell centre
             # (0 on a forbidden cell).
-            self.edt = distance_transform_edt(~self.forbidden)
+            self.edt = distance_transform(self.forbidden)
         else:
             self.edt = np.full(self.forbidden.shape, np.inf)
         # Half-size of the window searched exactly: any forbidden square outside it is more
