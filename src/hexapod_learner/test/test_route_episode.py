@@ -1,8 +1,6 @@
 """Policies along a route: per-segment models, tables carried over, turns checked."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -12,7 +10,6 @@ from hexapod_learner.route_episode import run_route_episode
 from hexapod_planner.geometry import Geometry
 from hexapod_planner.route import plan_route
 from hexapod_terrain.generators import generate
-from tool_env import pure_env
 
 
 @pytest.fixture(scope='module')
@@ -47,16 +44,15 @@ def test_the_q_table_carries_over_between_segments(field):
 
 
 @pytest.mark.slow
-def test_evaluate_reports_no_route_and_routes():
-    result = subprocess.run(
-        [sys.executable, '-m', 'hexapod_learner.tools.evaluate', '--policies', 'heuristic',
-         '--terrain', 'mine_band', '--terrain', 'dense_minefield', '--seed', '5',
-         '--max-steps', '400', '--json', '-', '--workers', '1'],
-        capture_output=True, text=True, timeout=120,
-        env=pure_env())
-    assert result.returncode == 0, result.stderr
-    assert 'no route' in result.stderr
-    rows = json.loads(result.stdout[result.stdout.index('{'):])['results']
+def test_evaluate_reports_no_route_and_routes(pure, capsys):
+    from hexapod_learner.tools.evaluate import main
+
+    assert main(['--policies', 'heuristic', '--terrain', 'mine_band', '--terrain',
+                 'dense_minefield', '--seed', '5', '--max-steps', '400', '--json', '-',
+                 '--workers', '1']) == 0
+    result = capsys.readouterr()
+    assert 'no route' in result.err
+    rows = json.loads(result.out[result.out.index('{'):])['results']
     band, field = rows
     assert not band['reached_goal'] and band['end_reason'].startswith('no route')
     assert field['reached_goal'] and field['route_turns'] >= 1 and field['route_ratio'] > 1
