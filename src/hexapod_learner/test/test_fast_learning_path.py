@@ -33,8 +33,10 @@ def walk_both(terrain, make, *, max_steps: int, passes: int = 1,
     path (compiled where numba is on).
     """
     answers = []
+    footholds = None  # one foothold map, an input the paths share (not a path of their own)
     for options in paths:
-        model = make_model(terrain, 'source', **options)
+        model = make_model(terrain, 'source', footholds=footholds, **options)
+        footholds = model.footholds
         policy = make()
         walks = []
         for _ in range(passes):
@@ -109,8 +111,9 @@ def test_the_free_formulations_landing_rules_are_the_same_on_every_path(seed, mi
     # transition.
     terrain = random_minefield(seed % 10_000, mines)
     try:
-        models = [make_model(terrain, 'free', **options)
-                  for options in ({}, {'compiled': False}, {'fast_evaluation': False})]
+        models = [make_model(terrain, 'free')]
+        models += [make_model(terrain, 'free', footholds=models[0].footholds, **options)
+                   for options in ({'compiled': False}, {'fast_evaluation': False})]
         state = models[0].initial_state()
     except TerrainError:
         return
@@ -137,14 +140,16 @@ def test_alg2_learns_the_same_table_on_both_paths(seed, mines, heuristic):
     assert fast == reference
 
 
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Ten terrains of sixty stances each (twenty of thirty before): the same 600 stances'
+# keys, half the models to build.
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), mines=st.integers(0, 40), data=st.data())
 def test_the_fast_key_is_the_reference_key(seed, mines, data):
     terrain = random_minefield(seed % 10_000, mines)
     fast = WalkingModel(terrain)
     reference = WalkingModel(terrain, fast_evaluation=False, footholds=fast.footholds)
     assert fast._key_parts is not None and reference._key_parts is None
-    for _ in range(30):
+    for _ in range(60):
         body = fast.origin_index + data.draw(st.integers(0, 100))
         # Any foot index near the workspace, footholds or not (the key is defined for all).
         feet = tuple(body + data.draw(st.integers(back - 2, front + 2))

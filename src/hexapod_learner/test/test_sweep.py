@@ -116,25 +116,30 @@ def test_worker_count_and_address_options(monkeypatch):
     assert parser.parse_args([]).workers == sweep.default_workers() >= 1
 
 
-def _suite(out, workers):
-    env = pure_env(RAY_ADDRESS='')
-    subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.suite',
-                    '--families', 'flat:length=2', '--train-seeds', '1',
-                    '--basic-test-seeds', '5-6', '--learners', 'tmap,q3',
-                    '--modes', 'frozen,online,fresh', '--formulations', 'source',
-                    '--timing-map', '', '--quiet', '--cycle-policies', 'heuristic',
-                    '--set', 'stochastic.depth=2', '--horizon', '3',
-                    '--workers', str(workers), '--out', str(out)],
-                   check=True, timeout=300, env=env, capture_output=True)
+SUITE = ['--families', 'flat:length=2', '--train-seeds', '1', '--basic-test-seeds', '5-6',
+         '--learners', 'tmap,q3', '--modes', 'frozen,online,fresh', '--formulations', 'source',
+         '--timing-map', '', '--quiet', '--cycle-policies', 'heuristic',
+         '--set', 'stochastic.depth=2', '--horizon', '3']
+
+
+def _suite_json(out):
     document = json.loads((out / 'suite.json').read_text())
     return json.dumps(without_timings(document), sort_keys=True)
 
 
 @pytest.mark.slow
-def test_a_sweep_on_one_and_on_two_ray_workers_writes_the_same_json(tmp_path):
-    one = _suite(tmp_path / 'one', 1)
-    two = _suite(tmp_path / 'two', 2)
-    assert one == two
+def test_a_sweep_on_one_and_on_two_ray_workers_writes_the_same_json(tmp_path, pure):
+    # One worker in this process (no Ray: what the tool does with --workers 1), two on a
+    # Ray instance the tool's process starts. Two test seeds: each sweep has at least one
+    # unit per worker (training and oracle walks 4, walks 2), finishing in either order.
+    from hexapod_learner.tools.suite import main
+
+    assert main([*SUITE, '--workers', '1', '--out', str(tmp_path / 'one')]) == 0
+    subprocess.run([sys.executable, '-m', 'hexapod_learner.tools.suite', *SUITE,
+                    '--workers', '2', '--out', str(tmp_path / 'two')],
+                   check=True, timeout=300, env=pure_env(RAY_ADDRESS=''), capture_output=True)
+    one = _suite_json(tmp_path / 'one')
+    assert one == _suite_json(tmp_path / 'two')
     assert '"policy": "stochastic"' in one
 
 
