@@ -139,7 +139,8 @@ def test_planted_feet_stay_representable_when_the_map_forbids_them():
 
 
 def test_field_survey_reads_the_kind_of_field_not_its_mines():
-    survey = field_survey(generate('minefield:density=16,radius=0.02,seed=1'))
+    # A short field (12 mines to place, not 79): the survey reads the spec, not the map.
+    survey = field_survey(generate('minefield:density=16,radius=0.02,seed=1,length=1.5'))
     assert survey == {'prior_density': 16.0, 'max_mine_radius': 0.02}
     assert field_survey(generate('flat:length=2.0')) == {}
     dense = generate('flat:length=2.0')

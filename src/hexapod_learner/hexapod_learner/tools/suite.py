@@ -423,7 +423,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         families = split_names(args.families)
-        for family in families:
+        # Each family is generated once to check it; --combine walks none (it reads results).
+        for family in families if not args.combine else ():
             generate(family, seed=0)
         formulations = split_names(args.formulations)
         for formulation in formulations:
