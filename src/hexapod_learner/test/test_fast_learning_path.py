@@ -51,8 +51,9 @@ def walk_both(terrain, make, *, max_steps: int, passes: int = 1,
 def test_a_composed_walk_on_a_training_seed_decides_and_learns_the_same_on_both_paths():
     # Suite settings, an empty table learning online, on training seeds of the complex
     # families (never the held-out ones): every step, every decision and every entry.
+    # Clusters seed 1: 30 steps to the goal like seed 3, in a third of the generation time.
     config = LearnerConfig().updated(LEARNER_SETTINGS)
-    for family, seed in (('ditches', 3), ('clusters', 3)):
+    for family, seed in (('ditches', 3), ('clusters', 1)):
         reference, fast = walk_both(
             generate(family, seed=seed),
             lambda: make_policy('composed', config, seed=0, learning=True), max_steps=400)
