@@ -14,8 +14,8 @@ from hexapod_terrain.generators import generate
 
 @pytest.fixture(scope='module')
 def field():
-    """Return a blocked dense minefield and its route."""
-    terrain = generate('dense_minefield:seed=5')
+    """Return a blocked dense minefield and its route (4 m long: one turn, two segments)."""
+    terrain = generate('dense_minefield:length=4,seed=5')
     return terrain, plan_route(terrain, Geometry())
 
 
@@ -47,9 +47,10 @@ def test_the_q_table_carries_over_between_segments(field):
 def test_evaluate_reports_no_route_and_routes(pure, capsys):
     from hexapod_learner.tools.evaluate import main
 
+    # A 4 m dense minefield (a third of the default's walk): its route still turns.
     assert main(['--policies', 'heuristic', '--terrain', 'mine_band', '--terrain',
-                 'dense_minefield', '--seed', '5', '--max-steps', '400', '--json', '-',
-                 '--workers', '1']) == 0
+                 'dense_minefield:length=4', '--seed', '5', '--max-steps', '400', '--json',
+                 '-', '--workers', '1']) == 0
     result = capsys.readouterr()
     assert 'no route' in result.err
     rows = json.loads(result.out[result.out.index('{'):])['results']
