@@ -117,7 +117,7 @@ def test_an_interrupted_audit_still_prints_and_writes_its_figures(tmp_path, monk
 
 
 def test_a_route_walk_checks_every_turn_step():
-    spec = 'dense_minefield:seed=5'
+    spec = 'dense_minefield:length=4,seed=5'  # 4 m: its route turns once
     terrain = generate(spec)
     result = AuditResult()
     walk = WalkSpec(spec, terrain.start_pose(), terrain.goal_line_x(), 'heuristic', 0,
