@@ -138,6 +138,52 @@ class TrackReport:
     gap_start: float
 
 
+def track_samples(terrain: Terrain, *, start: Pose2D | None = None,
+                  goal_x: float | None = None, foot_y: float = FOOT_Y,
+                  lateral_reach: float = LATERAL_REACH,
+                  ) -> tuple[np.ndarray, list[tuple[float, list[np.ndarray], list[np.ndarray]]]]:
+    """Return the distances sampled along the walk and, per track, its foot points.
+
+    Each track is ``(offset, xs, ys)``: its lateral offset and, for every lateral step within
+    reach, the map points of all the samples (see :func:`track_reports`).
+    """
+    start = start or terrain.start_pose()
+    goal = terrain.goal_line_x() if goal_x is None else float(goal_x)
+    step = terrain.resolution
+    reach_x = FOOTPRINT_HALF_EXTENT[0]
+    cos, sin = math.cos(start.yaw), math.sin(start.yaw)
+    # Distance along the heading at which the body reaches the goal line.
+    along_goal = (goal - start.x) / cos if abs(cos) > 1e-9 else 0.0
+    s = np.arange(-reach_x, max(along_goal, 0.0) + reach_x + WORKSPACE_LENGTH + step / 2, step)
+    reach = int(math.floor(lateral_reach / step + 1e-9))
+    tracks = []
+    for side in (-1.0, 1.0):
+        xs, ys = [], []
+        for k in range(-reach, reach + 1):
+            u = side * foot_y + k * step
+            xs.append(start.x + cos * s - sin * u)
+            ys.append(start.y + sin * s + cos * u)
+        tracks.append((side * foot_y, xs, ys))
+    return s, tracks
+
+
+def track_report(offset: float, s: np.ndarray, found: np.ndarray) -> TrackReport:
+    """Return the report of one track from the samples ``s`` that have a foothold (``found``)."""
+    foothold_s = s[found]
+    if foothold_s.size < 2:
+        gap, gap_start = math.inf, float(s[0])
+    else:
+        gaps = np.diff(foothold_s)
+        worst = int(np.argmax(gaps))
+        gap, gap_start = float(gaps[worst]), float(foothold_s[worst])
+    # A track must also have footholds right at both ends of the walk.
+    if foothold_s.size and (foothold_s[0] - s[0] > gap or s[-1] - foothold_s[-1] > gap):
+        ends = (foothold_s[0] - s[0], s[-1] - foothold_s[-1])
+        gap = float(max(ends))
+        gap_start = float(s[0]) if ends[0] >= ends[1] else float(foothold_s[-1])
+    return TrackReport(offset, foothold_s, gap, gap_start)
+
+
 def track_reports(terrain: Terrain, *, start: Pose2D | None = None, goal_x: float | None = None,
                   mask: np.ndarray | None = None, clearance: Clearance | None = None,
                   foot_y: float = FOOT_Y, lateral_reach: float = LATERAL_REACH,
@@ -151,38 +197,17 @@ def track_reports(terrain: Terrain, *, start: Pose2D | None = None, goal_x: floa
     (``mask``, default :func:`grid_mask`, and ``clearance``, default the metric test with the
     default margin).
     """
-    start = start or terrain.start_pose()
-    goal = terrain.goal_line_x() if goal_x is None else float(goal_x)
+    s, tracks = track_samples(terrain, start=start, goal_x=goal_x, foot_y=foot_y,
+                              lateral_reach=lateral_reach)
     grid = grid_mask(terrain) if mask is None else mask
     if clearance is None:
         clearance = Clearance(terrain, foot_radius=FOOT_RADIUS, safety_margin=SAFETY_MARGIN)
-    step = terrain.resolution
-    reach_x = FOOTPRINT_HALF_EXTENT[0]
-    cos, sin = math.cos(start.yaw), math.sin(start.yaw)
-    # Distance along the heading at which the body reaches the goal line.
-    along_goal = (goal - start.x) / cos if abs(cos) > 1e-9 else 0.0
-    s = np.arange(-reach_x, max(along_goal, 0.0) + reach_x + WORKSPACE_LENGTH + step / 2, step)
-    reach = int(math.floor(lateral_reach / step + 1e-9))
     reports = []
-    for side in (-1.0, 1.0):
+    for offset, xs, ys in tracks:
         found = np.zeros(s.shape, dtype=bool)
-        for k in range(-reach, reach + 1):
-            u = side * foot_y + k * step
-            x, y = start.x + cos * s - sin * u, start.y + sin * s + cos * u
+        for x, y in zip(xs, ys):
             found |= foothold_points(terrain, x, y, grid=grid, clearance=clearance)
-        foothold_s = s[found]
-        if foothold_s.size < 2:
-            gap, gap_start = math.inf, float(s[0])
-        else:
-            gaps = np.diff(foothold_s)
-            worst = int(np.argmax(gaps))
-            gap, gap_start = float(gaps[worst]), float(foothold_s[worst])
-        # A track must also have footholds right at both ends of the walk.
-        if foothold_s.size and (foothold_s[0] - s[0] > gap or s[-1] - foothold_s[-1] > gap):
-            ends = (foothold_s[0] - s[0], s[-1] - foothold_s[-1])
-            gap = float(max(ends))
-            gap_start = float(s[0]) if ends[0] >= ends[1] else float(foothold_s[-1])
-        reports.append(TrackReport(side * foot_y, foothold_s, gap, gap_start))
+        reports.append(track_report(offset, s, found))
     return reports
 
 

@@ -220,12 +220,22 @@ def disc_mask(terrain: Terrain, x: float, y: float, radius: float) -> np.ndarray
     is, so no part of the disc ever overhangs a cell outside the mask.  The cell containing
     the centre is always marked, however small the radius.
     """
-    rows, cols = np.mgrid[0:terrain.rows, 0:terrain.cols]
     gc, gr = terrain.world_to_grid(x, y)
-    # Distance from the centre to the nearest point of each cell's square, in cells.
-    dx = np.maximum(np.maximum(cols - gc, gc - (cols + 1)), 0.0)
-    dy = np.maximum(np.maximum(rows - gr, gr - (rows + 1)), 0.0)
-    inside = np.hypot(dx, dy) * terrain.resolution <= max(radius, 0.0) + TOUCH_EPS
+    inside = np.zeros((terrain.rows, terrain.cols), dtype=bool)
+    r0, r1, c0, c1 = 0, terrain.rows, 0, terrain.cols
+    reach = max(radius, 0.0) / terrain.resolution + 1.0
+    if math.isfinite(float(gc)) and math.isfinite(float(gr)) and math.isfinite(reach):
+        # Only the cells within the disc's bounding box (and a cell more) can be touched: a
+        # cell beyond it is more than a cell farther than the radius from the centre.
+        c0, c1 = max(c0, math.floor(gc - reach) - 1), min(c1, math.floor(gc + reach) + 2)
+        r0, r1 = max(r0, math.floor(gr - reach) - 1), min(r1, math.floor(gr + reach) + 2)
+    if r0 < r1 and c0 < c1:
+        rows, cols = np.mgrid[r0:r1, c0:c1]
+        # Distance from the centre to the nearest point of each cell's square, in cells.
+        dx = np.maximum(np.maximum(cols - gc, gc - (cols + 1)), 0.0)
+        dy = np.maximum(np.maximum(rows - gr, gr - (rows + 1)), 0.0)
+        inside[r0:r1, c0:c1] = (np.hypot(dx, dy) * terrain.resolution
+                                <= max(radius, 0.0) + TOUCH_EPS)
     cell = terrain.cell_of(x, y)
     if cell is not None:
         inside[cell] = True

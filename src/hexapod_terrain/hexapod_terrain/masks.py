@@ -11,17 +11,16 @@ def _window_reduce(grid: np.ndarray, cells: int, pad_value: float, reduce) -> np
         return grid.copy()
     padded = np.pad(grid, cells, mode='constant', constant_values=pad_value)
     rows, cols = grid.shape
-    # Separable: a square window is a row window followed by a column window.
-    tmp = padded.copy()
-    for shift in range(-cells, cells + 1):
-        if shift:
-            tmp = reduce(tmp, np.roll(padded, shift, axis=1))
-    line = tmp
-    tmp = line.copy()
-    for shift in range(-cells, cells + 1):
-        if shift:
-            tmp = reduce(tmp, np.roll(line, shift, axis=0))
-    return tmp[cells:cells + rows, cells:cells + cols]
+    width = 2 * cells + 1
+    # Separable: a square window is a row window followed by a column window (each a
+    # reduction over shifted views of the padded grid).
+    line = padded[:, :cols].copy()
+    for shift in range(1, width):
+        reduce(line, padded[:, shift:shift + cols], out=line)
+    result = line[:rows].copy()
+    for shift in range(1, width):
+        reduce(result, line[shift:shift + rows], out=result)
+    return result
 
 
 def dilate(mask: np.ndarray, cells: int) -> np.ndarray:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import functools
+import hashlib
+import json
 
 import numpy as np
 import pytest
@@ -10,21 +13,28 @@ import pytest
 from hexapod_terrain.files import default_terrain_path, load_terrain, save_terrain
 from hexapod_terrain.footholds import FOOT_Y, FOOTPRINT_HALF_EXTENT, MAX_FOOTHOLD_SPACING
 from hexapod_terrain.footholds import track_reports
-from hexapod_terrain.generators import generate, GENERATORS
+from hexapod_terrain.generators import FAMILIES, generate, GENERATORS
 from hexapod_terrain.generators import GOAL_BAND, load_terrain_arg, mixed_course
 from hexapod_terrain.generators import parse_spec, ROUTE_FAMILIES, START_CLEARANCE
 from hexapod_terrain.generators import stepping_stones
-from hexapod_terrain.grid import CellClass, disc_mask, Pose2D, Terrain
+from hexapod_terrain.generators.tracks import FootTracks
+from hexapod_terrain.grid import CellClass, disc_mask, mark_disc, Mine, Pose2D, Terrain
 from hexapod_terrain.tools.terrain_args import add_terrain_arguments, terrain_from_args
 
 NAMES = [name for name in GENERATORS if name not in ROUTE_FAMILIES]
 RANDOM_NAMES = [name for name in NAMES if name != 'flat']
 
 
+@functools.lru_cache(maxsize=None)
+def _generated(spec: str, seed: int) -> Terrain:
+    """Return ``generate(spec, seed=seed)``, generated once per module (tests only read it)."""
+    return generate(spec, seed=seed)
+
+
 @pytest.fixture(scope='module')
 def terrains() -> dict[str, Terrain]:
     """Return every generator's terrain at seed 3 (generated once per module)."""
-    return {name: generate(name, seed=3) for name in NAMES}
+    return {name: _generated(name, 3) for name in NAMES}
 
 
 def _same(a: Terrain, b: Terrain) -> bool:
@@ -46,7 +56,7 @@ def test_same_seed_gives_the_same_terrain(terrains, name):
 # test_complex_families_are_walkable_and_seeded.
 @pytest.mark.parametrize('name', [n for n in RANDOM_NAMES if n not in ('ditches', 'clusters')])
 def test_different_seeds_give_different_terrains(terrains, name):
-    assert not _same(generate(name, seed=4), terrains[name])
+    assert not _same(_generated(name, 4), terrains[name])
 
 
 @pytest.mark.parametrize('name', NAMES)
@@ -101,7 +111,7 @@ def test_both_foot_tracks_stay_passable(terrains, name):
     # the straight tracks stay passable.
     limit = 0.20 if name == 'ditches' else MAX_FOOTHOLD_SPACING
     if name == 'mixed':
-        terrain = generate('mixed:block_length=0', seed=3)
+        terrain = _generated('mixed:block_length=0', 3)
         ditches = next(s for s in terrain.metadata['sections'] if s['name'] == 'ditches')
         for report in track_reports(terrain, goal_x=ditches['x'][0] - 0.4):
             assert report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9, (name, report.offset)
@@ -204,7 +214,7 @@ def test_mixed_course_goes_from_basic_to_complex(terrains):
 
 def test_mixed_course_ditch_stretch_is_inserted_at_the_old_goal_line():
     base = mixed_course(seed=3, ditch_stretch=0.0)
-    course = mixed_course(seed=3)
+    course = _generated('mixed', 3)
     cut = int(round(base.goal_line_x() / 0.02))
     # Everything before the old goal line is kept cell for cell; the goal moves on.
     np.testing.assert_array_equal(course.classes[:, :cut], base.classes[:, :cut])
@@ -228,7 +238,7 @@ def test_complex_families_are_walkable_and_seeded(terrains, seed):
     # the module's fixture); here each seed is generated once and must differ from seed 3.
     found = {}
     for name in ('ditches', 'clusters'):
-        found[name] = generate(name, seed=seed)
+        found[name] = _generated(name, seed)
         assert not _same(found[name], terrains[name])
         assert longest_track_gap(found[name]) <= 0.20 + 1e-9  # the leg workspace length
     ditches = found['ditches']
@@ -236,6 +246,93 @@ def test_complex_families_are_walkable_and_seeded(terrains, seed):
     assert 0.08 <= shift <= 0.16 or 0.24 <= shift <= 0.32
     assert all(0.08 - 1e-9 <= s['x'][1] - s['x'][0] <= 0.10 + 1e-9
                for s in ditches.metadata['stripes'])
+
+
+def terrain_digest(terrain: Terrain) -> str:
+    """Return a short hash of everything a generator decides: cells, elevation, mines, metadata."""
+    digest = hashlib.sha256()
+    for part in (repr(terrain.classes.shape), terrain.classes.tobytes(),
+                 terrain.elevation.tobytes(), repr(terrain.mines),
+                 repr((terrain.start, terrain.goal_x, terrain.resolution, terrain.name)),
+                 json.dumps(terrain.metadata, sort_keys=True, default=str)):
+        digest.update(part if isinstance(part, bytes) else part.encode())
+    return digest.hexdigest()[:16]
+
+
+#: terrain_digest of generate(spec, seed=seed), printed by the generators as they were before
+#: the passability check became windowed (commit 97a768a, the whole-map check after every
+#: feature), with: ``for (spec, seed) in GENERATED: print((spec, seed),
+#: terrain_digest(generate(spec, seed=seed)))`` run in this module's namespace.
+GENERATED = {
+    ('flat', 3): '581b712da690fed6',
+    ('flat', 7): 'a4d460d4037b057d',
+    ('rough', 3): '7e9ffc471480b18b',
+    ('rough', 7): '47751c2d2f777ca9',
+    ('minefield', 3): '0da9c8bfa33aca87',
+    ('minefield', 7): '524b81135c6d1056',
+    ('holes', 3): 'e00877381f55a106',
+    ('holes', 7): 'f0f9fe8835f8d6b5',
+    ('stones', 3): '2ff76b7a23a7087d',
+    ('stones', 7): 'b4e8be243700aafd',
+    ('mixed', 3): '12e16ad0186bee93',
+    ('mixed', 7): 'c20ccb05517b8972',
+    ('dense_minefield', 3): 'b51de3de556f05fc',
+    ('dense_minefield', 7): 'dc9dfd4df83dafbb',
+    ('mine_band', 3): '3ffd149847564ab1',
+    ('mine_band', 7): 'a51f6dd5e94d200d',
+    ('ditches', 3): '847c61b7f287feb8',
+    ('ditches', 7): '5521086293495bd7',
+    ('clusters', 3): '86955af472d32e0d',
+    ('clusters', 7): 'ef815eb3d671bc1f',
+    ('ditches', 0): 'c50b0408717219b9',
+    ('ditches', 1): 'ca5be8585ab26a95',
+    ('ditches', 2): 'f736dec132b65294',
+    ('clusters', 0): '9679edf1faf8da81',
+    ('clusters', 1): '24ed2bff39562c67',
+    ('clusters', 2): '6892e775f3b302b5',
+    ('rough', 4): 'be7645955d6966be',
+    ('minefield', 4): '85b5564c3bd63aa0',
+    ('holes', 4): '2f73b156dc963ff8',
+    ('stones', 4): '54626f7ccce6ad53',
+    ('mixed', 4): 'bd0e0c19777cd3ad',
+    ('mixed:block_length=0', 3): '413b9b32b760a48a',
+}
+
+
+def test_the_generators_still_make_the_terrains_they_made_before():
+    assert {spec.split(':')[0] for spec, _ in GENERATED} == set(FAMILIES)
+    for (spec, seed), expected in GENERATED.items():
+        assert terrain_digest(_generated(spec, seed)) == expected, (spec, seed)
+
+
+def test_the_windowed_track_check_decides_as_the_whole_map_does():
+    # Features added one by one near the tracks (mines, a hole, a raised patch, a mine
+    # removed again); after each, the windowed decisions must be the whole map's.
+    terrain = _generated('clusters', 3).with_overrides()
+    tracks = FootTracks(terrain)
+    rng = np.random.default_rng(5)
+    start = terrain.start_pose()
+    for step in range(24):
+        x = float(rng.uniform(1.0, terrain.size_m[0]))
+        y = start.y + float(rng.choice([-FOOT_Y, FOOT_Y]) + rng.uniform(-0.08, 0.08))
+        radius = float(rng.uniform(0.01, 0.06))
+        if step % 6 == 4:
+            mark_disc(terrain, x, y, radius, CellClass.HOLE)
+        elif step % 6 == 5:
+            terrain.elevation[disc_mask(terrain, x, y, radius)] += np.float32(0.05)
+        elif step % 8 == 7:
+            terrain.mines = terrain.mines[1:]  # its cells stay MINE: only the disc goes
+        else:
+            terrain.mines = terrain.mines + (Mine(x, y, radius),)
+            mark_disc(terrain, x, y, radius, CellClass.MINE)
+        windowed = tracks.reports()
+        whole = track_reports(terrain)
+        for ours, theirs in zip(windowed, whole):
+            np.testing.assert_array_equal(ours.foothold_s, theirs.foothold_s)
+            assert (ours.longest_gap, ours.gap_start) == (theirs.longest_gap, theirs.gap_start)
+        # Some changes are kept, some dropped, as the generators do.
+        if step % 3:
+            tracks.keep()
 
 
 def test_ditch_spec_ranges_are_checked():
@@ -247,7 +344,7 @@ def test_ditch_spec_ranges_are_checked():
 
 
 def test_mixed_course_mines_get_denser_along_the_minefield():
-    mines = [mine for seed in range(8) for mine in mixed_course(seed=seed).mines]
+    mines = [mine for seed in range(8) for mine in _generated('mixed', seed).mines]
     early = sum(mine.x < 3.6 for mine in mines)
     # Density rising linearly from 2 to 8 per m^2 puts 35 % of the mines in the first half.
     assert 0.2 < early / len(mines) < 0.45
@@ -255,7 +352,7 @@ def test_mixed_course_mines_get_denser_along_the_minefield():
 
 def test_shipped_default_is_mixed_course_seed_7():
     shipped = load_terrain(default_terrain_path())
-    fresh = mixed_course(seed=7)
+    fresh = _generated('mixed', 7)
     np.testing.assert_array_equal(shipped.classes, fresh.classes)
     np.testing.assert_allclose(shipped.elevation, fresh.elevation, atol=1e-5)
     assert shipped.mines == fresh.mines and shipped.name == fresh.name

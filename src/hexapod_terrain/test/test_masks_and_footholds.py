@@ -11,7 +11,7 @@ from hexapod_terrain.footholds import foothold_mask, foothold_points, grid_mask,
 from hexapod_terrain.footholds import SAFETY_MARGIN, track_reports
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass, Mine, Pose2D, Terrain
-from hexapod_terrain.masks import dilate
+from hexapod_terrain.masks import dilate, window_max, window_min
 
 
 def _brute_dilate(mask: np.ndarray, cells: int) -> np.ndarray:
@@ -30,6 +30,15 @@ def test_dilate_matches_a_square_structuring_element(shape, cells, data):
                               max_size=shape[0] * shape[1]))
     mask = np.array(bits, dtype=bool).reshape(shape)
     np.testing.assert_array_equal(dilate(mask, cells), _brute_dilate(mask, cells))
+    # The same windows over heights: the largest and smallest of each cell's square window.
+    heights = np.where(mask, np.arange(mask.size).reshape(shape) % 7, -3.0)
+    rows, cols = shape
+    window = [[heights[max(r - cells, 0):r + cells + 1, max(c - cells, 0):c + cells + 1]
+               for c in range(cols)] for r in range(rows)]
+    np.testing.assert_array_equal(window_max(heights, cells),
+                                  [[w.max() for w in line] for line in window])
+    np.testing.assert_array_equal(window_min(heights, cells),
+                                  [[w.min() for w in line] for line in window])
 
 
 def _flat(rows: int = 20, cols: int = 30) -> Terrain:

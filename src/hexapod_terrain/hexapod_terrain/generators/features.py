@@ -8,7 +8,8 @@ from typing import Any, Callable
 import numpy as np
 
 from .canvas import _Canvas, ATTEMPTS_PER_FEATURE
-from ..footholds import MAX_FOOTHOLD_SPACING, track_reports
+from .tracks import FootTracks
+from ..footholds import MAX_FOOTHOLD_SPACING
 from ..grid import CellClass, disc_mask, Mine
 from ..limits import check_features
 
@@ -23,11 +24,14 @@ class _Placer:
         self.placed = 0
         self.moved = 0
         self.dropped = 0
+        self._tracks: FootTracks | None = None
 
     def gap_ok(self) -> bool:
         """Return whether both foot tracks still have footholds close enough together."""
         terrain = self.canvas.terrain
-        reports = track_reports(terrain)
+        if self._tracks is None or self._tracks.terrain is not terrain:
+            self._tracks = FootTracks(terrain)
+        reports = self._tracks.reports()
         return all(report.longest_gap <= MAX_FOOTHOLD_SPACING + 1e-9 for report in reports)
 
     def place(self, draw: Callable[[], tuple[float, float, float] | None],
@@ -48,6 +52,8 @@ class _Placer:
             saved = terrain.classes.copy(), terrain.elevation.copy(), terrain.mines
             apply(x, y, size)
             if self.gap_ok():
+                # The next feature's check starts from this terrain.
+                self._tracks.keep()
                 self.placed += 1
                 self.moved += attempt > 0
                 return True
