@@ -1,4 +1,4 @@
-"""hexapod_terrain_gen end to end, in a subprocess."""
+"""hexapod_terrain_gen: in process through main(argv), --list and --help as a process."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 
 from hexapod_terrain.files import load_terrain
 from hexapod_terrain.generators import generate
+from hexapod_terrain.tools import terrain_gen
 
 
 def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
@@ -18,26 +19,38 @@ def _run(*args: str, cwd=None) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120, cwd=cwd)
 
 
-def test_generate_then_render(tmp_path):
+def _main(capsys, *args: str) -> tuple[int, str, str]:
+    """Run the tool's main in this process; return its exit status, stdout and stderr."""
+    try:
+        status = terrain_gen.main(list(args))
+    except SystemExit as exit_:
+        status = exit_.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_generate_then_render(tmp_path, capsys):
     out = tmp_path / 'maps' / 'mf.yaml'
     out.parent.mkdir()  # -o never creates a missing folder (issue 17 section 3)
-    done = _run('minefield:density=2', '--seed', '3', '-o', str(out), '--png',
-                str(tmp_path / 'mf.png'), '--start', '0.45,0.6,0', '--goal-x', '4.0')
-    assert done.returncode == 0, done.stderr
-    assert str(out) in done.stdout
+    status, stdout, stderr = _main(capsys, 'minefield:density=2', '--seed', '3', '-o', str(out),
+                                   '--png', str(tmp_path / 'mf.png'), '--start', '0.45,0.6,0',
+                                   '--goal-x', '4.0')
+    assert status == 0, stderr
+    assert str(out) in stdout
     terrain = load_terrain(out)
     expected = generate('minefield:density=2', seed=3)
     np.testing.assert_array_equal(terrain.classes, expected.classes)
     assert terrain.goal_x == 4.0 and terrain.start.y == 0.6
     assert (tmp_path / 'mf.png').is_file() and (tmp_path / 'maps' / 'mf_map.png').is_file()
     view = tmp_path / 'view.png'
-    done = _run('--render', str(out), '-o', str(view))
-    assert done.returncode == 0, done.stderr
+    status, _, stderr = _main(capsys, '--render', str(out), '-o', str(view))
+    assert status == 0, stderr
     with Image.open(view) as image:
         assert image.format == 'PNG'
 
 
 def test_list_and_help():
+    # The one test of the tool as a process: its exit status and output streams.
     listed = _run('--list')
     assert listed.returncode == 0
     for name in ('flat', 'rough', 'minefield', 'holes', 'stones', 'mixed'):
@@ -58,8 +71,10 @@ def test_list_and_help():
     (['flat', '--start', 'a,b', '-o', 'x.yaml'], 'argument --start'),
     (['flat', '-o', 'x.yaml', '--png', 'x_map.png'], 'is a file of the terrain'),
 ])
-def test_bad_input_exits_2_with_a_message(tmp_path, args, problem):
-    done = _run(*args, cwd=tmp_path)
-    assert done.returncode == 2
-    assert problem in done.stderr
-    assert 'Traceback' not in done.stderr
+def test_bad_input_exits_2_with_a_message(tmp_path, monkeypatch, capsys, args, problem):
+    monkeypatch.chdir(tmp_path)
+    # Any exception other than argparse's exit would escape _main and fail the test.
+    status, _, stderr = _main(capsys, *args)
+    assert status == 2
+    assert problem in stderr
+    assert 'Traceback' not in stderr
