@@ -140,9 +140,13 @@ def build_tracks(footholds: FootholdMap, start: Pose2D, step: float, origin_inde
             lateral[ok] = offset
             valid |= ok
         u = nominal + lateral
-        elevation = np.array([terrain.elevation_at(float(start.x + cos * si - sin * ui),
-                                                   float(start.y + sin * si + cos * ui))
-                              if v else 0.0 for si, ui, v in zip(s, u, valid)])
+        # The elevation under each chosen foothold (Terrain.elevation_at, for all at once).
+        gc, gr = terrain.world_to_grid(start.x + cos * s - sin * u, start.y + sin * s + cos * u)
+        col, row = np.floor(gc + CELL_EPS).astype(int), np.floor(gr + CELL_EPS).astype(int)
+        under = (valid & (row >= 0) & (row < terrain.rows) & (col >= 0)
+                 & (col < terrain.cols))
+        elevation = np.zeros(count)
+        elevation[under] = terrain.elevation[row[under], col[under]]
         prev = np.where(valid, np.arange(count), -1)
         prev = np.maximum.accumulate(prev)
         tracks.append(LegTrack(valid.tolist(), lateral.tolist(), elevation.tolist(),

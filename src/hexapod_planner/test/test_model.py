@@ -1,11 +1,15 @@
 """The walking model's transition, leg state, discretisation and deadlock detection."""
 
+import math
+
 import pytest
 
 from hexapod_msgs_py.legs import NUM_LEGS
 from hexapod_planner.actions import TRIPOD_A, TRIPOD_B
+from hexapod_planner.geometry import Geometry
 from hexapod_planner.model import Discretisation, InadmissibleAction, WalkingModel
 from hexapod_planner.tripod import cyclic_tripod_step
+from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
 from planner_terrains import flat, with_mines
 
@@ -111,3 +115,19 @@ def test_cyclic_tripod_fails_on_a_mine_where_the_free_gait_walks_on():
     assert blocked.transition is None and blocked.failure.startswith('forbidden foothold: R1')
     free = greedy(model, model.initial_state())
     assert free.advance > 0
+
+
+def test_each_track_sample_carries_the_elevation_under_its_foothold():
+    terrain = generate('mixed:length=3.5', seed=2)
+    model = WalkingModel(terrain, Geometry(), start=terrain.start_pose())
+    start, step = model.start, model.step_size
+    for leg, track in enumerate(model.tracks):
+        nominal = model.geometry.side(leg) * model.geometry.foot_y
+        for k, (valid, lateral, elevation) in enumerate(
+                zip(track.valid, track.lateral, track.elevation)):
+            s = (k - model.origin_index) * step
+            u = nominal + lateral
+            x = start.x + math.cos(start.yaw) * s - math.sin(start.yaw) * u
+            y = start.y + math.sin(start.yaw) * s + math.cos(start.yaw) * u
+            assert elevation == (terrain.elevation_at(x, y) if valid else 0.0), (leg, k)
+    assert any(e != 0.0 for track in model.tracks for e in track.elevation)

@@ -67,6 +67,20 @@ def outside(geometry: Geometry, leg: int, local) -> float:
     return max(0.0, x_min - local[0], local[0] - x_max, y_min - local[1], local[1] - y_max)
 
 
+def stance_excess(geometry: Geometry, stance: list[int], feet, body: Pose2D,
+                  yaws: np.ndarray) -> np.ndarray:
+    """Return the stance feet's largest :func:`outside` excess at each yaw of the body."""
+    cos, sin = np.cos(yaws), np.sin(yaws)
+    excess = np.zeros(yaws.shape)
+    for leg in stance:
+        dx, dy = feet[leg][0] - body.x, feet[leg][1] - body.y
+        local_x, local_y = cos * dx + sin * dy, -sin * dx + cos * dy
+        x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
+        excess = np.maximum.reduce([excess, x_min - local_x, local_x - x_max,
+                                    y_min - local_y, local_y - y_max])
+    return excess
+
+
 def turn_violations(terrain: Terrain, geometry: Geometry, body: Pose2D, feet, target_yaw: float,
                     steps: list[TurnStep]) -> list[str]:
     """Return every broken invariant of a planned turn (empty when it is stable and safe)."""
@@ -99,19 +113,18 @@ def turn_violations(terrain: Terrain, geometry: Geometry, body: Pose2D, feet, ta
         turn = math.remainder(step.body_after.yaw - step.body_before.yaw, math.tau)
         count = max(1, math.ceil(abs(turn) / SAMPLE))
         support = [tuple(step.feet_before[leg][:2]) for leg in stance]
-        for k in range(count + 1):
-            yaw = step.body_before.yaw + turn * k / count
-            mid = Pose2D(body.x, body.y, yaw)
-            margin = brute_margin(support, (mid.x, mid.y))
-            if margin < geometry.stability_margin - EPS:
-                problems.append(f'{where}: margin {margin:.4f} m at yaw {yaw:.4f}')
-                break
-            excess = max(outside(geometry, leg, body_frame(step.feet_before[leg], mid))
-                         for leg in stance)
-            if excess > EPS:
-                problems.append(f'{where}: a stance foot leaves its workspace by {excess:.4f} m '
-                                f'at yaw {yaw:.4f}')
-                break
+        # The body turns about its centre over fixed stance feet: one support margin for the
+        # whole rotation.
+        margin = brute_margin(support, (body.x, body.y))
+        if margin < geometry.stability_margin - EPS:
+            problems.append(f'{where}: margin {margin:.4f} m at yaw {step.body_before.yaw:.4f}')
+        else:
+            yaws = step.body_before.yaw + turn * np.arange(count + 1) / count
+            excess = stance_excess(geometry, stance, step.feet_before, body, yaws)
+            worst = int(np.argmax(excess > EPS))
+            if excess[worst] > EPS:
+                problems.append(f'{where}: a stance foot leaves its workspace by '
+                                f'{excess[worst]:.4f} m at yaw {yaws[worst]:.4f}')
         if step.margin < geometry.stability_margin - EPS:
             problems.append(f'{where}: reported margin {step.margin:.4f} m')
         current, pose = step.feet_after, step.body_after
