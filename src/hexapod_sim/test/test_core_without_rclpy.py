@@ -35,32 +35,37 @@ def test_core_modules_import_without_rclpy():
     assert done.stdout.strip().endswith('ok')
 
 
-def test_bench_prints_figures_on_a_tiny_budget():
-    code = ('import sys\n'
-            'sys.modules["rclpy"] = None\n'
-            'from hexapod_sim.benchmarks.bench import main\n'
-            'sys.exit(main(["--terrains", "flat:length=2", "--physics-steps", "2",'
-            ' "--kinematic-steps", "50"]))\n')
-    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
+def _run_without_rclpy(monkeypatch, capfd, main, argv: list[str]) -> tuple[str, str]:
+    """Run a tool's main in this process with ``import rclpy`` failing; return stdout, stderr.
+
+    The tools' modules importing without rclpy is test_core_modules_import_without_rclpy's
+    (a fresh process); here any rclpy import the run itself makes fails.  ``capfd`` reads
+    the file descriptors, so what PyBullet's C side prints is seen too.
+    """
+    monkeypatch.setitem(sys.modules, 'rclpy', None)
+    status = main(argv)
+    out, err = capfd.readouterr()
+    assert status in (0, None), err
+    return out, err
+
+
+def test_bench_prints_figures_on_a_tiny_budget(monkeypatch, capfd):
+    from hexapod_sim.benchmarks.bench import main
+    out, err = _run_without_rclpy(monkeypatch, capfd, main, [
+        '--terrains', 'flat:length=2', '--physics-steps', '2', '--kinematic-steps', '50'])
     # PyBullet's C side would print its build time and 'argv[0]=';
     # hexapod_sim.physics.bullet hides it.
-    assert 'argv[0]' not in done.stdout + done.stderr
-    assert 'pybullet build time' not in done.stdout + done.stderr
-    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    assert 'argv[0]' not in out + err
+    assert 'pybullet build time' not in out + err
+    lines = [line for line in out.splitlines() if line.strip()]
     assert 'sim/wall' in lines[1] and lines[2].startswith('flat')
     assert lines[2].split()[1] == '2'
 
 
-def test_turn_bench_prints_figures_on_a_tiny_budget():
-    code = ('import sys\n'
-            'sys.modules["rclpy"] = None\n'
-            'from hexapod_sim.benchmarks.turn_bench import main\n'
-            'sys.exit(main(["--seeds", "1", "--poses", "1", "--no-pybullet"]))\n')
-    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
-    lines = done.stdout.splitlines()
+def test_turn_bench_prints_figures_on_a_tiny_budget(monkeypatch, capfd):
+    from hexapod_sim.benchmarks.turn_bench import main
+    out, _ = _run_without_rclpy(monkeypatch, capfd, main,
+                                ['--seeds', '1', '--poses', '1', '--no-pybullet'])
+    lines = out.splitlines()
     assert [line.split()[1] for line in lines[1:4]] == ['45', '90', '180']
     assert 'dense minefields, seeds 200..200' in lines[4]
