@@ -127,16 +127,23 @@ def build_tracks(footholds: FootholdMap, start: Pose2D, step: float, origin_inde
     offsets = [0.0]
     for k in range(1, reach_cells + 1):
         offsets += [k * step, -k * step]
+    # Every candidate of every leg in one foothold test (each point is decided on its own).
+    xs, ys = [], []
+    for leg in range(6):
+        nominal = geometry.side(leg) * geometry.foot_y
+        for offset in offsets:
+            u = nominal + offset
+            xs.append(start.x + cos * s - sin * u)
+            ys.append(start.y + sin * s + cos * u)
+    allowed = footholds.points_ok(np.concatenate(xs), np.concatenate(ys)).reshape(
+        6, len(offsets), count)
     tracks = []
     for leg in range(6):
         nominal = geometry.side(leg) * geometry.foot_y
         valid = np.zeros(count, dtype=bool)
         lateral = np.zeros(count)
-        for offset in offsets:
-            u = nominal + offset
-            x = start.x + cos * s - sin * u
-            y = start.y + sin * s + cos * u
-            ok = footholds.points_ok(x, y) & ~valid
+        for index, offset in enumerate(offsets):
+            ok = allowed[leg, index] & ~valid
             lateral[ok] = offset
             valid |= ok
         u = nominal + lateral
