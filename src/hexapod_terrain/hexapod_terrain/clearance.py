@@ -57,13 +57,12 @@ class Clearance:
         #: Distance from a foot centre that the nearest forbidden geometry must keep, metres.
         self.reach = self.foot_radius + self.planning_margin
         self.edge = bool(edge)
-        # scipy is imported here, not with the module: a tool that only parses its arguments
-        # (``--help``) or never measures a gap does not pay for its import.
-        from scipy.ndimage import distance_transform_edt
-        from scipy.spatial import cKDTree
-        self._kd_tree = cKDTree
+        # scipy is imported here, not with the module, and only when needed: a tool that only
+        # parses its arguments (``--help``), never measures a gap or measures it on a map with
+        # nothing forbidden does not pay for its import (about a CPU second).
         self.forbidden = terrain.classes != CellClass.SAFE
         if self.forbidden.any():
+            from scipy.ndimage import distance_transform_edt
             # Distance in cells from every cell centre to the nearest forbidden cell centre
             # (0 on a forbidden cell).
             self.edt = distance_transform_edt(~self.forbidden)
@@ -90,8 +89,12 @@ class Clearance:
         # never nearer than they are: only the other discs need measuring as discs.
         open_discs = [i for i in range(len(mines)) if not self._covered(i)]
         self._open = np.array(open_discs, dtype=int)
-        self._mine_tree = (cKDTree(np.column_stack([self._mx[self._open], self._my[self._open]]))
-                           if open_discs else None)
+        self._mine_tree = None
+        if open_discs:
+            from scipy.spatial import cKDTree
+            self._kd_tree = cKDTree
+            self._mine_tree = cKDTree(np.column_stack([self._mx[self._open],
+                                                       self._my[self._open]]))
 
     def _covered(self, index: int) -> bool:
         """Return whether every cell mine ``index``'s closed disc touches is forbidden.
