@@ -169,10 +169,15 @@ class _Lattice:
         """
         ok = self._padded_ok
         # Truncating col + 1 is floor(col) + 1 wherever it is >= 0; below, the clip puts the
-        # point on the border either way.
-        c = np.clip((col + 1).astype(np.int32), 0, ok.shape[1] - 1)
-        r = np.clip((row + 1).astype(np.int32), 0, ok.shape[0] - 1)
-        return ok[r, c]
+        # point on the border either way.  (In place, and one flat look-up: these arrays are
+        # the route planner's largest.)
+        c = (col + 1).astype(np.int32)
+        np.clip(c, 0, ok.shape[1] - 1, out=c)
+        r = (row + 1).astype(np.int32)
+        np.clip(r, 0, ok.shape[0] - 1, out=r)
+        r *= ok.shape[1]
+        r += c
+        return ok.ravel().take(r)
 
     # -- the graph ------------------------------------------------------------------------
     def node(self, h: int, i: int, j: int) -> int:
