@@ -51,12 +51,10 @@ def _track_gaps(terrain: Terrain, segment: Segment, geometry: Geometry) -> list[
         longest = run = 0
         for k in range(int(round((segment.length + 2 * reach) / res)) + 1):
             along = -reach + k * res
-            ok = False
-            for offset in lateral:
-                u = side * geometry.foot_y + offset
-                x = segment.start.x + c * along - s * u
-                y = segment.start.y + s * along + c * u
-                ok |= _foothold(terrain, x, y, geometry)
+            # Some lateral offset carries a foot (the first that does answers).
+            ok = any(_foothold(terrain, segment.start.x + c * along - s * u,
+                               segment.start.y + s * along + c * u, geometry)
+                     for u in (side * geometry.foot_y + offset for offset in lateral))
             run = 0 if ok else run + 1
             longest = max(longest, run)
         gaps.append((longest + 1) * res)
