@@ -64,18 +64,25 @@ def unreachable(geometry: Geometry) -> list[tuple[int, float, float, float]]:
     it to the step height plus the lift height above it (the top of a swing).
     """
     kinematics = LegKinematics(geometry, limits=urdf_limits(geometry))
-    misses = []
+    samples = []
     for leg in range(6):
         x_min, x_max, y_min, y_max = geometry.turn_workspace(leg)
-        for x in np.linspace(x_min, x_max, 11):
-            for y in np.linspace(y_min, y_max, 9):
-                for dz in np.linspace(-geometry.max_step_height,
-                                      geometry.max_step_height + geometry.lift_height, 8):
-                    feet = kinematics.standing_feet()
-                    feet[leg] = (x, y, feet[leg, 2] + dz)
-                    if not kinematics.solve(feet)[1][leg]:
-                        misses.append((leg, float(x), float(y), float(dz)))
-    return misses
+        samples.append([(x, y, dz) for x in np.linspace(x_min, x_max, 11)
+                        for y in np.linspace(y_min, y_max, 9)
+                        for dz in np.linspace(-geometry.max_step_height,
+                                              geometry.max_step_height + geometry.lift_height,
+                                              8)])
+    misses = []
+    # Each leg's inverse kinematics is its own (a row of solve's answer): every leg is moved
+    # to its own sample at once.
+    for index in range(len(samples[0])):
+        feet = kinematics.standing_feet()
+        for leg in range(6):
+            x, y, dz = samples[leg][index]
+            feet[leg] = (x, y, feet[leg, 2] + dz)
+        reached = kinematics.solve(feet)[1]
+        misses += [(leg, index) for leg in range(6) if not reached[leg]]
+    return [(leg, *(float(v) for v in samples[leg][index])) for leg, index in sorted(misses)]
 
 
 def test_the_urdf_joints_reach_the_whole_turn_workspace():
