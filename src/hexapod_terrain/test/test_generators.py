@@ -52,7 +52,7 @@ def test_same_seed_gives_the_same_terrain(terrains, name):
     assert _same(generate(name, seed=3), terrains[name])
 
 
-# ditches and clusters (seconds each to generate) differ by seed in
+# ditches and clusters differ by seed (0, 1, 2 against 3) in
 # test_complex_families_are_walkable_and_seeded.
 @pytest.mark.parametrize('name', [n for n in RANDOM_NAMES if n not in ('ditches', 'clusters')])
 def test_different_seeds_give_different_terrains(terrains, name):
