@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 import struct
-import subprocess
-import sys
 import time
 import zlib
 
@@ -130,13 +128,18 @@ def test_generator_specs_beyond_the_limits_are_refused_at_once(spec, problem):
     assert time.monotonic() - begin < 5.0, 'refused only after the work was done'
 
 
-def test_terrain_gen_refuses_a_huge_image_and_specs_with_one_line(tmp_path):
+def test_terrain_gen_refuses_a_huge_image_and_specs_with_one_line(tmp_path, capsys):
+    # In process (main(argv)); the tool as a process is test_cli.test_list_and_help's.
+    from hexapod_terrain.tools import terrain_gen
+
     path = write_map(tmp_path, 100_000, 100_000)
     for args in (['--render', str(path), '-o', str(tmp_path / 'v.png')],
                  ['minefield:density=1e7', '-o', str(tmp_path / 'm.yaml')]):
-        done = subprocess.run([sys.executable, '-m', 'hexapod_terrain.tools.terrain_gen', *args],
-                              capture_output=True, text=True, timeout=60)
-        assert done.returncode == 2, done.stderr
-        assert 'Traceback' not in done.stderr
-        errors = [line for line in done.stderr.splitlines() if 'error:' in line]
+        # Any exception but argparse's exit would escape and fail the test.
+        with pytest.raises(SystemExit) as exited:
+            terrain_gen.main(args)
+        stderr = capsys.readouterr().err
+        assert exited.value.code == 2, stderr
+        assert 'Traceback' not in stderr
+        errors = [line for line in stderr.splitlines() if 'error:' in line]
         assert len(errors) == 1 and ('more than' in errors[0] or 'asked for' in errors[0])
