@@ -49,15 +49,15 @@ def test_generate_then_render(tmp_path, capsys):
         assert image.format == 'PNG'
 
 
-def test_list_and_help():
-    # The one test of the tool as a process: its exit status and output streams.
+def test_list_and_help(capsys):
+    # The one test of the tool as a process (--list): its exit status and output stream.
     listed = _run('--list')
     assert listed.returncode == 0
     for name in ('flat', 'rough', 'minefield', 'holes', 'stones', 'mixed'):
         assert f'{name}: ' in listed.stdout
     assert 'density=1.5' in listed.stdout
-    helped = _run('--help')
-    assert helped.returncode == 0 and '--render' in helped.stdout
+    status, stdout, _ = _main(capsys, '--help')
+    assert status == 0 and '--render' in stdout
 
 
 @pytest.mark.parametrize('args,problem', [
