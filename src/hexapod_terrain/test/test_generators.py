@@ -325,8 +325,12 @@ def test_the_windowed_track_check_decides_as_the_whole_map_does():
         else:
             terrain.mines = terrain.mines + (Mine(x, y, radius),)
             mark_disc(terrain, x, y, radius, CellClass.MINE)
+        # The last time with the goal line moved: the tracks are sampled again.
+        if step == 23:
+            terrain.goal_x -= 0.5
         windowed = tracks.reports()
         whole = track_reports(terrain)
+        assert len(windowed) == len(whole) == 2
         for ours, theirs in zip(windowed, whole):
             np.testing.assert_array_equal(ours.foothold_s, theirs.foothold_s)
             assert (ours.longest_gap, ours.gap_start) == (theirs.longest_gap, theirs.gap_start)

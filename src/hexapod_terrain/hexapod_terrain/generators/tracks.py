@@ -38,8 +38,19 @@ class FootTracks:
     """The straight walk's foot tracks over one terrain, decided again only where it changed."""
 
     def __init__(self, terrain: Terrain) -> None:
-        """Sample the tracks of ``terrain`` (its start and goal stay as they are)."""
+        """Sample the tracks of ``terrain`` (sampled again if its grid, start or goal change)."""
         self.terrain = terrain
+        self._sample()
+
+    def _layout(self) -> tuple:
+        """Return what the samples depend on: the grid's size and place, the start, the goal."""
+        t = self.terrain
+        return t.classes.shape, t.resolution, t.origin, t.start, t.goal_x
+
+    def _sample(self) -> None:
+        """Sample the tracks and forget every decision."""
+        terrain = self.terrain
+        self.layout = self._layout()
         self.s, self.tracks = track_samples(terrain)
         res = terrain.resolution
         # The columns each sample's points (all lateral offsets) fall in.
@@ -54,6 +65,8 @@ class FootTracks:
     def reports(self) -> list[TrackReport]:
         """Return the reports of both tracks for the terrain as it is now."""
         terrain = self.terrain
+        if self._layout() != self.layout:
+            self._sample()
         pending = self._pending
         # A feature drawn again at the same place (a cluster's mine) gives the same terrain.
         if (pending is not None and pending[2] == terrain.mines
@@ -61,8 +74,7 @@ class FootTracks:
                 and np.array_equal(pending[1], terrain.elevation)):
             return self._pending_reports
         known = self._known
-        if (known is None or not self._windowed
-                or known[0].shape != terrain.classes.shape):
+        if known is None or not self._windowed:
             found = self._decide(terrain, [np.arange(self.s.size)] * len(self.tracks), None)
         else:
             found = self._update(known)
