@@ -127,22 +127,33 @@ def build_tracks(footholds: FootholdMap, start: Pose2D, step: float, origin_inde
     offsets = [0.0]
     for k in range(1, reach_cells + 1):
         offsets += [k * step, -k * step]
+    # Every candidate of every leg in one foothold test (each point is decided on its own).
+    xs, ys = [], []
+    for leg in range(6):
+        nominal = geometry.side(leg) * geometry.foot_y
+        for offset in offsets:
+            u = nominal + offset
+            xs.append(start.x + cos * s - sin * u)
+            ys.append(start.y + sin * s + cos * u)
+    allowed = footholds.points_ok(np.concatenate(xs), np.concatenate(ys)).reshape(
+        6, len(offsets), count)
     tracks = []
     for leg in range(6):
         nominal = geometry.side(leg) * geometry.foot_y
         valid = np.zeros(count, dtype=bool)
         lateral = np.zeros(count)
-        for offset in offsets:
-            u = nominal + offset
-            x = start.x + cos * s - sin * u
-            y = start.y + sin * s + cos * u
-            ok = footholds.points_ok(x, y) & ~valid
+        for index, offset in enumerate(offsets):
+            ok = allowed[leg, index] & ~valid
             lateral[ok] = offset
             valid |= ok
         u = nominal + lateral
-        elevation = np.array([terrain.elevation_at(float(start.x + cos * si - sin * ui),
-                                                   float(start.y + sin * si + cos * ui))
-                              if v else 0.0 for si, ui, v in zip(s, u, valid)])
+        # The elevation under each chosen foothold (Terrain.elevation_at, for all at once).
+        gc, gr = terrain.world_to_grid(start.x + cos * s - sin * u, start.y + sin * s + cos * u)
+        col, row = np.floor(gc + CELL_EPS).astype(int), np.floor(gr + CELL_EPS).astype(int)
+        under = (valid & (row >= 0) & (row < terrain.rows) & (col >= 0)
+                 & (col < terrain.cols))
+        elevation = np.zeros(count)
+        elevation[under] = terrain.elevation[row[under], col[under]]
         prev = np.where(valid, np.arange(count), -1)
         prev = np.maximum.accumulate(prev)
         tracks.append(LegTrack(valid.tolist(), lateral.tolist(), elevation.tolist(),
