@@ -11,8 +11,9 @@ feature transform. It works in two separable passes: the nearest zero cell along
 ``dc^2 + g^2``, which costs ``rows * cols^2`` (the shorter axis is the second pass).
 
 It hands over to scipy when scipy is the cheaper choice: when ``scipy.ndimage`` is already
-imported, for a map beyond :data:`BRUTE_LIMIT` of that work, and after :data:`NUMPY_MAPS`
-maps in one process (a sweep over many terrains pays the import once).
+imported, for a map beyond :data:`BRUTE_LIMIT` of that work, and once a process has done
+:data:`NUMPY_WORK` of it (about what the import costs: a sweep over many terrains pays the
+import once, a node that loads a map or two never does).
 """
 
 from __future__ import annotations
@@ -23,12 +24,12 @@ import numpy as np
 
 #: Largest ``rows * cols * min(rows, cols)`` done here; beyond it scipy is faster.
 BRUTE_LIMIT = 40_000_000
-#: Maps a process transforms in numpy before it imports scipy (about 0.1 s each at
-#: 150 x 500 cells, against 0.75 s for the import and 0.01 s a map after it).
-NUMPY_MAPS = 8
+#: Work (``rows * cols * min(rows, cols)``) a process does here before it imports scipy:
+#: about 0.75 CPU-s, what the import costs (a 150 x 500 map is 1.1e7, 0.1 s).
+NUMPY_WORK = 80_000_000
 #: Elements of one block of the row pass.
 _BLOCK = 1 << 20
-_done = {'numpy': 0}
+_done = {'work': 0}
 
 
 def distance_transform(zero: np.ndarray) -> np.ndarray:
@@ -41,12 +42,12 @@ def distance_transform(zero: np.ndarray) -> np.ndarray:
     if not zero.any():
         raise ValueError('distance_transform: no cell to measure the distance to')
     rows, cols = zero.shape
-    if (rows * cols * min(rows, cols) > BRUTE_LIMIT or _done['numpy'] >= NUMPY_MAPS
-            or _scipy_imported()):
+    work = rows * cols * min(rows, cols)
+    if work > BRUTE_LIMIT or _done['work'] + work > NUMPY_WORK or _scipy_imported():
         from scipy.ndimage import distance_transform_edt
 
         return distance_transform_edt(~zero)
-    _done['numpy'] += 1
+    _done['work'] += work
     # The second pass runs along the shorter axis: transpose so that it is the columns.
     flip = cols > rows
     grid = zero.T if flip else zero

@@ -14,7 +14,7 @@ from hexapod_terrain import distance
 def numpy_path(monkeypatch):
     """Force the numpy path, although this process has imported scipy.ndimage."""
     monkeypatch.setattr(distance, '_scipy_imported', lambda: False)
-    monkeypatch.setattr(distance, 'NUMPY_MAPS', 10 ** 9)
+    monkeypatch.setattr(distance, 'NUMPY_WORK', 10 ** 18)
 
 
 @settings(max_examples=300, deadline=None)
@@ -26,7 +26,7 @@ def test_the_transform_is_scipys_to_the_bit(rows, cols, seed, density):
     zero[rng.integers(rows), rng.integers(cols)] = True
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(distance, '_scipy_imported', lambda: False)
-        patch.setattr(distance, 'NUMPY_MAPS', 10 ** 9)
+        patch.setattr(distance, 'NUMPY_WORK', 10 ** 18)
         ours = distance.distance_transform(zero)
     np.testing.assert_array_equal(ours, distance_transform_edt(~zero))
 
@@ -40,26 +40,27 @@ def test_a_map_of_the_project_size_and_one_lone_cell(numpy_path):
     np.testing.assert_array_equal(distance.distance_transform(lone), distance_transform_edt(~lone))
 
 
-def test_scipy_takes_over_for_a_big_map_and_after_a_few_maps(monkeypatch):
+def test_scipy_takes_over_once_imported_for_a_big_map_and_after_enough_work(monkeypatch):
     calls = []
     import scipy.ndimage
 
     monkeypatch.setattr(scipy.ndimage, 'distance_transform_edt',
                         lambda mask: calls.append(mask.shape) or np.zeros(mask.shape))
     monkeypatch.setattr(distance, '_scipy_imported', lambda: False)
-    monkeypatch.setitem(distance._done, 'numpy', 0)
+    monkeypatch.setitem(distance._done, 'work', 0)
+    monkeypatch.setattr(distance, 'NUMPY_WORK', 3 * 4 * 3 * 5)
     zero = np.ones((3, 4), dtype=bool)
-    for _ in range(distance.NUMPY_MAPS):
+    for _ in range(5):
         distance.distance_transform(zero)
     assert calls == []
     distance.distance_transform(zero)
     assert calls == [(3, 4)]
-    monkeypatch.setitem(distance._done, 'numpy', 0)
+    monkeypatch.setitem(distance._done, 'work', 0)
     monkeypatch.setattr(distance, '_scipy_imported', lambda: True)
     distance.distance_transform(zero)
     assert calls == [(3, 4)] * 2
     monkeypatch.setattr(distance, '_scipy_imported', lambda: False)
-    monkeypatch.setitem(distance._done, 'numpy', 0)
+    monkeypatch.setattr(distance, 'NUMPY_WORK', 10 ** 18)
     side = int(round(distance.BRUTE_LIMIT ** (1 / 3))) + 1
     distance.distance_transform(np.ones((side, side), dtype=bool))
     assert calls[-1] == (side, side)
