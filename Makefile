@@ -46,9 +46,14 @@ run: $(STAMP)
 	@$(VPY) -m hexapod_planner.jit
 	$(VENV)/bin/hexapod_launch $(ARGS)
 
+# One pytest worker more than cores: the process-level tests spend about a third of their
+# time waiting (discovery, a node's hold, a timeout they test), which the extra worker fills
+# (docs/testing.md has the figures).
+TEST_WORKERS ?= $(shell echo $$(( $$(nproc) + 1 )))
+
 test: $(STAMP)
 	@$(VPY) -m hexapod_planner.jit
-	$(VPY) -m pytest -n auto --dist loadfile $(PYTEST_ARGS)
+	$(VPY) -m pytest -n $(TEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
 
 docs: $(STAMP)
 	$(VENV)/bin/hexapod_docs --measure all
