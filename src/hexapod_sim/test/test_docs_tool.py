@@ -209,3 +209,34 @@ def test_sim_bench_keeps_the_benchs_lines_and_refuses_a_failed_run(tmp_path, mon
     monkeypatch.setattr(measure, '_run_echoed', lambda argv, root: (printed[:1], 1))
     with pytest.raises(RuntimeError, match='exit code 1'):
         measure.sim_bench(tmp_path, 'hexapod_docs --measure sim_bench', lambda line: None)
+
+
+def test_suite_time_records_make_test_and_refuses_a_failed_run(tmp_path, monkeypatch):
+    (tmp_path / 'docs' / 'figures').mkdir(parents=True)
+    printed = ['.venv/bin/python -m pytest -n 3 --dist loadfile', '....',
+               '====== 986 passed, 1 warning in 202.37s (0:03:22) ======']
+    runs = []
+    monkeypatch.setattr(measure, '_run_echoed',
+                        lambda argv, root: runs.append(argv) or (printed, 0))
+    path = measure.suite_time(tmp_path, 'hexapod_docs --measure suite_time', lambda line: None)
+    data = figures.load_figures(path)
+    assert runs == [['make', 'test']]
+    assert data['counts'] == {'passed': 986} and data['workers'] == 3
+    assert data['wall_s'] >= 0 and data['cpu_s'] >= 0
+    assert render.render_block_body(data, 'suite_time').startswith(
+        '`make test` passed 986 tests in **0 min 00 s** on 3 pytest workers')
+    for lines, code in ((printed[:2] + ['=== 1 failed, 985 passed in 200.0s ==='], 1),
+                        (printed[:2] + ['=== 985 passed, 1 error in 200.0s ==='], 0),
+                        (printed[:2], 0)):
+        monkeypatch.setattr(measure, '_run_echoed', lambda argv, root: (lines, code))
+        with pytest.raises(RuntimeError, match='make test failed'):
+            measure.suite_time(tmp_path, 'hexapod_docs --measure suite_time', lambda line: None)
+
+
+def test_measure_all_leaves_the_slow_measurements_out(tmp_path):
+    (tmp_path / 'README.md').write_text('x\n')
+    (tmp_path / 'src').mkdir()
+    args = tool.parse_args(['--measure', 'all', '--root', str(tmp_path)])
+    assert 'suite_time' not in args.names and 'main_job' in args.names
+    assert tool.parse_args(['--measure', 'suite_time', '--root', str(tmp_path)]).names == [
+        'suite_time']

@@ -147,5 +147,40 @@ def sim_bench(root: Path, command: str, printer: Printer) -> Path:
                          command=command, renderer='hexapod_sim.docs.renderers:transcript')
 
 
+def suite_summary(lines: list[str]) -> dict[str, int]:
+    """Return pytest's final counts (``passed``, ``failed``, ...) from its output lines."""
+    for line in reversed(lines):
+        found = re.findall(r'(\d+) (passed|failed|errors?|skipped|xfailed|xpassed)', line)
+        if found and line.strip().startswith('=') and ' in ' in line:
+            return {kind.rstrip('s') if kind.startswith('error') else kind: int(count)
+                    for count, kind in found}
+    return {}
+
+
+def suite_time(root: Path, command: str, printer: Printer) -> Path:
+    """Run ``make test`` as a user does; write its wall and CPU seconds to suite_time.json."""
+    import resource
+    import time
+
+    printer('hexapod_docs: make test (the whole suite, a few minutes)')
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    begin = time.perf_counter()
+    lines, code = _run_echoed(['make', 'test'], root)
+    wall = time.perf_counter() - begin
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    counts = suite_summary(lines)
+    if code != 0 or not counts.get('passed') or counts.get('failed') or counts.get('error'):
+        raise RuntimeError(f'make test failed (exit code {code}, {counts or "no summary"})')
+    workers = next((m.group(1) for line in lines
+                    for m in [re.search(r'pytest -n (\d+)', line)] if m), '')
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return write_figures(root / 'docs' / 'figures' / 'suite_time.json',
+                         {'wall_s': round(wall, 1), 'cpu_s': round(cpu, 1), 'counts': counts,
+                          'workers': int(workers) if workers else None},
+                         command=command, renderer='hexapod_sim.docs.renderers:suite_time')
+
+
 MEASUREMENTS = {'main_job': main_job, 'tests': test_count, 'turns': turns, 'routes': routes,
-                'sim_bench': sim_bench}
+                'sim_bench': sim_bench, 'suite_time': suite_time}
+#: Measurements ``--measure all`` (``make docs``) leaves out: each is its own command.
+SLOW = ('suite_time',)

@@ -48,6 +48,14 @@ def test_count(data: dict[str, Any]) -> str:
     return f'The suite holds **{data["tests"]} tests** ({folders}).'
 
 
+def suite_time(data: dict[str, Any]) -> str:
+    """Render how long ``make test`` took (``docs/figures/suite_time.json``)."""
+    minutes, seconds = divmod(round(data['wall_s']), 60)
+    workers = f' on {data["workers"]} pytest workers' if data.get('workers') else ''
+    return (f'`make test` passed {data["counts"]["passed"]} tests in **{minutes} min '
+            f'{seconds:02d} s**{workers} ({data["cpu_s"]:.0f} CPU-s).')
+
+
 def transcript(data: dict[str, Any]) -> str:
     """Render what a command printed (``lines``) as a text block."""
     return '```text\n' + '\n'.join(data['lines']) + '\n```'

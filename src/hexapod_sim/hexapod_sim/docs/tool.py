@@ -17,7 +17,7 @@ from hexapod_terrain.files import atomic_write
 from .blocks import (BlockError, figure_path, find_blocks, markdown_pages, referenced_files,
                      replace_bodies)
 from .figures import FigureError, load_figures
-from .measure import MEASUREMENTS
+from .measure import MEASUREMENTS, SLOW
 from .render import render_block_body
 
 
@@ -63,11 +63,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument('--check', action='store_true',
                         help='write nothing; exit 1 if a block or a referenced file is off')
     parser.add_argument('--measure', default='', metavar='NAMES',
-                        help=f'rerun these cheap measurements first: comma-separated of '
-                             f'{", ".join(MEASUREMENTS)}, or all')
+                        help=f'rerun these measurements first: comma-separated of '
+                             f'{", ".join(MEASUREMENTS)}, or all (all but '
+                             f'{", ".join(SLOW)}, which take minutes)')
     parser.add_argument('--root', default='.', help='the repository (default: .)')
     args = parser.parse_args(argv)
-    names = list(MEASUREMENTS) if args.measure == 'all' else \
+    names = [name for name in MEASUREMENTS if name not in SLOW] if args.measure == 'all' else \
         [name for name in args.measure.split(',') if name]
     unknown = [name for name in names if name not in MEASUREMENTS]
     if unknown:
