@@ -14,6 +14,7 @@ metres, 0-1); depth samples ``x, y, z``; both in the ``map`` frame, one point pe
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Sequence
 
 from geometry_msgs.msg import Point32, Polygon, PolygonStamped
@@ -38,7 +39,9 @@ def _cloud(rows: np.ndarray, names: Sequence[str], stamp_ns: int, frame_id: str)
     return PointCloud2(header=header_to_msg(stamp_ns, frame_id), height=1,
                        width=rows.shape[0], fields=fields, is_bigendian=False,
                        point_step=4 * len(names), row_step=4 * len(names) * rows.shape[0],
-                       data=rows.astype('<f4').tobytes(), is_dense=True)
+                       # An array('B') is taken as is; bytes are checked value by value by the
+                       # message's setter (1.5 ms for a step's depth cloud, against 0.04).
+                       data=array('B', rows.astype('<f4').tobytes()), is_dense=True)
 
 
 def _rows(msg: PointCloud2, names: Sequence[str], frame_id: str | None) -> np.ndarray:

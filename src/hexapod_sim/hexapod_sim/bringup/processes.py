@@ -34,6 +34,20 @@ def die_with_parent() -> Callable[[], None] | None:
     return lambda: node_tools.die_with_parent(parent)
 
 
+#: A folder: every node the launcher starts runs under cProfile and writes NAME.prof there
+#: when it exits (docs/benchmarks.md: a profile of the graph's step across its nodes).
+PROFILE_ENV = 'HEXAPOD_PROFILE_DIR'
+
+
+def _profiler(name: str) -> list[str]:
+    """Return the interpreter arguments that run a node under cProfile, if asked for."""
+    folder = os.environ.get(PROFILE_ENV, '').strip()
+    if not folder:
+        return []
+    os.makedirs(folder, exist_ok=True)
+    return ['-m', 'cProfile', '-o', os.path.join(folder, f'{name}.prof')]
+
+
 @dataclass
 class NodeProcess:
     """One node started as ``python -m MODULE --ros-args ...`` in its own process group."""
@@ -48,7 +62,8 @@ class NodeProcess:
 
     def start(self) -> None:
         """Start the node; its output lines reach ``output`` prefixed with ``[name]``."""
-        command = [sys.executable, '-u', '-m', self.module, '--ros-args', *self.ros_args]
+        command = [sys.executable, '-u', *_profiler(self.name), '-m', self.module,
+                   '--ros-args', *self.ros_args]
         self.process = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
             env=self.env, text=True, bufsize=1, start_new_session=True,
