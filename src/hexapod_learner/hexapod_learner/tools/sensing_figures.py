@@ -36,8 +36,8 @@ from ..sensed.walk import field_survey, matched_map_config, SensedWalkConfig
 
 #: Held-out families and seeds (named in docs/sensing.md on 2026-12-20 before they were
 #: walked; 7100-7119 were retired: a failing version walked 21 of them during development).
-HELD_OUT = (('dense_minefield', range(7300, 7320)),
-            ('minefield:density=16,radius=0.02', range(7300, 7320)))
+HELD_OUT = (('dense_minefield', range(7400, 7420)),
+            ('minefield:density=16,radius=0.02', range(7400, 7420)))
 #: Sweep grid of the risk measurement.
 PD_VALUES = (0.90, 0.95, 0.98, 0.999)
 SIGMA_VALUES = (0.0, 0.01, 0.02, 0.03)
