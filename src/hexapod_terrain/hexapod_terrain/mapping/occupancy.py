@@ -62,13 +62,15 @@ class DetectorModel:
     position_sigma: float = 0.01
     #: False alarms per m^2 per sweep.
     false_alarm_rate: float = 0.5
+    #: Standard deviation of a report's radius estimate, metres.
+    radius_sigma: float = 0.005
 
     def __post_init__(self) -> None:
         """Reject values the log-odds update cannot use."""
         if not 0.0 <= self.detection_probability <= 1.0:
             raise ValueError(f'detection_probability: expected [0, 1], '
                              f'got {self.detection_probability!r}')
-        for name in ('position_sigma', 'false_alarm_rate'):
+        for name in ('position_sigma', 'false_alarm_rate', 'radius_sigma'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f'{name}: expected a finite number >= 0, got {value!r}')
@@ -105,6 +107,15 @@ class MineMap:
     def probability(self) -> np.ndarray:
         """Return the mine probability of each cell."""
         return 1.0 / (1.0 + np.exp(-self.log_odds))
+
+    def unreported(self) -> np.ndarray:
+        """Return ``p(n_c)``: the probability of a mine its ``n_c`` sweeps all missed (bound)."""
+        miss = 1.0 - self.model.detection_probability
+        with np.errstate(divide='ignore'):
+            step = math.log(miss) if miss > 0 else -np.inf
+        log_odds = np.clip(logit(self.prior) + self.scans * step, -LOG_ODDS_LIMIT,
+                           LOG_ODDS_LIMIT)
+        return 1.0 / (1.0 + np.exp(-log_odds))
 
     def clear(self, mask: np.ndarray) -> None:
         """Mark cells as known to hold no mine (the start area the robot was set down on)."""

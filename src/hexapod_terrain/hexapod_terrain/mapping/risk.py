@@ -22,6 +22,30 @@ so forbidding each cell with ``q_c > t`` for
 makes every foothold the model may choose satisfy the bound.  The union bound needs no
 independence between cells; the posterior ``p_c`` does assume independent sweeps.
 
+Reported mines by their estimated radius (:meth:`RiskBound.split_risk`, what the sensed map
+uses).  Giving every cell the largest radius makes a reported mine forbid about
+``r_max + R`` around it however small the detector says it is.  Split the event "a mine
+centred in ``c'``" into (a) the mine was never reported and (b) it was reported at least
+once.  (a): given a mine in ``c'`` missed by all ``n_c'`` sweeps of ``c'``, the reports are
+explained by everything else exactly as with no mine in ``c'``, so the posterior odds of
+(a) against "no mine in ``c'``" are the prior odds times ``(1 - Pd)^n_c'``, and
+``P(a) <= u_c' = min(p_c', p(n_c'))`` with ``p(n)`` the probability of ground swept ``n``
+times without a report.  A mine of (a) may have any radius up to ``r_max``.  (b): its radius
+is at most ``rho_c'`` (:mod:`.radius`) except with probability ``eps`` (``tail``) over the
+detector's noise.  With ``P(a) + P(b) = p_c'``, ``P(a) <= u_c'`` and ``rho_c' <= r_max``, the
+chance that a mine centred in ``c'`` lies within the margin of the pad is at most
+
+    u_c' [c' in N(c)] + (p_c' - u_c') ([c' in N_rho(c)] + eps [c' in N(c)])
+
+for some touched cell ``c``, where ``N_rho(c)`` holds the cells ``c'`` whose square lies within
+``rho_c'`` of ``c``'s (the argument above with ``r_max`` replaced by the mine's radius bound):
+the worst split puts as much as it may on (a), the wider kernel.  Summing over ``c'`` gives
+the split risk ``q_c``; it is at most the ``q_c`` above (``rho <= r_max``), the union bound
+over ``S(x)`` and the threshold ``t`` are unchanged, so every allowed foothold still meets
+``risk_per_foothold``.  Only (b)'s ``eps`` is a frequency over the detector's noise rather
+than a posterior; at the default ``1e-7`` it is a few per cent of ``t`` even next to three
+reported mines.
+
 Scans needed.  A cell swept ``k`` times without a report near it has odds
 ``pi / (1 - pi) * (1 - Pd)^k``; ground with no report is allowed once
 ``|N| * p_k <= t``: :meth:`RiskBound.scans_needed`.  At the defaults (resolution 0.02 m,
@@ -129,6 +153,34 @@ class RiskBound:
     def cell_risk(self, probability: np.ndarray) -> np.ndarray:
         """Return ``q_c`` of every cell from the per-cell mine probability."""
         return neighbourhood_sum(probability, self.kernel)
+
+    def levels(self) -> np.ndarray:
+        """Return the distinct square-to-square gaps up to ``r_max`` (the kernels' radii)."""
+        reach = int(math.ceil(self.max_mine_radius / self.resolution)) + 1
+        a = np.arange(reach + 1)
+        gaps = np.unique(np.hypot(*np.meshgrid(a, a)).ravel()) * self.resolution
+        return gaps[gaps <= self.max_mine_radius + 1e-12]
+
+    def split_risk(self, probability: np.ndarray, unreported: np.ndarray,
+                   radius: np.ndarray, tail: float, *, reported_only: bool = False
+                   ) -> np.ndarray:
+        """Return ``q_c`` with reported mines counted at their radius bound (module docstring).
+
+        ``unreported`` is ``p(n_c)``, ``radius`` is ``rho_c``; ``reported_only`` leaves out
+        the never-reported part (the optimistic map of the route planner).
+        """
+        u = np.minimum(probability, unreported)
+        reported = probability - u
+        wide = tail * reported if reported_only else u + tail * reported
+        total = neighbourhood_sum(wide, self.kernel)
+        levels = self.levels()
+        level = np.clip(np.searchsorted(levels, radius + 1e-12, side='right') - 1,
+                        0, levels.size - 1)
+        for index, gap in enumerate(levels):
+            part = np.where(level == index, reported, 0.0)
+            if part.any():
+                total += neighbourhood_sum(part, neighbourhood(self.resolution, float(gap)))
+        return total
 
     def scans_needed(self, prior: float, detection_probability: float,
                      limit: int = 1000) -> int | None:

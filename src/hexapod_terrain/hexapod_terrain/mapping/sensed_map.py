@@ -25,6 +25,7 @@ import numpy as np
 
 from .elevation import ElevationMap
 from .occupancy import cell_prior, DetectorModel, MineMap
+from .radius import RadiusBounds, RadiusModel
 from .risk import RiskBound
 from ..grid import CellClass, Mine, Pose2D, Terrain
 
@@ -47,6 +48,11 @@ class SensedMapConfig:
     reference_radius: float = 0.15
     #: Keep every report as a mine disc (see the module docstring).
     keep_detections: bool = True
+    #: Count a reported mine at its radius bound from the estimates (:mod:`.radius`), not
+    #: at the largest radius.
+    radius_estimates: bool = True
+    #: Probability that a reported mine's radius exceeds its bound.
+    radius_tail: float = 1e-7
 
 
 def blank_grid(terrain: Terrain) -> Terrain:
@@ -81,6 +87,11 @@ class SensedMap:
         self.elevation = ElevationMap(self.grid)
         self.risk = RiskBound(grid.resolution, self.config.risk_per_foothold,
                               max_mine_radius=self.config.max_mine_radius)
+        model = self.config.detector
+        self.radii = RadiusBounds(self.grid, RadiusModel(model.radius_sigma,
+                                                         model.position_sigma,
+                                                         self.config.radius_tail),
+                                  self.config.max_mine_radius)
         self._kept: dict[tuple, Mine] = {}
         self.sweeps = 0
         self._cached: Terrain | None = None
@@ -105,6 +116,8 @@ class SensedMap:
                 raise ValueError(f'detection ({x}, {y}, radius {r}): NaN, infinite or '
                                  'negative value')
         self.mines.update(scanned, [(x, y) for x, y, _ in reports])
+        for x, y, r in reports:
+            self.radii.add(x, y, r)
         if self.config.keep_detections:
             for x, y, r in reports:
                 # One kept disc per cell (the largest): repeated reports of one mine do not
@@ -131,9 +144,21 @@ class SensedMap:
         """Return the per-cell mine probability."""
         return self.mines.probability()
 
-    def mine_risk(self) -> np.ndarray:
-        """Return ``q_c`` of every cell (:mod:`.risk`)."""
-        return self.risk.cell_risk(self.probability())
+    def mine_risk(self, *, reported_only: bool = False) -> np.ndarray:
+        """Return ``q_c`` of every cell (:mod:`.risk`; ``reported_only``: reported mines)."""
+        probability = self.probability()
+        if not self.config.radius_estimates:
+            if reported_only:
+                # Only evidence of a mine (a report raised the cell above its prior) counts.
+                probability = np.where(probability > self.prior * (1 + 1e-9), probability, 0.0)
+            return self.risk.cell_risk(probability)
+        unreported = self.mines.unreported()
+        # Cells whose reported part could matter get their own radius bound; the others keep
+        # the largest radius, which is always a valid bound (only a cost, never a risk).
+        reported = probability - np.minimum(probability, unreported)
+        near = reported > self.risk.threshold * 1e-3
+        return self.risk.split_risk(probability, unreported, self.radii.bounds(near),
+                                    self.config.radius_tail, reported_only=reported_only)
 
     def classes(self, *, optimistic: bool = False) -> np.ndarray:
         """Return the sensed foothold class of every cell (see the module docstring).
@@ -149,12 +174,9 @@ class SensedMap:
         step = self.config.step_limit
         classes[swept & (mean < reference - step)] = CellClass.HOLE
         classes[swept & (mean > reference + step)] = CellClass.OBSTACLE
-        probability = self.probability()
-        if optimistic:
-            # Only evidence of a mine (a report raised the cell above its prior) counts;
-            # ground swept too few times yet is assumed to clear, as unswept ground is.
-            probability = np.where(probability > self.prior * (1 + 1e-9), probability, 0.0)
-        classes[self.risk.cell_risk(probability) > self.risk.threshold] = CellClass.MINE
+        # Optimistic: only evidence of a mine counts; ground swept too few times yet is
+        # assumed to clear, as unswept ground is.
+        classes[self.mine_risk(reported_only=optimistic) > self.risk.threshold] = CellClass.MINE
         classes[~swept] = CellClass.SAFE if optimistic else CellClass.UNKNOWN
         return classes
 
