@@ -54,6 +54,8 @@ PARAMS = (
           'assumes it, m', minimum=0.0, maximum=1.0),
     Param('false_alarm_rate', 0.5, "the detector's false alarms per m^2 and sweep as the map "
           'assumes it', minimum=0.0, maximum=1000.0),
+    Param('radius_sigma', 0.005, "the detector's radius estimate noise as the map assumes "
+          'it, m', minimum=0.0, maximum=1.0),
 )
 
 
@@ -61,7 +63,8 @@ def map_config(values: dict[str, Any]) -> SensedMapConfig:
     """Return the map settings of the parameter values (ValueError names a bad one)."""
     model = DetectorModel(detection_probability=values['detection_probability'],
                           position_sigma=values['position_sigma'],
-                          false_alarm_rate=values['false_alarm_rate'])
+                          false_alarm_rate=values['false_alarm_rate'],
+                          radius_sigma=values['radius_sigma'])
     return SensedMapConfig(detector=model, prior_density=values['prior_density'],
                            risk_per_foothold=values['risk_per_foothold'],
                            max_mine_radius=values['max_mine_radius'])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -175,3 +176,47 @@ def test_bad_reports_are_refused():
         sensed.add_sweep(np.ones((40, 40), dtype=bool), [(float('nan'), 0.1, 0.02)])
     with pytest.raises(ValueError):
         sensed.add_sweep(np.ones((3, 3), dtype=bool), [])
+
+
+def test_radius_bound_by_hand():
+    from hexapod_terrain.mapping.radius import fused_bound, normal_quantile, RadiusModel
+
+    assert 0.5 * math.erfc(normal_quantile(1e-3) / math.sqrt(2)) == pytest.approx(1e-3)
+    # One estimate: itself plus k sigma; two: the larger alone or their mean + k sigma/sqrt 2.
+    assert fused_bound(np.array([0.03]), 2.0, 0.005) == pytest.approx(0.04)
+    assert fused_bound(np.array([0.02, 0.03]), 2.0, 0.005) == pytest.approx(
+        max(0.04, 0.025 + 2 * 0.005 / math.sqrt(2)))
+    model = RadiusModel(radius_sigma=0.005, position_sigma=0.01, tail=1e-7)
+    assert 0.5 * math.erfc(model.k / math.sqrt(2)) == pytest.approx(5e-8)
+    assert math.exp(-model.gate ** 2 / (2 * 0.01 ** 2)) == pytest.approx(5e-8)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(radius=st.floats(0.005, 0.06), radius_sigma=st.floats(0.0, 0.02),
+       noise=st.lists(st.floats(-4.0, 4.0), min_size=1, max_size=8),
+       others=st.lists(st.floats(0.005, 0.08), max_size=6), k=st.floats(0.5, 6.0))
+def test_fused_bound_covers_the_mine_whenever_its_own_noise_is_within_k(
+        radius, radius_sigma, noise, others, k):
+    """Whatever other reports share the gate, the bound fails only on the mine's own tail."""
+    from hexapod_terrain.mapping.radius import fused_bound
+
+    own = [max(0.005, radius + radius_sigma * n) for n in noise]
+    bound = fused_bound(np.array(own + others), k, radius_sigma)
+    if sum(noise) / len(noise) >= -k / math.sqrt(len(noise)):
+        assert bound >= radius - 1e-12
+
+
+def test_a_small_reported_mine_forbids_less_ground_than_the_largest_radius():
+    """The split risk is at most the largest radius' (times 1 + tail) and shrinks near a small mine."""  # noqa: E501
+    sensed = flat_map()
+    sweep_all(sensed, 6, reports=[(0.41, 0.41, 0.02)])
+    split = sensed.mine_risk()
+    old = sensed.risk.cell_risk(sensed.probability())
+    assert np.all(split <= old * (1 + sensed.config.radius_tail) * (1 + 1e-9) + 1e-15)
+    forbidden = split > sensed.risk.threshold
+    assert forbidden[20, 20] and forbidden.sum() < (old > sensed.risk.threshold).sum()
+    # A report of the largest radius forbids as much as before.
+    large = flat_map()
+    sweep_all(large, 6, reports=[(0.41, 0.41, 0.06)])
+    assert np.array_equal(large.mine_risk() > large.risk.threshold,
+                          large.risk.cell_risk(large.probability()) > large.risk.threshold)

@@ -109,7 +109,8 @@ def matched_map_config(detector: DetectorConfig, **options: Any) -> SensedMapCon
     """Return a map configuration whose detector model is the detector's parameters."""
     model = DetectorModel(detection_probability=detector.detection_probability,
                           position_sigma=detector.position_sigma,
-                          false_alarm_rate=detector.false_alarm_rate)
+                          false_alarm_rate=detector.false_alarm_rate,
+                          radius_sigma=detector.radius_sigma)
     return SensedMapConfig(detector=model, **options)
 
 

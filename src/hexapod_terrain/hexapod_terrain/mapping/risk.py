@@ -40,11 +40,11 @@ chance that a mine centred in ``c'`` lies within the margin of the pad is at mos
 for some touched cell ``c``, where ``N_rho(c)`` holds the cells ``c'`` whose square lies within
 ``rho_c'`` of ``c``'s (the argument above with ``r_max`` replaced by the mine's radius bound):
 the worst split puts as much as it may on (a), the wider kernel.  Summing over ``c'`` gives
-the split risk ``q_c``; it is at most the ``q_c`` above (``rho <= r_max``), the union bound
-over ``S(x)`` and the threshold ``t`` are unchanged, so every allowed foothold still meets
-``risk_per_foothold``.  Only (b)'s ``eps`` is a frequency over the detector's noise rather
-than a posterior; at the default ``1e-7`` it is a few per cent of ``t`` even next to three
-reported mines.
+the split risk ``q_c``, compared with the same threshold ``t``: the union bound over
+``S(x)`` is unchanged, so every allowed foothold still meets ``risk_per_foothold``.  (The
+split ``q_c`` is at most ``1 + eps`` times the ``q_c`` above, since ``rho <= r_max``.)
+Only (b)'s ``eps`` is a frequency over the detector's noise rather than a posterior; at the
+default ``1e-7`` it is a few per cent of ``t`` even next to three reported mines.
 
 Scans needed.  A cell swept ``k`` times without a report near it has odds
 ``pi / (1 - pi) * (1 - Pd)^k``; ground with no report is allowed once
