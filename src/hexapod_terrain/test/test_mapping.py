@@ -186,9 +186,24 @@ def test_radius_bound_by_hand():
     assert fused_bound(np.array([0.03]), 2.0, 0.005) == pytest.approx(0.04)
     assert fused_bound(np.array([0.02, 0.03]), 2.0, 0.005) == pytest.approx(
         max(0.04, 0.025 + 2 * 0.005 / math.sqrt(2)))
-    model = RadiusModel(radius_sigma=0.005, position_sigma=0.01, tail=1e-7)
-    assert 0.5 * math.erfc(model.k / math.sqrt(2)) == pytest.approx(5e-8)
-    assert math.exp(-model.gate ** 2 / (2 * 0.01 ** 2)) == pytest.approx(5e-8)
+    model = RadiusModel(radius_sigma=0.005, position_sigma=0.01, tail=3e-7)
+    assert 0.5 * math.erfc(model.k / math.sqrt(2)) == pytest.approx(1e-7)
+    assert math.exp(-model.gate ** 2 / (2 * 0.01 ** 2)) == pytest.approx(1e-7)
+    # At least `least` of the largest: a lone large estimate no longer decides alone.
+    assert fused_bound(np.array([0.05, 0.02, 0.02]), 2.0, 0.005, least=2) == pytest.approx(
+        max(0.035 + 2 * 0.005 / math.sqrt(2), 0.03 + 2 * 0.005 / math.sqrt(3)))
+    assert fused_bound(np.array([0.05]), 2.0, 0.005, least=2) == pytest.approx(0.06)
+
+
+def test_least_reports_by_hand():
+    from hexapod_terrain.mapping.radius import least_reports
+
+    # 7 sweeps, one counted off: Binomial(6, 0.9) < m.
+    def below(m):
+        return sum(math.comb(6, j) * 0.9 ** j * 0.1 ** (6 - j) for j in range(m))
+    m0 = least_reports(7, 0.9, 1e-3)
+    assert below(m0) <= 1e-3 < below(m0 + 1)
+    assert least_reports(1, 0.98, 1e-7) == least_reports(2, 0.98, 1e-7) == 1
 
 
 @settings(max_examples=200, deadline=None, derandomize=True)

@@ -90,7 +90,8 @@ class SensedMap:
         model = self.config.detector
         self.radii = RadiusBounds(self.grid, RadiusModel(model.radius_sigma,
                                                          model.position_sigma,
-                                                         self.config.radius_tail),
+                                                         self.config.radius_tail,
+                                                         model.detection_probability),
                                   self.config.max_mine_radius)
         self._kept: dict[tuple, Mine] = {}
         self.sweeps = 0
@@ -157,8 +158,9 @@ class SensedMap:
         # the largest radius, which is always a valid bound (only a cost, never a risk).
         reported = probability - np.minimum(probability, unreported)
         near = reported > self.risk.threshold * 1e-3
-        return self.risk.split_risk(probability, unreported, self.radii.bounds(near),
-                                    self.config.radius_tail, reported_only=reported_only)
+        radius = self.radii.bounds(near, self.mines.scans)
+        return self.risk.split_risk(probability, unreported, radius, self.config.radius_tail,
+                                    reported_only=reported_only)
 
     def classes(self, *, optimistic: bool = False) -> np.ndarray:
         """Return the sensed foothold class of every cell (see the module docstring).
