@@ -58,3 +58,14 @@ def test_bad_arguments_are_one_line_and_exit_2(capsys):
         assert stop.value.code == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert problem in err[-1] and 'Traceback' not in '\n'.join(err)
+
+
+def test_risk_sweep_with_radius_noise_allows_no_foothold_near_a_true_mine():
+    """The sweep's invariant on mixed radii at the harshest radius noise (0.02 m), Pd 0.90."""
+    from hexapod_planner.geometry import Geometry
+    from hexapod_learner.tools.sensing_figures import sweep_setting
+
+    row = sweep_setting(0.9, 0.01, [1], Geometry(), radius_sigma=0.02,
+                        field='dense_minefield:length=2.4,width=1.2,clear=1.0,block_length=0.2')
+    assert row['footholds'] > 500 and row['violations'] == 0
+    assert row['min_true_gap'] >= 0.02

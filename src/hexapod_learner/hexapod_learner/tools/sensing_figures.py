@@ -44,6 +44,13 @@ SIGMA_VALUES = (0.0, 0.01, 0.02, 0.03)
 #: Fields of the sweep (not the held-out seeds), and the body advance between sweeps.
 SWEEP_FIELD = 'minefield:density=16,radius=0.02'
 SWEEP_STEP = 0.08
+#: The radius-noise part of the sweep: a field of mixed radii (its survey's largest is 0.06
+#: m, so the radius bound matters), the extremes of Pd at the default sigma, radius noise
+#: 0-0.02 m, on fewer fields (``--radius-fields``: a dense field costs several times more).
+RADIUS_FIELD = 'dense_minefield'
+RADIUS_PD_VALUES = (0.90, 0.999)
+RADIUS_SIGMA_PAIRS = (0.01,)
+RADIUS_NOISE_VALUES = (0.0, 0.005, 0.01, 0.02)
 
 
 def measured(argv: Sequence[str]) -> dict[str, str]:
@@ -191,17 +198,19 @@ def render_walks(data: dict[str, Any]) -> str:
 
 
 # -- the sweep ------------------------------------------------------------------------------
-def sweep_setting(pd: float, sigma: float, seeds: Sequence[int],
-                  geometry: Geometry) -> dict[str, Any]:
+def sweep_setting(pd: float, sigma: float, seeds: Sequence[int], geometry: Geometry,
+                  radius_sigma: float = DetectorConfig().radius_sigma,
+                  field: str = SWEEP_FIELD) -> dict[str, Any]:
     """Sweep fields with one detector setting and count allowed footholds near true mines."""
     from hexapod_terrain.generators import load_terrain_arg
     from hexapod_terrain.mapping import SensedMap
 
-    detector = DetectorConfig(detection_probability=pd, position_sigma=sigma)
+    detector = DetectorConfig(detection_probability=pd, position_sigma=sigma,
+                              radius_sigma=radius_sigma)
     footholds = violations = 0
     smallest = math.inf
     for seed in seeds:
-        truth = load_terrain_arg(SWEEP_FIELD, seed=seed)
+        truth = load_terrain_arg(field, seed=seed)
         config = matched_map_config(detector, **field_survey(truth))
         sensed = SensedMap(truth, config)
         sensor = MineDetector(truth, detector, seed=seed)
@@ -224,69 +233,93 @@ def sweep_setting(pd: float, sigma: float, seeds: Sequence[int],
             smallest = min(smallest, float(gaps.min()))
         violations += int(np.count_nonzero(gaps < geometry.safety_margin - 1e-9))
         footholds += int(ar.size)
-    return {'pd': pd, 'sigma': sigma, 'fields': len(seeds), 'footholds': footholds,
+    return {'pd': pd, 'sigma': sigma, 'radius_sigma': radius_sigma, 'field': field,
+            'fields': len(seeds), 'footholds': footholds,
             'violations': int(violations),
             'fraction': violations / footholds if footholds else None,
             'min_true_gap': smallest if math.isfinite(smallest) else None}
 
 
-def run_sweep(args: argparse.Namespace, argv: Sequence[str]) -> dict[str, Any]:
-    """Run the Pd x sigma grid."""
+def _bound_of(field: str, seed: int) -> tuple[Any, float]:
+    """Return the risk bound and cell prior the sensed map of ``field`` uses."""
     from hexapod_terrain.generators import load_terrain_arg
     from hexapod_terrain.mapping import RiskBound
-
-    geometry = Geometry()
-    probe = load_terrain_arg(SWEEP_FIELD, seed=args.first_seed)
-    survey = field_survey(probe)
-    config = matched_map_config(DetectorConfig(), **survey)
     from hexapod_terrain.mapping.occupancy import cell_prior
+
+    probe = load_terrain_arg(field, seed=seed)
+    config = matched_map_config(DetectorConfig(), **field_survey(probe))
     prior = cell_prior(config.prior_density, probe.resolution)
-    bound = RiskBound(probe.resolution, config.risk_per_foothold,
-                      max_mine_radius=config.max_mine_radius)
+    return RiskBound(probe.resolution, config.risk_per_foothold,
+                     max_mine_radius=config.max_mine_radius), prior
+
+
+def run_sweep(args: argparse.Namespace, argv: Sequence[str]) -> dict[str, Any]:
+    """Run the Pd x sigma grid, and the Pd x sigma x radius noise grid of mixed radii."""
+    geometry = Geometry()
+    bound, prior = _bound_of(SWEEP_FIELD, args.first_seed)
     footprint = DetectorConfig().footprint
     available = int((footprint.far - footprint.near) / SWEEP_STEP)
     seeds = range(args.first_seed, args.first_seed + args.fields)
     rows: list[dict[str, Any]] = []
+    settings = [(SWEEP_FIELD, pd, sigma, DetectorConfig().radius_sigma)
+                for pd in PD_VALUES for sigma in SIGMA_VALUES]
+    settings += [(RADIUS_FIELD, pd, sigma, noise) for pd in RADIUS_PD_VALUES
+                 for sigma in RADIUS_SIGMA_PAIRS for noise in RADIUS_NOISE_VALUES]
+    radius_seeds = range(args.first_seed, args.first_seed + args.radius_fields)
 
     def document(complete: bool) -> dict[str, Any]:
         return {'measured': measured(argv),
                 'renderer': 'hexapod_learner.tools.sensing_figures:render_sweep',
                 'field': SWEEP_FIELD, 'seeds': [seeds.start, seeds.stop - 1],
-                'sweep_step': SWEEP_STEP, 'risk_per_foothold': config.risk_per_foothold,
+                'sweep_step': SWEEP_STEP, 'risk_per_foothold': bound.risk_per_foothold,
                 'prior': prior, 'threshold': bound.threshold, 'complete': complete,
                 'rows': list(rows)}
-    for pd in PD_VALUES:
-        needed = bound.scans_needed(prior, pd)
-        why = bound.explain(prior, pd, available)
+    for field, pd, sigma, noise in settings:
+        field_bound, field_prior = _bound_of(field, args.first_seed)
+        needed = field_bound.scans_needed(field_prior, pd)
+        why = field_bound.explain(field_prior, pd, available)
         if why:
-            _progress(f'Pd {pd}: {why}')
-        for sigma in SIGMA_VALUES:
-            row = sweep_setting(pd, sigma, seeds, geometry)
-            row.update({'scans_needed': needed, 'scans_available': available,
-                        'reachable': not why})
-            rows.append(row)
-            _progress(f'Pd {pd} sigma {sigma}: {row["violations"]} of {row["footholds"]} '
-                      'footholds within the margin of a true mine')
-            write_json(args.out, document(False))
+            _progress(f'{field} Pd {pd}: {why}')
+        row = sweep_setting(pd, sigma, seeds if field == SWEEP_FIELD else radius_seeds,
+                            geometry, noise, field)
+        row.update({'scans_needed': needed, 'scans_available': available,
+                    'reachable': not why, 'prior': field_prior})
+        rows.append(row)
+        _progress(f'{field} Pd {pd} sigma {sigma} radius sigma {noise}: '
+                  f'{row["violations"]} of {row["footholds"]} '
+                  'footholds within the margin of a true mine')
+        write_json(args.out, document(False))
     return document(True)
 
 
 def render_sweep(data: dict[str, Any]) -> str:
-    """Render the sweep figure as a markdown table."""
+    """Render the sweep figure as markdown tables (one per field)."""
     partial = '' if data.get('complete') else '(partial) '
     first, last = data['seeds']
-    lines = [partial + f'Field `{data["field"]}` seeds {first}-{last}, a sweep '
-             f'every {data["sweep_step"]} m; bound {data["risk_per_foothold"]:g} per foothold '
-             f'(cell prior {data["prior"]:.4f}, threshold on q {data["threshold"]:.3g}).', '',
-             '| Pd | sigma (m) | sweeps needed / given | footholds allowed | with a true mine '
-             'within the margin | fraction | bound | smallest true gap (m) |',
-             '|---|---|---|---|---|---|---|---|']
-    for r in data['rows']:
-        fraction = '-' if r['fraction'] is None else f'{r["fraction"]:.2g}'
-        lines.append(f'| {r["pd"]} | {r["sigma"]} | {_fmt(r["scans_needed"])} / '
-                     f'{r["scans_available"]} | {r["footholds"]} | {r["violations"]} | '
-                     f'{fraction} | {data["risk_per_foothold"]:g} | '
-                     f'{_fmt(r["min_true_gap"])} |')
+    lines = [partial + f'A sweep every {data["sweep_step"]} m; bound '
+             f'{data["risk_per_foothold"]:g} per foothold (threshold on q '
+             f'{data["threshold"]:.3g}).']
+    fields = list(dict.fromkeys(r.get('field', data['field']) for r in data['rows']))
+    for field in fields:
+        rows = [r for r in data['rows'] if r.get('field', data['field']) == field]
+        prior = rows[0].get('prior', data['prior'])
+        count = rows[0].get('fields', last - first + 1)
+        lines += ['', f'Field `{field}`, seeds {first}-{first + count - 1} (cell prior '
+                  f'{prior:.4f}):', '',
+                  '| Pd | sigma (m) | radius sigma (m) | sweeps needed / given | footholds '
+                  'allowed | with a true mine within the margin | fraction | bound | '
+                  'smallest true gap (m) |',
+                  '|---|---|---|---|---|---|---|---|---|']
+        for r in rows:
+            fraction = '-' if r['fraction'] is None else f'{r["fraction"]:.2g}'
+            lines.append(f'| {r["pd"]} | {r["sigma"]} | {r.get("radius_sigma", 0.005)} | '
+                         f'{_fmt(r["scans_needed"])} / {r["scans_available"]} | '
+                         f'{r["footholds"]} | {r["violations"]} | {fraction} | '
+                         f'{data["risk_per_foothold"]:g} | {_fmt(r["min_true_gap"])} |')
+    total = sum(r['footholds'] for r in data['rows'])
+    bad = sum(r['violations'] for r in data['rows'])
+    lines += ['', f'In all: {bad} of {total} allowed footholds with a true mine within the '
+              'margin.']
     return '\n'.join(lines)
 
 
@@ -354,6 +387,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser('sweep', help='Pd x sigma: allowed footholds near true mines')
     sweep.add_argument('--fields', type=positive_int, default=12)
     sweep.add_argument('--first-seed', type=int, default=8000)
+    sweep.add_argument('--radius-fields', type=positive_int, default=2,
+                       help=f'fields of the radius-noise part ({RADIUS_FIELD})')
     sweep.add_argument('--out', type=output_file, required=True)
     return parser
 
