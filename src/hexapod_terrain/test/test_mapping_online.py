@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass, Pose2D, Terrain
 from hexapod_terrain.map_guard import MapGuard
-from hexapod_terrain.mapping.online import disc_cells, OnlineMap, polygon_cells
+from hexapod_terrain.mapping.online import disc_cells, OnlineMap, polygon_cells, START_AREA
 
 RES = 0.02
 
@@ -120,3 +122,19 @@ def test_parts_come_in_any_order_stale_ones_are_dropped_and_a_sweep_waits_for_it
     assert not online.add_feet(260, [(0.3, 0.35)])  # the first stance
     assert not _sweep(online, 300)  # no feet of stance 300 yet
     assert online.add_feet(300, [(0.3, 0.35)]) and online.stamp_ns == 300
+
+
+@pytest.mark.parametrize('spec, seed', [('minefield:density=16,radius=0.02', 7407),
+                                        ('minefield:density=16,radius=0.02', 3),
+                                        ('dense_minefield', 1), ('clusters', 2), ('mixed', 4),
+                                        ('mine_band', 5), ('holes', 6)])
+def test_the_cleared_start_area_is_ground_every_generator_keeps_clear(spec, seed):
+    # Issue 18: the start area was 0.5 m either way, wider than the generators' clean
+    # rectangle; on minefield seed 7407 a mine 0.46 m ahead of the start lay in "cleared"
+    # cells that no report could raise, and a sensed walk put a foot 0.010 m from it.
+    terrain = generate(spec, seed=seed)
+    cleared = START_AREA.cells(terrain, terrain.start_pose())
+    assert cleared.sum() > 100
+    assert (terrain.classes[cleared] == CellClass.SAFE).all()
+    near = [m for m in terrain.mines if m.x < terrain.start_pose().x + 1.0]
+    assert not (disc_cells(terrain, near) & cleared).any(), near

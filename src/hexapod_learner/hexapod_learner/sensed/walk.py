@@ -32,15 +32,12 @@ from hexapod_planner.model import WalkingModel
 from hexapod_planner.route import NoRouteError, plan_route, Route, RouteConfig
 from hexapod_terrain.grid import CellClass, Pose2D, Terrain, TerrainError
 from hexapod_terrain.mapping import DetectorModel, SensedMap, SensedMapConfig
+from hexapod_terrain.mapping.online import START_AREA
 from hexapod_terrain.sensing import (DepthConfig, DepthSensor, DetectorConfig, MineDetector,
                                      Scan)
-from hexapod_terrain.sensing.footprint import Footprint
 from .metrics import TruthGauge
 from .planted import PlantedFootholds
 from ..policy import Policy, prepare_for
-
-#: Ground around the start pose that counts as cleared (the robot was set down on it).
-START_AREA = Footprint(near=-0.50, far=0.50, half_width=0.50)
 
 
 @dataclass(frozen=True)

@@ -37,14 +37,20 @@ from typing import Any, Sequence
 import numpy as np
 
 from .sensed_map import blank_grid, SensedMap, SensedMapConfig
-from ..footholds import FOOT_RADIUS, SAFETY_MARGIN
+from ..footholds import FOOT_RADIUS, FOOTPRINT_HALF_EXTENT, SAFETY_MARGIN
+from ..generators.canvas import START_CLEARANCE
 from ..grid import CellClass, Mine, Terrain
 from ..map_guard import HAZARD_CLASSES
 from ..sensing.footprint import Footprint
 
 #: Ground around the start pose that counts as cleared of mines (the robot was set down on
-#: it), as in the model-level sensed walk.
-START_AREA = Footprint(near=-0.50, far=0.50, half_width=0.50)
+#: it), as in the model-level sensed walk: the robot's footprint plus START_CLEARANCE, the
+#: rectangle every generator keeps SAFE and no mine disc touches.  It was 0.5 m either way,
+#: wider than that guarantee: a mine 0.46 m ahead of the start lay in "cleared" ground that
+#: no report could raise, and a held-out sensed walk put a foot 0.010 m from it.
+START_AREA = Footprint(near=-(FOOTPRINT_HALF_EXTENT[0] + START_CLEARANCE),
+                       far=FOOTPRINT_HALF_EXTENT[0] + START_CLEARANCE,
+                       half_width=FOOTPRINT_HALF_EXTENT[1] + START_CLEARANCE)
 #: The parts of one sweep, by the topic they come from.
 SWEEP_PARTS = ('footprint', 'detections', 'depth')
 #: Sweeps kept waiting for their missing parts (older ones are dropped).
