@@ -29,7 +29,6 @@ from hexapod_msgs_py import names
 from hexapod_msgs_py.bag import bag_topics, read_bag
 from hexapod_msgs_py.conversions import (gait_decision_from_msg, leg_state_from_msg,
                                          step_outcome_from_msg)
-from hexapod_msgs_py.domain import FrameTransform
 from hexapod_msgs_py.echo import EchoNode, format_message
 from hexapod_msgs_py.legs import LEG_NAMES
 from hexapod_msgs_py.qos import publisher_qos, qos_for_topic
@@ -38,6 +37,7 @@ from hexapod_planner.model import WalkingModel
 from hexapod_sim.bringup.walk_log import read_log
 from hexapod_sim.execution.landing import BACKEND_PLACEMENT_TOLERANCE
 from hexapod_sim.physics.frames import chain_to_root
+from hexapod_sim.recording.render import frame_transforms
 from hexapod_terrain.clearance import Clearance
 from hexapod_terrain.generators import generate
 from hexapod_terrain.grid import CellClass
@@ -328,15 +328,6 @@ def test_sigterm_during_the_hold_stops_the_nodes_and_keeps_the_goal(kinematic_wa
 
 # -- the recording of the kinematic walk: report/walk.mcap ------------------------------------
 
-def _frame_transforms(msg):
-    return [FrameTransform(t.header.frame_id, t.child_frame_id,
-                           (t.transform.translation.x, t.transform.translation.y,
-                            t.transform.translation.z),
-                           (t.transform.rotation.x, t.transform.rotation.y,
-                            t.transform.rotation.z, t.transform.rotation.w))
-            for t in msg.transforms]
-
-
 def _walked_steps(walk):
     """Return the number of steps of the kinematic walk, by its summary."""
     return json.loads((walk.report / 'summary.json').read_text())['steps']
@@ -404,7 +395,7 @@ def test_a_decoded_message_equals_what_was_published(kinematic_walk):
 
 def test_recorded_tf_puts_every_foot_on_its_foothold(kinematic_walk):
     path = kinematic_walk.report / 'walk.mcap'
-    static = _frame_transforms(next(read_bag(path, [names.TF_STATIC_TOPIC])).message)
+    static = frame_transforms(next(read_bag(path, [names.TF_STATIC_TOPIC])).message)
     footholds = {}
     for record in read_bag(path, [names.FOOTHOLDS_TOPIC]):
         stamp = record.message.header.stamp
@@ -415,7 +406,7 @@ def test_recorded_tf_puts_every_foot_on_its_foothold(kinematic_walk):
     for record in read_bag(path, [names.TF_TOPIC]):
         stamp = record.message.transforms[0].header.stamp
         feet = footholds[stamp.sec * 10**9 + stamp.nanosec]
-        transforms = static + _frame_transforms(record.message)
+        transforms = static + frame_transforms(record.message)
         for leg, foot in enumerate(feet):
             link = f'{LEG_NAMES[leg]}_foot_link'
             position, _ = chain_to_root(transforms, link)

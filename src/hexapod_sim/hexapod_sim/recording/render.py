@@ -43,7 +43,8 @@ class RecordedWalk:
     steps: list[tuple[int, float, float, float]] = field(default_factory=list)
 
 
-def _transforms(msg) -> list[FrameTransform]:
+def frame_transforms(msg) -> list[FrameTransform]:
+    """Return a ``tf2_msgs/TFMessage``'s transforms as :class:`FrameTransform` values."""
     return [FrameTransform(t.header.frame_id, t.child_frame_id,
                            (t.transform.translation.x, t.transform.translation.y,
                             t.transform.translation.z),
@@ -72,9 +73,9 @@ def read_walk(path: str | Path) -> RecordedWalk:
             walk.mines = [(m.pose.position.x, m.pose.position.y, m.scale.x / 2)
                           for m in msg.markers if m.ns == 'mines' and m.action == 0]
         elif record.topic == names.TF_STATIC_TOPIC:
-            static = _transforms(msg)
+            static = frame_transforms(msg)
         elif record.topic == names.TF_TOPIC and static:
-            chain = static + _transforms(msg)
+            chain = static + frame_transforms(msg)
             walk.bodies.append(chain_to_root(chain, names.BASE_FRAME)[0])
             walk.feet.append(np.array([chain_to_root(chain, f'{leg}_foot_link')[0]
                                        for leg in LEG_NAMES]))
