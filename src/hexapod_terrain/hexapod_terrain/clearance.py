@@ -32,6 +32,16 @@ from .grid import CellClass, Terrain
 HALF_DIAGONAL = math.sqrt(0.5)
 
 
+def window_cells(reach: float, resolution: float) -> int:
+    """Return the half-size, in cells, of the window :class:`Clearance` measures exactly.
+
+    Any forbidden square outside it is more than ``window`` cells (> ``reach``) away from a
+    point of the window's centre cell; ``window * resolution`` is the horizon beyond which
+    distances may be reported as that lower bound.
+    """
+    return int(math.ceil(reach / resolution)) + 1
+
+
 class Clearance:
     """Gaps from a foot pad's edge to the forbidden cells, known mine discs and grid edge."""
 
@@ -72,7 +82,7 @@ class Clearance:
             self.edt = np.full(self.forbidden.shape, np.inf)
         # Half-size of the window searched exactly: any forbidden square outside it is more
         # than ``window`` cells (> reach) away from a point of the window's centre cell.
-        self.window = int(math.ceil(self.reach / terrain.resolution)) + 1
+        self.window = window_cells(self.reach, terrain.resolution)
         #: Distances at or beyond this (metres, > reach) may be reported as this lower bound.
         self.horizon = self.window * terrain.resolution
         self._padded = np.pad(self.forbidden, self.window, mode='constant',

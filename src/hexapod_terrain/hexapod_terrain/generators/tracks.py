@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ..clearance import Clearance
+from ..clearance import Clearance, window_cells
 from ..footholds import (FOOT_RADIUS, foothold_points, grid_mask, pad_cells, SAFETY_MARGIN,
                          SAFETY_MARGIN_CELLS, track_report, track_samples, TrackReport)
 from ..grid import Pose2D, Terrain
@@ -90,9 +90,8 @@ class FootTracks:
     def influence(self, mines: tuple) -> int:
         """Return how many columns from a change a foothold decision can read, with slack."""
         res = self.terrain.resolution
-        reach = FOOT_RADIUS + SAFETY_MARGIN
-        # Clearance.window and Clearance.horizon for this reach.
-        window = int(math.ceil(reach / res)) + 1
+        # Clearance's exact window and horizon for this reach.
+        window = window_cells(FOOT_RADIUS + SAFETY_MARGIN, res)
         horizon = window * res
         largest = max((max(m.radius, 0.0) for m in mines), default=0.0)
         grid = pad_cells(res, FOOT_RADIUS) + SAFETY_MARGIN_CELLS
